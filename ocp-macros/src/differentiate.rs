@@ -1,0 +1,69 @@
+//! Differentiation of the whole model: sensitivities of the integrator map, cost gradients and
+//! Hessians, constraint Jacobians. Every entry is a node; a constant zero is a structural zero.
+
+use crate::graph::{Graph, Id, Var};
+use crate::lower::{Constraint, Model};
+
+/// Every function the generated code evaluates, as nodes of the model's graph.
+pub struct Derived {
+    /// `F(x, u, p)`.
+    pub f: Vec<Id>,
+    /// `dF/dx`, row-major.
+    pub a: Vec<Vec<Id>>,
+    /// `dF/du`, row-major.
+    pub b: Vec<Vec<Id>>,
+    pub lx: Vec<Id>,
+    pub lu: Vec<Id>,
+    pub lxx: Vec<Vec<Id>>,
+    pub lux: Vec<Vec<Id>>,
+    pub luu: Vec<Vec<Id>>,
+    pub mx: Vec<Id>,
+    pub mxx: Vec<Vec<Id>>,
+    pub cx: Vec<Vec<Id>>,
+    pub cu: Vec<Vec<Id>>,
+    pub tx: Vec<Vec<Id>>,
+}
+
+/// `d outs_i / d vars_j` as rows.
+fn jacobian(g: &mut Graph, outs: &[Id], vars: &[Var]) -> Vec<Vec<Id>> {
+    let cols: Vec<Vec<Id>> = vars.iter().map(|&v| g.derivatives(outs, v)).collect();
+    (0..outs.len()).map(|i| cols.iter().map(|c| c[i]).collect()).collect()
+}
+
+/// Differentiates the lowered model; `f` is the integrator map from `discretize`.
+pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
+    let nx = m.states.len();
+    let nu = m.controls.len();
+    let xs: Vec<Var> = (0..nx).map(Var::X).collect();
+    let us: Vec<Var> = (0..nu).map(Var::U).collect();
+    let g = &mut m.graph;
+    let a = jacobian(g, &f, &xs);
+    let b = jacobian(g, &f, &us);
+
+    let lx = jacobian(g, &[m.stage_cost], &xs).concat();
+    let lu = jacobian(g, &[m.stage_cost], &us).concat();
+    let lxx = symmetric(g, &lx, &xs);
+    let lux = jacobian(g, &lu, &xs);
+    let luu = symmetric(g, &lu, &us);
+    let mx: Vec<Id> = jacobian(g, &[m.terminal_cost], &xs).concat();
+    let mxx = symmetric(g, &mx, &xs);
+
+    let gs: Vec<Id> = m.constraints.iter().map(|c: &Constraint| c.g).collect();
+    let cx = jacobian(g, &gs, &xs);
+    let cu = jacobian(g, &gs, &us);
+    let ts: Vec<Id> = m.terminal_constraints.iter().map(|c| c.g).collect();
+    let tx = jacobian(g, &ts, &xs);
+    Derived { f, a, b, lx, lu, lxx, lux, luu, mx, mxx, cx, cu, tx }
+}
+
+/// The Jacobian of a gradient, computed on the lower triangle and mirrored, so it is exactly
+/// symmetric.
+fn symmetric(g: &mut Graph, grad: &[Id], vars: &[Var]) -> Vec<Vec<Id>> {
+    let mut h = jacobian(g, grad, vars);
+    for i in 0..h.len() {
+        for j in (i + 1)..h.len() {
+            h[i][j] = h[j][i];
+        }
+    }
+    h
+}

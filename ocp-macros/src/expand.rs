@@ -1,0 +1,46 @@
+//! The pipeline, in one screen: parse -> lower (names, loops, constants) -> discretize ->
+//! differentiate -> emit. Errors from every stage are collected and reported together; a problem
+//! with errors still expands to stub items, so the user sees the macro's errors and no others.
+
+use crate::ast::Input;
+use crate::ctxt::Ctxt;
+use crate::{differentiate, discretize, emit, lower};
+use proc_macro2::TokenStream;
+use syn::parse::Parser;
+
+/// Expands the body of one `ocp! { … }` invocation.
+pub fn expand(input: TokenStream) -> TokenStream {
+    let cx = Ctxt::new();
+    let parsed = (|stream: syn::parse::ParseStream| Input::parse(stream, &cx)).parse2(input);
+    let input = match parsed {
+        Ok(input) => input,
+        Err(err) => {
+            cx.push(err);
+            return cx.check().err().map(|e| e.to_compile_error()).unwrap_or_default();
+        }
+    };
+    let mut out = TokenStream::new();
+    for def in &input.problems {
+        let before = cx.count();
+        let mut model = lower::lower(def, &cx);
+        if cx.count() > before {
+            out.extend(emit::emit(&model, None));
+            continue;
+        }
+        let nu_np = (model.controls.len(), model.params.len());
+        let f = discretize::discretize(
+            &mut model.graph,
+            &model.ode,
+            nu_np,
+            model.method,
+            model.steps,
+            model.dt,
+        );
+        let derived = differentiate::differentiate(&mut model, f);
+        out.extend(emit::emit(&model, Some(&derived)));
+    }
+    if let Err(err) = cx.check() {
+        out.extend(err.to_compile_error());
+    }
+    out
+}

@@ -1,0 +1,897 @@
+//! Lowering: resolves names, unrolls `for` loops, evaluates compile-time constants and builds the
+//! expression graph of the model. Every mistake is recorded in the context with the span of the
+//! offending tokens; lowering goes on after an error so that all of them are reported at once.
+
+use crate::ast::{Body, ForVar, Item, ProblemDef, Stmt, VarDecl, VarKind};
+use crate::ctxt::Ctxt;
+use crate::graph::{F1, F2, Graph, Id, Var};
+use proc_macro2::Span;
+use quote::ToTokens;
+use std::collections::HashMap;
+use syn::{BinOp, Expr, ExprLit, Ident, Lit, RangeLimits, UnOp, Visibility};
+
+/// The numerical integrator of the dynamics over one interval.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    Rk4,
+    Euler,
+}
+
+/// Where a path constraint holds (mirrors the runtime's `ConstraintKind`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Control,
+    State,
+    Mixed,
+}
+
+/// One constraint row `lo <= g <= hi`.
+#[derive(Clone, Copy, Debug)]
+pub struct Constraint {
+    pub g: Id,
+    pub lo: Id,
+    pub hi: Id,
+    pub kind: Kind,
+}
+
+/// The lowered problem: everything emission needs.
+pub struct Model {
+    pub docs: Vec<syn::Attribute>,
+    pub vis: Visibility,
+    pub name: Ident,
+    pub graph: Graph,
+    pub states: Vec<String>,
+    pub controls: Vec<String>,
+    pub params: Vec<String>,
+    pub horizon: usize,
+    pub dt: f64,
+    pub method: Method,
+    pub steps: usize,
+    /// `dx/dt`, one node per state.
+    pub ode: Vec<Id>,
+    pub stage_cost: Id,
+    pub terminal_cost: Id,
+    pub constraints: Vec<Constraint>,
+    pub terminal_constraints: Vec<Constraint>,
+}
+
+/// What a name stands for.
+#[derive(Clone, Copy)]
+enum Sym {
+    Const { value: f64, int: Option<i64> },
+    Var { kind: VarKind, first: usize, stride: usize, family: Option<usize> },
+}
+
+/// Which variables an expression may use, and how to say so when it uses another.
+#[derive(Clone, Copy)]
+struct Role {
+    states: bool,
+    controls: bool,
+    params: bool,
+    what: &'static str,
+}
+
+const FREE: Role = Role { states: true, controls: true, params: true, what: "" };
+const CONST: Role =
+    Role { states: false, controls: false, params: false, what: "a compile-time constant" };
+const BOUND: Role = Role { states: false, controls: false, params: true, what: "a bound" };
+const TERMINAL: Role =
+    Role { states: true, controls: false, params: true, what: "a terminal term" };
+
+/// The smooth functions, with their arity.
+const FUNCTIONS: &[(&str, usize)] = &[
+    ("sin", 1),
+    ("cos", 1),
+    ("tan", 1),
+    ("asin", 1),
+    ("acos", 1),
+    ("atan", 1),
+    ("atan2", 2),
+    ("sinh", 1),
+    ("cosh", 1),
+    ("tanh", 1),
+    ("exp", 1),
+    ("ln", 1),
+    ("sqrt", 1),
+    ("sq", 1),
+    ("powi", 2),
+    ("powf", 2),
+    ("hypot", 2),
+];
+
+const NON_SMOOTH: &[&str] =
+    &["abs", "min", "max", "floor", "ceil", "round", "trunc", "fract", "signum", "clamp"];
+
+struct Lower<'a> {
+    cx: &'a Ctxt,
+    g: Graph,
+    syms: HashMap<String, Sym>,
+    /// Loop variables in scope, innermost last.
+    scope: Vec<(String, i64)>,
+    states: Vec<String>,
+    controls: Vec<String>,
+    params: Vec<String>,
+    state_spans: Vec<Span>,
+}
+
+/// Lowers one problem. Returns `None` only if the declarations are too broken to size it.
+pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
+    let mut l = Lower {
+        cx,
+        g: Graph::new(),
+        syms: HashMap::new(),
+        scope: Vec::new(),
+        states: Vec::new(),
+        controls: Vec::new(),
+        params: Vec::new(),
+        state_spans: Vec::new(),
+    };
+    // Declarations first, so that sections may come in any order.
+    for item in &def.items {
+        match item {
+            Item::Const { name, value } => l.declare_const(name, value),
+            Item::Vars(decl) => l.declare_vars(decl),
+            _ => {}
+        }
+    }
+    if l.states.is_empty() {
+        cx.error(&def.name, format!("problem `{}` declares no states: add `states [ … ];`", def.name));
+    }
+    if l.controls.is_empty() {
+        cx.error(
+            &def.name,
+            format!("problem `{}` declares no controls: add `controls [ … ];`", def.name),
+        );
+    }
+
+    let mut horizon = None;
+    let mut dt = None;
+    let mut integrator: Option<(Method, usize)> = None;
+    let mut ode: Vec<Option<Id>> = vec![None; l.states.len()];
+    let mut seen_dynamics = false;
+    let zero = l.g.constant(0.0);
+    let mut stage_cost = zero;
+    let mut terminal_cost = zero;
+    let mut constraints = Vec::new();
+    let mut terminal_constraints = Vec::new();
+    for item in &def.items {
+        match item {
+            Item::Const { .. } | Item::Vars(_) => {}
+            Item::Horizon { kw, value } => {
+                if horizon.is_some() {
+                    cx.error_at(*kw, "`horizon` is given twice");
+                }
+                if let Some(n) = l.int(value) {
+                    if n < 1 {
+                        cx.error(value, format!("the horizon must be at least 1, found {n}"));
+                    } else if n > 100_000 {
+                        cx.error(value, format!("a horizon of {n} steps is not supported"));
+                    } else {
+                        horizon = Some(n as usize);
+                    }
+                }
+            }
+            Item::Dt { kw, value } => {
+                if dt.is_some() {
+                    cx.error_at(*kw, "`dt` is given twice");
+                }
+                if let Some(v) = l.constant(value) {
+                    if v > 0.0 && v.is_finite() {
+                        dt = Some(v);
+                    } else {
+                        cx.error(value, format!("`dt` must be positive, found {v}"));
+                    }
+                }
+            }
+            Item::Integrator { kw, method, steps } => {
+                if integrator.is_some() {
+                    cx.error_at(*kw, "`integrator` is given twice");
+                }
+                let m = match method.to_string().as_str() {
+                    "rk4" => Some(Method::Rk4),
+                    "euler" => Some(Method::Euler),
+                    other => {
+                        cx.error(
+                            method,
+                            format!("unknown integrator `{other}`; expected `rk4` or `euler`"),
+                        );
+                        None
+                    }
+                };
+                let s = match steps {
+                    None => Some(1),
+                    Some(e) => match l.int(e) {
+                        Some(s) if (1..=1000).contains(&s) => Some(s as usize),
+                        Some(s) => {
+                            cx.error(e, format!("`steps` must be between 1 and 1000, found {s}"));
+                            None
+                        }
+                        None => None,
+                    },
+                };
+                if let (Some(m), Some(s)) = (m, s) {
+                    integrator = Some((m, s));
+                }
+            }
+            Item::Dynamics { kw, body } => {
+                if seen_dynamics {
+                    cx.error_at(*kw, "`dynamics` is given twice; put every equation in one block");
+                }
+                seen_dynamics = true;
+                l.walk(body, &mut |l, stmt| l.dynamics_stmt(stmt, &mut ode));
+            }
+            Item::Minimize { body, .. } => {
+                l.walk(body, &mut |l, stmt| l.cost_stmt(stmt, &mut stage_cost, &mut terminal_cost));
+            }
+            Item::SubjectTo { body, .. } => {
+                l.walk(body, &mut |l, stmt| {
+                    if let Some(c) = l.constraint_stmt(stmt, false) {
+                        constraints.push(c);
+                    }
+                });
+            }
+            Item::TerminalConstraints { body, .. } => {
+                l.walk(body, &mut |l, stmt| {
+                    if let Some(c) = l.constraint_stmt(stmt, true) {
+                        terminal_constraints.push(c);
+                    }
+                });
+            }
+        }
+    }
+    if horizon.is_none() && !def.items.iter().any(|i| matches!(i, Item::Horizon { .. })) {
+        cx.error(&def.name, format!("problem `{}` has no `horizon N;`", def.name));
+    }
+    if dt.is_none() && !def.items.iter().any(|i| matches!(i, Item::Dt { .. })) {
+        cx.error(&def.name, format!("problem `{}` has no `dt seconds;`", def.name));
+    }
+    if !seen_dynamics {
+        cx.error(&def.name, format!("problem `{}` has no `dynamics {{ … }}` block", def.name));
+    } else {
+        for (i, d) in ode.iter().enumerate() {
+            if d.is_none() {
+                let name = &l.states[i];
+                cx.error_at(
+                    l.state_spans[i],
+                    format!("state `{name}` has no dynamics: add `dot({name}) = …;` to `dynamics`"),
+                );
+            }
+        }
+    }
+    let (method, steps) = integrator.unwrap_or((Method::Rk4, 1));
+    Model {
+        docs: def.docs.clone(),
+        vis: def.vis.clone(),
+        name: def.name.clone(),
+        ode: ode.into_iter().map(|d| d.unwrap_or(zero)).collect(),
+        graph: l.g,
+        states: l.states,
+        controls: l.controls,
+        params: l.params,
+        horizon: horizon.unwrap_or(1),
+        dt: dt.unwrap_or(1.0),
+        method,
+        steps,
+        stage_cost,
+        terminal_cost,
+        constraints,
+        terminal_constraints,
+    }
+}
+
+impl Lower<'_> {
+    fn known(&self, name: &str) -> bool {
+        self.syms.contains_key(name) || self.scope.iter().any(|(n, _)| n == name)
+    }
+
+    fn declare_const(&mut self, name: &Ident, value: &Expr) {
+        let key = name.to_string();
+        if self.known(&key) {
+            self.cx.error(name, format!("`{key}` is declared twice"));
+            return;
+        }
+        let int = self.int_quiet(value);
+        let value = match int {
+            Some(i) => i as f64,
+            None => match self.constant(value) {
+                Some(v) => v,
+                None => return,
+            },
+        };
+        self.syms.insert(key, Sym::Const { value, int });
+    }
+
+    fn declare_vars(&mut self, decl: &VarDecl) {
+        let family = match &decl.count {
+            None => None,
+            Some(e) => match self.int(e) {
+                Some(k) if (1..=10_000).contains(&k) => Some(k as usize),
+                Some(k) => {
+                    self.cx.error(e, format!("a family needs at least one member, found {k}"));
+                    Some(1)
+                }
+                None => Some(1),
+            },
+        };
+        let list = match decl.kind {
+            VarKind::State => &self.states,
+            VarKind::Control => &self.controls,
+            VarKind::Param => &self.params,
+        };
+        let base = list.len();
+        let stride = decl.names.len();
+        let mut fresh = Vec::new();
+        for (j, name) in decl.names.iter().enumerate() {
+            let key = name.to_string();
+            if self.known(&key) || fresh.contains(&key) {
+                self.cx.error(name, format!("`{key}` is declared twice"));
+                continue;
+            }
+            if key == "dot" || key == "stage" || key == "terminal" {
+                self.cx.error(name, format!("`{key}` is a keyword of `ocp!` and cannot name a variable"));
+                continue;
+            }
+            fresh.push(key.clone());
+            self.syms.insert(
+                key,
+                Sym::Var { kind: decl.kind, first: base + j, stride, family },
+            );
+        }
+        let members = family.unwrap_or(1);
+        for i in 0..members {
+            for name in &decl.names {
+                let label = match family {
+                    Some(_) => format!("{name}[{i}]"),
+                    None => name.to_string(),
+                };
+                match decl.kind {
+                    VarKind::State => {
+                        self.states.push(label);
+                        self.state_spans.push(name.span());
+                    }
+                    VarKind::Control => self.controls.push(label),
+                    VarKind::Param => self.params.push(label),
+                }
+            }
+        }
+    }
+
+    /// Unrolls `for` loops and hands every plain statement to `f`.
+    fn walk(&mut self, body: &Body, f: &mut dyn FnMut(&mut Self, &Stmt)) {
+        for stmt in &body.stmts {
+            match stmt {
+                Stmt::For { vars, body } => self.unroll(vars, body, f),
+                _ => f(self, stmt),
+            }
+        }
+    }
+
+    fn unroll(&mut self, vars: &[ForVar], body: &Body, f: &mut dyn FnMut(&mut Self, &Stmt)) {
+        let Some((first, rest)) = vars.split_first() else {
+            self.walk(body, f);
+            return;
+        };
+        let key = first.name.to_string();
+        if self.syms.contains_key(&key) {
+            self.cx.error(
+                &first.name,
+                format!("loop variable `{key}` shadows a declared name; pick another"),
+            );
+            return;
+        }
+        let Some((lo, hi)) = self.int_range(&first.range) else { return };
+        if hi - lo > 100_000 {
+            self.cx.error(&first.range, "this loop is too long to unroll");
+            return;
+        }
+        for i in lo..hi {
+            self.scope.push((key.clone(), i));
+            self.unroll(rest, body, f);
+            self.scope.pop();
+        }
+    }
+
+    /// `lo..hi` or `lo..=hi` as a half-open integer range.
+    fn int_range(&mut self, e: &Expr) -> Option<(i64, i64)> {
+        let Expr::Range(r) = e else {
+            self.cx.error(e, "expected a range such as `0..K` or `(i + 1)..K`");
+            return None;
+        };
+        let (Some(start), Some(end)) = (&r.start, &r.end) else {
+            self.cx.error(e, "a loop range needs both ends, such as `0..K`");
+            return None;
+        };
+        let lo = self.int(start);
+        let hi = self.int(end);
+        let (lo, hi) = (lo?, hi?);
+        let hi = match r.limits {
+            RangeLimits::HalfOpen(_) => hi,
+            RangeLimits::Closed(_) => hi + 1,
+        };
+        Some((lo, hi.max(lo)))
+    }
+
+    /// Evaluates a compile-time integer, recording an error if it is not one.
+    fn int(&mut self, e: &Expr) -> Option<i64> {
+        match self.int_expr(e) {
+            Ok(v) => Some(v),
+            Err(err) => {
+                self.cx.push(err);
+                None
+            }
+        }
+    }
+
+    fn int_quiet(&mut self, e: &Expr) -> Option<i64> {
+        self.int_expr(e).ok()
+    }
+
+    fn int_expr(&self, e: &Expr) -> syn::Result<i64> {
+        let err = |msg: String| Err(syn::Error::new_spanned(e, msg));
+        match e {
+            Expr::Lit(ExprLit { lit: Lit::Int(i), .. }) => {
+                i.base10_parse::<i64>().or_else(|_| err("integer literal out of range".into()))
+            }
+            Expr::Paren(p) => self.int_expr(&p.expr),
+            Expr::Group(g) => self.int_expr(&g.expr),
+            Expr::Unary(u) if matches!(u.op, UnOp::Neg(_)) => Ok(-self.int_expr(&u.expr)?),
+            Expr::Binary(b) => {
+                let x = self.int_expr(&b.left)?;
+                let y = self.int_expr(&b.right)?;
+                let v = match b.op {
+                    BinOp::Add(_) => x.checked_add(y),
+                    BinOp::Sub(_) => x.checked_sub(y),
+                    BinOp::Mul(_) => x.checked_mul(y),
+                    BinOp::Div(_) => x.checked_div(y),
+                    BinOp::Rem(_) => x.checked_rem(y),
+                    _ => return err("expected integer arithmetic (`+ - * / %`)".into()),
+                };
+                v.map_or_else(|| err("integer overflow or division by zero".into()), Ok)
+            }
+            Expr::Path(p) => {
+                let Some(id) = p.path.get_ident() else {
+                    return err("expected an integer".into());
+                };
+                let name = id.to_string();
+                if let Some((_, v)) = self.scope.iter().rev().find(|(n, _)| *n == name) {
+                    return Ok(*v);
+                }
+                match self.syms.get(&name) {
+                    Some(Sym::Const { int: Some(v), .. }) => Ok(*v),
+                    Some(Sym::Const { .. }) => {
+                        err(format!("`{name}` is not an integer constant"))
+                    }
+                    Some(Sym::Var { kind, .. }) => err(format!(
+                        "expected a compile-time integer, found the {} `{name}`",
+                        kind.noun()
+                    )),
+                    None => err(self.unknown(&name)),
+                }
+            }
+            _ => err("expected a compile-time integer: a literal, an integer `const` or a loop variable".into()),
+        }
+    }
+
+    fn unknown(&self, name: &str) -> String {
+        let candidates = self
+            .syms
+            .keys()
+            .map(String::as_str)
+            .chain(self.scope.iter().map(|(n, _)| n.as_str()));
+        let best = candidates
+            .map(|c| (strsim::levenshtein(c, name), c))
+            .filter(|(d, c)| *d <= 2.max(name.len() / 3) && *d < c.len().max(name.len()))
+            .min();
+        match best {
+            Some((_, c)) => format!("unknown name `{name}`; did you mean `{c}`?"),
+            None => format!("unknown name `{name}`"),
+        }
+    }
+
+    /// A compile-time float constant.
+    fn constant(&mut self, e: &Expr) -> Option<f64> {
+        let before = self.cx.count();
+        let id = self.expr(e, CONST);
+        if self.cx.count() != before {
+            return None;
+        }
+        match self.g.as_const(id) {
+            Some(v) => Some(v),
+            None => {
+                self.cx.error(e, "expected a compile-time constant with a finite value");
+                None
+            }
+        }
+    }
+
+    /// Lowers an expression into the graph. Errors are recorded and yield a zero node.
+    fn expr(&mut self, e: &Expr, role: Role) -> Id {
+        match self.try_expr(e, role) {
+            Ok(id) => id,
+            Err(err) => {
+                self.cx.push(err);
+                self.g.constant(0.0)
+            }
+        }
+    }
+
+    fn try_expr(&mut self, e: &Expr, role: Role) -> syn::Result<Id> {
+        match e {
+            Expr::Lit(ExprLit { lit, .. }) => {
+                let v = match lit {
+                    Lit::Float(f) => f.base10_parse::<f64>()?,
+                    Lit::Int(i) => i.base10_parse::<f64>()?,
+                    _ => return Err(syn::Error::new_spanned(lit, "expected a number")),
+                };
+                Ok(self.g.constant(v))
+            }
+            Expr::Paren(p) => self.try_expr(&p.expr, role),
+            Expr::Group(g) => self.try_expr(&g.expr, role),
+            Expr::Unary(u) => match u.op {
+                UnOp::Neg(_) => {
+                    let a = self.try_expr(&u.expr, role)?;
+                    Ok(self.g.neg(a))
+                }
+                _ => Err(syn::Error::new_spanned(u.op, "only unary `-` is supported")),
+            },
+            Expr::Binary(b) => {
+                let op = match b.op {
+                    BinOp::Add(_) | BinOp::Sub(_) | BinOp::Mul(_) | BinOp::Div(_) => b.op,
+                    BinOp::Ge(_) | BinOp::Le(_) | BinOp::Gt(_) | BinOp::Lt(_) | BinOp::Eq(_) => {
+                        return Err(syn::Error::new_spanned(
+                            b.op,
+                            "a comparison is only allowed as a whole constraint in `subject_to`",
+                        ));
+                    }
+                    _ => {
+                        return Err(syn::Error::new_spanned(
+                            b.op,
+                            format!("unsupported operator `{}`; expected `+`, `-`, `*` or `/`", b.op.to_token_stream()),
+                        ));
+                    }
+                };
+                // Record errors on both sides before giving up.
+                let l = self.try_expr(&b.left, role);
+                let r = self.try_expr(&b.right, role);
+                let (l, r) = match (l, r) {
+                    (Ok(l), Ok(r)) => (l, r),
+                    (Err(mut a), Err(b)) => {
+                        a.combine(b);
+                        return Err(a);
+                    }
+                    (Err(a), _) | (_, Err(a)) => return Err(a),
+                };
+                Ok(match op {
+                    BinOp::Add(_) => self.g.add(l, r),
+                    BinOp::Sub(_) => self.g.sub(l, r),
+                    BinOp::Mul(_) => self.g.mul(l, r),
+                    _ => self.g.div(l, r),
+                })
+            }
+            Expr::Path(p) => {
+                let Some(ident) = p.path.get_ident() else {
+                    return Err(syn::Error::new_spanned(p, "expected a name"));
+                };
+                self.name(ident, None, role, e)
+            }
+            Expr::Index(ix) => {
+                let Expr::Path(p) = &*ix.expr else {
+                    return Err(syn::Error::new_spanned(&ix.expr, "only declared families can be indexed"));
+                };
+                let Some(ident) = p.path.get_ident() else {
+                    return Err(syn::Error::new_spanned(p, "expected a name"));
+                };
+                let i = self.int_expr(&ix.index)?;
+                self.name(ident, Some((i, &ix.index)), role, e)
+            }
+            Expr::Call(c) => {
+                let Expr::Path(p) = &*c.func else {
+                    return Err(syn::Error::new_spanned(&c.func, "expected a function name"));
+                };
+                let Some(ident) = p.path.get_ident() else {
+                    return Err(syn::Error::new_spanned(p, "expected a function name"));
+                };
+                let args: Vec<&Expr> = c.args.iter().collect();
+                self.call(ident, &args, role, c.paren_token.span.join())
+            }
+            Expr::MethodCall(m) => {
+                if let Some(t) = &m.turbofish {
+                    return Err(syn::Error::new_spanned(t, "type arguments are not supported"));
+                }
+                let mut args: Vec<&Expr> = vec![&m.receiver];
+                args.extend(m.args.iter());
+                self.call(&m.method, &args, role, m.paren_token.span.join())
+            }
+            _ => Err(syn::Error::new_spanned(
+                e,
+                "unsupported expression in `ocp!`: expected a number, a name, `+ - * /` or a function call",
+            )),
+        }
+    }
+
+    fn name(&mut self, ident: &Ident, index: Option<(i64, &Expr)>, role: Role, whole: &Expr) -> syn::Result<Id> {
+        let name = ident.to_string();
+        if let Some((_, v)) = self.scope.iter().rev().find(|(n, _)| *n == name) {
+            if index.is_some() {
+                return Err(syn::Error::new_spanned(whole, format!("loop variable `{name}` cannot be indexed")));
+            }
+            return Ok(self.g.constant(*v as f64));
+        }
+        let sym = match self.syms.get(&name) {
+            Some(s) => *s,
+            None => return Err(syn::Error::new_spanned(ident, self.unknown(&name))),
+        };
+        match sym {
+            Sym::Const { value, .. } => {
+                if index.is_some() {
+                    return Err(syn::Error::new_spanned(whole, format!("constant `{name}` cannot be indexed")));
+                }
+                Ok(self.g.constant(value))
+            }
+            Sym::Var { kind, first, stride, family } => {
+                let slot = match (family, index) {
+                    (None, None) => first,
+                    (None, Some(_)) => {
+                        return Err(syn::Error::new_spanned(
+                            whole,
+                            format!("`{name}` is a single {}, not a family; it cannot be indexed", kind.noun()),
+                        ));
+                    }
+                    (Some(k), None) => {
+                        return Err(syn::Error::new_spanned(
+                            ident,
+                            format!("`{name}` is a family of {k} {}s; index it, as in `{name}[i]`", kind.noun()),
+                        ));
+                    }
+                    (Some(k), Some((i, ix))) => {
+                        if i < 0 || i as usize >= k {
+                            return Err(syn::Error::new_spanned(
+                                ix,
+                                format!("index {i} is out of range for `{name}`, a family of {k} (indices 0..{k})"),
+                            ));
+                        }
+                        first + i as usize * stride
+                    }
+                };
+                let allowed = match kind {
+                    VarKind::State => role.states,
+                    VarKind::Control => role.controls,
+                    VarKind::Param => role.params,
+                };
+                if !allowed {
+                    let detail = match (kind, role.what) {
+                        (VarKind::Control, "a terminal term") => {
+                            "controls are not allowed in a terminal term (it is evaluated at x_N, where there is no control)".to_string()
+                        }
+                        (_, "a bound") => "a bound may use constants and params only".to_string(),
+                        (_, what) => format!("{what} cannot use a {}", kind.noun()),
+                    };
+                    return Err(syn::Error::new_spanned(
+                        whole,
+                        format!("{detail}: `{}` is a {}", whole.to_token_stream().to_string().replace(' ', ""), kind.noun()),
+                    ));
+                }
+                let var = match kind {
+                    VarKind::State => Var::X(slot),
+                    VarKind::Control => Var::U(slot),
+                    VarKind::Param => Var::P(slot),
+                };
+                Ok(self.g.var(var))
+            }
+        }
+    }
+
+    fn call(&mut self, ident: &Ident, args: &[&Expr], role: Role, paren: Span) -> syn::Result<Id> {
+        let name = ident.to_string();
+        if NON_SMOOTH.contains(&name.as_str()) {
+            return Err(syn::Error::new_spanned(
+                ident,
+                format!(
+                    "`{name}` is not smooth, so the exact derivatives the solver needs do not exist everywhere; use a smooth expression instead (for `abs(e)`, for example, `sqrt(sq(e) + eps)`)"
+                ),
+            ));
+        }
+        let Some(&(_, arity)) = FUNCTIONS.iter().find(|(n, _)| *n == name) else {
+            let list: Vec<&str> = FUNCTIONS.iter().map(|(n, _)| *n).collect();
+            return Err(syn::Error::new_spanned(
+                ident,
+                format!("unknown function `{name}`; expected one of {}", list.join(", ")),
+            ));
+        };
+        if args.len() != arity {
+            let s = if arity == 1 { "" } else { "s" };
+            return Err(syn::Error::new(
+                paren,
+                format!("`{name}` takes {arity} argument{s}, found {}", args.len()),
+            ));
+        }
+        if name == "powi" {
+            let a = self.try_expr(args[0], role)?;
+            let n = self.int_expr(args[1])?;
+            let n = i32::try_from(n).map_err(|_| syn::Error::new_spanned(args[1], "exponent out of range"))?;
+            return Ok(self.g.powi(a, n));
+        }
+        let mut ids = Vec::with_capacity(args.len());
+        let mut err: Option<syn::Error> = None;
+        for a in args {
+            match self.try_expr(a, role) {
+                Ok(id) => ids.push(id),
+                Err(e) => match &mut err {
+                    Some(first) => first.combine(e),
+                    None => err = Some(e),
+                },
+            }
+        }
+        if let Some(e) = err {
+            return Err(e);
+        }
+        Ok(match name.as_str() {
+            "sq" => self.g.powi(ids[0], 2),
+            "powf" => self.g.powf(ids[0], ids[1]),
+            "atan2" => self.g.f2(F2::Atan2, ids[0], ids[1]),
+            "hypot" => self.g.f2(F2::Hypot, ids[0], ids[1]),
+            other => {
+                let f = match other {
+                    "sin" => F1::Sin,
+                    "cos" => F1::Cos,
+                    "tan" => F1::Tan,
+                    "asin" => F1::Asin,
+                    "acos" => F1::Acos,
+                    "atan" => F1::Atan,
+                    "sinh" => F1::Sinh,
+                    "cosh" => F1::Cosh,
+                    "tanh" => F1::Tanh,
+                    "exp" => F1::Exp,
+                    "ln" => F1::Ln,
+                    _ => F1::Sqrt,
+                };
+                self.g.f1(f, ids[0])
+            }
+        })
+    }
+
+    fn dynamics_stmt(&mut self, stmt: &Stmt, ode: &mut [Option<Id>]) {
+        let Stmt::Expr(Expr::Assign(a)) = stmt else {
+            self.cx.error(stmt_tokens(stmt), "expected `dot(state) = expression;`");
+            return;
+        };
+        let Expr::Call(call) = &*a.left else {
+            self.cx.error(&a.left, "expected `dot(state)` on the left of `=`");
+            return;
+        };
+        let is_dot = matches!(&*call.func, Expr::Path(p) if p.path.is_ident("dot"));
+        if !is_dot || call.args.len() != 1 {
+            self.cx.error(&a.left, "expected `dot(state)` on the left of `=`");
+            return;
+        }
+        let target = &call.args[0];
+        let rhs = self.expr(&a.right, FREE);
+        let slot = match self.try_expr(target, FREE) {
+            Ok(id) => match self.g.node(id) {
+                crate::graph::Node::Var(Var::X(i)) => i,
+                crate::graph::Node::Var(v) => {
+                    let noun = match v {
+                        Var::U(_) => "control",
+                        _ => "param",
+                    };
+                    self.cx.error(target, format!("`dot(…)` takes a state, but `{}` is a {noun}", target.to_token_stream()));
+                    return;
+                }
+                _ => {
+                    self.cx.error(target, "`dot(…)` takes a state");
+                    return;
+                }
+            },
+            Err(e) => {
+                self.cx.push(e);
+                return;
+            }
+        };
+        if ode[slot].is_some() {
+            self.cx.error(
+                &a.left,
+                format!("state `{}` has two `dot` equations; give each state exactly one", self.states[slot]),
+            );
+            return;
+        }
+        ode[slot] = Some(rhs);
+    }
+
+    fn cost_stmt(&mut self, stmt: &Stmt, stage: &mut Id, terminal: &mut Id) {
+        let Stmt::Expr(Expr::Binary(b)) = stmt else {
+            self.cx.error(stmt_tokens(stmt), "expected `stage += expression;` or `terminal += expression;`");
+            return;
+        };
+        let target = match (&b.op, &*b.left) {
+            (BinOp::AddAssign(_), Expr::Path(p)) if p.path.is_ident("stage") => 0,
+            (BinOp::AddAssign(_), Expr::Path(p)) if p.path.is_ident("terminal") => 1,
+            _ => {
+                self.cx.error(stmt_tokens(stmt), "expected `stage += expression;` or `terminal += expression;`");
+                return;
+            }
+        };
+        if target == 0 {
+            let e = self.expr(&b.right, FREE);
+            *stage = self.g.add(*stage, e);
+        } else {
+            let e = self.expr(&b.right, TERMINAL);
+            *terminal = self.g.add(*terminal, e);
+        }
+    }
+
+    fn constraint_stmt(&mut self, stmt: &Stmt, terminal: bool) -> Option<Constraint> {
+        let role = if terminal { TERMINAL } else { FREE };
+        let inf = self.g.constant(f64::INFINITY);
+        let ninf = self.g.constant(f64::NEG_INFINITY);
+        let (g, lo, hi, span_expr): (Id, Id, Id, &Expr) = match stmt {
+            Stmt::In { expr, range } => {
+                let g = self.expr(expr, role);
+                let Expr::Range(r) = range else {
+                    self.cx.error(range, "expected an inclusive range `lo..=hi`");
+                    return None;
+                };
+                if matches!(r.limits, RangeLimits::HalfOpen(_)) && r.end.is_some() {
+                    self.cx.error(range, "use an inclusive range `lo..=hi`: bounds are closed");
+                    return None;
+                }
+                let lo = r.start.as_ref().map_or(ninf, |e| self.expr(e, BOUND));
+                let hi = r.end.as_ref().map_or(inf, |e| self.expr(e, BOUND));
+                (g, lo, hi, expr)
+            }
+            Stmt::Expr(Expr::Binary(b)) if matches!(b.op, BinOp::Ge(_) | BinOp::Le(_) | BinOp::Eq(_)) => {
+                let l = self.expr(&b.left, role);
+                let r = self.expr(&b.right, role);
+                let decision = |g: &Graph, id: Id| g.depends_on(id, &|v| !matches!(v, Var::P(_)));
+                let (g, b_id, flip) = if !decision(&self.g, r) {
+                    (l, r, false)
+                } else if !decision(&self.g, l) {
+                    (r, l, true)
+                } else {
+                    let zero = self.g.constant(0.0);
+                    (self.g.sub(l, r), zero, false)
+                };
+                let (lo, hi) = match (&b.op, flip) {
+                    (BinOp::Eq(_), _) => (b_id, b_id),
+                    (BinOp::Ge(_), false) | (BinOp::Le(_), true) => (b_id, inf),
+                    _ => (ninf, b_id),
+                };
+                (g, lo, hi, &b.left)
+            }
+            Stmt::Expr(Expr::Binary(b)) if matches!(b.op, BinOp::Gt(_) | BinOp::Lt(_)) => {
+                self.cx.error(b.op, "strict inequalities are not supported; use `>=` or `<=`");
+                return None;
+            }
+            _ => {
+                self.cx.error(stmt_tokens(stmt), "expected a constraint: `e in lo..=hi;`, `e >= b;`, `e <= b;` or `e == b;`");
+                return None;
+            }
+        };
+        let has_x = self.g.depends_on(g, &|v| matches!(v, Var::X(_)));
+        let has_u = self.g.depends_on(g, &|v| matches!(v, Var::U(_)));
+        let kind = match (has_x, has_u) {
+            (true, true) => Kind::Mixed,
+            (true, false) => Kind::State,
+            (false, true) => Kind::Control,
+            (false, false) => {
+                self.cx.error(span_expr, "this constraint depends on no state and no control");
+                return None;
+            }
+        };
+        Some(Constraint { g, lo, hi, kind })
+    }
+}
+
+fn stmt_tokens(stmt: &Stmt) -> proc_macro2::TokenStream {
+    match stmt {
+        Stmt::Expr(e) => e.to_token_stream(),
+        Stmt::In { expr, range } => {
+            let mut t = expr.to_token_stream();
+            range.to_tokens(&mut t);
+            t
+        }
+        Stmt::For { vars, .. } => vars
+            .first()
+            .map(|v| v.name.to_token_stream())
+            .unwrap_or_default(),
+    }
+}

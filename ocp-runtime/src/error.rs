@@ -1,0 +1,64 @@
+//! Errors: bad input and failures the caller must handle. Non-convergence is a status, not an
+//! error (see `SolveStatus`).
+
+
+/// What went wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// An option is out of its range.
+    #[error("invalid option `{field}`: {reason}")]
+    InvalidOption {
+        /// The field of `SqpOptions`.
+        field: &'static str,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
+    /// A slice has the wrong length.
+    #[error("`{what}` has length {found}, expected {expected}")]
+    WrongLength {
+        /// Which input.
+        what: &'static str,
+        /// The length the problem needs.
+        expected: usize,
+        /// The length given.
+        found: usize,
+    },
+    /// A stage index is past the horizon.
+    #[error("stage {stage} is out of range for `{what}` (0..={last})")]
+    StageOutOfRange {
+        /// Which input.
+        what: &'static str,
+        /// The stage given.
+        stage: usize,
+        /// The last valid stage.
+        last: usize,
+    },
+    /// An input holds NaN or an infinity.
+    #[error("`{what}` holds a non-finite value at index {index}")]
+    NonFinite {
+        /// Which input.
+        what: &'static str,
+        /// Where.
+        index: usize,
+    },
+    /// The model produced a non-finite value at the current iterate.
+    #[error("the model evaluated to a non-finite value in `{what}` at stage {stage}")]
+    ModelNonFinite {
+        /// Which function.
+        what: &'static str,
+        /// Where.
+        stage: usize,
+    },
+    /// The QP subproblem failed.
+    #[error("QP subproblem failed at SQP iteration {iteration}: {message}")]
+    Qp {
+        /// SQP iteration.
+        iteration: usize,
+        /// The QP solver's message.
+        message: String,
+    },
+    /// `rti_feedback` was called without a prepared QP.
+    #[error("`rti_feedback` needs a QP prepared by `rti_prepare`")]
+    NotPrepared,
+}

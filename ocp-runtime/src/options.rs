@@ -1,0 +1,83 @@
+//! Solver options.
+
+use crate::error::Error;
+
+/// Which QP backend solves the SQP subproblems.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum QpBackend {
+    /// The native dense solver on the condensed QP (the default).
+    #[default]
+    Dense,
+    /// Clarabel on the sparse uncondensed QP: the reference.
+    Clarabel,
+}
+
+/// Options of the SQP solver: a plain struct, checked when the solver is made.
+///
+/// ```
+/// use ocp_runtime::SqpOptions;
+/// let o = SqpOptions { tol: 1e-8, ..Default::default() };
+/// assert!(o.validate().is_ok());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SqpOptions {
+    /// KKT tolerance: stationarity, primal feasibility and complementarity (default 1e-6).
+    pub tol: f64,
+    /// Maximum number of SQP iterations of `solve` (default 100).
+    pub max_iter: usize,
+    /// QP backend (default: the native dense solver).
+    pub qp: QpBackend,
+    /// Smallest eigenvalue kept when a stage Hessian block is regularised (default 1e-8).
+    pub regularization: f64,
+    /// Armijo constant of the line search (default 1e-4).
+    pub armijo: f64,
+    /// Step shrink factor of the line search (default 0.5).
+    pub backtrack: f64,
+    /// Smallest step length before the line search gives up and takes it (default 1e-8).
+    pub min_step: f64,
+    /// Maximum number of active-set changes of one dense QP (default 0: ten times the size).
+    pub qp_max_iter: usize,
+}
+
+impl Default for SqpOptions {
+    fn default() -> Self {
+        Self {
+            tol: 1e-6,
+            max_iter: 100,
+            qp: QpBackend::Dense,
+            regularization: 1e-8,
+            armijo: 1e-4,
+            backtrack: 0.5,
+            min_step: 1e-8,
+            qp_max_iter: 0,
+        }
+    }
+}
+
+impl SqpOptions {
+    /// Checks every field; the solver calls this when it is made.
+    pub fn validate(&self) -> Result<(), Error> {
+        let bad = |field: &'static str, reason: &'static str| {
+            Err(Error::InvalidOption { field, reason })
+        };
+        if !(self.tol.is_finite() && self.tol > 0.0) {
+            return bad("tol", "must be positive and finite");
+        }
+        if self.max_iter == 0 {
+            return bad("max_iter", "must be at least 1");
+        }
+        if !(self.regularization.is_finite() && self.regularization > 0.0) {
+            return bad("regularization", "must be positive and finite");
+        }
+        if !(self.armijo > 0.0 && self.armijo < 0.5) {
+            return bad("armijo", "must lie in (0, 0.5)");
+        }
+        if !(self.backtrack > 0.0 && self.backtrack < 1.0) {
+            return bad("backtrack", "must lie in (0, 1)");
+        }
+        if !(self.min_step > 0.0 && self.min_step < 1.0) {
+            return bad("min_step", "must lie in (0, 1)");
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,164 @@
+//! The trait that `ocp!` implements for every declared problem.
+//!
+//! All stage functions work on fixed-size nalgebra types, so the solver is monomorphised for the
+//! problem's dimensions and every small block product is unrolled by the compiler.
+#![allow(non_snake_case)]
+
+use nalgebra::{SMatrix, SVector};
+
+/// Where a path constraint of `subject_to` holds along the horizon.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ConstraintKind {
+    /// Depends on controls only: holds for k = 0..N-1.
+    Control,
+    /// Depends on states (and params) only: holds for k = 1..N (x_0 is fixed).
+    State,
+    /// Depends on states and controls: holds for k = 0..N-1.
+    Mixed,
+}
+
+impl ConstraintKind {
+    /// Whether a constraint of this kind holds at stage `k` of a horizon of `n` steps.
+    pub const fn holds_at(self, k: usize, n: usize) -> bool {
+        match self {
+            Self::Control | Self::Mixed => k < n,
+            Self::State => k >= 1 && k <= n,
+        }
+    }
+}
+
+/// A constraint that is a plain bound on one decision variable (`v in lo..=hi` with `v` a control
+/// or a state), which the QP treats as a simple bound rather than a general row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SimpleBound {
+    /// Not a simple bound: a general constraint row.
+    No,
+    /// Bound on state component `i`.
+    State(usize),
+    /// Bound on control component `i`.
+    Control(usize),
+}
+
+/// A nonlinear optimal control problem in the form the solver consumes:
+///
+/// ```text
+/// minimise    sum_{k<N} l(x_k, u_k, p_k) + m(x_N, p_N)
+/// subject to  x_{k+1} = F(x_k, u_k, p_k)                  k = 0..N-1
+///             lo(p_k) <= g(x_k, u_k, p_k) <= hi(p_k)      per row, at the stages of its kind
+///             lo_N(p_N) <= g_N(x_N, p_N) <= hi_N(p_N)
+/// ```
+///
+/// `NX`, `NU`, `NP` are the numbers of states, controls and params, `NC` the number of path
+/// constraint rows and `NT` the number of terminal constraint rows. One-sided bounds are
+/// `f64::INFINITY` / `f64::NEG_INFINITY`. Implemented by `ocp!`; implement it by hand only for
+/// tests.
+pub trait Problem<
+    const NX: usize,
+    const NU: usize,
+    const NP: usize,
+    const NC: usize,
+    const NT: usize,
+>
+{
+    /// Number of shooting intervals.
+    const N: usize;
+    /// Length of one interval in seconds.
+    const DT: f64;
+    /// Names of the states, in layout order (`x[1]` for family members).
+    const STATE_NAMES: [&'static str; NX];
+    /// Names of the controls, in layout order.
+    const CONTROL_NAMES: [&'static str; NU];
+    /// Names of the params, in layout order.
+    const PARAM_NAMES: [&'static str; NP];
+    /// Where each path constraint row holds.
+    const CONSTRAINT_KINDS: [ConstraintKind; NC];
+    /// Which path constraint rows are simple bounds on one variable.
+    const SIMPLE_BOUNDS: [SimpleBound; NC];
+    /// Which terminal constraint rows are simple bounds on one state.
+    const TERMINAL_SIMPLE_BOUNDS: [SimpleBound; NT];
+    /// Structural sparsity of `dF/dx`: `A_PATTERN[i][j]` is false when the entry is zero for
+    /// every input.
+    const A_PATTERN: [[bool; NX]; NX];
+    /// Structural sparsity of `dF/du`.
+    const B_PATTERN: [[bool; NU]; NX];
+    /// Structural sparsity of `dg/dx`.
+    const CX_PATTERN: [[bool; NX]; NC];
+    /// Structural sparsity of `dg/du`.
+    const CU_PATTERN: [[bool; NU]; NC];
+    /// Whether the stage and terminal cost Hessians are constant (quadratic costs).
+    const CONSTANT_COST_HESSIAN: bool;
+
+    /// Discrete dynamics `F(x, u, p)` over one interval with the declared integrator.
+    fn dynamics(x: &SVector<f64, NX>, u: &SVector<f64, NU>, p: &SVector<f64, NP>) -> SVector<f64, NX>;
+
+    /// Discrete dynamics and their exact sensitivities `A = dF/dx`, `B = dF/du`.
+    fn dynamics_sens(
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+        next: &mut SVector<f64, NX>,
+        A: &mut SMatrix<f64, NX, NX>,
+        B: &mut SMatrix<f64, NX, NU>,
+    );
+
+    /// Stage cost `l(x, u, p)`.
+    fn stage_cost(x: &SVector<f64, NX>, u: &SVector<f64, NU>, p: &SVector<f64, NP>) -> f64;
+
+    /// Stage cost with its gradient; returns the cost.
+    fn stage_cost_grad(
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+        gx: &mut SVector<f64, NX>,
+        gu: &mut SVector<f64, NU>,
+    ) -> f64;
+
+    /// Exact stage cost Hessian blocks `Q = l_xx`, `S = l_ux`, `R = l_uu`.
+    fn stage_cost_hess(
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+        Q: &mut SMatrix<f64, NX, NX>,
+        S: &mut SMatrix<f64, NU, NX>,
+        R: &mut SMatrix<f64, NU, NU>,
+    );
+
+    /// Terminal cost `m(x, p)`.
+    fn terminal_cost(x: &SVector<f64, NX>, p: &SVector<f64, NP>) -> f64;
+
+    /// Terminal cost with its gradient; returns the cost.
+    fn terminal_cost_grad(x: &SVector<f64, NX>, p: &SVector<f64, NP>, gx: &mut SVector<f64, NX>) -> f64;
+
+    /// Exact terminal cost Hessian.
+    fn terminal_cost_hess(x: &SVector<f64, NX>, p: &SVector<f64, NP>, Q: &mut SMatrix<f64, NX, NX>);
+
+    /// Path constraint values `g(x, u, p)`.
+    fn constraints(x: &SVector<f64, NX>, u: &SVector<f64, NU>, p: &SVector<f64, NP>, g: &mut SVector<f64, NC>);
+
+    /// Path constraint values and Jacobians `Cx = dg/dx`, `Cu = dg/du`.
+    fn constraints_jac(
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+        g: &mut SVector<f64, NC>,
+        Cx: &mut SMatrix<f64, NC, NX>,
+        Cu: &mut SMatrix<f64, NC, NU>,
+    );
+
+    /// Path constraint bounds, which may depend on the params.
+    fn constraint_bounds(p: &SVector<f64, NP>, lo: &mut SVector<f64, NC>, hi: &mut SVector<f64, NC>);
+
+    /// Terminal constraint values `g_N(x, p)`.
+    fn terminal_constraints(x: &SVector<f64, NX>, p: &SVector<f64, NP>, g: &mut SVector<f64, NT>);
+
+    /// Terminal constraint values and Jacobian.
+    fn terminal_constraints_jac(
+        x: &SVector<f64, NX>,
+        p: &SVector<f64, NP>,
+        g: &mut SVector<f64, NT>,
+        Cx: &mut SMatrix<f64, NT, NX>,
+    );
+
+    /// Terminal constraint bounds.
+    fn terminal_constraint_bounds(p: &SVector<f64, NP>, lo: &mut SVector<f64, NT>, hi: &mut SVector<f64, NT>);
+}

@@ -1,0 +1,2 @@
+//! Integration tests of generated models.
+mod design_example;
