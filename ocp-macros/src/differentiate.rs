@@ -27,7 +27,9 @@ pub struct Derived {
 /// `d outs_i / d vars_j` as rows.
 fn jacobian(g: &mut Graph, outs: &[Id], vars: &[Var]) -> Vec<Vec<Id>> {
     let cols: Vec<Vec<Id>> = vars.iter().map(|&v| g.derivatives(outs, v)).collect();
-    (0..outs.len()).map(|i| cols.iter().map(|c| c[i]).collect()).collect()
+    (0..outs.len())
+        .map(|i| cols.iter().map(|c| c[i]).collect())
+        .collect()
 }
 
 /// Differentiates the lowered model; `f` is the integrator map from `discretize`.
@@ -53,7 +55,21 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
     let cu = jacobian(g, &gs, &us);
     let ts: Vec<Id> = m.terminal_constraints.iter().map(|c| c.g).collect();
     let tx = jacobian(g, &ts, &xs);
-    Derived { f, a, b, lx, lu, lxx, lux, luu, mx, mxx, cx, cu, tx }
+    Derived {
+        f,
+        a,
+        b,
+        lx,
+        lu,
+        lxx,
+        lux,
+        luu,
+        mx,
+        mxx,
+        cx,
+        cu,
+        tx,
+    }
 }
 
 /// The Jacobian of a gradient, computed on the lower triangle and mirrored, so it is exactly

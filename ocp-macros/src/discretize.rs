@@ -25,7 +25,9 @@ pub fn discretize(
             Var::P(i) => p[i],
         };
         let mut memo = HashMap::new();
-        ode.iter().map(|&e| g.substitute(e, &map, &mut memo)).collect()
+        ode.iter()
+            .map(|&e| g.substitute(e, &map, &mut memo))
+            .collect()
     };
     for _ in 0..steps {
         x = match method {

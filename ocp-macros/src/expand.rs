@@ -11,12 +11,32 @@ use syn::parse::Parser;
 /// Expands the body of one `ocp! { … }` invocation.
 pub fn expand(input: TokenStream) -> TokenStream {
     let cx = Ctxt::new();
-    let parsed = (|stream: syn::parse::ParseStream| Input::parse(stream, &cx)).parse2(input);
-    let input = match parsed {
-        Ok(input) => input,
-        Err(err) => {
-            cx.push(err);
-            return cx.check().err().map(|e| e.to_compile_error()).unwrap_or_default();
+    let mut parsed = None;
+    let status = (|stream: syn::parse::ParseStream| {
+        parsed = Some(Input::parse(stream, &cx)?);
+        Ok(())
+    })
+    .parse2(input);
+    // `parse2` also fails when a nested group was left half-read, which happens only after an
+    // error that the parser has recorded and recovered from: the parsed input is then kept, so
+    // that its problems still expand (to stubs) and every error is reported once.
+    let input = match (parsed, status) {
+        (Some(input), Ok(())) => input,
+        (Some(input), Err(err)) => {
+            if cx.count() == 0 {
+                cx.push(err);
+            }
+            input
+        }
+        (None, status) => {
+            if let Err(err) = status {
+                cx.push(err);
+            }
+            return cx
+                .check()
+                .err()
+                .map(|e| e.to_compile_error())
+                .unwrap_or_default();
         }
     };
     let mut out = TokenStream::new();

@@ -13,5 +13,20 @@ syn::custom_keyword!(minimize);
 syn::custom_keyword!(subject_to);
 syn::custom_keyword!(terminal_constraints);
 
+/// The section keywords, for suggestions.
+pub const SECTION_NAMES: &[&str] = &[
+    "const",
+    "states",
+    "controls",
+    "params",
+    "horizon",
+    "dt",
+    "integrator",
+    "dynamics",
+    "minimize",
+    "subject_to",
+    "terminal_constraints",
+];
+
 /// The section keywords, for messages.
 pub const SECTIONS: &str = "`const`, `states`, `controls`, `params`, `horizon`, `dt`, `integrator`, `dynamics`, `minimize`, `subject_to` or `terminal_constraints`";

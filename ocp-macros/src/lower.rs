@@ -58,25 +58,70 @@ pub struct Model {
 /// What a name stands for.
 #[derive(Clone, Copy)]
 enum Sym {
-    Const { value: f64, int: Option<i64> },
-    Var { kind: VarKind, first: usize, stride: usize, family: Option<usize> },
+    Const {
+        value: f64,
+        int: Option<i64>,
+    },
+    Var {
+        kind: VarKind,
+        first: usize,
+        stride: usize,
+        family: Option<usize>,
+    },
 }
 
-/// Which variables an expression may use, and how to say so when it uses another.
+/// Which variables an expression may use, and how to say so when it uses another:
+/// "{what} cannot {verb} the {kind} `{name}`{why}".
 #[derive(Clone, Copy)]
 struct Role {
     states: bool,
     controls: bool,
     params: bool,
     what: &'static str,
+    verb: &'static str,
+    why: &'static str,
 }
 
-const FREE: Role = Role { states: true, controls: true, params: true, what: "" };
-const CONST: Role =
-    Role { states: false, controls: false, params: false, what: "a compile-time constant" };
-const BOUND: Role = Role { states: false, controls: false, params: true, what: "a bound" };
-const TERMINAL: Role =
-    Role { states: true, controls: false, params: true, what: "a terminal term" };
+const FREE: Role = Role {
+    states: true,
+    controls: true,
+    params: true,
+    what: "",
+    verb: "use",
+    why: "",
+};
+const CONST: Role = Role {
+    states: false,
+    controls: false,
+    params: false,
+    what: "a compile-time constant",
+    verb: "use",
+    why: "",
+};
+const BOUND: Role = Role {
+    states: false,
+    controls: false,
+    params: true,
+    what: "a bound",
+    verb: "depend on",
+    why: ": bounds may use constants and params only",
+};
+const TERMINAL_COST: Role = Role {
+    states: true,
+    controls: false,
+    params: true,
+    what: "the terminal cost",
+    verb: "use",
+    why: ": it is evaluated at the last state x_N, where there is no control",
+};
+const TERMINAL_CONSTRAINT: Role = Role {
+    states: true,
+    controls: false,
+    params: true,
+    what: "a terminal constraint",
+    verb: "use",
+    why: ": it holds at the last state x_N, where there is no control",
+};
 
 /// The smooth functions, with their arity.
 const FUNCTIONS: &[(&str, usize)] = &[
@@ -99,8 +144,58 @@ const FUNCTIONS: &[(&str, usize)] = &[
     ("hypot", 2),
 ];
 
-const NON_SMOOTH: &[&str] =
-    &["abs", "min", "max", "floor", "ceil", "round", "trunc", "fract", "signum", "clamp"];
+/// Functions that are rejected because they are not smooth, with what to write instead.
+const NON_SMOOTH: &[(&str, &str)] = &[
+    (
+        "abs",
+        "for a smooth approximation of `abs(e)` write `sqrt(sq(e) + eps)` with a small `eps`",
+    ),
+    (
+        "min",
+        "for a smooth approximation of `min(a, b)` write `0.5 * (a + b - sqrt(sq(a - b) + eps))`, or state `e <= a` and `e <= b` as constraints",
+    ),
+    (
+        "max",
+        "for a smooth approximation of `max(a, b)` write `0.5 * (a + b + sqrt(sq(a - b) + eps))`, or state `e >= a` and `e >= b` as constraints",
+    ),
+    (
+        "floor",
+        "it is piecewise constant, so its derivative carries no information",
+    ),
+    (
+        "ceil",
+        "it is piecewise constant, so its derivative carries no information",
+    ),
+    (
+        "round",
+        "it is piecewise constant, so its derivative carries no information",
+    ),
+    (
+        "trunc",
+        "it is piecewise constant, so its derivative carries no information",
+    ),
+    ("fract", "it jumps at every integer"),
+    (
+        "signum",
+        "it is piecewise constant, so its derivative carries no information",
+    ),
+    (
+        "clamp",
+        "write the limits as constraints in `subject_to` instead",
+    ),
+];
+
+/// Names from other libraries that users reach for, with the DSL's spelling.
+const ALIASES: &[(&str, &str)] = &[
+    ("log", "ln"),
+    ("pow", "powi` or `powf"),
+    ("square", "sq"),
+    ("sqr", "sq"),
+    ("arctan", "atan"),
+    ("arctan2", "atan2"),
+    ("arcsin", "asin"),
+    ("arccos", "acos"),
+];
 
 struct Lower<'a> {
     cx: &'a Ctxt,
@@ -112,9 +207,19 @@ struct Lower<'a> {
     controls: Vec<String>,
     params: Vec<String>,
     state_spans: Vec<Span>,
+    /// Loop iterations unrolled so far, against [`MAX_UNROLL`].
+    unrolled: i64,
+    unroll_reported: bool,
 }
 
-/// Lowers one problem. Returns `None` only if the declarations are too broken to size it.
+/// Most loop iterations one problem may unroll, over all its loops.
+const MAX_UNROLL: i64 = 100_000;
+
+/// Largest magnitude of a `powi` exponent (its derivatives lower it, and must not overflow).
+const MAX_POWI: i64 = 1 << 20;
+
+/// Lowers one problem. Errors are recorded in `cx`; the model is then still sized as declared,
+/// so that stubs with the right dimensions can be emitted.
 pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
     let mut l = Lower {
         cx,
@@ -125,6 +230,8 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         controls: Vec::new(),
         params: Vec::new(),
         state_spans: Vec::new(),
+        unrolled: 0,
+        unroll_reported: false,
     };
     // Declarations first, so that sections may come in any order.
     for item in &def.items {
@@ -135,12 +242,21 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         }
     }
     if l.states.is_empty() {
-        cx.error(&def.name, format!("problem `{}` declares no states: add `states [ … ];`", def.name));
+        cx.error(
+            &def.name,
+            format!(
+                "problem `{}` declares no states: add `states [ … ];`",
+                def.name
+            ),
+        );
     }
     if l.controls.is_empty() {
         cx.error(
             &def.name,
-            format!("problem `{}` declares no controls: add `controls [ … ];`", def.name),
+            format!(
+                "problem `{}` declares no controls: add `controls [ … ];`",
+                def.name
+            ),
         );
     }
 
@@ -215,13 +331,18 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
             }
             Item::Dynamics { kw, body } => {
                 if seen_dynamics {
-                    cx.error_at(*kw, "`dynamics` is given twice; put every equation in one block");
+                    cx.error_at(
+                        *kw,
+                        "`dynamics` is given twice; put every equation in one block",
+                    );
                 }
                 seen_dynamics = true;
                 l.walk(body, &mut |l, stmt| l.dynamics_stmt(stmt, &mut ode));
             }
             Item::Minimize { body, .. } => {
-                l.walk(body, &mut |l, stmt| l.cost_stmt(stmt, &mut stage_cost, &mut terminal_cost));
+                l.walk(body, &mut |l, stmt| {
+                    l.cost_stmt(stmt, &mut stage_cost, &mut terminal_cost)
+                });
             }
             Item::SubjectTo { body, .. } => {
                 l.walk(body, &mut |l, stmt| {
@@ -240,13 +361,22 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         }
     }
     if horizon.is_none() && !def.items.iter().any(|i| matches!(i, Item::Horizon { .. })) {
-        cx.error(&def.name, format!("problem `{}` has no `horizon N;`", def.name));
+        cx.error(
+            &def.name,
+            format!("problem `{}` has no `horizon N;`", def.name),
+        );
     }
     if dt.is_none() && !def.items.iter().any(|i| matches!(i, Item::Dt { .. })) {
-        cx.error(&def.name, format!("problem `{}` has no `dt seconds;`", def.name));
+        cx.error(
+            &def.name,
+            format!("problem `{}` has no `dt seconds;`", def.name),
+        );
     }
     if !seen_dynamics {
-        cx.error(&def.name, format!("problem `{}` has no `dynamics {{ … }}` block", def.name));
+        cx.error(
+            &def.name,
+            format!("problem `{}` has no `dynamics {{ … }}` block", def.name),
+        );
     } else {
         for (i, d) in ode.iter().enumerate() {
             if d.is_none() {
@@ -290,15 +420,34 @@ impl Lower<'_> {
             self.cx.error(name, format!("`{key}` is declared twice"));
             return;
         }
+        // An integer expression is also evaluated as a real one, as it would be inside an
+        // expression (`3 / 2` is 1.5 there): it makes an integer constant only if both agree.
         let int = self.int_quiet(value);
-        let value = match int {
-            Some(i) => i as f64,
-            None => match self.constant(value) {
-                Some(v) => v,
-                None => return,
+        let real = match int {
+            Some(_) => self.constant_quiet(value),
+            None => self.constant(value),
+        };
+        let sym = match (int, real) {
+            (Some(i), Some(v)) if v == i as f64 => Sym::Const {
+                value: v,
+                int: Some(i),
+            },
+            (Some(i), None) => Sym::Const {
+                value: i as f64,
+                int: Some(i),
+            },
+            (_, Some(v)) => Sym::Const {
+                value: v,
+                int: None,
+            },
+            // The error is recorded; declare the name anyway, so that its uses do not add
+            // "unknown name" errors.
+            (None, None) => Sym::Const {
+                value: 1.0,
+                int: Some(1),
             },
         };
-        self.syms.insert(key, Sym::Const { value, int });
+        self.syms.insert(key, sym);
     }
 
     fn declare_vars(&mut self, decl: &VarDecl) {
@@ -307,7 +456,8 @@ impl Lower<'_> {
             Some(e) => match self.int(e) {
                 Some(k) if (1..=10_000).contains(&k) => Some(k as usize),
                 Some(k) => {
-                    self.cx.error(e, format!("a family needs at least one member, found {k}"));
+                    self.cx
+                        .error(e, format!("a family needs at least one member, found {k}"));
                     Some(1)
                 }
                 None => Some(1),
@@ -328,13 +478,21 @@ impl Lower<'_> {
                 continue;
             }
             if key == "dot" || key == "stage" || key == "terminal" {
-                self.cx.error(name, format!("`{key}` is a keyword of `ocp!` and cannot name a variable"));
+                self.cx.error(
+                    name,
+                    format!("`{key}` is a keyword of `ocp!` and cannot name a variable"),
+                );
                 continue;
             }
             fresh.push(key.clone());
             self.syms.insert(
                 key,
-                Sym::Var { kind: decl.kind, first: base + j, stride, family },
+                Sym::Var {
+                    kind: decl.kind,
+                    first: base + j,
+                    stride,
+                    family,
+                },
             );
         }
         let members = family.unwrap_or(1);
@@ -379,12 +537,21 @@ impl Lower<'_> {
             );
             return;
         }
-        let Some((lo, hi)) = self.int_range(&first.range) else { return };
-        if hi - lo > 100_000 {
-            self.cx.error(&first.range, "this loop is too long to unroll");
+        let Some((lo, hi)) = self.int_range(&first.range) else {
             return;
-        }
+        };
         for i in lo..hi {
+            if self.unrolled >= MAX_UNROLL {
+                if !self.unroll_reported {
+                    self.unroll_reported = true;
+                    self.cx.error(
+                        &first.range,
+                        format!("the loops of this problem unroll to more than {MAX_UNROLL} iterations, too many to unroll"),
+                    );
+                }
+                return;
+            }
+            self.unrolled += 1;
             self.scope.push((key.clone(), i));
             self.unroll(rest, body, f);
             self.scope.pop();
@@ -394,21 +561,36 @@ impl Lower<'_> {
     /// `lo..hi` or `lo..=hi` as a half-open integer range.
     fn int_range(&mut self, e: &Expr) -> Option<(i64, i64)> {
         let Expr::Range(r) = e else {
-            self.cx.error(e, "expected a range such as `0..K` or `(i + 1)..K`");
+            self.cx
+                .error(e, "expected a range such as `0..K` or `(i + 1)..K`");
             return None;
         };
         let (Some(start), Some(end)) = (&r.start, &r.end) else {
-            self.cx.error(e, "a loop range needs both ends, such as `0..K`");
+            self.cx
+                .error(e, "a loop range needs both ends, such as `0..K`");
             return None;
         };
         let lo = self.int(start);
         let hi = self.int(end);
         let (lo, hi) = (lo?, hi?);
         let hi = match r.limits {
-            RangeLimits::HalfOpen(_) => hi,
-            RangeLimits::Closed(_) => hi + 1,
+            RangeLimits::HalfOpen(_) => Some(hi),
+            RangeLimits::Closed(_) => hi.checked_add(1),
         };
-        Some((lo, hi.max(lo)))
+        match hi {
+            Some(hi) if hi.saturating_sub(lo) > MAX_UNROLL => {
+                self.cx.error(
+                    e,
+                    format!("this loop has more than {MAX_UNROLL} iterations, too many to unroll"),
+                );
+                None
+            }
+            Some(hi) => Some((lo, hi.max(lo))),
+            None => {
+                self.cx.error(end, "integer overflow");
+                None
+            }
+        }
     }
 
     /// Evaluates a compile-time integer, recording an error if it is not one.
@@ -429,12 +611,18 @@ impl Lower<'_> {
     fn int_expr(&self, e: &Expr) -> syn::Result<i64> {
         let err = |msg: String| Err(syn::Error::new_spanned(e, msg));
         match e {
-            Expr::Lit(ExprLit { lit: Lit::Int(i), .. }) => {
-                i.base10_parse::<i64>().or_else(|_| err("integer literal out of range".into()))
-            }
+            Expr::Lit(ExprLit {
+                lit: Lit::Int(i), ..
+            }) => i
+                .base10_parse::<i64>()
+                .or_else(|_| err("integer literal out of range".into())),
             Expr::Paren(p) => self.int_expr(&p.expr),
             Expr::Group(g) => self.int_expr(&g.expr),
-            Expr::Unary(u) if matches!(u.op, UnOp::Neg(_)) => Ok(-self.int_expr(&u.expr)?),
+            Expr::Unary(u) if matches!(u.op, UnOp::Neg(_)) => {
+                let v = self.int_expr(&u.expr)?;
+                v.checked_neg()
+                    .map_or_else(|| err("integer overflow".into()), Ok)
+            }
             Expr::Binary(b) => {
                 let x = self.int_expr(&b.left)?;
                 let y = self.int_expr(&b.right)?;
@@ -458,9 +646,7 @@ impl Lower<'_> {
                 }
                 match self.syms.get(&name) {
                     Some(Sym::Const { int: Some(v), .. }) => Ok(*v),
-                    Some(Sym::Const { .. }) => {
-                        err(format!("`{name}` is not an integer constant"))
-                    }
+                    Some(Sym::Const { .. }) => err(format!("`{name}` is not an integer constant")),
                     Some(Sym::Var { kind, .. }) => err(format!(
                         "expected a compile-time integer, found the {} `{name}`",
                         kind.noun()
@@ -468,7 +654,10 @@ impl Lower<'_> {
                     None => err(self.unknown(&name)),
                 }
             }
-            _ => err("expected a compile-time integer: a literal, an integer `const` or a loop variable".into()),
+            _ => err(
+                "expected a compile-time integer: a literal, an integer `const` or a loop variable"
+                    .into(),
+            ),
         }
     }
 
@@ -488,6 +677,36 @@ impl Lower<'_> {
         }
     }
 
+    fn unknown_function(&self, name: &str) -> String {
+        if let Some((_, to)) = ALIASES.iter().find(|(from, _)| *from == name) {
+            return format!("unknown function `{name}`; did you mean `{to}`?");
+        }
+        if let Some(Sym::Var { kind, .. }) = self.syms.get(name) {
+            return format!("`{name}` is a {}, not a function", kind.noun());
+        }
+        let best = FUNCTIONS
+            .iter()
+            .map(|(c, _)| (strsim::levenshtein(c, name), *c))
+            .filter(|(d, c)| *d <= 2.max(name.len() / 3) && *d < c.len().max(name.len()))
+            .min();
+        match best {
+            Some((_, c)) => format!("unknown function `{name}`; did you mean `{c}`?"),
+            None => {
+                let list: Vec<&str> = FUNCTIONS.iter().map(|(n, _)| *n).collect();
+                format!(
+                    "unknown function `{name}`; the supported functions are {}",
+                    list.join(", ")
+                )
+            }
+        }
+    }
+
+    /// A compile-time float constant, or `None` without recording an error.
+    fn constant_quiet(&mut self, e: &Expr) -> Option<f64> {
+        let id = self.try_expr(e, CONST).ok()?;
+        self.g.as_const(id)
+    }
+
     /// A compile-time float constant.
     fn constant(&mut self, e: &Expr) -> Option<f64> {
         let before = self.cx.count();
@@ -498,7 +717,8 @@ impl Lower<'_> {
         match self.g.as_const(id) {
             Some(v) => Some(v),
             None => {
-                self.cx.error(e, "expected a compile-time constant with a finite value");
+                self.cx
+                    .error(e, "expected a compile-time constant with a finite value");
                 None
             }
         }
@@ -523,6 +743,12 @@ impl Lower<'_> {
                     Lit::Int(i) => i.base10_parse::<f64>()?,
                     _ => return Err(syn::Error::new_spanned(lit, "expected a number")),
                 };
+                if !v.is_finite() {
+                    return Err(syn::Error::new_spanned(
+                        lit,
+                        "this number is too large for an `f64`",
+                    ));
+                }
                 Ok(self.g.constant(v))
             }
             Expr::Paren(p) => self.try_expr(&p.expr, role),
@@ -546,7 +772,10 @@ impl Lower<'_> {
                     _ => {
                         return Err(syn::Error::new_spanned(
                             b.op,
-                            format!("unsupported operator `{}`; expected `+`, `-`, `*` or `/`", b.op.to_token_stream()),
+                            format!(
+                                "unsupported operator `{}`; expected `+`, `-`, `*` or `/`",
+                                b.op.to_token_stream()
+                            ),
                         ));
                     }
                 };
@@ -576,7 +805,10 @@ impl Lower<'_> {
             }
             Expr::Index(ix) => {
                 let Expr::Path(p) = &*ix.expr else {
-                    return Err(syn::Error::new_spanned(&ix.expr, "only declared families can be indexed"));
+                    return Err(syn::Error::new_spanned(
+                        &ix.expr,
+                        "only declared families can be indexed",
+                    ));
                 };
                 let Some(ident) = p.path.get_ident() else {
                     return Err(syn::Error::new_spanned(p, "expected a name"));
@@ -596,7 +828,10 @@ impl Lower<'_> {
             }
             Expr::MethodCall(m) => {
                 if let Some(t) = &m.turbofish {
-                    return Err(syn::Error::new_spanned(t, "type arguments are not supported"));
+                    return Err(syn::Error::new_spanned(
+                        t,
+                        "type arguments are not supported",
+                    ));
                 }
                 let mut args: Vec<&Expr> = vec![&m.receiver];
                 args.extend(m.args.iter());
@@ -609,11 +844,20 @@ impl Lower<'_> {
         }
     }
 
-    fn name(&mut self, ident: &Ident, index: Option<(i64, &Expr)>, role: Role, whole: &Expr) -> syn::Result<Id> {
+    fn name(
+        &mut self,
+        ident: &Ident,
+        index: Option<(i64, &Expr)>,
+        role: Role,
+        whole: &Expr,
+    ) -> syn::Result<Id> {
         let name = ident.to_string();
         if let Some((_, v)) = self.scope.iter().rev().find(|(n, _)| *n == name) {
             if index.is_some() {
-                return Err(syn::Error::new_spanned(whole, format!("loop variable `{name}` cannot be indexed")));
+                return Err(syn::Error::new_spanned(
+                    whole,
+                    format!("loop variable `{name}` cannot be indexed"),
+                ));
             }
             return Ok(self.g.constant(*v as f64));
         }
@@ -624,30 +868,47 @@ impl Lower<'_> {
         match sym {
             Sym::Const { value, .. } => {
                 if index.is_some() {
-                    return Err(syn::Error::new_spanned(whole, format!("constant `{name}` cannot be indexed")));
+                    return Err(syn::Error::new_spanned(
+                        whole,
+                        format!("constant `{name}` cannot be indexed"),
+                    ));
                 }
                 Ok(self.g.constant(value))
             }
-            Sym::Var { kind, first, stride, family } => {
+            Sym::Var {
+                kind,
+                first,
+                stride,
+                family,
+            } => {
                 let slot = match (family, index) {
                     (None, None) => first,
                     (None, Some(_)) => {
                         return Err(syn::Error::new_spanned(
                             whole,
-                            format!("`{name}` is a single {}, not a family; it cannot be indexed", kind.noun()),
+                            format!(
+                                "`{name}` is a single {}, not a family; it cannot be indexed",
+                                kind.noun()
+                            ),
                         ));
                     }
                     (Some(k), None) => {
                         return Err(syn::Error::new_spanned(
                             ident,
-                            format!("`{name}` is a family of {k} {}s; index it, as in `{name}[i]`", kind.noun()),
+                            format!(
+                                "`{name}` is a family of {k} {}s; index it, as in `{name}[i]`",
+                                kind.noun()
+                            ),
                         ));
                     }
                     (Some(k), Some((i, ix))) => {
                         if i < 0 || i as usize >= k {
                             return Err(syn::Error::new_spanned(
                                 ix,
-                                format!("index {i} is out of range for `{name}`, a family of {k} (indices 0..{k})"),
+                                format!(
+                                    "index {i} is out of range for `{name}`, a family of {k} {}s (indices 0..{k})",
+                                    kind.noun()
+                                ),
                             ));
                         }
                         first + i as usize * stride
@@ -659,16 +920,21 @@ impl Lower<'_> {
                     VarKind::Param => role.params,
                 };
                 if !allowed {
-                    let detail = match (kind, role.what) {
-                        (VarKind::Control, "a terminal term") => {
-                            "controls are not allowed in a terminal term (it is evaluated at x_N, where there is no control)".to_string()
-                        }
-                        (_, "a bound") => "a bound may use constants and params only".to_string(),
-                        (_, what) => format!("{what} cannot use a {}", kind.noun()),
+                    let list = match kind {
+                        VarKind::State => &self.states,
+                        VarKind::Control => &self.controls,
+                        VarKind::Param => &self.params,
                     };
+                    let Role {
+                        what, verb, why, ..
+                    } = role;
                     return Err(syn::Error::new_spanned(
                         whole,
-                        format!("{detail}: `{}` is a {}", whole.to_token_stream().to_string().replace(' ', ""), kind.noun()),
+                        format!(
+                            "{what} cannot {verb} the {} `{}`{why}",
+                            kind.noun(),
+                            list[slot]
+                        ),
                     ));
                 }
                 let var = match kind {
@@ -683,20 +949,14 @@ impl Lower<'_> {
 
     fn call(&mut self, ident: &Ident, args: &[&Expr], role: Role, paren: Span) -> syn::Result<Id> {
         let name = ident.to_string();
-        if NON_SMOOTH.contains(&name.as_str()) {
+        if let Some(&(_, hint)) = NON_SMOOTH.iter().find(|(n, _)| *n == name) {
             return Err(syn::Error::new_spanned(
                 ident,
-                format!(
-                    "`{name}` is not smooth, so the exact derivatives the solver needs do not exist everywhere; use a smooth expression instead (for `abs(e)`, for example, `sqrt(sq(e) + eps)`)"
-                ),
+                format!("`{name}` is not smooth, and the solver needs exact derivatives; {hint}"),
             ));
         }
         let Some(&(_, arity)) = FUNCTIONS.iter().find(|(n, _)| *n == name) else {
-            let list: Vec<&str> = FUNCTIONS.iter().map(|(n, _)| *n).collect();
-            return Err(syn::Error::new_spanned(
-                ident,
-                format!("unknown function `{name}`; expected one of {}", list.join(", ")),
-            ));
+            return Err(syn::Error::new_spanned(ident, self.unknown_function(&name)));
         };
         if args.len() != arity {
             let s = if arity == 1 { "" } else { "s" };
@@ -706,10 +966,39 @@ impl Lower<'_> {
             ));
         }
         if name == "powi" {
-            let a = self.try_expr(args[0], role)?;
-            let n = self.int_expr(args[1])?;
-            let n = i32::try_from(n).map_err(|_| syn::Error::new_spanned(args[1], "exponent out of range"))?;
-            return Ok(self.g.powi(a, n));
+            let a = self.try_expr(args[0], role);
+            let n = self.int_expr(args[1]).map_err(|e| {
+                // A real exponent is a common slip: say what to write instead.
+                if self.constant_quiet(args[1]).is_some() {
+                    syn::Error::new_spanned(
+                        args[1],
+                        format!(
+                            "the exponent of `powi` must be a compile-time integer, found `{}`; use `powf` for a real exponent",
+                            args[1].to_token_stream()
+                        ),
+                    )
+                } else {
+                    e
+                }
+            });
+            let n = n.and_then(|n| {
+                if n.unsigned_abs() > MAX_POWI.unsigned_abs() {
+                    Err(syn::Error::new_spanned(
+                        args[1],
+                        format!("the exponent of `powi` must be between -{MAX_POWI} and {MAX_POWI}, found {n}"),
+                    ))
+                } else {
+                    Ok(n as i32)
+                }
+            });
+            return match (a, n) {
+                (Ok(a), Ok(n)) => Ok(self.g.powi(a, n)),
+                (Err(mut a), Err(n)) => {
+                    a.combine(n);
+                    Err(a)
+                }
+                (Err(e), _) | (_, Err(e)) => Err(e),
+            };
         }
         let mut ids = Vec::with_capacity(args.len());
         let mut err: Option<syn::Error> = None;
@@ -752,16 +1041,19 @@ impl Lower<'_> {
 
     fn dynamics_stmt(&mut self, stmt: &Stmt, ode: &mut [Option<Id>]) {
         let Stmt::Expr(Expr::Assign(a)) = stmt else {
-            self.cx.error(stmt_tokens(stmt), "expected `dot(state) = expression;`");
+            self.cx
+                .error(stmt_tokens(stmt), "expected `dot(state) = expression;`");
             return;
         };
         let Expr::Call(call) = &*a.left else {
-            self.cx.error(&a.left, "expected `dot(state)` on the left of `=`");
+            self.cx
+                .error(&a.left, "expected `dot(state)` on the left of `=`");
             return;
         };
         let is_dot = matches!(&*call.func, Expr::Path(p) if p.path.is_ident("dot"));
         if !is_dot || call.args.len() != 1 {
-            self.cx.error(&a.left, "expected `dot(state)` on the left of `=`");
+            self.cx
+                .error(&a.left, "expected `dot(state)` on the left of `=`");
             return;
         }
         let target = &call.args[0];
@@ -774,7 +1066,13 @@ impl Lower<'_> {
                         Var::U(_) => "control",
                         _ => "param",
                     };
-                    self.cx.error(target, format!("`dot(…)` takes a state, but `{}` is a {noun}", target.to_token_stream()));
+                    self.cx.error(
+                        target,
+                        format!(
+                            "`dot(…)` takes a state, but `{}` is a {noun}",
+                            target.to_token_stream()
+                        ),
+                    );
                     return;
                 }
                 _ => {
@@ -790,7 +1088,10 @@ impl Lower<'_> {
         if ode[slot].is_some() {
             self.cx.error(
                 &a.left,
-                format!("state `{}` has two `dot` equations; give each state exactly one", self.states[slot]),
+                format!(
+                    "state `{}` has two `dot` equations; give each state exactly one",
+                    self.states[slot]
+                ),
             );
             return;
         }
@@ -799,14 +1100,20 @@ impl Lower<'_> {
 
     fn cost_stmt(&mut self, stmt: &Stmt, stage: &mut Id, terminal: &mut Id) {
         let Stmt::Expr(Expr::Binary(b)) = stmt else {
-            self.cx.error(stmt_tokens(stmt), "expected `stage += expression;` or `terminal += expression;`");
+            self.cx.error(
+                stmt_tokens(stmt),
+                "expected `stage += expression;` or `terminal += expression;`",
+            );
             return;
         };
         let target = match (&b.op, &*b.left) {
             (BinOp::AddAssign(_), Expr::Path(p)) if p.path.is_ident("stage") => 0,
             (BinOp::AddAssign(_), Expr::Path(p)) if p.path.is_ident("terminal") => 1,
             _ => {
-                self.cx.error(stmt_tokens(stmt), "expected `stage += expression;` or `terminal += expression;`");
+                self.cx.error(
+                    stmt_tokens(stmt),
+                    "expected `stage += expression;` or `terminal += expression;`",
+                );
                 return;
             }
         };
@@ -814,31 +1121,37 @@ impl Lower<'_> {
             let e = self.expr(&b.right, FREE);
             *stage = self.g.add(*stage, e);
         } else {
-            let e = self.expr(&b.right, TERMINAL);
+            let e = self.expr(&b.right, TERMINAL_COST);
             *terminal = self.g.add(*terminal, e);
         }
     }
 
     fn constraint_stmt(&mut self, stmt: &Stmt, terminal: bool) -> Option<Constraint> {
-        let role = if terminal { TERMINAL } else { FREE };
+        let role = if terminal { TERMINAL_CONSTRAINT } else { FREE };
         let inf = self.g.constant(f64::INFINITY);
         let ninf = self.g.constant(f64::NEG_INFINITY);
         let (g, lo, hi, span_expr): (Id, Id, Id, &Expr) = match stmt {
             Stmt::In { expr, range } => {
                 let g = self.expr(expr, role);
                 let Expr::Range(r) = range else {
-                    self.cx.error(range, "expected an inclusive range `lo..=hi`");
+                    self.cx
+                        .error(range, "expected an inclusive range `lo..=hi`");
                     return None;
                 };
-                if matches!(r.limits, RangeLimits::HalfOpen(_)) && r.end.is_some() {
-                    self.cx.error(range, "use an inclusive range `lo..=hi`: bounds are closed");
+                if let (RangeLimits::HalfOpen(dots), Some(_)) = (&r.limits, &r.end) {
+                    self.cx.error(
+                        dots,
+                        "a constraint range must include its upper end: write `lo..=hi` instead of `lo..hi`",
+                    );
                     return None;
                 }
                 let lo = r.start.as_ref().map_or(ninf, |e| self.expr(e, BOUND));
                 let hi = r.end.as_ref().map_or(inf, |e| self.expr(e, BOUND));
                 (g, lo, hi, expr)
             }
-            Stmt::Expr(Expr::Binary(b)) if matches!(b.op, BinOp::Ge(_) | BinOp::Le(_) | BinOp::Eq(_)) => {
+            Stmt::Expr(Expr::Binary(b))
+                if matches!(b.op, BinOp::Ge(_) | BinOp::Le(_) | BinOp::Eq(_)) =>
+            {
                 let l = self.expr(&b.left, role);
                 let r = self.expr(&b.right, role);
                 let decision = |g: &Graph, id: Id| g.depends_on(id, &|v| !matches!(v, Var::P(_)));
@@ -858,11 +1171,17 @@ impl Lower<'_> {
                 (g, lo, hi, &b.left)
             }
             Stmt::Expr(Expr::Binary(b)) if matches!(b.op, BinOp::Gt(_) | BinOp::Lt(_)) => {
-                self.cx.error(b.op, "strict inequalities are not supported; use `>=` or `<=`");
+                self.cx.error(
+                    b.op,
+                    "strict inequalities are not supported; use `>=` or `<=`",
+                );
                 return None;
             }
             _ => {
-                self.cx.error(stmt_tokens(stmt), "expected a constraint: `e in lo..=hi;`, `e >= b;`, `e <= b;` or `e == b;`");
+                self.cx.error(
+                    stmt_tokens(stmt),
+                    "expected a constraint: `e in lo..=hi;`, `e >= b;`, `e <= b;` or `e == b;`",
+                );
                 return None;
             }
         };
@@ -873,7 +1192,10 @@ impl Lower<'_> {
             (true, false) => Kind::State,
             (false, true) => Kind::Control,
             (false, false) => {
-                self.cx.error(span_expr, "this constraint depends on no state and no control");
+                self.cx.error(
+                    span_expr,
+                    "this constraint depends on no state and no control",
+                );
                 return None;
             }
         };

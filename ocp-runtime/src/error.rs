@@ -1,6 +1,7 @@
 //! Errors: bad input and failures the caller must handle. Non-convergence is a status, not an
 //! error (see `SolveStatus`).
 
+use crate::qp::QpError;
 
 /// What went wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -51,13 +52,16 @@ pub enum Error {
         stage: usize,
     },
     /// The QP subproblem failed.
-    #[error("QP subproblem failed at SQP iteration {iteration}: {message}")]
+    #[error("QP subproblem failed at SQP iteration {iteration}: {source}")]
     Qp {
         /// SQP iteration.
         iteration: usize,
-        /// The QP solver's message.
-        message: String,
+        /// The QP solver's error.
+        source: QpError,
     },
+    /// `solve` was called before `set_initial_state`.
+    #[error("the initial state is not set: call `set_initial_state` first")]
+    MissingInitialState,
     /// `rti_feedback` was called without a prepared QP.
     #[error("`rti_feedback` needs a QP prepared by `rti_prepare`")]
     NotPrepared,

@@ -57,9 +57,8 @@ impl Default for SqpOptions {
 impl SqpOptions {
     /// Checks every field; the solver calls this when it is made.
     pub fn validate(&self) -> Result<(), Error> {
-        let bad = |field: &'static str, reason: &'static str| {
-            Err(Error::InvalidOption { field, reason })
-        };
+        let bad =
+            |field: &'static str, reason: &'static str| Err(Error::InvalidOption { field, reason });
         if !(self.tol.is_finite() && self.tol > 0.0) {
             return bad("tol", "must be positive and finite");
         }

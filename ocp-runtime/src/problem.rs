@@ -89,7 +89,11 @@ pub trait Problem<
     const CONSTANT_COST_HESSIAN: bool;
 
     /// Discrete dynamics `F(x, u, p)` over one interval with the declared integrator.
-    fn dynamics(x: &SVector<f64, NX>, u: &SVector<f64, NU>, p: &SVector<f64, NP>) -> SVector<f64, NX>;
+    fn dynamics(
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+    ) -> SVector<f64, NX>;
 
     /// Discrete dynamics and their exact sensitivities `A = dF/dx`, `B = dF/du`.
     fn dynamics_sens(
@@ -127,13 +131,22 @@ pub trait Problem<
     fn terminal_cost(x: &SVector<f64, NX>, p: &SVector<f64, NP>) -> f64;
 
     /// Terminal cost with its gradient; returns the cost.
-    fn terminal_cost_grad(x: &SVector<f64, NX>, p: &SVector<f64, NP>, gx: &mut SVector<f64, NX>) -> f64;
+    fn terminal_cost_grad(
+        x: &SVector<f64, NX>,
+        p: &SVector<f64, NP>,
+        gx: &mut SVector<f64, NX>,
+    ) -> f64;
 
     /// Exact terminal cost Hessian.
     fn terminal_cost_hess(x: &SVector<f64, NX>, p: &SVector<f64, NP>, Q: &mut SMatrix<f64, NX, NX>);
 
     /// Path constraint values `g(x, u, p)`.
-    fn constraints(x: &SVector<f64, NX>, u: &SVector<f64, NU>, p: &SVector<f64, NP>, g: &mut SVector<f64, NC>);
+    fn constraints(
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+        g: &mut SVector<f64, NC>,
+    );
 
     /// Path constraint values and Jacobians `Cx = dg/dx`, `Cu = dg/du`.
     fn constraints_jac(
@@ -146,7 +159,11 @@ pub trait Problem<
     );
 
     /// Path constraint bounds, which may depend on the params.
-    fn constraint_bounds(p: &SVector<f64, NP>, lo: &mut SVector<f64, NC>, hi: &mut SVector<f64, NC>);
+    fn constraint_bounds(
+        p: &SVector<f64, NP>,
+        lo: &mut SVector<f64, NC>,
+        hi: &mut SVector<f64, NC>,
+    );
 
     /// Terminal constraint values `g_N(x, p)`.
     fn terminal_constraints(x: &SVector<f64, NX>, p: &SVector<f64, NP>, g: &mut SVector<f64, NT>);
@@ -160,5 +177,9 @@ pub trait Problem<
     );
 
     /// Terminal constraint bounds.
-    fn terminal_constraint_bounds(p: &SVector<f64, NP>, lo: &mut SVector<f64, NT>, hi: &mut SVector<f64, NT>);
+    fn terminal_constraint_bounds(
+        p: &SVector<f64, NP>,
+        lo: &mut SVector<f64, NT>,
+        hi: &mut SVector<f64, NT>,
+    );
 }

@@ -2,7 +2,10 @@ use ocp_tests::models::Unicycle;
 
 #[test]
 fn dimensions_follow_the_declaration() {
-    assert_eq!((Unicycle::NX, Unicycle::NU, Unicycle::NP, Unicycle::N), (3, 2, 3, 30));
+    assert_eq!(
+        (Unicycle::NX, Unicycle::NU, Unicycle::NP, Unicycle::N),
+        (3, 2, 3, 30)
+    );
     assert_eq!(Unicycle::DT, 0.3);
     assert_eq!(Unicycle::NC, 4);
 }

@@ -52,15 +52,37 @@ pub struct VarDecl {
 
 /// One section of a problem.
 pub enum Item {
-    Const { name: Ident, value: Expr },
+    Const {
+        name: Ident,
+        value: Expr,
+    },
     Vars(VarDecl),
-    Horizon { kw: Span, value: Expr },
-    Dt { kw: Span, value: Expr },
-    Integrator { kw: Span, method: Ident, steps: Option<Expr> },
-    Dynamics { kw: Span, body: Body },
-    Minimize { body: Body },
-    SubjectTo { body: Body },
-    TerminalConstraints { body: Body },
+    Horizon {
+        kw: Span,
+        value: Expr,
+    },
+    Dt {
+        kw: Span,
+        value: Expr,
+    },
+    Integrator {
+        kw: Span,
+        method: Ident,
+        steps: Option<Expr>,
+    },
+    Dynamics {
+        kw: Span,
+        body: Body,
+    },
+    Minimize {
+        body: Body,
+    },
+    SubjectTo {
+        body: Body,
+    },
+    TerminalConstraints {
+        body: Body,
+    },
 }
 
 impl Input {
@@ -89,9 +111,9 @@ impl ProblemDef {
             }
         }
         let vis: Visibility = input.parse()?;
-        input.parse::<kw::problem>().map_err(|e| {
-            syn::Error::new(e.span(), "expected `problem Name { … }`")
-        })?;
+        input
+            .parse::<kw::problem>()
+            .map_err(|e| syn::Error::new(e.span(), "expected `problem Name { … }`"))?;
         let name: Ident = input.parse()?;
         let content;
         syn::braced!(content in input);
@@ -105,7 +127,12 @@ impl ProblemDef {
                 }
             }
         }
-        Ok(ProblemDef { docs, vis, name, items })
+        Ok(ProblemDef {
+            docs,
+            vis,
+            name,
+            items,
+        })
     }
 }
 
@@ -187,9 +214,9 @@ impl Item {
             if input.peek(syn::token::Paren) {
                 let content;
                 parenthesized!(content in input);
-                content.parse::<kw::steps>().map_err(|e| {
-                    syn::Error::new(e.span(), "expected `steps = M`")
-                })?;
+                content
+                    .parse::<kw::steps>()
+                    .map_err(|e| syn::Error::new(e.span(), "expected `steps = M`"))?;
                 content.parse::<Token![=]>()?;
                 steps = Some(content.parse::<Expr>()?);
                 if !content.is_empty() {
@@ -200,24 +227,56 @@ impl Item {
             Ok(Item::Integrator { kw, method, steps })
         } else if la.peek(kw::dynamics) {
             let kw = input.parse::<kw::dynamics>()?.span;
-            Ok(Item::Dynamics { kw, body: Body::parse_braced(input, cx)? })
+            Ok(Item::Dynamics {
+                kw,
+                body: Body::parse_braced(input, cx)?,
+            })
         } else if la.peek(kw::minimize) {
             input.parse::<kw::minimize>()?;
-            Ok(Item::Minimize { body: Body::parse_braced(input, cx)? })
+            Ok(Item::Minimize {
+                body: Body::parse_braced(input, cx)?,
+            })
         } else if la.peek(kw::subject_to) {
             input.parse::<kw::subject_to>()?;
-            Ok(Item::SubjectTo { body: Body::parse_braced(input, cx)? })
+            Ok(Item::SubjectTo {
+                body: Body::parse_braced(input, cx)?,
+            })
         } else if la.peek(kw::terminal_constraints) {
             input.parse::<kw::terminal_constraints>()?;
-            Ok(Item::TerminalConstraints { body: Body::parse_braced(input, cx)? })
+            Ok(Item::TerminalConstraints {
+                body: Body::parse_braced(input, cx)?,
+            })
         } else {
             let span = input.span();
-            let found = input
-                .fork()
-                .parse::<TokenTree>()
-                .map(|t| format!(", found `{t}`"))
-                .unwrap_or_default();
-            Err(syn::Error::new(span, format!("expected {}{found}", kw::SECTIONS)))
+            let found = input.fork().parse::<TokenTree>().ok();
+            if let Some(TokenTree::Ident(word)) = &found {
+                let word = word.to_string();
+                let best = kw::SECTION_NAMES
+                    .iter()
+                    .map(|k| (strsim::levenshtein(k, &word), *k))
+                    .filter(|(d, k)| *d <= 2.max(word.len() / 3) && *d < k.len().max(word.len()))
+                    .min();
+                if let Some((_, k)) = best {
+                    return Err(syn::Error::new(
+                        span,
+                        format!("unknown section `{word}`; did you mean `{k}`?"),
+                    ));
+                }
+            }
+            let found = match found {
+                Some(TokenTree::Group(g)) => match g.delimiter() {
+                    proc_macro2::Delimiter::Brace => ", found `{ … }`".to_string(),
+                    proc_macro2::Delimiter::Parenthesis => ", found `( … )`".to_string(),
+                    proc_macro2::Delimiter::Bracket => ", found `[ … ]`".to_string(),
+                    proc_macro2::Delimiter::None => String::new(),
+                },
+                Some(t) => format!(", found `{t}`"),
+                None => String::new(),
+            };
+            Err(syn::Error::new(
+                span,
+                format!("expected a section: {}{found}", kw::SECTIONS),
+            ))
         }
     }
 }

@@ -1,19 +1,37 @@
 //! Straight-line function bodies: one `let` per scheduled node, in arena order, then the writes
 //! of the outputs. Constants are folded into the code, variables read from the arguments.
 
-use crate::graph::{F1, Graph, Id, Node, Var};
-use proc_macro2::{Literal, TokenStream};
-use quote::{format_ident, quote};
+use crate::graph::{Graph, Id, Node, Var};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
+
+/// An identifier local to the generated code (an argument or a temporary). Its mixed-site span
+/// gives it `macro_rules!` hygiene, so that the user's own items (a `const x`, a `struct A`, a
+/// `static t3`) can neither capture nor break it.
+pub fn local(name: &str) -> Ident {
+    Ident::new(name, Span::mixed_site())
+}
+
+/// The temporary holding node `id`.
+fn temp(id: Id) -> Ident {
+    local(&format!("t{}", id.0))
+}
 
 /// Tokens that read node `id`: a literal, an argument entry or a temporary.
 pub fn value(g: &Graph, id: Id) -> TokenStream {
     match g.node(id) {
         Node::Const(bits) => float(f64::from_bits(bits)),
-        Node::Var(Var::X(i)) => quote!(x[#i]),
-        Node::Var(Var::U(i)) => quote!(u[#i]),
-        Node::Var(Var::P(i)) => quote!(p[#i]),
+        Node::Var(var) => {
+            let (array, i) = match var {
+                Var::X(i) => ("x", i),
+                Var::U(i) => ("u", i),
+                Var::P(i) => ("p", i),
+            };
+            let array = local(array);
+            quote!(#array[#i])
+        }
         _ => {
-            let t = format_ident!("t{}", id.0);
+            let t = temp(id);
             quote!(#t)
         }
     }
@@ -40,7 +58,7 @@ pub fn float(v: f64) -> TokenStream {
 pub fn lets(g: &Graph, roots: &[Id]) -> TokenStream {
     let mut out = TokenStream::new();
     for id in g.schedule(roots) {
-        let t = format_ident!("t{}", id.0);
+        let t = temp(id);
         let v = |c: Id| value(g, c);
         let f64_ = quote!(::core::primitive::f64);
         let rhs = match g.node(id) {
@@ -78,13 +96,12 @@ pub fn lets(g: &Graph, roots: &[Id]) -> TokenStream {
             }
             Node::F1(f, a) => {
                 let a = v(a);
-                let name = format_ident!("{}", f.name());
-                let _: F1 = f;
+                let name = Ident::new(f.name(), Span::call_site());
                 quote!(<#f64_>::#name(#a))
             }
             Node::F2(f, a, b) => {
                 let (a, b) = (v(a), v(b));
-                let name = format_ident!("{}", f.name());
+                let name = Ident::new(f.name(), Span::call_site());
                 quote!(<#f64_>::#name(#a, #b))
             }
             Node::Const(_) | Node::Var(_) => continue,

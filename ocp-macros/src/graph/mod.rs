@@ -382,7 +382,12 @@ impl Graph {
 
     /// Rebuilds `root` with variables replaced by `map(var)`; `memo` is reused across calls
     /// that share the same map.
-    pub fn substitute(&mut self, root: Id, map: &dyn Fn(Var) -> Id, memo: &mut HashMap<Id, Id>) -> Id {
+    pub fn substitute(
+        &mut self,
+        root: Id,
+        map: &dyn Fn(Var) -> Id,
+        memo: &mut HashMap<Id, Id>,
+    ) -> Id {
         // Nodes are topologically ordered, so an explicit stack walk in id order is enough.
         let mut stack = vec![root];
         while let Some(&id) = stack.last() {

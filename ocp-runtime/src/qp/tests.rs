@@ -1,0 +1,867 @@
+//! Tests of the QP backends: hand-derived tiny QPs, random QPs against Clarabel and the KKT
+//! conditions, warm starts, infeasible and invalid data.
+#![allow(non_snake_case)]
+
+use super::*;
+use faer::Mat;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+
+const INF: f64 = f64::INFINITY;
+
+fn dense_solve(qp: &DenseQp) -> Result<QpSolution, QpError> {
+    let mut s = DenseQpSolver::new(qp.n(), qp.m(), DenseQpSettings::default());
+    let mut sol = QpSolution::new(qp.n(), qp.m());
+    s.solve(qp, &mut sol).map(|_| sol)
+}
+
+/// Solves the dense QP with Clarabel through [`dense_to_sparse`] and maps the multipliers back.
+fn clarabel_solve(qp: &DenseQp) -> Result<QpSolution, QpError> {
+    let sp = dense_to_sparse(qp);
+    let mut s = ClarabelQpSolver::new(ClarabelQpSettings::default());
+    let mut sol = SparseQpSolution::default();
+    s.solve(&sp, &mut sol)?;
+    let n = qp.n();
+    Ok(QpSolution {
+        z: sol.z,
+        y_bounds: sol.y_ineq[..n].to_vec(),
+        y_constraints: sol.y_ineq[n..].to_vec(),
+    })
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * a.abs().max(b.abs()).max(1.0)
+}
+
+fn assert_vec_close(what: &str, a: &[f64], b: &[f64], tol: f64) {
+    assert_eq!(a.len(), b.len(), "{what}: lengths");
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(
+            close(*x, *y, tol),
+            "{what}[{i}]: {x} vs {y} (diff {:e})",
+            x - y
+        );
+    }
+}
+
+/// Maximum KKT violations at `sol`: (stationarity, primal infeasibility, complementarity,
+/// wrong multiplier sign), each scaled to the data.
+fn kkt_residuals(qp: &DenseQp, sol: &QpSolution) -> [f64; 4] {
+    let (n, m) = (qp.n(), qp.m());
+    let z = &sol.z;
+    let mut stat: f64 = 0.0;
+    let mut scale: f64 = 1.0;
+    for i in 0..n {
+        let mut r = qp.g[i] + sol.y_bounds[i];
+        let mut s = qp.g[i].abs() + sol.y_bounds[i].abs();
+        for j in 0..n {
+            let h = if i >= j { qp.H[(i, j)] } else { qp.H[(j, i)] };
+            r += h * z[j];
+            s += (h * z[j]).abs();
+        }
+        for k in 0..m {
+            r += qp.A[(k, i)] * sol.y_constraints[k];
+            s += (qp.A[(k, i)] * sol.y_constraints[k]).abs();
+        }
+        stat = stat.max(r.abs());
+        scale = scale.max(s);
+    }
+    let mut prim: f64 = 0.0;
+    let mut comp: f64 = 0.0;
+    let mut sign: f64 = 0.0;
+    let mut side = |v: f64, l: f64, u: f64, y: f64| {
+        let sc = 1.0 + v.abs();
+        prim = prim.max((l - v) / sc).max((v - u) / sc);
+        if y > 0.0 {
+            comp = comp.max(y.min(1.0) * (u - v).abs() / sc);
+            if u == INF {
+                sign = sign.max(y);
+            }
+        } else if y < 0.0 {
+            comp = comp.max((-y).min(1.0) * (v - l).abs() / sc);
+            if l == -INF {
+                sign = sign.max(-y);
+            }
+        }
+    };
+    for i in 0..n {
+        side(z[i], qp.lb[i], qp.ub[i], sol.y_bounds[i]);
+    }
+    for k in 0..m {
+        let v: f64 = (0..n).map(|j| qp.A[(k, j)] * z[j]).sum();
+        side(v, qp.lbA[k], qp.ubA[k], sol.y_constraints[k]);
+    }
+    [stat / scale, prim, comp, sign]
+}
+
+fn assert_kkt(qp: &DenseQp, sol: &QpSolution) {
+    let [stat, prim, comp, sign] = kkt_residuals(qp, sol);
+    assert!(stat <= 1e-9, "stationarity residual {stat:e}");
+    assert!(prim <= 1e-8, "primal infeasibility {prim:e}");
+    assert!(comp <= 1e-8, "complementarity {comp:e}");
+    assert!(sign == 0.0, "multiplier of an absent side {sign:e}");
+}
+
+fn identity_qp(n: usize, m: usize) -> DenseQp {
+    let mut qp = DenseQp::new(n, m);
+    for i in 0..n {
+        qp.H[(i, i)] = 1.0;
+    }
+    qp
+}
+
+/// Both backends on a tiny QP with a known solution.
+fn check_tiny(qp: &DenseQp, z: &[f64], yb: &[f64], yc: &[f64]) {
+    for (name, sol) in [
+        ("dense", dense_solve(qp).unwrap()),
+        ("clarabel", clarabel_solve(qp).unwrap()),
+    ] {
+        let tol = if name == "dense" { 1e-12 } else { 1e-8 };
+        assert_vec_close(&format!("{name} z"), &sol.z, z, tol);
+        assert_vec_close(&format!("{name} y_bounds"), &sol.y_bounds, yb, tol);
+        assert_vec_close(
+            &format!("{name} y_constraints"),
+            &sol.y_constraints,
+            yc,
+            tol,
+        );
+        assert_kkt(qp, &sol);
+    }
+}
+
+#[test]
+fn tiny_upper_bound_active() {
+    // min 1/2 |z|^2 - z0 - z1, z0 <= 0.5: z = (0.5, 1), H z + g = (-0.5, 0) so y0 = 0.5 >= 0.
+    let mut qp = identity_qp(2, 0);
+    qp.g = vec![-1.0, -1.0];
+    qp.ub[0] = 0.5;
+    qp.lb[1] = -3.0;
+    check_tiny(&qp, &[0.5, 1.0], &[0.5, 0.0], &[]);
+}
+
+#[test]
+fn tiny_lower_bound_active() {
+    // min 1/2 z^2 + z, z >= 0 (and z <= 5): z = 0, H z + g = 1 so y = -1 <= 0.
+    let mut qp = identity_qp(1, 0);
+    qp.g = vec![1.0];
+    qp.lb[0] = 0.0;
+    qp.ub[0] = 5.0;
+    check_tiny(&qp, &[0.0], &[-1.0], &[]);
+}
+
+#[test]
+fn tiny_equality_row() {
+    // min 1/2 |z|^2, z0 + z1 = 1: z = (0.5, 0.5), z + y (1, 1) = 0 so y = -0.5.
+    let mut qp = identity_qp(2, 1);
+    qp.A[(0, 0)] = 1.0;
+    qp.A[(0, 1)] = 1.0;
+    qp.lbA[0] = 1.0;
+    qp.ubA[0] = 1.0;
+    check_tiny(&qp, &[0.5, 0.5], &[0.0, 0.0], &[-0.5]);
+}
+
+#[test]
+fn tiny_row_upper_active() {
+    // min z0^2 + 1/2 z1^2 - 2 z0 - z1, z0 + z1 <= 1:
+    // 2 z0 - 2 + y = 0, z1 - 1 + y = 0, z0 + z1 = 1  =>  y = 2/3, z = (2/3, 1/3).
+    let mut qp = identity_qp(2, 1);
+    qp.H[(0, 0)] = 2.0;
+    qp.g = vec![-2.0, -1.0];
+    qp.A[(0, 0)] = 1.0;
+    qp.A[(0, 1)] = 1.0;
+    qp.lbA[0] = -10.0;
+    qp.ubA[0] = 1.0;
+    check_tiny(&qp, &[2.0 / 3.0, 1.0 / 3.0], &[0.0, 0.0], &[2.0 / 3.0]);
+}
+
+#[test]
+fn tiny_row_lower_active_and_bound() {
+    // min 1/2 |z|^2, z0 - z1 >= 1, z1 >= -0.25:
+    // without the bound z = (0.5, -0.5); with it z1 = -0.25, z0 = 0.75.
+    // Stationarity: z0 + y = 0 => y = -0.75; z1 - y + yb = 0 => yb = 0.25 - 0.75 = -0.5.
+    let mut qp = identity_qp(2, 1);
+    qp.A[(0, 0)] = 1.0;
+    qp.A[(0, 1)] = -1.0;
+    qp.lbA[0] = 1.0;
+    qp.lb[1] = -0.25;
+    check_tiny(&qp, &[0.75, -0.25], &[0.0, -0.5], &[-0.75]);
+}
+
+#[test]
+fn tiny_equality_bound_and_inactive_row() {
+    // min 1/2 |z - (1, 2)|^2, z1 = 0 (bound equality), z0 + z1 <= 10 inactive:
+    // z = (1, 0), y_b1 = -(z1 - 2) = 2.
+    let mut qp = identity_qp(2, 1);
+    qp.g = vec![-1.0, -2.0];
+    qp.lb[1] = 0.0;
+    qp.ub[1] = 0.0;
+    qp.A[(0, 0)] = 1.0;
+    qp.A[(0, 1)] = 1.0;
+    qp.ubA[0] = 10.0;
+    check_tiny(&qp, &[1.0, 0.0], &[0.0, 2.0], &[0.0]);
+}
+
+#[test]
+fn clarabel_sign_convention_with_equality_rows() {
+    // min 1/2 |z|^2 - 2 z0, E: z0 + z1 = 1, G: z0 <= 0.5 (two-sided with an infinite side).
+    // z = (0.5, 0.5); stationarity: z0 - 2 + y_e + y_g = 0, z1 + y_e = 0
+    // => y_e = -0.5, y_g = 2 - 0.5 + 0.5 = 2.
+    let qp = SparseQp {
+        n: 2,
+        n_eq: 1,
+        n_ineq: 2,
+        P: vec![(0, 0, 0.5), (0, 0, 0.5), (1, 1, 1.0)], // duplicates are summed
+        q: vec![-2.0, 0.0],
+        E: vec![(0, 0, 1.0), (0, 1, 1.0)],
+        e: vec![1.0],
+        G: vec![(0, 0, 1.0), (1, 1, 1.0)],
+        lo: vec![-INF, -INF],
+        hi: vec![0.5, INF],
+    };
+    let mut s = ClarabelQpSolver::new(ClarabelQpSettings::default());
+    let mut sol = SparseQpSolution::default();
+    s.solve(&qp, &mut sol).unwrap();
+    assert_vec_close("z", &sol.z, &[0.5, 0.5], 1e-8);
+    assert_vec_close("y_eq", &sol.y_eq, &[-0.5], 1e-8);
+    assert_vec_close("y_ineq", &sol.y_ineq, &[2.0, 0.0], 1e-8);
+    // Lower side active instead: z0 >= 0.8 gives z = (0.8, 0.2), y_e = -0.2,
+    // y_g = 2 - 0.8 + 0.2 = 1.4 > 0 ... with the sign flipped by the lower side: check KKT.
+    let qp2 = SparseQp {
+        q: vec![0.0, 0.0],
+        lo: vec![0.8, -INF],
+        hi: vec![INF, INF],
+        ..qp
+    };
+    s.solve(&qp2, &mut sol).unwrap();
+    // min 1/2 |z|^2, z0 + z1 = 1, z0 >= 0.8: z = (0.8, 0.2); z1 + y_e = 0 => y_e = -0.2;
+    // z0 + y_e + y_g = 0 => y_g = -0.6 <= 0 (lower side active).
+    assert_vec_close("z", &sol.z, &[0.8, 0.2], 1e-8);
+    assert_vec_close("y_eq", &sol.y_eq, &[-0.2], 1e-8);
+    assert_vec_close("y_ineq", &sol.y_ineq, &[-0.6, 0.0], 1e-8);
+}
+
+/// Options of the random QP generator.
+#[derive(Clone, Copy)]
+struct Gen {
+    n: usize,
+    m: usize,
+    /// Probability that a bound / row side is present (finite).
+    p_side: f64,
+    /// Probability of an equality row / bound.
+    p_eq: f64,
+    /// Scale of the gradient (larger pushes the unconstrained minimiser out of the box).
+    g_scale: f64,
+    /// Condition-number exponent of H.
+    cond_exp: f64,
+}
+
+/// A random strictly convex QP with a known feasible point.
+fn random_qp(rng: &mut StdRng, o: Gen) -> DenseQp {
+    let (n, m) = (o.n, o.m);
+    let mut qp = DenseQp::new(n, m);
+    // H = U diag(d) U' with random U via B B' + diag (cheap, well defined)
+    let B = Mat::<f64>::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
+    let mut H = &B * B.transpose();
+    for i in 0..n {
+        let d = 10f64.powf(rng.gen_range(0.0..o.cond_exp));
+        H[(i, i)] += d;
+    }
+    let s = 1.0 / n as f64;
+    for j in 0..n {
+        for i in 0..n {
+            qp.H[(i, j)] = H[(i, j)] * s;
+        }
+    }
+    qp.g = (0..n)
+        .map(|_| o.g_scale * rng.gen_range(-1.0..1.0))
+        .collect();
+    for i in 0..m {
+        for j in 0..n {
+            if rng.gen_bool(0.7) {
+                qp.A[(i, j)] = rng.gen_range(-1.0..1.0);
+            }
+        }
+    }
+    let z0: Vec<f64> = (0..n).map(|_| rng.gen_range(-1.0..1.0)).collect();
+    let mut n_eq = 0;
+    let max_eq = n / 3;
+    for i in 0..n {
+        if n_eq < max_eq && rng.gen_bool(o.p_eq) {
+            qp.lb[i] = z0[i];
+            qp.ub[i] = z0[i];
+            n_eq += 1;
+            continue;
+        }
+        if rng.gen_bool(o.p_side) {
+            qp.lb[i] = z0[i] - rng.gen_range(0.0..1.0);
+        }
+        if rng.gen_bool(o.p_side) {
+            qp.ub[i] = z0[i] + rng.gen_range(0.0..1.0);
+        }
+    }
+    for k in 0..m {
+        let v: f64 = (0..n).map(|j| qp.A[(k, j)] * z0[j]).sum();
+        if n_eq < max_eq && rng.gen_bool(o.p_eq) {
+            qp.lbA[k] = v;
+            qp.ubA[k] = v;
+            n_eq += 1;
+            continue;
+        }
+        if rng.gen_bool(o.p_side) {
+            qp.lbA[k] = v - rng.gen_range(0.0..1.0);
+        }
+        if rng.gen_bool(o.p_side) {
+            qp.ubA[k] = v + rng.gen_range(0.0..1.0);
+        }
+    }
+    qp
+}
+
+fn random_gen(rng: &mut StdRng) -> Gen {
+    Gen {
+        n: rng.gen_range(2..=60),
+        m: rng.gen_range(0..=100),
+        p_side: rng.gen_range(0.3..1.0),
+        p_eq: if rng.gen_bool(0.5) { 0.0 } else { 0.05 },
+        g_scale: 10f64.powf(rng.gen_range(-1.0..1.5)),
+        cond_exp: rng.gen_range(0.0..4.0),
+    }
+}
+
+#[test]
+fn random_dense_matches_clarabel_and_kkt() {
+    let mut rng = StdRng::seed_from_u64(20240611);
+    let mut total_active = 0;
+    for case in 0..120 {
+        let o = random_gen(&mut rng);
+        let qp = random_qp(&mut rng, o);
+        let d = dense_solve(&qp).unwrap_or_else(|e| panic!("case {case}: dense failed: {e}"));
+        assert_kkt(&qp, &d);
+        let c = clarabel_solve(&qp).unwrap_or_else(|e| panic!("case {case}: clarabel failed: {e}"));
+        let ctx = format!("case {case} (n {}, m {})", o.n, o.m);
+        if std::env::var("QP_DEBUG").is_ok() {
+            for k in 0..qp.m() {
+                if (d.y_constraints[k] - c.y_constraints[k]).abs() > 1e-9 {
+                    let v: f64 = (0..qp.n()).map(|j| qp.A[(k, j)] * d.z[j]).sum();
+                    eprintln!(
+                        "{ctx} row {k}: lb {} v {} ub {} yd {} yc {}",
+                        qp.lbA[k], v, qp.ubA[k], d.y_constraints[k], c.y_constraints[k]
+                    );
+                }
+            }
+            let zd: f64 =
+                d.z.iter()
+                    .zip(&c.z)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+            eprintln!("{ctx} max z diff {zd:e}");
+        }
+        assert_vec_close(&format!("{ctx} z"), &d.z, &c.z, 1e-8);
+        assert_vec_close(&format!("{ctx} y_bounds"), &d.y_bounds, &c.y_bounds, 1e-8);
+        assert_vec_close(
+            &format!("{ctx} y_constraints"),
+            &d.y_constraints,
+            &c.y_constraints,
+            1e-8,
+        );
+        total_active += d
+            .y_bounds
+            .iter()
+            .chain(&d.y_constraints)
+            .filter(|y| **y != 0.0)
+            .count();
+    }
+    // the generator must actually produce constrained problems
+    assert!(
+        total_active > 500,
+        "only {total_active} active constraints in total"
+    );
+}
+
+#[test]
+fn warm_start_equals_cold() {
+    let mut rng = StdRng::seed_from_u64(7);
+    for case in 0..40 {
+        let o = random_gen(&mut rng);
+        let qp = random_qp(&mut rng, o);
+        let (n, m) = (qp.n(), qp.m());
+        let mut solver = DenseQpSolver::new(n, m, DenseQpSettings::default());
+        let mut cold = QpSolution::new(n, m);
+        let mut warm = QpSolution::new(n, m);
+        solver.solve(&qp, &mut cold).unwrap();
+        // same QP from its own active set
+        let st = solver.solve_warm(&qp, &mut warm).unwrap();
+        assert_eq!(
+            st.iterations, 0,
+            "case {case}: warm start from the optimal active set"
+        );
+        assert_vec_close("z", &warm.z, &cold.z, 1e-10);
+        assert_vec_close("y_bounds", &warm.y_bounds, &cold.y_bounds, 1e-10);
+        assert_vec_close(
+            "y_constraints",
+            &warm.y_constraints,
+            &cold.y_constraints,
+            1e-10,
+        );
+        // a perturbed QP (as between SQP iterations), warm from the previous active set
+        let mut qp2 = qp.clone();
+        for g in &mut qp2.g {
+            *g += 0.3 * rng.gen_range(-1.0..1.0);
+        }
+        for k in 0..m {
+            let dk = 0.05 * rng.gen_range(-1.0..1.0);
+            qp2.lbA[k] += dk;
+            qp2.ubA[k] += dk;
+        }
+        solver.solve_warm(&qp2, &mut warm).unwrap();
+        assert_kkt(&qp2, &warm);
+        let cold2 = dense_solve(&qp2).unwrap();
+        assert_vec_close("z", &warm.z, &cold2.z, 1e-9);
+        assert_vec_close("y_bounds", &warm.y_bounds, &cold2.y_bounds, 1e-9);
+        assert_vec_close(
+            "y_constraints",
+            &warm.y_constraints,
+            &cold2.y_constraints,
+            1e-9,
+        );
+    }
+}
+
+#[test]
+fn warm_start_with_bad_active_set() {
+    // A warm-start set with wrong constraints (wrong sides, inactive constraints) must still
+    // give the cold solution.
+    let mut rng = StdRng::seed_from_u64(99);
+    for _ in 0..20 {
+        let o = random_gen(&mut rng);
+        let qp = random_qp(&mut rng, o);
+        let (n, m) = (qp.n(), qp.m());
+        let cold = dense_solve(&qp).unwrap();
+        let mut solver = DenseQpSolver::new(n, m, DenseQpSettings::default());
+        let mut set = Vec::new();
+        for index in 0..n + m {
+            if rng.gen_bool(0.3) {
+                let side = if rng.gen_bool(0.5) {
+                    ActiveSide::Lower
+                } else {
+                    ActiveSide::Upper
+                };
+                set.push(ActiveConstraint { index, side });
+            }
+        }
+        solver.set_warm_start(&set);
+        let mut warm = QpSolution::new(n, m);
+        solver.solve_warm(&qp, &mut warm).unwrap();
+        assert_vec_close("z", &warm.z, &cold.z, 1e-9);
+        assert_vec_close("y_bounds", &warm.y_bounds, &cold.y_bounds, 1e-9);
+        assert_vec_close(
+            "y_constraints",
+            &warm.y_constraints,
+            &cold.y_constraints,
+            1e-9,
+        );
+    }
+}
+
+fn both_infeasible(qp: &DenseQp) {
+    assert_eq!(dense_solve(qp).unwrap_err(), QpError::Infeasible);
+    assert_eq!(clarabel_solve(qp).unwrap_err(), QpError::Infeasible);
+}
+
+#[test]
+fn infeasible_contradictory_rows() {
+    // x1 >= 1 and x1 <= 0 through two rows
+    let mut qp = identity_qp(2, 2);
+    qp.A[(0, 1)] = 1.0;
+    qp.A[(1, 1)] = 1.0;
+    qp.lbA[0] = 1.0;
+    qp.ubA[1] = 0.0;
+    both_infeasible(&qp);
+}
+
+#[test]
+fn infeasible_row_bounds_crossed() {
+    let mut qp = identity_qp(2, 1);
+    qp.A[(0, 0)] = 1.0;
+    qp.lbA[0] = 1.0;
+    qp.ubA[0] = 0.5;
+    both_infeasible(&qp);
+    let mut qp = identity_qp(2, 0);
+    qp.lb[1] = 1.0;
+    qp.ub[1] = 0.0;
+    both_infeasible(&qp);
+}
+
+#[test]
+fn infeasible_rows_against_bounds() {
+    // z in [0, 1]^3 but z0 + z1 + z2 >= 4, and a second variant through an equality
+    let mut qp = identity_qp(3, 1);
+    qp.lb = vec![0.0; 3];
+    qp.ub = vec![1.0; 3];
+    for j in 0..3 {
+        qp.A[(0, j)] = 1.0;
+    }
+    qp.lbA[0] = 4.0;
+    both_infeasible(&qp);
+    qp.ubA[0] = 4.0;
+    both_infeasible(&qp);
+    // inconsistent duplicated equalities
+    let mut qp = identity_qp(2, 2);
+    for k in 0..2 {
+        qp.A[(k, 0)] = 1.0;
+        qp.A[(k, 1)] = 2.0;
+    }
+    qp.lbA = vec![1.0, 2.0];
+    qp.ubA = vec![1.0, 2.0];
+    both_infeasible(&qp);
+    // zero row that cannot be satisfied
+    let mut qp = identity_qp(2, 1);
+    qp.lbA[0] = 1.0;
+    assert_eq!(dense_solve(&qp).unwrap_err(), QpError::Infeasible);
+}
+
+#[test]
+fn random_infeasible() {
+    // Random feasible QP plus a row that contradicts the box: sum z >= (sum of the ub) + 1.
+    let mut rng = StdRng::seed_from_u64(3);
+    for _ in 0..20 {
+        let mut o = random_gen(&mut rng);
+        o.p_side = 1.0;
+        o.p_eq = 0.0;
+        let base = random_qp(&mut rng, o);
+        let (n, m) = (base.n(), base.m());
+        let mut qp = DenseQp::new(n, m + 1);
+        qp.H = base.H.clone();
+        qp.g = base.g.clone();
+        qp.lb = base.lb.clone();
+        qp.ub = base.ub.clone();
+        for k in 0..m {
+            for j in 0..n {
+                qp.A[(k, j)] = base.A[(k, j)];
+            }
+            qp.lbA[k] = base.lbA[k];
+            qp.ubA[k] = base.ubA[k];
+        }
+        for j in 0..n {
+            qp.A[(m, j)] = 1.0;
+        }
+        qp.lbA[m] = qp.ub.iter().sum::<f64>() + 1.0;
+        assert_eq!(dense_solve(&qp).unwrap_err(), QpError::Infeasible);
+        assert_eq!(clarabel_solve(&qp).unwrap_err(), QpError::Infeasible);
+    }
+}
+
+#[test]
+fn non_finite_data() {
+    let mut qp = identity_qp(2, 1);
+    qp.A[(0, 0)] = 1.0;
+    qp.ubA[0] = 1.0;
+    let mut bad = qp.clone();
+    bad.g[1] = f64::NAN;
+    assert_eq!(
+        dense_solve(&bad).unwrap_err(),
+        QpError::NonFinite { what: "g" }
+    );
+    assert_eq!(
+        clarabel_solve(&bad).unwrap_err(),
+        QpError::NonFinite { what: "q" }
+    );
+    let mut bad = qp.clone();
+    bad.H[(1, 0)] = f64::NAN;
+    assert_eq!(
+        dense_solve(&bad).unwrap_err(),
+        QpError::NonFinite { what: "H" }
+    );
+    assert_eq!(
+        clarabel_solve(&bad).unwrap_err(),
+        QpError::NonFinite { what: "P" }
+    );
+    let mut bad = qp.clone();
+    bad.H[(0, 0)] = f64::INFINITY;
+    assert_eq!(
+        dense_solve(&bad).unwrap_err(),
+        QpError::NonFinite { what: "H" }
+    );
+    let mut bad = qp.clone();
+    bad.A[(0, 1)] = f64::NAN;
+    assert_eq!(
+        dense_solve(&bad).unwrap_err(),
+        QpError::NonFinite { what: "A" }
+    );
+    let mut bad = qp.clone();
+    bad.lbA[0] = f64::NAN;
+    assert_eq!(
+        dense_solve(&bad).unwrap_err(),
+        QpError::NonFinite { what: "lbA/ubA" }
+    );
+    let mut bad = qp.clone();
+    bad.ub[0] = f64::NAN;
+    assert_eq!(
+        dense_solve(&bad).unwrap_err(),
+        QpError::NonFinite { what: "lb/ub" }
+    );
+}
+
+#[test]
+fn not_convex_and_dimension_errors() {
+    let mut qp = identity_qp(2, 0);
+    qp.H[(1, 1)] = -1.0;
+    assert_eq!(dense_solve(&qp).unwrap_err(), QpError::NotConvex);
+    let qp = identity_qp(3, 0);
+    let mut s = DenseQpSolver::new(2, 0, DenseQpSettings::default());
+    let mut sol = QpSolution::new(2, 0);
+    assert!(matches!(
+        s.solve(&qp, &mut sol),
+        Err(QpError::DimensionMismatch { .. })
+    ));
+    let mut sol = QpSolution::new(3, 1);
+    let mut s = DenseQpSolver::new(3, 0, DenseQpSettings::default());
+    assert!(matches!(
+        s.solve(&qp, &mut sol),
+        Err(QpError::DimensionMismatch { .. })
+    ));
+    // invalid sparse data is an error, not a panic
+    let mut c = ClarabelQpSolver::new(ClarabelQpSettings::default());
+    let mut ssol = SparseQpSolution::default();
+    let sp = SparseQp {
+        n: 1,
+        P: vec![(0, 3, 1.0)],
+        q: vec![0.0],
+        ..SparseQp::default()
+    };
+    assert!(matches!(
+        c.solve(&sp, &mut ssol),
+        Err(QpError::Backend { .. })
+    ));
+    let sp = SparseQp {
+        n: 2,
+        P: vec![(1, 0, 1.0)],
+        q: vec![0.0; 2],
+        ..SparseQp::default()
+    };
+    assert!(matches!(
+        c.solve(&sp, &mut ssol),
+        Err(QpError::Backend { .. })
+    ));
+}
+
+#[test]
+fn iteration_limit() {
+    let mut rng = StdRng::seed_from_u64(5);
+    let o = Gen {
+        n: 30,
+        m: 60,
+        p_side: 1.0,
+        p_eq: 0.0,
+        g_scale: 30.0,
+        cond_exp: 1.0,
+    };
+    let qp = random_qp(&mut rng, o);
+    let settings = DenseQpSettings {
+        max_iter: Some(2),
+        ..DenseQpSettings::default()
+    };
+    let mut s = DenseQpSolver::new(30, 60, settings);
+    let mut sol = QpSolution::new(30, 60);
+    assert_eq!(
+        s.solve(&qp, &mut sol).unwrap_err(),
+        QpError::IterationLimit { iterations: 2 }
+    );
+    // the solver is still usable afterwards
+    s.settings_mut().max_iter = None;
+    s.solve(&qp, &mut sol).unwrap();
+    assert_kkt(&qp, &sol);
+}
+
+#[test]
+fn degenerate_and_dependent_constraints() {
+    // Same constraint as a bound and a row, duplicated rows (equal and different bounds), zero
+    // rows, rows with both sides infinite, scaled copies, and dependent equalities. The primal
+    // solution is unique; multipliers of dependent constraints are not, so check KKT and z.
+    let mut rng = StdRng::seed_from_u64(11);
+    for case in 0..40 {
+        let o = Gen {
+            n: rng.gen_range(3..=25),
+            m: 0,
+            p_side: 0.8,
+            p_eq: 0.0,
+            g_scale: 5.0,
+            cond_exp: 2.0,
+        };
+        let base = random_qp(&mut rng, Gen { m: 10, ..o });
+        let n = base.n();
+        // rows: 10 base rows, their duplicates, the bounds as rows, 2 zero rows, 2 free rows,
+        // 2 dependent equalities (sums of base-row pairs at the feasible value)
+        let m = 10 + 10 + n + 2 + 2 + 2;
+        let mut qp = DenseQp::new(n, m);
+        qp.H = base.H.clone();
+        qp.g = base.g.clone();
+        qp.lb = base.lb.clone();
+        qp.ub = base.ub.clone();
+        let mut r = 0;
+        for k in 0..10 {
+            for j in 0..n {
+                qp.A[(r, j)] = base.A[(k, j)];
+            }
+            qp.lbA[r] = base.lbA[k];
+            qp.ubA[r] = base.ubA[k];
+            r += 1;
+        }
+        for k in 0..10 {
+            let scale = if k % 2 == 0 { 1.0 } else { 2.5 };
+            for j in 0..n {
+                qp.A[(r, j)] = scale * base.A[(k, j)];
+            }
+            // same bounds, or looser ones
+            let loose = if k % 3 == 0 { 0.1 } else { 0.0 };
+            qp.lbA[r] = scale * (base.lbA[k] - loose);
+            qp.ubA[r] = scale * (base.ubA[k] + loose);
+            r += 1;
+        }
+        for i in 0..n {
+            qp.A[(r, i)] = 1.0;
+            qp.lbA[r] = base.lb[i];
+            qp.ubA[r] = base.ub[i];
+            r += 1;
+        }
+        // zero rows (feasible) and free rows
+        qp.lbA[r] = -1.0;
+        qp.ubA[r] = 1.0;
+        r += 2;
+        for _ in 0..2 {
+            for j in 0..n {
+                qp.A[(r, j)] = rng.gen_range(-1.0..1.0);
+            }
+            r += 1;
+        }
+        // an equality a1 + a2 = v at the unconstrained... use a feasible point: the dense
+        // solution of the base problem
+        let zb = dense_solve(&base).unwrap().z;
+        for e in 0..2 {
+            let mut v = 0.0;
+            for j in 0..n {
+                qp.A[(r, j)] = base.A[(2 * e, j)] + base.A[(2 * e + 1, j)];
+                v += qp.A[(r, j)] * zb[j];
+            }
+            qp.lbA[r] = v;
+            qp.ubA[r] = v;
+            r += 1;
+        }
+        assert_eq!(r, m);
+        // duplicate the first equality as a second, scaled, equality row is covered by e = 1
+        let d = dense_solve(&qp).unwrap_or_else(|e| panic!("case {case}: {e}"));
+        assert_kkt(&qp, &d);
+        let c = clarabel_solve(&qp).unwrap();
+        assert_vec_close(&format!("case {case} z"), &d.z, &c.z, 1e-7);
+    }
+}
+
+#[test]
+fn dependent_consistent_equalities() {
+    // z0 + z1 = 1 given twice and as 2 z0 + 2 z1 = 2, plus a bound equality: consistent.
+    let mut qp = identity_qp(3, 3);
+    for (k, s) in [1.0, 1.0, 2.0].into_iter().enumerate() {
+        qp.A[(k, 0)] = s;
+        qp.A[(k, 1)] = s;
+        qp.lbA[k] = s;
+        qp.ubA[k] = s;
+    }
+    qp.lb[2] = 0.5;
+    qp.ub[2] = 0.5;
+    let d = dense_solve(&qp).unwrap();
+    assert_vec_close("z", &d.z, &[0.5, 0.5, 0.5], 1e-12);
+    assert_kkt(&qp, &d);
+}
+
+#[test]
+fn clarabel_dense_to_sparse_layout() {
+    let mut qp = identity_qp(2, 1);
+    qp.H[(1, 0)] = 0.5;
+    qp.H[(0, 1)] = 0.5;
+    qp.A[(0, 1)] = 3.0;
+    qp.lbA[0] = -1.0;
+    let sp = dense_to_sparse(&qp);
+    assert_eq!(sp.n, 2);
+    assert_eq!(sp.n_ineq, 3);
+    assert_eq!(sp.P, vec![(0, 0, 1.0), (0, 1, 0.5), (1, 1, 1.0)]);
+    assert_eq!(sp.G, vec![(0, 0, 1.0), (1, 1, 1.0), (2, 1, 3.0)]);
+    assert_eq!(sp.lo[2], -1.0);
+    assert_eq!(sp.hi[2], INF);
+}
+
+#[test]
+#[ignore]
+fn debug_clarabel_tolerances() {
+    for tol in [1e-12, 1e-13, 1e-14, 1e-15] {
+        let mut rng = StdRng::seed_from_u64(20240611);
+        let mut worst: f64 = 0.0;
+        let mut fails = 0;
+        let mut almost = 0;
+        let mut its = 0;
+        for _case in 0..500 {
+            let o = random_gen(&mut rng);
+            let qp = random_qp(&mut rng, o);
+            let d = dense_solve(&qp).unwrap();
+            let sp = dense_to_sparse(&qp);
+            let settings = ClarabelQpSettings {
+                tol,
+                accept_almost_solved: false,
+                ..Default::default()
+            };
+            let mut s = ClarabelQpSolver::new(settings);
+            let mut sol = SparseQpSolution::default();
+            match s.solve(&sp, &mut sol) {
+                Ok(st) => {
+                    its += st.iterations;
+                    let n = qp.n();
+                    let mut diff: f64 = 0.0;
+                    for (a, b) in
+                        d.z.iter()
+                            .chain(&d.y_bounds)
+                            .chain(&d.y_constraints)
+                            .zip(sol.z.iter().chain(&sol.y_ineq[..n]).chain(&sol.y_ineq[n..]))
+                    {
+                        diff = diff.max((a - b).abs() / a.abs().max(b.abs()).max(1.0));
+                    }
+                    if diff > 1e-8 {
+                        let kd = kkt_residuals(&qp, &d);
+                        let kc = kkt_residuals(
+                            &qp,
+                            &QpSolution {
+                                z: sol.z.clone(),
+                                y_bounds: sol.y_ineq[..n].to_vec(),
+                                y_constraints: sol.y_ineq[n..].to_vec(),
+                            },
+                        );
+                        eprintln!("   diff {diff:e}: kkt dense {kd:?} clarabel {kc:?}");
+                    }
+                    worst = worst.max(diff);
+                }
+                Err(QpError::Backend { message }) => {
+                    almost += 1;
+                    let settings = ClarabelQpSettings {
+                        tol,
+                        ..Default::default()
+                    };
+                    let mut s = ClarabelQpSolver::new(settings);
+                    s.solve(&sp, &mut sol).unwrap();
+                    let n = qp.n();
+                    let mut diff: f64 = 0.0;
+                    for (a, b) in
+                        d.z.iter()
+                            .chain(&d.y_bounds)
+                            .chain(&d.y_constraints)
+                            .zip(sol.z.iter().chain(&sol.y_ineq[..n]).chain(&sol.y_ineq[n..]))
+                    {
+                        diff = diff.max((a - b).abs() / a.abs().max(b.abs()).max(1.0));
+                    }
+                    eprintln!("   {message}: almost-solved diff {diff:e}");
+                }
+                Err(_) => fails += 1,
+            }
+        }
+        eprintln!(
+            "tol {tol:e}: worst rel diff {worst:e}, not-solved {almost}, failed {fails}, iterations {its}"
+        );
+    }
+}
