@@ -1,1 +1,3 @@
+//! Problems and set-ups shared by the benchmarks.
 
+pub mod central;

@@ -77,8 +77,9 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
 fn symmetric(g: &mut Graph, grad: &[Id], vars: &[Var]) -> Vec<Vec<Id>> {
     let mut h = jacobian(g, grad, vars);
     for i in 0..h.len() {
-        for j in (i + 1)..h.len() {
-            h[i][j] = h[j][i];
+        let (upper, lower) = h.split_at_mut(i + 1);
+        for (j, row) in lower.iter().enumerate() {
+            upper[i][i + 1 + j] = row[i];
         }
     }
     h

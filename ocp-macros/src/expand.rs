@@ -64,3 +64,52 @@ pub fn expand(input: TokenStream) -> TokenStream {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::expand;
+
+    fn expand_str(src: &str) -> String {
+        expand(src.parse().expect("tokens")).to_string()
+    }
+
+    fn frame(body: &str) -> String {
+        format!(
+            "problem P {{ states [s]; controls [c]; horizon 2; dt 1.0; {body} \
+             dynamics {{ dot(s) = c; }} minimize {{ stage += sq(c); }} }}"
+        )
+    }
+
+    /// An error inside a bracket or parenthesis leaves the group half-read; the problem must
+    /// still expand to stubs, with the one error and no "unexpected token" after it.
+    #[test]
+    fn errors_in_nested_groups_keep_the_stubs() {
+        for body in [
+            "states [q r];",
+            "params [a b c];",
+            "integrator rk4(steps = 2 3);",
+            "const K = (1 2);",
+        ] {
+            let out = expand_str(&frame(body));
+            assert_eq!(out.matches("compile_error").count(), 1, "{body}: {out}");
+            assert!(!out.contains("unexpected token"), "{body}: {out}");
+            assert!(out.contains("struct P"), "{body}: no stubs in {out}");
+        }
+    }
+
+    #[test]
+    fn a_valid_problem_has_no_errors() {
+        let out = expand_str(&frame(""));
+        assert!(!out.contains("compile_error"), "{out}");
+        assert!(out.contains("impl :: ocp_runtime :: Problem"), "{out}");
+    }
+
+    #[test]
+    fn every_error_of_an_invocation_is_reported() {
+        let out = expand_str(
+            "problem P { states [s, s]; controls [c]; horizon 2; dt 1.0; \
+             dynamics { dot(s) = foo(c); } minimize { terminal += c; } subject_to { s > 0.0; } }",
+        );
+        assert_eq!(out.matches("compile_error").count(), 4, "{out}");
+    }
+}

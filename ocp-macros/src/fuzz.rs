@@ -110,16 +110,16 @@ fn flatten(ts: TokenStream, out: &mut Vec<Tok>) {
     }
 }
 
-/// Rebuilds a token stream; a close without its open is dropped, an open without its close is
-/// closed at the end.
+/// Rebuilds a token stream; a close that does not match the innermost open is dropped, an open
+/// without its close is closed at the end.
 fn rebuild(toks: &[Tok]) -> TokenStream {
     let mut stack: Vec<(Delimiter, Vec<TokenTree>)> = vec![(Delimiter::None, Vec::new())];
     for t in toks {
         match t {
             Tok::Leaf(tt) => stack.last_mut().expect("root").1.push(tt.clone()),
             Tok::Open(d) => stack.push((*d, Vec::new())),
-            Tok::Close(_) => {
-                if stack.len() > 1 {
+            Tok::Close(d) => {
+                if stack.len() > 1 && stack.last().is_some_and(|(open, _)| open == d) {
                     let (d, inner) = stack.pop().expect("group");
                     let g = Group::new(d, inner.into_iter().collect());
                     stack.last_mut().expect("root").1.push(TokenTree::Group(g));
@@ -137,12 +137,67 @@ fn rebuild(toks: &[Tok]) -> TokenStream {
 
 /// Words worth inserting: the DSL's keywords, declared names, functions and Rust keywords.
 const WORDS: &[&str] = &[
-    "problem", "states", "controls", "params", "horizon", "dt", "integrator", "steps", "rk4",
-    "euler", "dynamics", "minimize", "subject_to", "terminal_constraints", "stage", "terminal",
-    "dot", "for", "in", "const", "pub", "crate", "self", "super", "K", "i", "j", "px", "py",
-    "theta", "v", "omega", "xr", "x", "y", "f", "w", "a", "b", "u", "sin", "cos", "sq", "powi",
-    "powf", "atan2", "hypot", "abs", "min", "max", "ln", "exp", "sqrt", "foo", "_", "r#type",
-    "fn", "let", "as", "match", "doc",
+    "problem",
+    "states",
+    "controls",
+    "params",
+    "horizon",
+    "dt",
+    "integrator",
+    "steps",
+    "rk4",
+    "euler",
+    "dynamics",
+    "minimize",
+    "subject_to",
+    "terminal_constraints",
+    "stage",
+    "terminal",
+    "dot",
+    "for",
+    "in",
+    "const",
+    "pub",
+    "crate",
+    "self",
+    "super",
+    "K",
+    "i",
+    "j",
+    "px",
+    "py",
+    "theta",
+    "v",
+    "omega",
+    "xr",
+    "x",
+    "y",
+    "f",
+    "w",
+    "a",
+    "b",
+    "u",
+    "sin",
+    "cos",
+    "sq",
+    "powi",
+    "powf",
+    "atan2",
+    "hypot",
+    "abs",
+    "min",
+    "max",
+    "ln",
+    "exp",
+    "sqrt",
+    "foo",
+    "_",
+    "r#type",
+    "fn",
+    "let",
+    "as",
+    "match",
+    "doc",
 ];
 
 const PUNCTS: &[&str] = &[
@@ -194,7 +249,11 @@ fn gen_tokens(g: &Gen) -> Vec<Tok> {
                 .iter()
                 .enumerate()
                 .map(|(k, &c)| {
-                    let spacing = if k + 1 < chars.len() { Spacing::Joint } else { Spacing::Alone };
+                    let spacing = if k + 1 < chars.len() {
+                        Spacing::Joint
+                    } else {
+                        Spacing::Alone
+                    };
                     Tok::Leaf(TokenTree::Punct(Punct::new(c, spacing)))
                 })
                 .collect()
@@ -292,7 +351,10 @@ fn program(i: usize) -> TokenStream {
 /// error or defines the problem's items.
 fn check_output(out: &TokenStream) -> Result<(), TestCaseError> {
     let file = syn::parse2::<syn::File>(out.clone());
-    prop_assert!(file.is_ok(), "the expansion is not a sequence of items: {out}");
+    prop_assert!(
+        file.is_ok(),
+        "the expansion is not a sequence of items: {out}"
+    );
     let text = out.to_string();
     let has_error = text.contains("compile_error");
     prop_assert!(
@@ -307,8 +369,14 @@ fn seed_programs_expand_without_errors() {
     for i in 0..PROGRAMS.len() {
         let out = expand(program(i));
         let text = out.to_string();
-        assert!(!text.contains("compile_error"), "seed program {i} has errors: {text}");
-        assert!(syn::parse2::<syn::File>(out).is_ok(), "seed program {i} does not expand to items");
+        assert!(
+            !text.contains("compile_error"),
+            "seed program {i} has errors: {text}"
+        );
+        assert!(
+            syn::parse2::<syn::File>(out).is_ok(),
+            "seed program {i} does not expand to items"
+        );
     }
 }
 
@@ -336,9 +404,19 @@ fn errors_are_deterministic() {
 
 #[test]
 fn empty_and_trivial_inputs_report_errors() {
-    for src in ["", ";", "problem", "problem P", "problem P {}", "pub problem P { states [] ; }"] {
+    for src in [
+        "",
+        ";",
+        "problem",
+        "problem P",
+        "problem P {}",
+        "pub problem P { states [] ; }",
+    ] {
         let out = expand(src.parse().expect("tokens"));
-        assert!(out.to_string().contains("compile_error"), "{src:?} gave {out}");
+        assert!(
+            out.to_string().contains("compile_error"),
+            "{src:?} gave {out}"
+        );
         assert!(syn::parse2::<syn::File>(out).is_ok(), "{src:?}");
     }
 }
@@ -399,13 +477,18 @@ proptest! {
         let toks: Vec<Tok> = gens.iter().flat_map(gen_tokens).collect();
         let body = rebuild(&toks);
         let sections = ["dynamics", "minimize", "subject_to", "terminal_constraints"];
-        let src = format!(
-            "problem P {{ const K = 2; states [x, y; K]; controls [u]; params [q]; horizon 3; dt 0.5; \
-             dynamics {{ for i in 0..K {{ dot(x[i]) = y[i]; dot(y[i]) = u; }} }} \
-             minimize {{ stage += sq(u); }} {} {{ {body} }} }}",
-            sections[section]
-        );
-        let out = expand(src.parse().expect("tokens"));
+        let mut items: TokenStream = "const K = 2; states [x, y; K]; controls [u]; params [q]; horizon 3; \
+             dt 0.5; dynamics { for i in 0..K { dot(x[i]) = y[i]; dot(y[i]) = u; } } \
+             minimize { stage += sq(u); }"
+            .parse()
+            .expect("tokens");
+        items.extend([
+            TokenTree::Ident(Ident::new(sections[section], Span::call_site())),
+            TokenTree::Group(Group::new(Delimiter::Brace, body)),
+        ]);
+        let mut src: TokenStream = "problem P".parse().expect("tokens");
+        src.extend([TokenTree::Group(Group::new(Delimiter::Brace, items))]);
+        let out = expand(src);
         check_output(&out)?;
     }
 }

@@ -8,6 +8,8 @@ mod differentiate;
 mod discretize;
 mod emit;
 mod expand;
+#[cfg(test)]
+mod fuzz;
 mod graph;
 mod kw;
 mod lower;

@@ -414,10 +414,20 @@ impl Lower<'_> {
         self.syms.contains_key(name) || self.scope.iter().any(|(n, _)| n == name)
     }
 
+    /// "`x` is declared twice: it is already a state"; `noun` is for a repeat in one list.
+    fn declared_twice(&self, key: &str, noun: &str) -> String {
+        let what = match self.syms.get(key) {
+            Some(Sym::Var { kind, .. }) => kind.noun(),
+            Some(Sym::Const { .. }) => "constant",
+            None => noun,
+        };
+        format!("`{key}` is declared twice: it is already a {what}")
+    }
+
     fn declare_const(&mut self, name: &Ident, value: &Expr) {
         let key = name.to_string();
         if self.known(&key) {
-            self.cx.error(name, format!("`{key}` is declared twice"));
+            self.cx.error(name, self.declared_twice(&key, "constant"));
             return;
         }
         // An integer expression is also evaluated as a real one, as it would be inside an
@@ -469,12 +479,13 @@ impl Lower<'_> {
             VarKind::Param => &self.params,
         };
         let base = list.len();
-        let stride = decl.names.len();
-        let mut fresh = Vec::new();
-        for (j, name) in decl.names.iter().enumerate() {
+        // A rejected name gets no slot, so that it adds no "has no dynamics" errors.
+        let mut fresh: Vec<&Ident> = Vec::new();
+        for name in &decl.names {
             let key = name.to_string();
-            if self.known(&key) || fresh.contains(&key) {
-                self.cx.error(name, format!("`{key}` is declared twice"));
+            if self.known(&key) || fresh.contains(&name) {
+                self.cx
+                    .error(name, self.declared_twice(&key, decl.kind.noun()));
                 continue;
             }
             if key == "dot" || key == "stage" || key == "terminal" {
@@ -484,9 +495,12 @@ impl Lower<'_> {
                 );
                 continue;
             }
-            fresh.push(key.clone());
+            fresh.push(name);
+        }
+        let stride = fresh.len();
+        for (j, name) in fresh.iter().enumerate() {
             self.syms.insert(
-                key,
+                name.to_string(),
                 Sym::Var {
                     kind: decl.kind,
                     first: base + j,
@@ -497,7 +511,7 @@ impl Lower<'_> {
         }
         let members = family.unwrap_or(1);
         for i in 0..members {
-            for name in &decl.names {
+            for name in &fresh {
                 let label = match family {
                     Some(_) => format!("{name}[{i}]"),
                     None => name.to_string(),
@@ -1099,6 +1113,18 @@ impl Lower<'_> {
     }
 
     fn cost_stmt(&mut self, stmt: &Stmt, stage: &mut Id, terminal: &mut Id) {
+        if let Stmt::Expr(Expr::Assign(a)) = stmt
+            && let Expr::Path(p) = &*a.left
+            && let Some(which) = ["stage", "terminal"]
+                .into_iter()
+                .find(|w| p.path.is_ident(w))
+        {
+            self.cx.error(
+                a.eq_token,
+                format!("cost terms are summed: write `{which} += …;`"),
+            );
+            return;
+        }
         let Stmt::Expr(Expr::Binary(b)) = stmt else {
             self.cx.error(
                 stmt_tokens(stmt),
@@ -1130,7 +1156,8 @@ impl Lower<'_> {
         let role = if terminal { TERMINAL_CONSTRAINT } else { FREE };
         let inf = self.g.constant(f64::INFINITY);
         let ninf = self.g.constant(f64::NEG_INFINITY);
-        let (g, lo, hi, span_expr): (Id, Id, Id, &Expr) = match stmt {
+        let before = self.cx.count();
+        let (g, lo, hi) = match stmt {
             Stmt::In { expr, range } => {
                 let g = self.expr(expr, role);
                 let Expr::Range(r) = range else {
@@ -1147,7 +1174,7 @@ impl Lower<'_> {
                 }
                 let lo = r.start.as_ref().map_or(ninf, |e| self.expr(e, BOUND));
                 let hi = r.end.as_ref().map_or(inf, |e| self.expr(e, BOUND));
-                (g, lo, hi, expr)
+                (g, lo, hi)
             }
             Stmt::Expr(Expr::Binary(b))
                 if matches!(b.op, BinOp::Ge(_) | BinOp::Le(_) | BinOp::Eq(_)) =>
@@ -1168,7 +1195,7 @@ impl Lower<'_> {
                     (BinOp::Ge(_), false) | (BinOp::Le(_), true) => (b_id, inf),
                     _ => (ninf, b_id),
                 };
-                (g, lo, hi, &b.left)
+                (g, lo, hi)
             }
             Stmt::Expr(Expr::Binary(b)) if matches!(b.op, BinOp::Gt(_) | BinOp::Lt(_)) => {
                 self.cx.error(
@@ -1185,6 +1212,10 @@ impl Lower<'_> {
                 return None;
             }
         };
+        if self.cx.count() > before {
+            // The row is broken; what it depends on is unknown, so say nothing more about it.
+            return None;
+        }
         let has_x = self.g.depends_on(g, &|v| matches!(v, Var::X(_)));
         let has_u = self.g.depends_on(g, &|v| matches!(v, Var::U(_)));
         let kind = match (has_x, has_u) {
@@ -1193,8 +1224,8 @@ impl Lower<'_> {
             (false, true) => Kind::Control,
             (false, false) => {
                 self.cx.error(
-                    span_expr,
-                    "this constraint depends on no state and no control",
+                    stmt_tokens(stmt),
+                    "this constraint depends on no state and no control, so it constrains nothing",
                 );
                 return None;
             }

@@ -14,9 +14,21 @@
 //! real-time iteration prepares the matrices before the state is known.
 #![allow(non_snake_case)]
 
+use crate::pattern::{Pattern, Product};
 use crate::qp::DenseQp;
 use crate::stage::{Layout, Linearization};
 use nalgebra::{SMatrix, SVector};
+
+/// The structural sparsity the condensing exploits.
+pub(crate) struct Patterns {
+    pub A: Pattern,
+    pub B: Pattern,
+    pub Q: Pattern,
+    pub S: Pattern,
+    pub R: Pattern,
+    pub QN: Pattern,
+    pub Cx: Pattern,
+}
 
 /// Work memory of the condensing, allocated once.
 pub(crate) struct Condenser<const NX: usize, const NU: usize, const NC: usize, const NT: usize> {
@@ -26,15 +38,83 @@ pub(crate) struct Condenser<const NX: usize, const NU: usize, const NC: usize, c
     /// Free response `xi_k` of the states to `dx_0` and the defects.
     pub xi: Vec<SVector<f64, NX>>,
     pi: Vec<SVector<f64, NX>>,
+    AG: Product,
+    QNG: Product,
+    QG: Product,
+    AtP: Product,
+    BtP: Product,
+    SG: Product,
+    /// Entries `(a, b)` of a Hessian block that can be nonzero.
+    H_nz: Vec<(usize, usize)>,
+    /// Per path row, the `(control column, state)` pairs of `Cx G` that can be nonzero, by column.
+    row_terms: Vec<Vec<(usize, usize)>>,
+    /// Control columns of each path row's `Cx G`.
+    row_cols: Vec<Vec<usize>>,
 }
 
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condenser<NX, NU, NC, NT> {
-    pub fn new(n: usize) -> Self {
+    pub fn new(n: usize, p: &Patterns) -> Self {
+        // Patterns of the sensitivities G and of the backward recursion's P, by fixed point.
+        let mut Gp = p.B.clone();
+        loop {
+            let next = Gp.union(&p.A.times(&Gp));
+            if next == Gp {
+                break;
+            }
+            Gp = next;
+        }
+        let At = p.A.transpose();
+        let mut Pp = p.QN.times(&Gp).union(&p.Q.times(&Gp));
+        loop {
+            let next = Pp.union(&At.times(&Pp));
+            if next == Pp {
+                break;
+            }
+            Pp = next;
+        }
+        let Hp =
+            p.B.transpose()
+                .times(&Pp)
+                .union(&p.S.times(&Gp))
+                .union(&p.R);
+        let Hp = Hp.union(&Hp.transpose());
+        let H_nz = (0..NU)
+            .flat_map(|a| (0..NU).map(move |b| (a, b)))
+            .filter(|&(a, b)| Hp.get(a, b))
+            .collect();
+        let mut row_terms = Vec::with_capacity(NC);
+        let mut row_cols = Vec::with_capacity(NC);
+        for r in 0..NC {
+            let mut terms = Vec::new();
+            let mut cols = Vec::new();
+            for c in 0..NU {
+                let before = terms.len();
+                for i in 0..NX {
+                    if p.Cx.get(r, i) && Gp.get(i, c) {
+                        terms.push((c, i));
+                    }
+                }
+                if terms.len() > before {
+                    cols.push(c);
+                }
+            }
+            row_terms.push(terms);
+            row_cols.push(cols);
+        }
         Self {
             n,
             G: vec![SMatrix::zeros(); n * (n + 1) / 2],
             xi: vec![SVector::zeros(); n + 1],
             pi: vec![SVector::zeros(); n + 1],
+            AG: Product::new(&p.A, false, &Gp),
+            QNG: Product::new(&p.QN, false, &Gp),
+            QG: Product::new(&p.Q, false, &Gp),
+            AtP: Product::new(&p.A, true, &Pp),
+            BtP: Product::new(&p.B, true, &Pp),
+            SG: Product::new(&p.S, false, &Gp),
+            H_nz,
+            row_terms,
+            row_cols,
         }
     }
 
@@ -55,23 +135,45 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         // Sensitivities of the states to the control steps.
         for k in 1..=n {
             for j in 0..k - 1 {
-                self.G[Self::gi(k, j)] = lin.A[k - 1] * self.G[Self::gi(k - 1, j)];
+                let (done, rest) = self.G.split_at_mut(Self::gi(k, 0));
+                self.AG.assign(
+                    rest[j].as_mut_slice(),
+                    lin.A[k - 1].as_slice(),
+                    done[Self::gi(k - 1, j)].as_slice(),
+                );
             }
             self.G[Self::gi(k, k - 1)] = lin.B[k - 1];
         }
         // Hessian, one block column at a time.
+        let mut P = SMatrix::<f64, NX, NU>::zeros();
+        let mut P2 = SMatrix::<f64, NX, NU>::zeros();
+        let mut Hij = SMatrix::<f64, NU, NU>::zeros();
         for j in 0..n {
-            let mut P: SMatrix<f64, NX, NU> = lin.Q[n] * self.G[Self::gi(n, j)];
+            P.fill(0.0);
+            self.QNG.add(
+                P.as_mut_slice(),
+                lin.Q[n].as_slice(),
+                self.G[Self::gi(n, j)].as_slice(),
+            );
             for i in (j..n).rev() {
                 if i > j {
-                    let G_ij = &self.G[Self::gi(i, j)];
-                    let Hij: SMatrix<f64, NU, NU> = lin.B[i].tr_mul(&P) + lin.S[i] * G_ij;
-                    put_block(qp, i, j, &Hij);
-                    P = lin.Q[i] * G_ij + lin.A[i].tr_mul(&P);
+                    let G_ij = self.G[Self::gi(i, j)].as_slice();
+                    Hij.fill(0.0);
+                    self.BtP
+                        .add(Hij.as_mut_slice(), lin.B[i].as_slice(), P.as_slice());
+                    self.SG.add(Hij.as_mut_slice(), lin.S[i].as_slice(), G_ij);
+                    self.put_block(qp, i, j, &Hij);
+                    P2.fill(0.0);
+                    self.QG.add(P2.as_mut_slice(), lin.Q[i].as_slice(), G_ij);
+                    self.AtP
+                        .add(P2.as_mut_slice(), lin.A[i].as_slice(), P.as_slice());
+                    core::mem::swap(&mut P, &mut P2);
                 } else {
-                    let Hjj: SMatrix<f64, NU, NU> = lin.R[j] + lin.B[j].tr_mul(&P);
-                    let Hjj = (Hjj + Hjj.transpose()) * 0.5;
-                    put_block(qp, j, j, &Hjj);
+                    Hij.copy_from(&lin.R[j]);
+                    self.BtP
+                        .add(Hij.as_mut_slice(), lin.B[j].as_slice(), P.as_slice());
+                    let Hjj = (Hij + Hij.transpose()) * 0.5;
+                    self.put_block(qp, j, j, &Hjj);
                 }
             }
         }
@@ -79,13 +181,16 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         let mut row = 0;
         for k in 0..=n {
             for &r in &layout.rows[k] {
-                let cols = &layout.cx_cols[r];
+                let terms = &self.row_terms[r];
                 for j in 0..k {
                     let G = &self.G[Self::gi(k, j)];
-                    for c in 0..NU {
+                    let mut t = 0;
+                    for &c in &self.row_cols[r] {
                         let mut s = 0.0;
-                        for &i in cols {
+                        while t < terms.len() && terms[t].0 == c {
+                            let i = terms[t].1;
                             s += lin.Cx[k][(r, i)] * G[(i, c)];
+                            t += 1;
                         }
                         qp.A[(row, j * NU + c)] = s;
                     }
@@ -110,6 +215,13 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                 }
             }
             row += 1;
+        }
+    }
+
+    fn put_block(&self, qp: &mut DenseQp, i: usize, j: usize, block: &SMatrix<f64, NU, NU>) {
+        for &(a, b) in &self.H_nz {
+            qp.H[(i * NU + a, j * NU + b)] = block[(a, b)];
+            qp.H[(j * NU + b, i * NU + a)] = block[(a, b)];
         }
     }
 
@@ -163,15 +275,6 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
             qp.lbA[row] = lin.lot[r] - s;
             qp.ubA[row] = lin.hit[r] - s;
             row += 1;
-        }
-    }
-}
-
-fn put_block<const NU: usize>(qp: &mut DenseQp, i: usize, j: usize, block: &SMatrix<f64, NU, NU>) {
-    for a in 0..NU {
-        for b in 0..NU {
-            qp.H[(i * NU + a, j * NU + b)] = block[(a, b)];
-            qp.H[(j * NU + b, i * NU + a)] = block[(a, b)];
         }
     }
 }

@@ -52,6 +52,12 @@ pub enum SimpleBound {
 /// constraint rows and `NT` the number of terminal constraint rows. One-sided bounds are
 /// `f64::INFINITY` / `f64::NEG_INFINITY`. Implemented by `ocp!`; implement it by hand only for
 /// tests.
+///
+/// The functions that fill Jacobians, gradients and Hessians write only the structurally
+/// nonzero entries (those of the `*_PATTERN` constants, and the nonzero entries of the cost
+/// derivatives): pass buffers that are zero elsewhere, and use each buffer with one function
+/// only. The path constraints at stage `N` are evaluated with a zero control; only their
+/// [`ConstraintKind::State`] rows hold there.
 pub trait Problem<
     const NX: usize,
     const NU: usize,

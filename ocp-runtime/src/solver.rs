@@ -1,11 +1,12 @@
 //! The multiple-shooting SQP solver: full SQP with a line search, and the real-time iteration.
 #![allow(non_snake_case)]
 
-use crate::condense::Condenser;
+use crate::condense::{Condenser, Patterns};
 use crate::error::Error;
 use crate::options::{QpBackend, SqpOptions};
+use crate::pattern::Pattern;
 use crate::problem::Problem;
-use crate::qp::{DenseQp, DenseQpSettings, DenseQpSolver, QpError, QpSolution};
+use crate::qp::{DenseQp, DenseQpSettings, DenseQpSolver, QpError, QpSolution, SparseQp};
 use crate::sparse::SparseBackend;
 use crate::stage::{Layout, Linearization, Point};
 use core::marker::PhantomData;
@@ -153,6 +154,7 @@ where
             }),
             ..DenseQpSettings::default()
         };
+        let patterns = Self::patterns(&options);
         let sparse = match options.qp {
             QpBackend::Clarabel => Some(SparseBackend::new(n, &layout)),
             QpBackend::Dense => None,
@@ -163,7 +165,7 @@ where
             pt: Point::new(n),
             trial: Point::new(n),
             lin: Linearization::new(n),
-            cond: Condenser::new(n),
+            cond: Condenser::new(n, &patterns),
             qp: DenseQp::new(nv, m),
             sol: QpSolution::new(nv, m),
             dense: DenseQpSolver::new(nv, m, settings),
@@ -189,6 +191,60 @@ where
             elastic_step: false,
             layout,
             _problem: PhantomData,
+        }
+    }
+
+    /// Structural sparsity of the stage data: generated for the model, and read off the
+    /// (regularised) constant cost Hessian when it is constant.
+    fn patterns(options: &SqpOptions) -> Patterns {
+        let (Q, S, R, QN) = if P::CONSTANT_COST_HESSIAN {
+            let (x, u, p) = (SVector::zeros(), SVector::zeros(), SVector::zeros());
+            let (mut Q, mut S, mut R, mut QN) = (
+                SMatrix::zeros(),
+                SMatrix::zeros(),
+                SMatrix::zeros(),
+                SMatrix::zeros(),
+            );
+            P::stage_cost_hess(&x, &u, &p, &mut Q, &mut S, &mut R);
+            P::terminal_cost_hess(&x, &p, &mut QN);
+            let reg = options.regularization.max(1e-300);
+            let stage = convexify(&Q, &S, &R, reg);
+            let terminal = convexify(
+                &QN,
+                &SMatrix::<f64, NU, NX>::zeros(),
+                &SMatrix::<f64, NU, NU>::identity(),
+                reg,
+            );
+            match (stage, terminal) {
+                (Some((Q, S, R)), Some((QN, _, _))) => (
+                    Pattern::from_values(NX, NX, Q.as_slice()),
+                    Pattern::from_values(NU, NX, S.as_slice()),
+                    Pattern::from_values(NU, NU, R.as_slice()),
+                    Pattern::from_values(NX, NX, QN.as_slice()),
+                ),
+                _ => (
+                    Pattern::full(NX, NX),
+                    Pattern::full(NU, NX),
+                    Pattern::full(NU, NU),
+                    Pattern::full(NX, NX),
+                ),
+            }
+        } else {
+            (
+                Pattern::full(NX, NX),
+                Pattern::full(NU, NX),
+                Pattern::full(NU, NU),
+                Pattern::full(NX, NX),
+            )
+        };
+        Patterns {
+            A: Pattern::from_rows(&P::A_PATTERN),
+            B: Pattern::from_rows(&P::B_PATTERN),
+            Q,
+            S,
+            R,
+            QN,
+            Cx: Pattern::from_rows(&P::CX_PATTERN),
         }
     }
 
@@ -542,7 +598,7 @@ where
             }
             self.cond
                 .feedback(&self.lin, &self.layout, &self.pt.u, dx0, &mut self.qp);
-            self.dense.solve(&self.qp, &mut self.sol).map(|stats| {
+            self.dense.solve_warm(&self.qp, &mut self.sol).map(|stats| {
                 self.expand(dx0);
                 stats.iterations
             })
@@ -800,6 +856,27 @@ where
                 + lin.Cx[k].tr_mul(&self.mu_qp[k]);
         }
         self.lam[1] = lam;
+    }
+
+    /// The QP of the next SQP iteration at the current point, both as the condensed dense QP
+    /// (what the native backend solves, in the control steps) and as the uncondensed sparse QP
+    /// (what clarabel solves, in the state and control steps). For inspection and benchmarks:
+    /// this allocates.
+    pub fn export_qp(&mut self) -> Result<(DenseQp, SparseQp), Error> {
+        self.usable()?;
+        let Some(x0) = self.x0 else {
+            return Err(Error::MissingInitialState);
+        };
+        self.pt.x[0] = x0;
+        self.linearize()?;
+        let zero = SVector::<f64, NX>::zeros();
+        self.cond.prepare(&self.lin, &self.layout, &mut self.qp);
+        self.cond
+            .feedback(&self.lin, &self.layout, &self.pt.u, &zero, &mut self.qp);
+        self.prepared = false;
+        let mut sparse = SparseBackend::<NX, NU, NC, NT>::new(P::N, &self.layout);
+        sparse.build(&self.lin, &self.layout, &self.pt.u, &zero);
+        Ok((self.qp.clone(), sparse.qp().clone()))
     }
 
     /// First half of a real-time iteration: linearises and condenses at the current guess,

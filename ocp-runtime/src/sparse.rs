@@ -58,6 +58,39 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         mu_t: &mut SVector<f64, NT>,
     ) -> Result<usize, QpError> {
         let n = self.n;
+        let iu = |k: usize| n * NX + k * NU;
+        self.build(lin, layout, u, dx0);
+        let stats = self.solver.solve(&self.qp, &mut self.sol)?;
+        for k in 0..n {
+            for c in 0..NU {
+                du[k][c] = self.sol.z[iu(k) + c];
+            }
+        }
+        mu.iter_mut().for_each(|m| m.fill(0.0));
+        mu_t.fill(0.0);
+        for (i, row) in self.rows.iter().enumerate() {
+            match *row {
+                RowOf::Path(k, r) => mu[k][r] = self.sol.y_ineq[i],
+                RowOf::Terminal(r) => mu_t[r] = self.sol.y_ineq[i],
+            }
+        }
+        Ok(stats.iterations)
+    }
+
+    /// The QP of the last `build`.
+    pub fn qp(&self) -> &SparseQp {
+        &self.qp
+    }
+
+    /// Builds the sparse QP of a linearisation for the initial state step `dx0`.
+    pub fn build(
+        &mut self,
+        lin: &Linearization<NX, NU, NC, NT>,
+        layout: &Layout,
+        u: &[SVector<f64, NU>],
+        dx0: &SVector<f64, NX>,
+    ) {
+        let n = self.n;
         let ix = |k: usize| (k - 1) * NX;
         let iu = |k: usize| n * NX + k * NU;
         let mut P = std::mem::take(&mut self.qp.P);
@@ -177,20 +210,5 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         self.qp.lo = lo;
         self.qp.hi = hi;
         self.qp.n_ineq = self.rows.len();
-        let stats = self.solver.solve(&self.qp, &mut self.sol)?;
-        for k in 0..n {
-            for c in 0..NU {
-                du[k][c] = self.sol.z[iu(k) + c];
-            }
-        }
-        mu.iter_mut().for_each(|m| m.fill(0.0));
-        mu_t.fill(0.0);
-        for (i, row) in self.rows.iter().enumerate() {
-            match *row {
-                RowOf::Path(k, r) => mu[k][r] = self.sol.y_ineq[i],
-                RowOf::Terminal(r) => mu_t[r] = self.sol.y_ineq[i],
-            }
-        }
-        Ok(stats.iterations)
     }
 }

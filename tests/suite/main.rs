@@ -1,2 +1,16 @@
-//! Integration tests of generated models.
+//! Integration tests of generated models: every derivative against finite differences, every
+//! value against a hand-written model, the integrators against hand-written ones, and the
+//! structural constants against the numbers. One file per model class.
+// Index loops mirror the math (`a[i][j]`, row `r` of robot `i`), as in the generated code.
+#![allow(clippy::needless_range_loop)]
+
+mod oracle;
+
+mod all_functions;
+mod centralized;
+mod chain;
 mod design_example;
+mod integrators;
+mod param_bounds;
+mod repeated;
+mod unicycle;

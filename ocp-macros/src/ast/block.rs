@@ -76,7 +76,7 @@ impl Stmt {
         } else {
             Stmt::Expr(expr)
         };
-        input.parse::<Token![;]>()?;
+        crate::ast::semi(input, cx, |_| true)?;
         Ok(stmt)
     }
 }

@@ -154,129 +154,165 @@ pub(crate) fn skip_item(input: ParseStream) {
 
 impl Item {
     fn parse(input: ParseStream, cx: &Ctxt) -> syn::Result<Self> {
-        let la = input.lookahead1();
-        if la.peek(Token![const]) {
-            input.parse::<Token![const]>()?;
-            let name: Ident = input.parse()?;
-            if input.peek(Token![:]) {
-                input.parse::<Token![:]>()?;
-                input.parse::<syn::Type>()?;
-            }
-            input.parse::<Token![=]>()?;
-            let value: Expr = input.parse()?;
-            input.parse::<Token![;]>()?;
-            Ok(Item::Const { name, value })
-        } else if la.peek(kw::states) || la.peek(kw::controls) || la.peek(kw::params) {
-            let kind = if input.peek(kw::states) {
-                input.parse::<kw::states>()?;
-                VarKind::State
-            } else if input.peek(kw::controls) {
-                input.parse::<kw::controls>()?;
-                VarKind::Control
-            } else {
-                input.parse::<kw::params>()?;
-                VarKind::Param
-            };
-            let content;
-            bracketed!(content in input);
-            let mut names = Vec::new();
-            let mut count = None;
-            while !content.is_empty() {
-                names.push(content.parse::<Ident>()?);
-                if content.peek(Token![,]) {
-                    content.parse::<Token![,]>()?;
-                } else if content.peek(Token![;]) {
-                    content.parse::<Token![;]>()?;
-                    count = Some(content.parse::<Expr>()?);
-                    if !content.is_empty() {
-                        return Err(content.error("expected `]` after the family size"));
-                    }
-                } else if !content.is_empty() {
-                    return Err(content.error("expected `,`, `;` or `]`"));
+        let (word, kw) = section_keyword(input, cx)?;
+        match word {
+            "const" => {
+                let name: Ident = input.parse()?;
+                if input.peek(Token![:]) {
+                    input.parse::<Token![:]>()?;
+                    input.parse::<syn::Type>()?;
                 }
+                input.parse::<Token![=]>()?;
+                let value: Expr = input.parse()?;
+                semi(input, cx, starts_item)?;
+                Ok(Item::Const { name, value })
             }
-            input.parse::<Token![;]>()?;
-            Ok(Item::Vars(VarDecl { kind, names, count }))
-        } else if la.peek(kw::horizon) {
-            let kw = input.parse::<kw::horizon>()?.span;
-            let value = input.parse()?;
-            input.parse::<Token![;]>()?;
-            Ok(Item::Horizon { kw, value })
-        } else if la.peek(kw::dt) {
-            let kw = input.parse::<kw::dt>()?.span;
-            let value = input.parse()?;
-            input.parse::<Token![;]>()?;
-            Ok(Item::Dt { kw, value })
-        } else if la.peek(kw::integrator) {
-            let kw = input.parse::<kw::integrator>()?.span;
-            let method: Ident = input.parse()?;
-            let mut steps = None;
-            if input.peek(syn::token::Paren) {
+            "states" | "controls" | "params" => {
+                let kind = match word {
+                    "states" => VarKind::State,
+                    "controls" => VarKind::Control,
+                    _ => VarKind::Param,
+                };
                 let content;
-                parenthesized!(content in input);
-                content
-                    .parse::<kw::steps>()
-                    .map_err(|e| syn::Error::new(e.span(), "expected `steps = M`"))?;
-                content.parse::<Token![=]>()?;
-                steps = Some(content.parse::<Expr>()?);
-                if !content.is_empty() {
-                    return Err(content.error("expected `)` after `steps = M`"));
+                bracketed!(content in input);
+                let mut names = Vec::new();
+                let mut count = None;
+                while !content.is_empty() {
+                    names.push(content.parse::<Ident>()?);
+                    if content.peek(Token![,]) {
+                        content.parse::<Token![,]>()?;
+                    } else if content.peek(Token![;]) {
+                        content.parse::<Token![;]>()?;
+                        count = Some(content.parse::<Expr>()?);
+                        if !content.is_empty() {
+                            return Err(content.error("expected `]` after the family size"));
+                        }
+                    } else if !content.is_empty() {
+                        return Err(content.error("expected `,`, `;` or `]`"));
+                    }
                 }
+                semi(input, cx, starts_item)?;
+                Ok(Item::Vars(VarDecl { kind, names, count }))
             }
-            input.parse::<Token![;]>()?;
-            Ok(Item::Integrator { kw, method, steps })
-        } else if la.peek(kw::dynamics) {
-            let kw = input.parse::<kw::dynamics>()?.span;
-            Ok(Item::Dynamics {
+            "horizon" => {
+                let value = input.parse()?;
+                semi(input, cx, starts_item)?;
+                Ok(Item::Horizon { kw, value })
+            }
+            "dt" => {
+                let value = input.parse()?;
+                semi(input, cx, starts_item)?;
+                Ok(Item::Dt { kw, value })
+            }
+            "integrator" => {
+                let method: Ident = input.parse()?;
+                let mut steps = None;
+                if input.peek(syn::token::Paren) {
+                    let content;
+                    parenthesized!(content in input);
+                    content
+                        .parse::<kw::steps>()
+                        .map_err(|e| syn::Error::new(e.span(), "expected `steps = M`"))?;
+                    content.parse::<Token![=]>()?;
+                    steps = Some(content.parse::<Expr>()?);
+                    if !content.is_empty() {
+                        return Err(content.error("expected `)` after `steps = M`"));
+                    }
+                }
+                semi(input, cx, starts_item)?;
+                Ok(Item::Integrator { kw, method, steps })
+            }
+            "dynamics" => Ok(Item::Dynamics {
                 kw,
                 body: Body::parse_braced(input, cx)?,
-            })
-        } else if la.peek(kw::minimize) {
-            input.parse::<kw::minimize>()?;
-            Ok(Item::Minimize {
+            }),
+            "minimize" => Ok(Item::Minimize {
                 body: Body::parse_braced(input, cx)?,
-            })
-        } else if la.peek(kw::subject_to) {
-            input.parse::<kw::subject_to>()?;
-            Ok(Item::SubjectTo {
+            }),
+            "subject_to" => Ok(Item::SubjectTo {
                 body: Body::parse_braced(input, cx)?,
-            })
-        } else if la.peek(kw::terminal_constraints) {
-            input.parse::<kw::terminal_constraints>()?;
-            Ok(Item::TerminalConstraints {
+            }),
+            _ => Ok(Item::TerminalConstraints {
                 body: Body::parse_braced(input, cx)?,
-            })
-        } else {
-            let span = input.span();
-            let found = input.fork().parse::<TokenTree>().ok();
-            if let Some(TokenTree::Ident(word)) = &found {
-                let word = word.to_string();
-                let best = kw::SECTION_NAMES
-                    .iter()
-                    .map(|k| (strsim::levenshtein(k, &word), *k))
-                    .filter(|(d, k)| *d <= 2.max(word.len() / 3) && *d < k.len().max(word.len()))
-                    .min();
-                if let Some((_, k)) = best {
-                    return Err(syn::Error::new(
-                        span,
-                        format!("unknown section `{word}`; did you mean `{k}`?"),
-                    ));
-                }
-            }
-            let found = match found {
-                Some(TokenTree::Group(g)) => match g.delimiter() {
-                    proc_macro2::Delimiter::Brace => ", found `{ … }`".to_string(),
-                    proc_macro2::Delimiter::Parenthesis => ", found `( … )`".to_string(),
-                    proc_macro2::Delimiter::Bracket => ", found `[ … ]`".to_string(),
-                    proc_macro2::Delimiter::None => String::new(),
-                },
-                Some(t) => format!(", found `{t}`"),
-                None => String::new(),
-            };
-            Err(syn::Error::new(
-                span,
-                format!("expected a section: {}{found}", kw::SECTIONS),
-            ))
+            }),
         }
+    }
+}
+
+/// Consumes the keyword that opens a section. A misspelt keyword close to one of the DSL's is
+/// reported with the suggestion and then read as that section, so that its contents are still
+/// checked and no "missing section" error follows.
+fn section_keyword(input: ParseStream, cx: &Ctxt) -> syn::Result<(&'static str, Span)> {
+    let span = input.span();
+    let Some((word, _)) = input.cursor().ident() else {
+        let found = match input.fork().parse::<TokenTree>().ok() {
+            Some(TokenTree::Group(g)) => match g.delimiter() {
+                proc_macro2::Delimiter::Brace => ", found `{ … }`".to_string(),
+                proc_macro2::Delimiter::Parenthesis => ", found `( … )`".to_string(),
+                proc_macro2::Delimiter::Bracket => ", found `[ … ]`".to_string(),
+                proc_macro2::Delimiter::None => String::new(),
+            },
+            Some(t) => format!(", found `{t}`"),
+            None => String::new(),
+        };
+        return Err(syn::Error::new(
+            span,
+            format!("expected a section: {}{found}", kw::SECTIONS),
+        ));
+    };
+    let text = word.to_string();
+    let known = kw::SECTION_NAMES.iter().find(|k| **k == text).copied();
+    let section = match known {
+        Some(k) => k,
+        None => {
+            let best = kw::SECTION_NAMES
+                .iter()
+                .map(|k| (strsim::levenshtein(k, &text), *k))
+                .filter(|(d, k)| *d <= 2.max(text.len() / 3) && *d < k.len().max(text.len()))
+                .min();
+            let Some((_, k)) = best else {
+                return Err(syn::Error::new(
+                    span,
+                    format!("expected a section: {}, found `{text}`", kw::SECTIONS),
+                ));
+            };
+            cx.error_at(
+                span,
+                format!("unknown section `{text}`; did you mean `{k}`?"),
+            );
+            k
+        }
+    };
+    input.step(|cursor| match cursor.ident() {
+        Some((_, rest)) => Ok(((), rest)),
+        None => Err(cursor.error("expected a section")),
+    })?;
+    Ok((section, span))
+}
+
+/// Whether `word` can open the next section, so that a `;` missing before it is reported
+/// without losing that section.
+fn starts_item(word: &Ident) -> bool {
+    kw::SECTION_NAMES.contains(&word.to_string().as_str())
+}
+
+/// Consumes the `;` that ends an item or a statement. When it is missing before a token that
+/// can start the next one (`resumes`), or at the end of the block, the error is recorded and
+/// parsing goes on, so that the next item is still read.
+pub(crate) fn semi(input: ParseStream, cx: &Ctxt, resumes: fn(&Ident) -> bool) -> syn::Result<()> {
+    if input.peek(Token![;]) {
+        input.parse::<Token![;]>()?;
+        return Ok(());
+    }
+    if input.is_empty() {
+        cx.push(input.error("expected `;`"));
+        return Ok(());
+    }
+    match input.cursor().ident() {
+        Some((next, _)) if resumes(&next) => {
+            cx.error_at(next.span(), format!("expected `;`, found `{next}`"));
+            Ok(())
+        }
+        _ => Err(input.error("expected `;`")),
     }
 }

@@ -205,10 +205,10 @@ impl Graph {
 
     /// `a + b`.
     pub fn add(&mut self, a: Id, b: Id) -> Id {
-        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            if let Some(id) = self.fold(x + y) {
-                return id;
-            }
+        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b))
+            && let Some(id) = self.fold(x + y)
+        {
+            return id;
         }
         if self.is_const(a, 0.0) {
             return b;
@@ -228,10 +228,10 @@ impl Graph {
 
     /// `a - b`.
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
-        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            if let Some(id) = self.fold(x - y) {
-                return id;
-            }
+        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b))
+            && let Some(id) = self.fold(x - y)
+        {
+            return id;
         }
         if a == b {
             return self.constant(0.0);
@@ -250,10 +250,10 @@ impl Graph {
 
     /// `a * b`.
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
-        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            if let Some(id) = self.fold(x * y) {
-                return id;
-            }
+        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b))
+            && let Some(id) = self.fold(x * y)
+        {
+            return id;
         }
         if self.is_const(a, 0.0) || self.is_const(b, 0.0) {
             return self.constant(0.0);
@@ -288,10 +288,10 @@ impl Graph {
 
     /// `a / b`.
     pub fn div(&mut self, a: Id, b: Id) -> Id {
-        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            if let Some(id) = self.fold(x / y) {
-                return id;
-            }
+        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b))
+            && let Some(id) = self.fold(x / y)
+        {
+            return id;
         }
         if self.is_const(a, 0.0) && !self.is_const(b, 0.0) {
             return self.constant(0.0);
@@ -323,10 +323,10 @@ impl Graph {
 
     /// `a.powi(n)`.
     pub fn powi(&mut self, a: Id, n: i32) -> Id {
-        if let Some(x) = self.as_const(a) {
-            if let Some(id) = self.fold(x.powi(n)) {
-                return id;
-            }
+        if let Some(x) = self.as_const(a)
+            && let Some(id) = self.fold(x.powi(n))
+        {
+            return id;
         }
         match n {
             0 => self.constant(1.0),
@@ -342,10 +342,10 @@ impl Graph {
 
     /// `a.powf(b)`.
     pub fn powf(&mut self, a: Id, b: Id) -> Id {
-        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            if let Some(id) = self.fold(x.powf(y)) {
-                return id;
-            }
+        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b))
+            && let Some(id) = self.fold(x.powf(y))
+        {
+            return id;
         }
         if self.is_const(b, 1.0) {
             return a;
@@ -358,20 +358,20 @@ impl Graph {
 
     /// A function of one argument.
     pub fn f1(&mut self, f: F1, a: Id) -> Id {
-        if let Some(x) = self.as_const(a) {
-            if let Some(id) = self.fold(f.apply(x)) {
-                return id;
-            }
+        if let Some(x) = self.as_const(a)
+            && let Some(id) = self.fold(f.apply(x))
+        {
+            return id;
         }
         self.intern(Node::F1(f, a))
     }
 
     /// A function of two arguments.
     pub fn f2(&mut self, f: F2, a: Id, b: Id) -> Id {
-        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            if let Some(id) = self.fold(f.apply(x, y)) {
-                return id;
-            }
+        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b))
+            && let Some(id) = self.fold(f.apply(x, y))
+        {
+            return id;
         }
         let (a, b) = match f {
             F2::Hypot if a > b => (b, a),
@@ -432,10 +432,10 @@ impl Graph {
             }
             seen[i] = true;
             let node = self.node(id);
-            if let Node::Var(v) = node {
-                if pred(v) {
-                    return true;
-                }
+            if let Node::Var(v) = node
+                && pred(v)
+            {
+                return true;
             }
             stack.extend(node.children());
         }

@@ -20,13 +20,20 @@ use super::{DenseQp, QpError, QpStats, SparseQp, SparseQpSolution};
 
 /// Settings of [`ClarabelQpSolver`].
 ///
-/// The default tolerance `1e-11` (used for Clarabel's `tol_gap_abs`, `tol_gap_rel` and
-/// `tol_feas`) is about the tightest at which Clarabel converges reliably on the test problems
-/// (`Solved` rather than `AlmostSolved`); it is enough for the solutions to agree with the dense
-/// active-set solver to `1e-8`.
+/// The default tolerance `1e-12` (Clarabel's `tol_gap_abs`, `tol_gap_rel` and `tol_feas`) is
+/// about the tightest at which Clarabel converges reliably: on 500 random test QPs it always
+/// reports `Solved`, while at `1e-13` / `1e-14` / `1e-15` it ends with `AlmostSolved` on
+/// 1 / 3 / 26 of them, some with errors of `1e-3`. Even at `1e-12` the interior-point
+/// multipliers of constraints that are nearly weakly active are only accurate to about `1e-7`,
+/// hence the polishing step (on by default): the active set read off the interior-point
+/// solution (rows whose dual exceeds their slack) is re-solved as an equality-constrained QP,
+/// which has no complementarity to converge and is solved to rounding error. The polished point
+/// is used only if it is primal feasible and its inequality multipliers have the right sign;
+/// otherwise the interior-point solution is returned. With polishing the reference agrees with
+/// the dense active-set solver to about `1e-10`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ClarabelQpSettings {
-    /// Absolute and relative duality-gap and feasibility tolerance.
+    /// Absolute and relative duality-gap and feasibility tolerance of Clarabel.
     pub tol: f64,
     /// Maximum number of interior-point iterations.
     pub max_iter: u32,
@@ -34,15 +41,22 @@ pub struct ClarabelQpSettings {
     pub verbose: bool,
     /// Whether `AlmostSolved` (reduced accuracy) counts as success.
     pub accept_almost_solved: bool,
+    /// Whether to polish the solution on the identified active set (see above).
+    pub polish: bool,
+    /// Tolerance of the polishing acceptance tests (primal feasibility relative to
+    /// `1 + |bound|`, multiplier sign relative to `1 + max |multiplier|`).
+    pub polish_tol: f64,
 }
 
 impl Default for ClarabelQpSettings {
     fn default() -> Self {
         Self {
-            tol: 1e-11,
+            tol: 1e-12,
             max_iter: 200,
             verbose: false,
             accept_almost_solved: true,
+            polish: true,
+            polish_tol: 1e-9,
         }
     }
 }
@@ -153,22 +167,13 @@ impl ClarabelQpSolver {
         }
 
         let s = &self.settings;
-        let settings = DefaultSettings::<f64> {
-            max_iter: s.max_iter,
-            verbose: s.verbose,
-            tol_gap_abs: s.tol,
-            tol_gap_rel: s.tol,
-            tol_feas: s.tol,
-            ..DefaultSettings::default()
-        };
-        let mut solver = DefaultSolver::new(&P, &qp.q, &A, &b, &cones, settings).map_err(|e| {
-            QpError::Backend {
+        let mut solver = DefaultSolver::new(&P, &qp.q, &A, &b, &cones, self.clarabel_settings())
+            .map_err(|e| QpError::Backend {
                 message: e.to_string(),
-            }
-        })?;
+            })?;
         solver.solve();
         let res = &solver.solution;
-        let iterations = res.iterations as usize;
+        let mut iterations = res.iterations as usize;
         match res.status {
             SolverStatus::Solved => {}
             SolverStatus::AlmostSolved if s.accept_almost_solved => {}
@@ -187,16 +192,114 @@ impl ClarabelQpSolver {
                 message: "Clarabel returned a non-finite solution".into(),
             });
         }
+        let mut x = res.x.clone();
+        let mut zd = res.z.clone();
+        if s.polish {
+            let polished = self.polish(&P, &qp.q, &trip, &b, n_zero, &res.z, &res.s);
+            if let Some((xp, zp, it)) = polished {
+                x = xp;
+                zd = zp;
+                iterations += it;
+            }
+        }
         sol.z.clear();
-        sol.z.extend_from_slice(&res.x);
+        sol.z.extend_from_slice(&x);
         sol.y_eq.clear();
-        sol.y_eq.extend_from_slice(&res.z[..qp.n_eq]);
+        sol.y_eq.extend_from_slice(&zd[..qp.n_eq]);
         sol.y_ineq.clear();
         sol.y_ineq.extend(map.iter().map(|rm| {
-            let z = |r: Option<usize>| r.map_or(0.0, |r| res.z[r]);
+            let z = |r: Option<usize>| r.map_or(0.0, |r| zd[r]);
             z(rm.eq) + z(rm.upper) - z(rm.lower)
         }));
         Ok(QpStats { iterations })
+    }
+
+    fn clarabel_settings(&self) -> DefaultSettings<f64> {
+        let s = &self.settings;
+        DefaultSettings::<f64> {
+            max_iter: s.max_iter,
+            verbose: s.verbose,
+            tol_gap_abs: s.tol,
+            tol_gap_rel: s.tol,
+            tol_feas: s.tol,
+            ..DefaultSettings::default()
+        }
+    }
+
+    /// Re-solves on the active set identified from the interior-point duals `z` and slacks
+    /// `slack` (Clarabel rows `A x + s = b`, the first `n_zero` rows equalities) as an
+    /// equality-constrained QP. Returns `(x, z, iterations)` if the result is primal feasible
+    /// with correctly signed multipliers.
+    #[allow(clippy::too_many_arguments)]
+    fn polish(
+        &self,
+        P: &CscMatrix<f64>,
+        q: &[f64],
+        trip: &[(usize, usize, f64)],
+        b: &[f64],
+        n_zero: usize,
+        z: &[f64],
+        slack: &[f64],
+    ) -> Option<(Vec<f64>, Vec<f64>, usize)> {
+        let n = q.len();
+        let n_rows = b.len();
+        let tol = self.settings.polish_tol;
+        let mut new_row = vec![usize::MAX; n_rows];
+        let mut b_act = Vec::new();
+        for r in 0..n_rows {
+            if r < n_zero || z[r] > slack[r] {
+                new_row[r] = b_act.len();
+                b_act.push(b[r]);
+            }
+        }
+        let mut sub: Vec<(usize, usize, f64)> = trip
+            .iter()
+            .filter(|t| new_row[t.0] != usize::MAX)
+            .map(|&(r, j, v)| (new_row[r], j, v))
+            .collect();
+        let A_act = csc_from_triplets(b_act.len(), n, &mut sub);
+        let cones = if b_act.is_empty() {
+            Vec::new()
+        } else {
+            vec![SupportedConeT::ZeroConeT(b_act.len())]
+        };
+        let mut solver =
+            DefaultSolver::new(P, q, &A_act, &b_act, &cones, self.clarabel_settings()).ok()?;
+        solver.solve();
+        let res = &solver.solution;
+        if res.status != SolverStatus::Solved || !res.x.iter().chain(&res.z).all(|v| v.is_finite())
+        {
+            return None;
+        }
+        let x = res.x.clone();
+        // multipliers of the inequality rows in the active set must be >= 0
+        let zmax = res.z.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let mut zfull = vec![0.0; n_rows];
+        for r in 0..n_rows {
+            let k = new_row[r];
+            if k == usize::MAX {
+                continue;
+            }
+            let v = res.z[k];
+            if r >= n_zero && v < 0.0 {
+                if v < -tol * (1.0 + zmax) {
+                    return None;
+                }
+                continue;
+            }
+            zfull[r] = v;
+        }
+        // every inequality row must hold: A x <= b
+        let mut ax = vec![0.0; n_rows];
+        for &(r, j, v) in trip {
+            ax[r] += v * x[j];
+        }
+        for r in n_zero..n_rows {
+            if ax[r] - b[r] > tol * (1.0 + b[r].abs()) {
+                return None;
+            }
+        }
+        Some((x, zfull, res.iterations as usize))
     }
 }
 

@@ -6,7 +6,7 @@
 //! side, `n = -a, b = -ub` for an upper side); equalities are added first and never dropped. The
 //! iteration starts from the unconstrained minimiser `-H^{-1} g` and repeatedly adds the most
 //! violated constraint (violation scaled by the row norm), taking primal-dual steps and dropping
-//! a blocking active constraint when its multiplier reaches zero, exactly as Goldfarb & Idnani
+//! a blocking active constraint when its multiplier reaches zero, as in Goldfarb & Idnani
 //! (1983). Every iterate minimises the objective subject to its active set with non-negative
 //! multipliers, so the first primal-feasible iterate is optimal; a violated constraint that is
 //! linearly dependent on the active set with no active multiplier able to decrease proves
@@ -18,13 +18,17 @@
 //! thin QR factorisation `L^{-1} N = Q1 R` (`Q1` orthonormal `n x q`, `R` upper triangular). This
 //! is Goldfarb–Idnani's `J = L^{-T} [Q1 Q2]` with the null-space part `Q2` left implicit: a new
 //! normal costs one triangular solve `w = L^{-1} n` (for a simple bound only the trailing part of
-//! a column of `L^{-1}`), the split `d = Q1'w`, `u = w - Q1 d` (classical Gram–Schmidt with
-//! re-orthogonalisation when cancellation is detected), and the primal direction is
-//! `z = L^{-T} u`. Dropping a constraint restores `R` with Givens rotations applied to the rows
-//! of `R` and the columns of `Q1`. This avoids forming `L^{-T}` (another `n^3/3` flops) and only
-//! touches `n x q` data per step instead of `n x n`.
+//! a column of `L^{-1}`) and the split `d = Q1'w`, `u = w - Q1 d` (classical Gram–Schmidt,
+//! repeated when cancellation is severe); the primal step is `u` in the scaled variables
+//! `y = L' x`, so steps need no triangular solve, and `R^{-1} d` is the dual step. Dropping a
+//! constraint restores `R` with Givens rotations on the rows of `R` and the columns of `Q1`.
+//! Compared with an explicit `J` this avoids forming `L^{-T}` (`n^3/3` flops) and touches
+//! `n x q` instead of `n x n` data per step.
 //!
-//! All memory is allocated by [`DenseQpSolver::new`]; [`DenseQpSolver::solve`] allocates nothing.
+//! Violated rows are found with a screened test (see `find_violated`): the exact `A x` is only
+//! recomputed when many rows could have become violated since the last full evaluation.
+//!
+//! All memory is allocated by [`DenseQpSolver::new`]; the solves allocate nothing.
 //!
 //! After the last step `z` and the multipliers are recomputed from the factorisation of the
 //! final active set, so stationarity and the active constraints hold to rounding error.
@@ -39,12 +43,29 @@ use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
-use faer::{Accum, ColMut, ColRef, Mat, Par, Spec};
+use faer::{Accum, ColMut, ColRef, Conj, Mat, Par, Spec};
 
 use super::{DenseQp, QpError, QpSolution, QpStats};
 
 /// Marker for "not in the active set".
 const NONE: usize = usize::MAX;
+fn dbg_ratio() -> f64 {
+    std::env::var("QP_RATIO")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0.0)
+}
+fn dbg_watch() -> usize {
+    std::env::var("QP_WATCH")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(WATCH)
+}
+/// Length of the watch list of `find_violated`.
+const WATCH: usize = 48;
+/// Re-orthogonalise when `|u|^2 < REORTH |w|^2`: one Gram–Schmidt pass leaves `u` off
+/// orthogonal by about `eps |w| / |u|`, harmless unless `|u| << |w|`.
+const REORTH: f64 = 1e-4;
 
 /// Which side of a bound or row is active.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -77,9 +98,9 @@ pub struct DenseQpSettings {
     /// Relative tolerance for linear dependence: a new normal is dependent on the active ones
     /// when the part of `L^{-1} n` orthogonal to them is below `dep_tol * |L^{-1} n|`.
     pub dep_tol: f64,
-    /// Relative tolerance below which a negative inequality multiplier of the final (or
-    /// warm-started) active set is treated as rounding noise (clamped to zero) rather than
-    /// dropped.
+    /// A negative inequality multiplier of the final (or warm-started) active set above
+    /// `-dual_tol * (1 + max |multiplier|)` is rounding noise and clamped to zero; a more
+    /// negative one is dropped from the active set.
     pub dual_tol: f64,
 }
 
@@ -114,23 +135,36 @@ pub struct DenseQpSolver {
     n: usize,
     m: usize,
     settings: DenseQpSettings,
-    /// Cholesky factor of `H` (lower triangle).
+    /// Cholesky factor of `H` (lower triangle, strict upper part zero).
     L: Mat<f64>,
     /// First `q` columns: orthonormal `Q1` with `L^{-1} N = Q1 R`.
     Q: Mat<f64>,
     /// Leading `q x q` block: upper triangular `R`.
     R: Mat<f64>,
     chol_mem: MemBuffer,
-    /// Current primal iterate.
+    /// `A'` (`n x m`): the rows of `A` as contiguous columns.
+    At: Mat<f64>,
+    /// Current iterate in the scaled space, `y = L' x`.
+    y: Vec<f64>,
+    /// Current iterate `x = L^{-T} y` (valid when `x_fresh`).
     x: Vec<f64>,
+    x_fresh: bool,
+    /// `A x` at the last full evaluation.
+    ax: Vec<f64>,
+    /// Scaled slack `min(slack) / |a_i|` of row `i` at `x_ref` (negative if violated).
+    kappa: Vec<f64>,
+    /// Rows to price between full evaluations: the `n_watch` rows with the smallest `kappa` at
+    /// the last full evaluation (first `n_watch` entries; the rest is scratch).
+    watch: Vec<usize>,
+    n_watch: usize,
+    last_score: f64,
+    ref_valid: bool,
     /// `L^{-1} g`.
     gt: Vec<f64>,
     /// `L^{-1} n_p` of the constraint being added.
     w: Vec<f64>,
-    /// Part of `w` orthogonal to `Q1`.
+    /// Part of `w` orthogonal to `Q1`: the primal step direction in the scaled space.
     uv: Vec<f64>,
-    /// Primal step direction `L^{-T} uv`.
-    zdir: Vec<f64>,
     /// `Q1' w`.
     d: Vec<f64>,
     /// Dual step direction `R^{-1} d`.
@@ -144,8 +178,6 @@ pub struct DenseQpSolver {
     n_eq: usize,
     /// Position in `act` of each bound / row, or `NONE`.
     pos: Vec<usize>,
-    /// `A z`.
-    ax: Vec<f64>,
     /// Euclidean norms of the rows of `A`.
     rnorm: Vec<f64>,
     /// Equalities found linearly dependent on earlier ones (checked for consistency).
@@ -185,23 +217,16 @@ fn col_mut(v: &mut [f64]) -> ColMut<'_, f64> {
     ColMut::from_slice_mut(v)
 }
 
+/// `a'b` with faer's SIMD kernel.
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let mut ca = a.chunks_exact(4);
-    let mut cb = b.chunks_exact(4);
-    for (x, y) in (&mut ca).zip(&mut cb) {
-        acc[0] += x[0] * y[0];
-        acc[1] += x[1] * y[1];
-        acc[2] += x[2] * y[2];
-        acc[3] += x[3] * y[3];
-    }
-    let mut s = (acc[0] + acc[2]) + (acc[1] + acc[3]);
-    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
-        s += x * y;
-    }
-    s
+    faer::linalg::matmul::dot::inner_prod(col(a).transpose(), Conj::No, col(b), Conj::No)
 }
+
+const DUMMY: ActiveConstraint = ActiveConstraint {
+    index: 0,
+    side: ActiveSide::Lower,
+};
 
 impl DenseQpSolver {
     /// A solver for QPs with `n` variables and `m` general rows. Allocates all work memory.
@@ -219,36 +244,31 @@ impl DenseQpSolver {
             Q: Mat::zeros(n, n),
             R: Mat::zeros(n, n),
             chol_mem: MemBuffer::new(req),
+            At: Mat::zeros(n, m),
+            y: vec![0.0; n],
             x: vec![0.0; n],
+            x_fresh: false,
+            ax: vec![0.0; m],
+            kappa: vec![0.0; m],
+            watch: (0..m).collect(),
+            n_watch: 0,
+            last_score: 0.0,
+            ref_valid: false,
             gt: vec![0.0; n],
             w: vec![0.0; n],
             uv: vec![0.0; n],
-            zdir: vec![0.0; n],
             d: vec![0.0; n],
             r: vec![0.0; n],
             tmp: vec![0.0; n],
             mult: vec![0.0; n],
-            act: vec![
-                ActiveConstraint {
-                    index: 0,
-                    side: ActiveSide::Lower,
-                };
-                n
-            ],
+            act: vec![DUMMY; n],
             q: 0,
             n_eq: 0,
             pos: vec![NONE; n + m],
-            ax: vec![0.0; m],
             rnorm: vec![0.0; m],
             dep_eq: vec![0; n + m],
             n_dep_eq: 0,
-            warm: vec![
-                ActiveConstraint {
-                    index: 0,
-                    side: ActiveSide::Lower,
-                };
-                n
-            ],
+            warm: vec![DUMMY; n],
             n_warm: 0,
         };
         // Warm up faer's thread-local gemm buffers (see the doc comment).
@@ -285,7 +305,7 @@ impl DenseQpSolver {
         &mut self.settings
     }
 
-    /// The active set of the last successful solve (equalities first).
+    /// The active set of the last successful solve (equalities first); empty after a failure.
     pub fn active_set(&self) -> &[ActiveConstraint] {
         &self.act[..self.q]
     }
@@ -296,8 +316,8 @@ impl DenseQpSolver {
         &self.warm[..self.n_warm]
     }
 
-    /// Replaces the warm-start active set (entries beyond `n`, out of range or equalities are
-    /// ignored at the next [`solve_warm`](Self::solve_warm)).
+    /// Replaces the warm-start active set (only the first `n` entries are kept; entries that are
+    /// out of range, equalities or duplicates are ignored by [`solve_warm`](Self::solve_warm)).
     pub fn set_warm_start(&mut self, set: &[ActiveConstraint]) {
         let k = set.len().min(self.n);
         self.warm[..k].copy_from_slice(&set[..k]);
@@ -314,11 +334,11 @@ impl DenseQpSolver {
         self.solve_impl(qp, sol, false)
     }
 
-    /// Solves `qp` starting from the warm-start active set (by default the active set of the
-    /// previous successful solve): those constraints are factorised first as if they were
-    /// equalities, constraints with a wrong-signed multiplier are dropped, then the normal dual
-    /// active-set iteration continues. Gives the same solution as [`solve`](Self::solve).
-    /// Allocates nothing.
+    /// Solves `qp` starting from the warm-start active set (by default the inequalities active at
+    /// the end of the previous successful solve): those constraints are factorised first, as if
+    /// they were equalities, those with a wrong-signed multiplier are dropped one by one, then
+    /// the normal dual active-set iteration continues. Gives the same solution as
+    /// [`solve`](Self::solve). Allocates nothing.
     pub fn solve_warm(&mut self, qp: &DenseQp, sol: &mut QpSolution) -> Result<QpStats, QpError> {
         self.solve_impl(qp, sol, true)
     }
@@ -330,16 +350,12 @@ impl DenseQpSolver {
         warm: bool,
     ) -> Result<QpStats, QpError> {
         self.check_dims(qp, sol)?;
-        let result = self.run(qp, warm);
-        match result {
+        match self.run(qp, warm) {
             Ok(iterations) => {
                 self.write_solution(sol);
                 // Remember the inequalities for the next warm start.
-                let mut k = 0;
-                for j in self.n_eq..self.q {
-                    self.warm[k] = self.act[j];
-                    k += 1;
-                }
+                let k = self.q - self.n_eq;
+                self.warm[..k].copy_from_slice(&self.act[self.n_eq..self.q]);
                 self.n_warm = k;
                 Ok(QpStats { iterations })
             }
@@ -379,13 +395,10 @@ impl DenseQpSolver {
         Ok(())
     }
 
-    /// Checks data, factorises `H`, and runs the active-set iteration. Returns the iteration
-    /// count; the solution is in `x`, `act[..q]`, `mult[..q]`.
-    fn run(&mut self, qp: &DenseQp, warm: bool) -> Result<usize, QpError> {
+    /// Checks the data, factorises `H` and prepares `At`, `rnorm`, `gt`.
+    fn setup(&mut self, qp: &DenseQp) -> Result<(), QpError> {
         let (n, m) = (self.n, self.m);
         let tol = self.settings.feas_tol;
-
-        // ---- data checks -------------------------------------------------------------------
         for j in 0..n {
             let c = &qp.H.col_as_slice(j)[j..];
             if !c.iter().all(|v| v.is_finite()) {
@@ -404,19 +417,16 @@ impl DenseQpSolver {
                 return Err(QpError::Infeasible);
             }
         }
-        self.rnorm.fill(0.0);
-        for j in 0..n {
-            let c = qp.A.col_as_slice(j);
-            for (s, &a) in self.rnorm.iter_mut().zip(c) {
-                *s += a * a;
-            }
-        }
+        self.At.copy_from(qp.A.transpose());
         for i in 0..m {
-            let s = self.rnorm[i];
-            if !s.is_finite() && (0..n).any(|j| !qp.A[(i, j)].is_finite()) {
+            let a = self.At.col_as_slice(i);
+            let s = dot(a, a);
+            if !s.is_finite() && !a.iter().all(|v| v.is_finite()) {
                 return Err(QpError::NonFinite { what: "A" });
             }
             self.rnorm[i] = s.sqrt();
+        }
+        for i in 0..m {
             let (l, u) = (qp.lbA[i], qp.ubA[i]);
             if l.is_nan() || u.is_nan() {
                 return Err(QpError::NonFinite { what: "lbA/ubA" });
@@ -424,16 +434,16 @@ impl DenseQpSolver {
             if l > u || l == f64::INFINITY || u == f64::NEG_INFINITY {
                 return Err(QpError::Infeasible);
             }
+            // a zero row needs 0 in [l, u]
             if self.rnorm[i] == 0.0 && (l > tol * (1.0 + l.abs()) || u < -tol * (1.0 + u.abs())) {
-                // 0 = a'z must lie in [l, u]
                 return Err(QpError::Infeasible);
             }
         }
-
-        // ---- Cholesky and unconstrained minimiser ------------------------------------------
         for j in 0..n {
             let src = &qp.H.col_as_slice(j)[j..];
-            self.L.col_as_slice_mut(j)[j..].copy_from_slice(src);
+            let dst = self.L.col_as_slice_mut(j);
+            dst[..j].fill(0.0);
+            dst[j..].copy_from_slice(src);
         }
         cholesky_in_place(
             self.L.as_mut(),
@@ -443,10 +453,8 @@ impl DenseQpSolver {
             chol_params(),
         )
         .map_err(|_| QpError::NotConvex)?;
-        // Zero the strict upper triangle so that L can be used as a full lower-triangular matrix
-        // (faer's triangular kernels only read the lower part, this is for our own loops).
-        for j in 1..n {
-            self.L.col_as_slice_mut(j)[..j].fill(0.0);
+        if !(0..n).all(|i| self.L[(i, i)].is_finite() && self.L[(i, i)] > 0.0) {
+            return Err(QpError::NotConvex);
         }
         self.gt.copy_from_slice(&qp.g);
         solve_lower_triangular_in_place(
@@ -454,13 +462,24 @@ impl DenseQpSolver {
             col_mut(&mut self.gt).as_mat_mut(),
             Par::Seq,
         );
+        Ok(())
+    }
 
+    /// Runs the active-set iteration. Returns the iteration count; the solution is in `x`,
+    /// `act[..q]`, `mult[..q]`.
+    fn run(&mut self, qp: &DenseQp, warm: bool) -> Result<usize, QpError> {
+        let (n, m) = (self.n, self.m);
         self.q = 0;
         self.n_eq = 0;
         self.n_dep_eq = 0;
+        self.setup(qp)?;
         self.pos.fill(NONE);
-        let mut iter = 0usize;
+        self.ref_valid = false;
+        self.n_watch = 0;
+        let tol = self.settings.feas_tol;
+        let dep2 = self.settings.dep_tol * self.settings.dep_tol;
         let max_iter = self.settings.max_iter.unwrap_or(10 * (n + m) + 10);
+        let mut iter = 0usize;
 
         // ---- equalities --------------------------------------------------------------------
         for i in 0..n + m {
@@ -476,9 +495,9 @@ impl DenseQpSolver {
                 index: i,
                 side: ActiveSide::Equality,
             };
-            self.normal_into_w(qp, c);
+            self.normal_into_w(c);
             let (nu2, wn2) = self.orthogonalize();
-            if self.q >= n || nu2 <= self.settings.dep_tol.powi(2) * wn2 {
+            if self.q >= n || nu2 <= dep2 * wn2 {
                 self.dep_eq[self.n_dep_eq] = i;
                 self.n_dep_eq += 1;
             } else {
@@ -491,45 +510,40 @@ impl DenseQpSolver {
         if warm {
             for k in 0..self.n_warm {
                 let c = self.warm[k];
-                if c.index >= n + m || self.pos[c.index] != NONE || c.side == ActiveSide::Equality {
+                if c.index >= n + m || self.pos[c.index] != NONE {
                     continue;
                 }
                 let (lo, hi) = bounds_of(qp, n, c.index);
-                let ok = match c.side {
-                    ActiveSide::Lower => lo.is_finite(),
-                    ActiveSide::Upper => hi.is_finite(),
+                let usable = match c.side {
+                    ActiveSide::Lower => lo.is_finite() && lo != hi,
+                    ActiveSide::Upper => hi.is_finite() && lo != hi,
                     ActiveSide::Equality => false,
                 };
-                if !ok || (c.index >= n && self.rnorm[c.index - n] == 0.0) {
+                if !usable || (c.index >= n && self.rnorm[c.index - n] == 0.0) {
                     continue;
                 }
-                self.normal_into_w(qp, c);
+                self.normal_into_w(c);
                 let (nu2, wn2) = self.orthogonalize();
-                if self.q < n && nu2 > self.settings.dep_tol.powi(2) * wn2 {
+                if self.q < n && nu2 > dep2 * wn2 {
                     self.append(c, nu2, 0.0);
                 }
             }
         }
-        if self.q > 0 {
-            self.recompute_primal_dual(qp);
-        } else {
-            for (x, &g) in self.x.iter_mut().zip(&self.gt) {
-                *x = -g;
-            }
-            solve_upper_triangular_in_place(
-                self.L.as_ref().transpose(),
-                col_mut(&mut self.x).as_mat_mut(),
-                Par::Seq,
-            );
-        }
-        // Dependent equalities must be consistent with the independent ones.
+        self.recompute_primal_dual(qp);
+
+        // Dependent equalities must be consistent with the independent ones: they are linear
+        // combinations of the active equalities, so their residual is fixed from now on.
         for k in 0..self.n_dep_eq {
             let i = self.dep_eq[k];
             let (v, b, scale) = if i < n {
                 (self.x[i], qp.lb[i], 1.0)
             } else {
                 let r = i - n;
-                (dot_row(qp, r, &self.x), qp.lbA[r], self.rnorm[r])
+                (
+                    dot(self.At.col_as_slice(r), &self.x),
+                    qp.lbA[r],
+                    self.rnorm[r],
+                )
             };
             if (v - b).abs() > 10.0 * tol * (scale + b.abs()) {
                 return Err(QpError::Infeasible);
@@ -543,18 +557,16 @@ impl DenseQpSolver {
         loop {
             let Some((p, s0)) = self.find_violated(qp) else {
                 // Optimal up to rounding: recompute from the final factorisation.
-                if self.q > 0 {
-                    self.recompute_primal_dual(qp);
-                    let dropped = self.drop_negative_multipliers(qp, max_iter, iter)?;
-                    if dropped > 0 {
-                        iter += dropped;
-                        continue;
-                    }
+                self.recompute_primal_dual(qp);
+                let dropped = self.drop_negative_multipliers(qp, max_iter, iter)?;
+                if dropped > 0 {
+                    iter += dropped;
+                    continue;
                 }
                 return Ok(iter);
             };
             let mut s = s0;
-            self.normal_into_w(qp, p);
+            self.normal_into_w(p);
             let mut up = 0.0;
             loop {
                 if iter >= max_iter {
@@ -572,7 +584,7 @@ impl DenseQpSolver {
                         Par::Seq,
                     );
                 }
-                let dependent = q >= n || nu2 <= self.settings.dep_tol.powi(2) * wn2;
+                let dependent = q >= n || nu2 <= dep2 * wn2;
                 let rmax = self.r[..q].iter().fold(0.0f64, |a, v| a.max(v.abs()));
                 let rtol = f64::EPSILON * rmax;
                 let mut t1 = f64::INFINITY;
@@ -594,16 +606,11 @@ impl DenseQpSolver {
                 let full = t2 <= t1;
                 let t = if full { t2 } else { t1 };
                 if t2.is_finite() {
-                    // primal step along z = L^{-T} u
-                    self.zdir.copy_from_slice(&self.uv);
-                    solve_upper_triangular_in_place(
-                        self.L.as_ref().transpose(),
-                        col_mut(&mut self.zdir).as_mat_mut(),
-                        Par::Seq,
-                    );
-                    for (x, &z) in self.x.iter_mut().zip(&self.zdir) {
-                        *x += t * z;
+                    // primal step along z = L^{-T} u, i.e. along u in the scaled space
+                    for (y, &u) in self.y.iter_mut().zip(&self.uv) {
+                        *y += t * u;
                     }
+                    self.x_fresh = false;
                     s += t * nu2;
                 }
                 for j in 0..q {
@@ -638,9 +645,8 @@ impl DenseQpSolver {
         loop {
             let q = self.q;
             let scale = 1.0 + self.mult[..q].iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            let thr = -self.settings.dual_tol * scale;
             let mut k = NONE;
-            let mut worst = thr;
+            let mut worst = -self.settings.dual_tol * scale;
             for j in self.n_eq..q {
                 if self.mult[j] < worst {
                     worst = self.mult[j];
@@ -648,10 +654,8 @@ impl DenseQpSolver {
                 }
             }
             if k == NONE {
-                for j in self.n_eq..q {
-                    if self.mult[j] < 0.0 {
-                        self.mult[j] = 0.0;
-                    }
+                for v in &mut self.mult[self.n_eq..q] {
+                    *v = v.max(0.0);
                 }
                 return Ok(dropped);
             }
@@ -668,7 +672,7 @@ impl DenseQpSolver {
 
     /// `w = L^{-1} n_c` for the normal `n_c` of constraint side `c` (`+a` for lower sides and
     /// equalities, `-a` for upper sides).
-    fn normal_into_w(&mut self, qp: &DenseQp, c: ActiveConstraint) {
+    fn normal_into_w(&mut self, c: ActiveConstraint) {
         let n = self.n;
         let sigma = if c.side == ActiveSide::Upper {
             -1.0
@@ -676,6 +680,7 @@ impl DenseQpSolver {
             1.0
         };
         if c.index < n {
+            // L^{-1} e_i is zero above i: solve only the trailing block
             let i = c.index;
             self.w[..i].fill(0.0);
             let wi = sigma / self.L[(i, i)];
@@ -695,8 +700,8 @@ impl DenseQpSolver {
             }
         } else {
             let r = c.index - n;
-            for j in 0..n {
-                self.w[j] = sigma * qp.A[(r, j)];
+            for (w, &a) in self.w.iter_mut().zip(self.At.col_as_slice(r)) {
+                *w = sigma * a;
             }
             solve_lower_triangular_in_place(
                 self.L.as_ref(),
@@ -706,8 +711,7 @@ impl DenseQpSolver {
         }
     }
 
-    /// Splits `w` into `d = Q1'w` and `uv = w - Q1 d` (re-orthogonalised once if cancellation
-    /// is detected). Returns `(|uv|^2, |w|^2)`.
+    /// Splits `w` into `d = Q1'w` and `uv = w - Q1 d`. Returns `(|uv|^2, |w|^2)`.
     fn orthogonalize(&mut self) -> (f64, f64) {
         let q = self.q;
         let wn2 = dot(&self.w, &self.w);
@@ -733,8 +737,7 @@ impl DenseQpSolver {
             Par::Seq,
         );
         let mut nu2 = dot(&self.uv, &self.uv);
-        if nu2 < 0.5 * wn2 {
-            // Daniel–Gragg–Kaufman–Stewart re-orthogonalisation.
+        if nu2 < REORTH * wn2 {
             matmul(
                 col_mut(&mut self.tmp[..q]),
                 Accum::Replace,
@@ -782,12 +785,9 @@ impl DenseQpSolver {
         self.pos[self.act[k].index] = NONE;
         // shift columns k+1.. of R one to the left (column j has rows 0..=j)
         for j in k + 1..q {
-            let (left, right) = self.R.as_mut().split_at_col_mut(j);
-            let src = right.col(0);
-            let mut dst = left.col_mut(j - 1);
-            for i in 0..=j {
-                dst[i] = src[i];
-            }
+            let rc = self.R.col_as_slice_mut(j);
+            self.tmp[..=j].copy_from_slice(&rc[..=j]);
+            self.R.col_as_slice_mut(j - 1)[..=j].copy_from_slice(&self.tmp[..=j]);
         }
         // Givens rotations on rows (j, j+1) zero the sub-diagonal R[j+1, j]
         for j in k..q - 1 {
@@ -807,6 +807,7 @@ impl DenseQpSolver {
                 self.R[(j, l)] = c * x + s * y;
                 self.R[(j + 1, l)] = -s * x + c * y;
             }
+            // Q1 <- Q1 G': new column j = c q_j + s q_{j+1}, column j+1 = -s q_j + c q_{j+1}
             let (cj, cj1) = self.Q.as_mut().two_cols_mut(j, j + 1);
             JacobiRotation { c, s: -s }
                 .apply_on_the_left_in_place((cj.transpose_mut(), cj1.transpose_mut()));
@@ -819,135 +820,144 @@ impl DenseQpSolver {
         self.q = q - 1;
     }
 
-    /// `x` and `mult` of the equality-constrained minimiser over the current active set:
-    /// with `c = R^{-T} b` and `h = Q1' L^{-1} g`, `x = L^{-T} (Q1 (c + h) - L^{-1} g)` and
-    /// `mult = R^{-1} (c + h)`.
-    fn recompute_primal_dual(&mut self, qp: &DenseQp) {
-        let (n, q) = (self.n, self.q);
-        for j in 0..q {
-            let c = self.act[j];
-            let (lo, hi) = bounds_of(qp, n, c.index);
-            self.tmp[j] = match c.side {
-                ActiveSide::Lower | ActiveSide::Equality => lo,
-                ActiveSide::Upper => -hi,
-            };
+    /// `x = L^{-T} y` from the scaled iterate.
+    fn update_x(&mut self) {
+        if !self.x_fresh {
+            self.x.copy_from_slice(&self.y);
+            solve_upper_triangular_in_place(
+                self.L.as_ref().transpose(),
+                col_mut(&mut self.x).as_mat_mut(),
+                Par::Seq,
+            );
+            self.x_fresh = true;
         }
-        let Rq = self.R.as_ref().submatrix(0, 0, q, q);
-        solve_lower_triangular_in_place(
-            Rq.transpose(),
-            col_mut(&mut self.tmp[..q]).as_mat_mut(),
-            Par::Seq,
-        );
-        let Q1 = self.Q.as_ref().subcols(0, q);
-        matmul(
-            col_mut(&mut self.tmp[..q]),
-            Accum::Add,
-            Q1.transpose(),
-            col(&self.gt),
-            1.0,
-            Par::Seq,
-        );
-        for (x, &g) in self.x.iter_mut().zip(&self.gt) {
-            *x = -g;
-        }
-        matmul(
-            col_mut(&mut self.x),
-            Accum::Add,
-            Q1,
-            col(&self.tmp[..q]),
-            1.0,
-            Par::Seq,
-        );
-        solve_upper_triangular_in_place(
-            self.L.as_ref().transpose(),
-            col_mut(&mut self.x).as_mat_mut(),
-            Par::Seq,
-        );
-        self.mult[..q].copy_from_slice(&self.tmp[..q]);
-        solve_upper_triangular_in_place(Rq, col_mut(&mut self.mult[..q]).as_mat_mut(), Par::Seq);
     }
 
-    /// The most violated inactive constraint side (violation scaled by the row norm) and its
-    /// value `s = n'x - b < 0`, or `None` if all hold within the tolerance.
-    fn find_violated(&mut self, qp: &DenseQp) -> Option<(ActiveConstraint, f64)> {
-        let (n, m) = (self.n, self.m);
-        let tol = self.settings.feas_tol;
-        let mut best = 0.0;
-        let mut best_c = None;
-        for i in 0..n {
-            if self.pos[i] != NONE {
-                continue;
-            }
-            let (l, u, x) = (qp.lb[i], qp.ub[i], self.x[i]);
-            if l == u {
-                continue;
-            }
-            let vl = l - x;
-            if vl > tol * (1.0 + l.abs()) && vl > best {
-                best = vl;
-                best_c = Some((
-                    ActiveConstraint {
-                        index: i,
-                        side: ActiveSide::Lower,
-                    },
-                    -vl,
-                ));
-            }
-            let vu = x - u;
-            if vu > tol * (1.0 + u.abs()) && vu > best {
-                best = vu;
-                best_c = Some((
-                    ActiveConstraint {
-                        index: i,
-                        side: ActiveSide::Upper,
-                    },
-                    -vu,
-                ));
-            }
+    /// `y`, `x` and `mult` of the equality-constrained minimiser over the current active set:
+    /// with `c = R^{-T} b` and `h = Q1' L^{-1} g`, `y = Q1 (c + h) - L^{-1} g`, `x = L^{-T} y`
+    /// and `mult = R^{-1} (c + h)`.
+    fn recompute_primal_dual(&mut self, qp: &DenseQp) {
+        let (n, q) = (self.n, self.q);
+        for (y, &g) in self.y.iter_mut().zip(&self.gt) {
+            *y = -g;
         }
-        if m > 0 {
+        if q > 0 {
+            for j in 0..q {
+                let c = self.act[j];
+                let (lo, hi) = bounds_of(qp, n, c.index);
+                self.tmp[j] = match c.side {
+                    ActiveSide::Lower | ActiveSide::Equality => lo,
+                    ActiveSide::Upper => -hi,
+                };
+            }
+            let Rq = self.R.as_ref().submatrix(0, 0, q, q);
+            let Q1 = self.Q.as_ref().subcols(0, q);
+            solve_lower_triangular_in_place(
+                Rq.transpose(),
+                col_mut(&mut self.tmp[..q]).as_mat_mut(),
+                Par::Seq,
+            );
             matmul(
-                col_mut(&mut self.ax),
-                Accum::Replace,
-                qp.A.as_ref(),
-                col(&self.x),
+                col_mut(&mut self.tmp[..q]),
+                Accum::Add,
+                Q1.transpose(),
+                col(&self.gt),
                 1.0,
                 Par::Seq,
             );
-            for i in 0..m {
-                let rn = self.rnorm[i];
-                if self.pos[n + i] != NONE || rn == 0.0 {
-                    continue;
+            matmul(
+                col_mut(&mut self.y),
+                Accum::Add,
+                Q1,
+                col(&self.tmp[..q]),
+                1.0,
+                Par::Seq,
+            );
+            self.mult[..q].copy_from_slice(&self.tmp[..q]);
+            solve_upper_triangular_in_place(
+                Rq,
+                col_mut(&mut self.mult[..q]).as_mat_mut(),
+                Par::Seq,
+            );
+        }
+        self.x_fresh = false;
+        self.update_x();
+    }
+
+    /// A violated inactive constraint side and its value `s = n'x - b < 0`, or `None` if all
+    /// hold within the tolerance.
+    ///
+    /// Partial pricing: a full evaluation of `A x` (one mat-vec) selects the most violated
+    /// constraint (violation scaled by the row norm) and remembers the rows with the smallest
+    /// scaled slack as a watch list. Until a watch-listed row and no bound is violated, later
+    /// calls only price the bounds and the watch list (one dot product per row) and return the
+    /// most violated of those; `None` is only returned after a full evaluation.
+    fn find_violated(&mut self, qp: &DenseQp) -> Option<(ActiveConstraint, f64)> {
+        let (n, m) = (self.n, self.m);
+        let tol = self.settings.feas_tol;
+        self.update_x();
+        let mut best = Best::default();
+        for i in 0..n {
+            let (l, u) = (qp.lb[i], qp.ub[i]);
+            if self.pos[i] == NONE && l != u {
+                best.consider(i, self.x[i], l, u, 1.0, tol);
+            }
+        }
+        if m == 0 {
+            return best.c;
+        }
+        if self.ref_valid {
+            for k in 0..self.n_watch {
+                let i = self.watch[k];
+                if self.pos[n + i] == NONE {
+                    let v = dot(self.At.col_as_slice(i), &self.x);
+                    best.consider(n + i, v, qp.lbA[i], qp.ubA[i], self.rnorm[i], tol);
                 }
-                let (l, u, v) = (qp.lbA[i], qp.ubA[i], self.ax[i]);
-                if l == u {
-                    continue;
-                }
-                let vl = l - v;
-                if vl > tol * (rn + l.abs()) && vl > best * rn {
-                    best = vl / rn;
-                    best_c = Some((
-                        ActiveConstraint {
-                            index: n + i,
-                            side: ActiveSide::Lower,
-                        },
-                        -vl,
-                    ));
-                }
-                let vu = v - u;
-                if vu > tol * (rn + u.abs()) && vu > best * rn {
-                    best = vu / rn;
-                    best_c = Some((
-                        ActiveConstraint {
-                            index: n + i,
-                            side: ActiveSide::Upper,
-                        },
-                        -vu,
-                    ));
+            }
+            if best.c.is_some() && best.score >= dbg_ratio() * self.last_score {
+                return best.c;
+            }
+            best = Best::default();
+            for i in 0..n {
+                let (l, u) = (qp.lb[i], qp.ub[i]);
+                if self.pos[i] == NONE && l != u {
+                    best.consider(i, self.x[i], l, u, 1.0, tol);
                 }
             }
         }
-        best_c
+        // full evaluation
+        matmul(
+            col_mut(&mut self.ax),
+            Accum::Replace,
+            qp.A.as_ref(),
+            col(&self.x),
+            1.0,
+            Par::Seq,
+        );
+        self.ref_valid = true;
+        for i in 0..m {
+            let (rn, l, u, v) = (self.rnorm[i], qp.lbA[i], qp.ubA[i], self.ax[i]);
+            if rn == 0.0 || l == u || self.pos[n + i] != NONE {
+                self.kappa[i] = f64::INFINITY;
+                continue;
+            }
+            let su = u + tol * (rn + u.abs()) - v;
+            let sl = v - (l - tol * (rn + l.abs()));
+            self.kappa[i] = su.min(sl) / rn;
+            if self.kappa[i] < 0.0 {
+                best.consider(n + i, v, l, u, rn, tol);
+            }
+        }
+        // watch list: the rows with the smallest scaled slack
+        self.last_score = best.score;
+        let k = dbg_watch().min(m);
+        let kappa = &self.kappa;
+        if k < m {
+            self.watch
+                .select_nth_unstable_by(k, |&a, &b| kappa[a].total_cmp(&kappa[b]));
+        }
+        self.n_watch = k;
+        best.c
     }
 
     /// Writes `x` and the multipliers of the active set in the user's sign convention.
@@ -972,6 +982,32 @@ impl DenseQpSolver {
     }
 }
 
+/// Running maximum of the scaled violation.
+#[derive(Default)]
+struct Best {
+    score: f64,
+    c: Option<(ActiveConstraint, f64)>,
+}
+
+impl Best {
+    /// Considers both sides of `l <= v <= u` for bound / row `index` with row norm `rn`.
+    #[inline]
+    fn consider(&mut self, index: usize, v: f64, l: f64, u: f64, rn: f64, tol: f64) {
+        let vl = l - v;
+        if vl > tol * (rn + l.abs()) && vl > self.score * rn {
+            self.score = vl / rn;
+            let side = ActiveSide::Lower;
+            self.c = Some((ActiveConstraint { index, side }, -vl));
+        }
+        let vu = v - u;
+        if vu > tol * (rn + u.abs()) && vu > self.score * rn {
+            self.score = vu / rn;
+            let side = ActiveSide::Upper;
+            self.c = Some((ActiveConstraint { index, side }, -vu));
+        }
+    }
+}
+
 /// Lower and upper bound of bound / row `index`.
 #[inline]
 fn bounds_of(qp: &DenseQp, n: usize, index: usize) -> (f64, f64) {
@@ -980,13 +1016,4 @@ fn bounds_of(qp: &DenseQp, n: usize, index: usize) -> (f64, f64) {
     } else {
         (qp.lbA[index - n], qp.ubA[index - n])
     }
-}
-
-/// `A[r, :] x`.
-fn dot_row(qp: &DenseQp, r: usize, x: &[f64]) -> f64 {
-    let mut s = 0.0;
-    for (j, &xj) in x.iter().enumerate() {
-        s += qp.A[(r, j)] * xj;
-    }
-    s
 }

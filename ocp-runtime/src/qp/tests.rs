@@ -792,7 +792,7 @@ fn clarabel_dense_to_sparse_layout() {
 #[test]
 #[ignore]
 fn debug_clarabel_tolerances() {
-    for tol in [1e-12, 1e-13, 1e-14, 1e-15] {
+    for tol in [1e-8, 1e-10, 1e-12, 1e-13] {
         let mut rng = StdRng::seed_from_u64(20240611);
         let mut worst: f64 = 0.0;
         let mut fails = 0;

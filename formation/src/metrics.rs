@@ -1,0 +1,517 @@
+//! The performance figures of Table I and the constraint margins, from a closed-loop history
+//! (SCENARIO.md "Plant and metrics"), and the JSON summary.
+
+use crate::scenario::{
+    self, ARC_SAMPLES, DT, K, MAP, OBSTACLES, OMEGA_BOUNDS, PaperTable, RC, REFS, V_BOUNDS,
+};
+use crate::sim::{ControllerKind, History, Input, Pose, arc};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+/// Per-robot figures of Table I.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RobotMetrics {
+    /// Final pose error `[x_ir - x_i, y_ir - y_i, theta_ir - theta_i]` after the last update.
+    pub final_error: [f64; 3],
+    /// Control energy `sum_j ||u_ij||^2 DT` (the paper's formula for `gamma_i`).
+    pub energy_sq: f64,
+    /// `sum_j ||u_ij|| DT`, the unsquared sum the paper's printed centralized values match.
+    pub energy: f64,
+}
+
+/// Mean, median and largest value of a sample.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Stats {
+    /// Arithmetic mean.
+    pub mean: f64,
+    /// Median (mean of the two middle values for an even count).
+    pub median: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+impl Stats {
+    /// The statistics of `values`; all NaN if it is empty.
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Self {
+        let mut v: Vec<f64> = values.into_iter().collect();
+        if v.is_empty() {
+            return Self {
+                mean: f64::NAN,
+                median: f64::NAN,
+                max: f64::NAN,
+            };
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let median = if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            0.5 * (v[n / 2 - 1] + v[n / 2])
+        };
+        Self {
+            mean: v.iter().sum::<f64>() / n as f64,
+            median,
+            max: v[n - 1],
+        }
+    }
+}
+
+/// SQP iterations per update.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IterationStats {
+    /// Mean over the updates.
+    pub mean: f64,
+    /// Largest.
+    pub max: usize,
+}
+
+/// Everything reported about one controller's run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// Table I's figures, robots 1..K.
+    pub robots: Vec<RobotMetrics>,
+    /// Smallest distance between two robot centres at the nodes `t = j DT`.
+    pub min_distance: f64,
+    /// Smallest obstacle level `(x - xo)^2 / a^2 + (y - yo)^2 / b^2` at the nodes (>= 1 outside).
+    pub min_obstacle_level: f64,
+    /// Smallest distance of a robot centre to the nearest map edge at the nodes.
+    pub min_map_margin: f64,
+    /// Smallest distance between two robots along the plant arcs between the nodes.
+    pub min_distance_between_samples: f64,
+    /// Smallest obstacle level along the plant arcs.
+    pub min_obstacle_level_between_samples: f64,
+    /// Smallest map margin along the plant arcs.
+    pub min_map_margin_between_samples: f64,
+    /// Largest violation of any constraint at the nodes: the distance, obstacle and map
+    /// constraints in the units of their `ocp!` rows, and the input bounds of the applied
+    /// controls (0 when all hold).
+    pub max_violation: f64,
+    /// Objective of the first update's solution (summed over the robots if distributed).
+    pub first_objective: f64,
+    /// Solve time per update in ms; for the distributed controller the slowest robot's.
+    pub time_ms: Stats,
+    /// Distributed controller only: solve time per update summed over the robots, in ms.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub time_ms_sum: Option<Stats>,
+    /// SQP iterations per update (the largest over the robots if distributed).
+    pub sqp_iterations: IterationStats,
+    /// Solves that returned an error, whose update applied the shifted previous plan.
+    pub qp_failures: usize,
+    /// Solves that returned without converging (iteration limit or locally infeasible).
+    pub unconverged: usize,
+    /// Number of closed-loop updates.
+    pub updates: usize,
+}
+
+/// The robots' positions at one instant.
+fn positions(poses: &[Pose; K]) -> [[f64; 2]; K] {
+    core::array::from_fn(|i| [poses[i][0], poses[i][1]])
+}
+
+/// Smallest pairwise distance, obstacle level and map margin of one configuration.
+fn margins(p: &[[f64; 2]; K]) -> (f64, f64, f64) {
+    let mut d = f64::INFINITY;
+    let mut level = f64::INFINITY;
+    let mut map = f64::INFINITY;
+    for i in 0..K {
+        for j in (i + 1)..K {
+            d = d.min(((p[i][0] - p[j][0]).powi(2) + (p[i][1] - p[j][1]).powi(2)).sqrt());
+        }
+        for o in &OBSTACLES {
+            level = level.min(o.level(p[i][0], p[i][1]));
+        }
+        for c in 0..2 {
+            map = map.min(p[i][c] - MAP.0).min(MAP.1 - p[i][c]);
+        }
+    }
+    (d, level, map)
+}
+
+/// Largest violation of the path constraints by one configuration, in the units of the
+/// `ocp!` rows (squared distance, obstacle level, position).
+fn violation(p: &[[f64; 2]; K]) -> f64 {
+    let mut v: f64 = 0.0;
+    for i in 0..K {
+        for j in (i + 1)..K {
+            let d2 = (p[i][0] - p[j][0]).powi(2) + (p[i][1] - p[j][1]).powi(2);
+            v = v.max((2.0 * RC).powi(2) - d2);
+        }
+        for o in &OBSTACLES {
+            v = v.max(1.0 - o.level(p[i][0], p[i][1]));
+        }
+        for c in 0..2 {
+            v = v.max(MAP.0 - p[i][c]).max(p[i][c] - MAP.1);
+        }
+    }
+    v
+}
+
+fn input_violation(u: &Input) -> f64 {
+    (V_BOUNDS.0 - u[0])
+        .max(u[0] - V_BOUNDS.1)
+        .max(OMEGA_BOUNDS.0 - u[1])
+        .max(u[1] - OMEGA_BOUNDS.1)
+        .max(0.0)
+}
+
+impl Metrics {
+    /// The metrics of a run; the plant arcs are sampled at [`ARC_SAMPLES`] points each.
+    pub fn of(h: &History) -> Self {
+        let last = h.states.last().copied().unwrap_or(scenario::STARTS);
+        let robots = (0..K)
+            .map(|i| RobotMetrics {
+                final_error: core::array::from_fn(|c| REFS[i][c] - last[i][c]),
+                energy_sq: h
+                    .controls
+                    .iter()
+                    .map(|u| (u[i][0].powi(2) + u[i][1].powi(2)) * DT)
+                    .sum(),
+                energy: h.controls.iter().map(|u| u[i][0].hypot(u[i][1]) * DT).sum(),
+            })
+            .collect();
+
+        let mut node = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+        let mut max_violation: f64 = 0.0;
+        for poses in &h.states {
+            let p = positions(poses);
+            let (d, l, m) = margins(&p);
+            node = (node.0.min(d), node.1.min(l), node.2.min(m));
+            max_violation = max_violation.max(violation(&p));
+        }
+        for u in h.controls.iter().flatten() {
+            max_violation = max_violation.max(input_violation(u));
+        }
+
+        let mut between = node;
+        for (poses, u) in h.states.iter().zip(&h.controls) {
+            let mut arcs: Vec<_> = (0..K)
+                .map(|i| arc(&poses[i], &u[i], DT, ARC_SAMPLES))
+                .collect();
+            for _ in 0..=ARC_SAMPLES {
+                let mut p = [[0.0; 2]; K];
+                for (i, a) in arcs.iter_mut().enumerate() {
+                    if let Some(x) = a.next() {
+                        p[i] = [x[0], x[1]];
+                    }
+                }
+                let (d, l, m) = margins(&p);
+                between = (between.0.min(d), between.1.min(l), between.2.min(m));
+            }
+        }
+
+        let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+        let distributed = h.controller == ControllerKind::Distributed;
+        let iterations = &h.updates;
+        Self {
+            robots,
+            min_distance: node.0,
+            min_obstacle_level: node.1,
+            min_map_margin: node.2,
+            min_distance_between_samples: between.0,
+            min_obstacle_level_between_samples: between.1,
+            min_map_margin_between_samples: between.2,
+            max_violation,
+            first_objective: h.first_objective(),
+            time_ms: Stats::of(h.updates.iter().map(|u| ms(u.time))),
+            time_ms_sum: distributed.then(|| Stats::of(h.updates.iter().map(|u| ms(u.time_sum)))),
+            sqp_iterations: IterationStats {
+                mean: iterations.iter().map(|u| u.iterations as f64).sum::<f64>()
+                    / iterations.len().max(1) as f64,
+                max: iterations.iter().map(|u| u.iterations).max().unwrap_or(0),
+            },
+            qp_failures: h.updates.iter().map(|u| u.failures).sum(),
+            unconverged: h.updates.iter().map(|u| u.unconverged).sum(),
+            updates: h.len(),
+        }
+    }
+}
+
+/// The content of `summary.json`: `{"centralized": C, "distributed": C}`, each present when
+/// that controller ran, plus the solve mode.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// The centralized controller's metrics.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub centralized: Option<Metrics>,
+    /// The distributed controller's metrics.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub distributed: Option<Metrics>,
+    /// `"sqp"` or `"rti"`.
+    pub mode: String,
+    /// The first update's state guess: `"line"` (SCENARIO.md) or `"heading"`.
+    pub guess: String,
+}
+
+impl Summary {
+    /// The summary of the given runs (at most one per controller; a later one replaces an
+    /// earlier one of the same controller).
+    pub fn of<'a>(histories: impl IntoIterator<Item = &'a History>) -> Self {
+        let mut s = Self::default();
+        for h in histories {
+            s.mode = h.mode.name().to_string();
+            s.guess = h.guess.name().to_string();
+            let m = Some(Metrics::of(h));
+            match h.controller {
+                ControllerKind::Centralized => s.centralized = m,
+                ControllerKind::Distributed => s.distributed = m,
+            }
+        }
+        s
+    }
+
+    /// Pretty-printed JSON.
+    pub fn to_json(&self) -> String {
+        // Serialising plain structs of numbers and strings cannot fail; a NaN becomes `null`.
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Table I with our figures beside the paper's, then the constraint margins, timings and
+    /// solver statistics.
+    pub fn table(&self) -> String {
+        let runs: Vec<(&str, &Metrics, &PaperTable)> = [
+            (
+                "Centralized NMPC",
+                self.centralized.as_ref(),
+                &scenario::PAPER_CENTRALIZED,
+            ),
+            (
+                "Distributed NMPC",
+                self.distributed.as_ref(),
+                &scenario::PAPER_DISTRIBUTED,
+            ),
+        ]
+        .into_iter()
+        .filter_map(|(n, m, p)| m.map(|m| (n, m, p)))
+        .collect();
+        let mut t = String::new();
+        let _ = writeln!(
+            t,
+            "Table I: formation stabilisation performance, ours (paper); mode {}, first guess {}",
+            self.mode, self.guess
+        );
+        for (name, m, paper) in &runs {
+            let _ = writeln!(t, "\n{name} ({} updates)", m.updates);
+            let _ = writeln!(t, "  {:<22}{:>18}{:>18}{:>18}", "", "R1", "R2", "R3");
+            let rows: [(&str, Box<dyn Fn(usize) -> (f64, Option<f64>)>); 5] = [
+                (
+                    "x_e [m]",
+                    Box::new(|i| (m.robots[i].final_error[0], Some(paper.final_error[i][0]))),
+                ),
+                (
+                    "y_e [m]",
+                    Box::new(|i| (m.robots[i].final_error[1], Some(paper.final_error[i][1]))),
+                ),
+                (
+                    "theta_e [rad]",
+                    Box::new(|i| (m.robots[i].final_error[2], Some(paper.final_error[i][2]))),
+                ),
+                (
+                    "gamma sum|u|^2 dt",
+                    Box::new(|i| (m.robots[i].energy_sq, Some(paper.gamma[i]))),
+                ),
+                (
+                    "sum |u| dt",
+                    Box::new(|i| (m.robots[i].energy, Some(paper.gamma[i]))),
+                ),
+            ];
+            for (label, f) in &rows {
+                let _ = write!(t, "  {label:<22}");
+                for i in 0..m.robots.len().min(K) {
+                    let (ours, theirs) = f(i);
+                    let cell = match theirs {
+                        Some(p) => format!("{ours:.3} ({p})"),
+                        None => format!("{ours:.3}"),
+                    };
+                    let _ = write!(t, "{cell:>18}");
+                }
+                let _ = writeln!(t);
+            }
+            let _ = writeln!(
+                t,
+                "  min distance {:.4} m (nodes) / {:.4} m (between samples), limit {:.2} m",
+                m.min_distance,
+                m.min_distance_between_samples,
+                2.0 * RC
+            );
+            let _ = writeln!(
+                t,
+                "  min obstacle level {:.4} (nodes) / {:.4} (between samples), limit 1",
+                m.min_obstacle_level, m.min_obstacle_level_between_samples
+            );
+            let _ = writeln!(
+                t,
+                "  min map margin {:.4} m (nodes) / {:.4} m (between samples)",
+                m.min_map_margin, m.min_map_margin_between_samples
+            );
+            let _ = writeln!(
+                t,
+                "  time per update [ms]: mean {:.3}, median {:.3}, max {:.3}{} (paper: mean {:.1})",
+                m.time_ms.mean,
+                m.time_ms.median,
+                m.time_ms.max,
+                if m.time_ms_sum.is_some() {
+                    " (slowest robot)"
+                } else {
+                    ""
+                },
+                paper.time_per_update * 1e3
+            );
+            if let Some(s) = &m.time_ms_sum {
+                let _ = writeln!(
+                    t,
+                    "  time per update, summed over robots [ms]: mean {:.3}, median {:.3}, max {:.3}",
+                    s.mean, s.median, s.max
+                );
+            }
+            let _ = writeln!(
+                t,
+                "  SQP iterations per update: mean {:.2}, max {}; first objective {:.4}",
+                m.sqp_iterations.mean, m.sqp_iterations.max, m.first_objective
+            );
+            let _ = writeln!(
+                t,
+                "  QP failures {}, unconverged solves {}, largest constraint violation at the nodes {:.2e}",
+                m.qp_failures, m.unconverged, m.max_violation
+            );
+        }
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::STARTS;
+    use crate::sim::{Guess, Mode, UpdateRecord, plant};
+    use std::time::Duration;
+
+    fn history(controls: Vec<[Input; K]>) -> History {
+        let mut states = vec![STARTS];
+        for u in &controls {
+            let last = *states.last().unwrap();
+            states.push(core::array::from_fn(|i| plant(&last[i], &u[i], DT)));
+        }
+        let updates = (0..controls.len())
+            .map(|j| UpdateRecord {
+                time: Duration::from_millis(j as u64 + 1),
+                time_sum: Duration::from_millis(3 * (j as u64 + 1)),
+                iterations: j + 1,
+                objective: 10.0 + j as f64,
+                ..Default::default()
+            })
+            .collect();
+        History {
+            controller: ControllerKind::Distributed,
+            mode: Mode::Sqp,
+            guess: Guess::Line,
+            states,
+            controls,
+            updates,
+        }
+    }
+
+    #[test]
+    fn stats_of_odd_and_even_samples() {
+        let s = Stats::of([3.0, 1.0, 2.0]);
+        assert_eq!((s.mean, s.median, s.max), (2.0, 2.0, 3.0));
+        let s = Stats::of([4.0, 1.0, 2.0, 3.0]);
+        assert_eq!((s.mean, s.median, s.max), (2.5, 2.5, 4.0));
+        assert!(Stats::of([]).mean.is_nan());
+    }
+
+    #[test]
+    fn energies_errors_and_solver_figures() {
+        let u = [[0.3, 0.4], [0.6, 0.0], [0.0, -0.5]];
+        let h = history(vec![u; 4]);
+        let m = Metrics::of(&h);
+        let r = &m.robots;
+        assert!((r[0].energy_sq - 4.0 * 0.25 * DT).abs() < 1e-12);
+        assert!((r[0].energy - 4.0 * 0.5 * DT).abs() < 1e-12);
+        assert!((r[1].energy_sq - 4.0 * 0.36 * DT).abs() < 1e-12);
+        assert!((r[2].energy - 4.0 * 0.5 * DT).abs() < 1e-12);
+        let last = h.states.last().unwrap();
+        for i in 0..K {
+            for c in 0..3 {
+                assert_eq!(r[i].final_error[c], REFS[i][c] - last[i][c]);
+            }
+        }
+        assert_eq!(m.time_ms.max, 4.0);
+        assert_eq!(m.time_ms.median, 2.5);
+        assert_eq!(m.time_ms_sum.unwrap().mean, 7.5);
+        assert_eq!(m.sqp_iterations.max, 4);
+        assert_eq!(m.sqp_iterations.mean, 2.5);
+        assert_eq!(m.first_objective, 10.0);
+        assert_eq!(m.updates, 4);
+        assert_eq!(m.max_violation, 0.0);
+    }
+
+    #[test]
+    fn node_margins_of_the_start() {
+        let m = Metrics::of(&history(vec![]));
+        // Robots 1 m apart at x = 1; robot 1 at (1, 1) is 1 m from the map's lower edge and
+        // left of the first ellipse: ((1 - 3) / 1.5)^2 + ((1 - 1.5) / 0.5)^2 = 16/9 + 1.
+        assert!((m.min_distance - 1.0).abs() < 1e-15);
+        assert!((m.min_map_margin - 1.0).abs() < 1e-15);
+        assert!((m.min_obstacle_level - (16.0 / 9.0 + 1.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn margins_between_samples_see_what_the_nodes_miss() {
+        // Robot 1 near the map's lower edge, heading slightly down and turning up: its arc dips
+        // below both ends. Robots 2 and 3 stand still, far from everything.
+        let mut h = history(vec![]);
+        h.states = vec![[[4.0, 0.2, -0.1], [1.0, 4.0, 0.0], [1.0, 6.0, 0.0]]];
+        let u = [[0.6, 0.7], [0.0, 0.0], [0.0, 0.0]];
+        let next: [Pose; K] = core::array::from_fn(|i| plant(&h.states[0][i], &u[i], DT));
+        h.states.push(next);
+        h.controls.push(u);
+        h.updates.push(UpdateRecord::default());
+        let m = Metrics::of(&h);
+        let lowest = (0..=10_000)
+            .map(|q| plant(&h.states[0][0], &u[0], DT * q as f64 / 10_000.0)[1])
+            .fold(f64::INFINITY, f64::min);
+        assert!((m.min_map_margin - 0.2).abs() < 1e-15);
+        assert!(lowest < 0.2 - 1e-3 && next[0][1] > 0.2);
+        assert!(
+            (m.min_map_margin_between_samples - lowest).abs() < 1e-5,
+            "{} vs {lowest}",
+            m.min_map_margin_between_samples
+        );
+        assert!((m.min_distance_between_samples - 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn violations_are_reported() {
+        let mut h = history(vec![[[0.7, 0.0], [0.0, 0.0], [0.0, -0.9]]]);
+        h.states[1][1] = [1.0, 1.2, 0.0];
+        let m = Metrics::of(&h);
+        // Input bounds: v 0.7 > 0.6, omega -0.9 < -0.7; robots 1 and 2 at distance 0.2 at t = DT
+        // (robot 1 drove to x = 1.21, robot 2 is put at (1, 1.2)): the distance row is
+        // (0.5)^2 - d^2.
+        let d2 = (h.states[1][0][0] - 1.0).powi(2) + (h.states[1][0][1] - 1.2).powi(2);
+        let want = (0.25 - d2).max(0.2);
+        assert!(
+            (m.max_violation - want).abs() < 1e-12,
+            "{} vs {want}",
+            m.max_violation
+        );
+    }
+
+    #[test]
+    fn summary_json_has_the_contract_shape() {
+        let h = history(vec![[[0.1, 0.0]; K]; 2]);
+        let s = Summary::of([&h]);
+        let v: serde_json::Value = serde_json::from_str(&s.to_json()).unwrap();
+        let d = &v["distributed"];
+        assert!(v.get("centralized").is_none());
+        assert_eq!(d["robots"].as_array().unwrap().len(), K);
+        assert_eq!(d["robots"][0]["final_error"].as_array().unwrap().len(), 3);
+        for key in ["mean", "median", "max"] {
+            assert!(d["time_ms"][key].is_f64());
+            assert!(d["time_ms_sum"][key].is_f64());
+        }
+        assert!(d["sqp_iterations"]["max"].is_u64());
+        assert!(d["qp_failures"].is_u64());
+        assert!(s.table().contains("Distributed NMPC"));
+    }
+}

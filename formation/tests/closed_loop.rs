@@ -1,0 +1,115 @@
+//! The centralized closed loop over its first updates: every solve converges, the robots make
+//! progress towards their references, every constraint holds at every node, and the real-time
+//! iteration stays close to the full SQP.
+
+use formation::scenario::{K, MAP, OBSTACLES, OMEGA_BOUNDS, RC, REFS, V_BOUNDS};
+use formation::sim::{ControllerKind, History, Mode, SimOptions, simulate};
+
+/// Updates run by these tests (the paper runs 200; 40 is 12 s, through the gap).
+const UPDATES: usize = 40;
+
+/// Allowed violation of a constraint at a node (the solver's KKT tolerance).
+const TOL: f64 = 1e-6;
+
+fn run(mode: Mode) -> History {
+    let opts = SimOptions {
+        controller: ControllerKind::Centralized,
+        mode,
+        updates: UPDATES,
+        ..Default::default()
+    };
+    simulate(&opts, |_| {}).expect("the controller is set up")
+}
+
+fn distance_to_refs(h: &History, j: usize) -> f64 {
+    (0..K)
+        .map(|i| (h.states[j][i][0] - REFS[i][0]).hypot(h.states[j][i][1] - REFS[i][1]))
+        .sum()
+}
+
+#[test]
+fn centralized_sqp_converges_and_keeps_every_constraint() {
+    let h = run(Mode::Sqp);
+    assert_eq!(h.states.len(), UPDATES + 1);
+    assert_eq!(h.controls.len(), UPDATES);
+    for (j, u) in h.updates.iter().enumerate() {
+        assert_eq!(u.failures, 0, "update {j}: {:?}", u.errors);
+        assert_eq!(u.unconverged, 0, "update {j}: {:?}", u.errors);
+        assert!(u.kkt <= TOL, "update {j}: KKT residual {}", u.kkt);
+        assert!(u.iterations >= 1 || j > 0, "the first solve iterates");
+    }
+
+    // Progress: the summed distance to the references shrinks steadily.
+    let d0 = distance_to_refs(&h, 0);
+    let d20 = distance_to_refs(&h, 20);
+    let d40 = distance_to_refs(&h, UPDATES);
+    assert!(d20 < 0.75 * d0, "after 6 s: {d20} vs {d0} at the start");
+    assert!(d40 < 0.5 * d0, "after 12 s: {d40} vs {d0} at the start");
+    // The predicted cost-to-go falls as the formation closes in.
+    let first = h.updates[0].objective;
+    let last = h.updates[UPDATES - 1].objective;
+    assert!(
+        last < 0.5 * first,
+        "objective {last} vs {first} at the first update"
+    );
+
+    for (j, poses) in h.states.iter().enumerate() {
+        for i in 0..K {
+            let (x, y) = (poses[i][0], poses[i][1]);
+            assert!(
+                x >= MAP.0 - TOL && x <= MAP.1 + TOL,
+                "node {j}, robot {i}: x = {x}"
+            );
+            assert!(
+                y >= MAP.0 - TOL && y <= MAP.1 + TOL,
+                "node {j}, robot {i}: y = {y}"
+            );
+            for (o, e) in OBSTACLES.iter().enumerate() {
+                let level = e.level(x, y);
+                assert!(
+                    level >= 1.0 - TOL,
+                    "node {j}, robot {i}, obstacle {o}: {level}"
+                );
+            }
+            for k in (i + 1)..K {
+                let d2 = (x - poses[k][0]).powi(2) + (y - poses[k][1]).powi(2);
+                assert!(
+                    d2 >= (2.0 * RC).powi(2) - TOL,
+                    "node {j}, robots {i},{k}: {d2}"
+                );
+            }
+        }
+    }
+    for (j, u) in h.controls.iter().enumerate() {
+        for (i, [v, w]) in u.iter().enumerate() {
+            assert!(
+                *v >= V_BOUNDS.0 - TOL && *v <= V_BOUNDS.1 + TOL,
+                "update {j}, robot {i}: v = {v}"
+            );
+            assert!(
+                *w >= OMEGA_BOUNDS.0 - TOL && *w <= OMEGA_BOUNDS.1 + TOL,
+                "update {j}, robot {i}: omega = {w}"
+            );
+        }
+    }
+}
+
+#[test]
+fn centralized_rti_tracks_the_full_sqp() {
+    let sqp = run(Mode::Sqp);
+    let rti = run(Mode::Rti);
+    assert!(rti.updates.iter().all(|u| u.failures == 0));
+    assert!(
+        rti.updates[1..].iter().all(|u| u.iterations == 1),
+        "one QP per RTI update"
+    );
+    // The first update is the same full solve.
+    assert_eq!(rti.controls[0], sqp.controls[0]);
+    let mut worst: f64 = 0.0;
+    for (a, b) in sqp.states.iter().zip(&rti.states) {
+        for i in 0..K {
+            worst = worst.max((a[i][0] - b[i][0]).hypot(a[i][1] - b[i][1]));
+        }
+    }
+    assert!(worst < 0.05, "RTI path departs {worst} m from the SQP path");
+}

@@ -1,0 +1,23 @@
+// The terminal cost is evaluated at x_N, where there is no control.
+use ocp_runtime::ocp;
+
+ocp! {
+    /// A differential-drive robot.
+    problem Robot {
+        states   [px, py, theta];
+        controls [v, omega];
+        horizon  20;
+        dt       0.1;
+        dynamics {
+            dot(px)    = v * cos(theta);
+            dot(py)    = v * sin(theta);
+            dot(theta) = omega;
+        }
+        minimize {
+            stage += sq(px - 1.0) + sq(py) + sq(v) + sq(omega);
+            terminal += 10.0 * sq(px - 1.0) + sq(v);
+        }
+    }
+}
+
+fn main() {}

@@ -1,0 +1,22 @@
+// A misspelt function is reported with the closest supported one.
+use ocp_runtime::ocp;
+
+ocp! {
+    /// A differential-drive robot.
+    problem Robot {
+        states   [px, py, theta];
+        controls [v, omega];
+        horizon  20;
+        dt       0.1;
+        dynamics {
+            dot(px)    = v * cos(theta);
+            dot(py)    = v * sinn(theta);
+            dot(theta) = omega;
+        }
+        minimize {
+            stage += sq(px - 1.0) + sq(py) + sq(v) + sq(omega);
+        }
+    }
+}
+
+fn main() {}

@@ -1,0 +1,22 @@
+// A single state indexed like a family.
+use ocp_runtime::ocp;
+
+ocp! {
+    /// A differential-drive robot.
+    problem Robot {
+        states   [px, py, theta];
+        controls [v, omega];
+        horizon  20;
+        dt       0.1;
+        dynamics {
+            dot(px)    = v * cos(theta);
+            dot(py)    = v * sin(theta[0]);
+            dot(theta) = omega;
+        }
+        minimize {
+            stage += sq(px - 1.0) + sq(py) + sq(v) + sq(omega);
+        }
+    }
+}
+
+fn main() {}
