@@ -5,7 +5,8 @@
 //! ```sh
 //! cargo bench -p ocp-benches --bench model -- --warm-up-time 1 --measurement-time 3
 //! ```
-#![allow(non_snake_case)]
+// `criterion_group!` defines an undocumented `pub fn`.
+#![allow(missing_docs, non_snake_case)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ocp_runtime::nalgebra::{SMatrix, SVector};

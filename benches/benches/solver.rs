@@ -1,8 +1,10 @@
 //! The solver on the paper's centralized 3-robot problem (N = 30) at its first update: one
 //! real-time iteration, one full SQP solve, and the QP alone with each backend.
 
+#![allow(missing_docs)] // criterion's macros generate undocumented items
+
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
-use ocp_benches::central::{Centralized3, first_update};
+use ocp_benches::central::first_update;
 use ocp_runtime::SqpOptions;
 use ocp_runtime::qp::{
     ClarabelQpSettings, ClarabelQpSolver, DenseQpSettings, DenseQpSolver, QpSolution,

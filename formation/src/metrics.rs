@@ -120,8 +120,8 @@ fn margins(p: &[[f64; 2]; K]) -> (f64, f64, f64) {
         for o in &OBSTACLES {
             level = level.min(o.level(p[i][0], p[i][1]));
         }
-        for c in 0..2 {
-            map = map.min(p[i][c] - MAP.0).min(MAP.1 - p[i][c]);
+        for &q in &p[i] {
+            map = map.min(q - MAP.0).min(MAP.1 - q);
         }
     }
     (d, level, map)
@@ -139,8 +139,8 @@ fn violation(p: &[[f64; 2]; K]) -> f64 {
         for o in &OBSTACLES {
             v = v.max(1.0 - o.level(p[i][0], p[i][1]));
         }
-        for c in 0..2 {
-            v = v.max(MAP.0 - p[i][c]).max(p[i][c] - MAP.1);
+        for &q in &p[i] {
+            v = v.max(MAP.0 - q).max(q - MAP.1);
         }
     }
     v
@@ -292,37 +292,33 @@ impl Summary {
         for (name, m, paper) in &runs {
             let _ = writeln!(t, "\n{name} ({} updates)", m.updates);
             let _ = writeln!(t, "  {:<22}{:>18}{:>18}{:>18}", "", "R1", "R2", "R3");
-            let rows: [(&str, Box<dyn Fn(usize) -> (f64, Option<f64>)>); 5] = [
+            let robots = m.robots.len().min(K);
+            let ours = |f: &dyn Fn(&RobotMetrics) -> f64| -> Vec<f64> {
+                m.robots[..robots].iter().map(f).collect()
+            };
+            let rows = [
                 (
                     "x_e [m]",
-                    Box::new(|i| (m.robots[i].final_error[0], Some(paper.final_error[i][0]))),
+                    ours(&|r| r.final_error[0]),
+                    paper.final_error.map(|e| e[0]),
                 ),
                 (
                     "y_e [m]",
-                    Box::new(|i| (m.robots[i].final_error[1], Some(paper.final_error[i][1]))),
+                    ours(&|r| r.final_error[1]),
+                    paper.final_error.map(|e| e[1]),
                 ),
                 (
                     "theta_e [rad]",
-                    Box::new(|i| (m.robots[i].final_error[2], Some(paper.final_error[i][2]))),
+                    ours(&|r| r.final_error[2]),
+                    paper.final_error.map(|e| e[2]),
                 ),
-                (
-                    "gamma sum|u|^2 dt",
-                    Box::new(|i| (m.robots[i].energy_sq, Some(paper.gamma[i]))),
-                ),
-                (
-                    "sum |u| dt",
-                    Box::new(|i| (m.robots[i].energy, Some(paper.gamma[i]))),
-                ),
+                ("gamma sum|u|^2 dt", ours(&|r| r.energy_sq), paper.gamma),
+                ("sum |u| dt", ours(&|r| r.energy), paper.gamma),
             ];
-            for (label, f) in &rows {
+            for (label, ours, theirs) in &rows {
                 let _ = write!(t, "  {label:<22}");
-                for i in 0..m.robots.len().min(K) {
-                    let (ours, theirs) = f(i);
-                    let cell = match theirs {
-                        Some(p) => format!("{ours:.3} ({p})"),
-                        None => format!("{ours:.3}"),
-                    };
-                    let _ = write!(t, "{cell:>18}");
+                for (o, p) in ours.iter().zip(theirs) {
+                    let _ = write!(t, "{:>18}", format!("{o:.3} ({p})"));
                 }
                 let _ = writeln!(t);
             }

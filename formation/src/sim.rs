@@ -232,8 +232,8 @@ pub fn straight_line<const NX: usize>(x0: &[f64; NX], xr: &[f64; NX], k: usize) 
 /// The state guess of the first update, for one robot.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum Guess {
-    /// SCENARIO.md's choice: [`straight_line`] in all three states (so the heading guess stays
-    /// at 0 here), controls zero.
+    /// SCENARIO.md's choice: the straight line `x_k = x_0 + (k/N)(x_r - x_0)` in all three
+    /// states (so the heading guess stays 0 here), controls zero.
     #[default]
     Line,
     /// The same positions, with the heading guess set to the line's direction at stages
@@ -318,11 +318,17 @@ where
             }
         };
         let time = started.elapsed();
-        let usable = match &report {
-            Ok(_) => self.take_plan(),
-            Err(_) => false,
-        };
-        if !usable {
+        let report = report.and_then(|r| {
+            if self.take_plan() {
+                Ok(r)
+            } else {
+                Err(Error::ModelNonFinite {
+                    what: "returned solution",
+                    stage: 0,
+                })
+            }
+        });
+        if report.is_err() {
             self.fall_back(x0);
         }
         AgentStep {
@@ -697,6 +703,53 @@ mod tests {
         assert_eq!(Distributed::predict(&pose, &[0.0, 0.0], 30), [1.0, 2.0]);
         let p = Distributed::predict(&pose, &[0.5, 0.0], 10);
         assert!((p[0] - 2.5).abs() < 1e-12 && (p[1] - 2.0).abs() < 1e-15);
+    }
+
+    /// An agent whose every solver call fails (invalid options), to exercise the fallback.
+    fn failing_agent() -> Agent<Robot, 3, 2, 7, { Robot::NC }, { Robot::NT }> {
+        Agent::new(Robot::solver_with(SqpOptions {
+            max_iter: 0,
+            ..sqp_options()
+        }))
+    }
+
+    #[test]
+    fn a_failed_solve_applies_the_shifted_previous_plan() {
+        let mut a = failing_agent();
+        for k in 0..N {
+            a.plan_u[k] = [0.01 * k as f64, -0.02 * k as f64];
+        }
+        let x0 = [1.0, 2.0, 0.0];
+        a.started = true;
+        for mode in [Mode::Sqp, Mode::Rti] {
+            let before = a.plan_u.clone();
+            let step = a.step(mode, &x0, |_| x0, Instant::now());
+            assert!(matches!(step.report, Err(Error::InvalidOption { .. })));
+            assert_eq!(
+                step.u, before[1],
+                "{mode}: the plan's next control is applied"
+            );
+            assert_eq!(a.plan_u[N - 2], before[N - 1]);
+            assert_eq!(a.plan_u[N - 1], before[N - 1], "the last stage is repeated");
+            assert_eq!(a.plan_x[0], x0);
+        }
+    }
+
+    #[test]
+    fn a_failed_first_solve_applies_zero_and_is_counted() {
+        let mut a = failing_agent();
+        let (x0, xr) = ([1.0, 1.0, 0.0], [6.5, 4.0, 0.0]);
+        let step = a.step(
+            Mode::Sqp,
+            &x0,
+            |k| Guess::Line.pose(&x0, &xr, k),
+            Instant::now(),
+        );
+        assert_eq!(step.u, [0.0, 0.0]);
+        let mut rec = UpdateRecord::default();
+        note(&mut rec, &step, || 0.0);
+        assert_eq!((rec.failures, rec.unconverged, rec.errors.len()), (1, 0, 1));
+        assert!(rec.errors[0].contains("max_iter"), "{}", rec.errors[0]);
     }
 
     #[test]

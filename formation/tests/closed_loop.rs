@@ -4,9 +4,11 @@
 
 use formation::scenario::{K, MAP, OBSTACLES, OMEGA_BOUNDS, RC, REFS, V_BOUNDS};
 use formation::sim::{ControllerKind, History, Mode, SimOptions, simulate};
+use std::sync::OnceLock;
 
-/// Updates run by these tests (the paper runs 200; 40 is 12 s, through the gap).
-const UPDATES: usize = 40;
+/// Updates run by these tests: the paper runs 200; 40 (12 s, through the gap) in an optimised
+/// build, 10 (3 s) in a debug build, where an SQP iteration is some hundred times slower.
+const UPDATES: usize = if cfg!(debug_assertions) { 10 } else { 40 };
 
 /// Allowed violation of a constraint at a node (the solver's KKT tolerance).
 const TOL: f64 = 1e-6;
@@ -21,6 +23,12 @@ fn run(mode: Mode) -> History {
     simulate(&opts, |_| {}).expect("the controller is set up")
 }
 
+/// The full-SQP run, shared by the tests.
+fn sqp() -> &'static History {
+    static RUN: OnceLock<History> = OnceLock::new();
+    RUN.get_or_init(|| run(Mode::Sqp))
+}
+
 fn distance_to_refs(h: &History, j: usize) -> f64 {
     (0..K)
         .map(|i| (h.states[j][i][0] - REFS[i][0]).hypot(h.states[j][i][1] - REFS[i][1]))
@@ -29,7 +37,7 @@ fn distance_to_refs(h: &History, j: usize) -> f64 {
 
 #[test]
 fn centralized_sqp_converges_and_keeps_every_constraint() {
-    let h = run(Mode::Sqp);
+    let h = sqp();
     assert_eq!(h.states.len(), UPDATES + 1);
     assert_eq!(h.controls.len(), UPDATES);
     for (j, u) in h.updates.iter().enumerate() {
@@ -39,19 +47,30 @@ fn centralized_sqp_converges_and_keeps_every_constraint() {
         assert!(u.iterations >= 1 || j > 0, "the first solve iterates");
     }
 
-    // Progress: the summed distance to the references shrinks steadily.
-    let d0 = distance_to_refs(&h, 0);
-    let d20 = distance_to_refs(&h, 20);
-    let d40 = distance_to_refs(&h, UPDATES);
-    assert!(d20 < 0.75 * d0, "after 6 s: {d20} vs {d0} at the start");
-    assert!(d40 < 0.5 * d0, "after 12 s: {d40} vs {d0} at the start");
-    // The predicted cost-to-go falls as the formation closes in.
-    let first = h.updates[0].objective;
-    let last = h.updates[UPDATES - 1].objective;
+    // Progress: the summed distance to the references shrinks at every update (the robots
+    // drive at up to 0.6 m/s; 17.8 m in all at the start, 13.5 m after 3 s, 2.9 m after 12 s),
+    // and so does the predicted cost-to-go.
+    for j in 1..=UPDATES {
+        let (before, after) = (distance_to_refs(h, j - 1), distance_to_refs(h, j));
+        assert!(
+            after < before,
+            "update {j}: {after} m to go, {before} m before"
+        );
+    }
+    let d0 = distance_to_refs(h, 0);
+    let d = distance_to_refs(h, UPDATES);
+    let want = if UPDATES >= 40 { 0.2 * d0 } else { 0.8 * d0 };
     assert!(
-        last < 0.5 * first,
-        "objective {last} vs {first} at the first update"
+        d < want,
+        "after {UPDATES} updates: {d} m to go, {d0} m at the start"
     );
+    for j in 1..UPDATES {
+        let (before, after) = (h.updates[j - 1].objective, h.updates[j].objective);
+        assert!(
+            after < before,
+            "update {j}: objective {after}, {before} before"
+        );
+    }
 
     for (j, poses) in h.states.iter().enumerate() {
         for i in 0..K {
@@ -71,8 +90,8 @@ fn centralized_sqp_converges_and_keeps_every_constraint() {
                     "node {j}, robot {i}, obstacle {o}: {level}"
                 );
             }
-            for k in (i + 1)..K {
-                let d2 = (x - poses[k][0]).powi(2) + (y - poses[k][1]).powi(2);
+            for (k, other) in poses.iter().enumerate().skip(i + 1) {
+                let d2 = (x - other[0]).powi(2) + (y - other[1]).powi(2);
                 assert!(
                     d2 >= (2.0 * RC).powi(2) - TOL,
                     "node {j}, robots {i},{k}: {d2}"
@@ -96,7 +115,7 @@ fn centralized_sqp_converges_and_keeps_every_constraint() {
 
 #[test]
 fn centralized_rti_tracks_the_full_sqp() {
-    let sqp = run(Mode::Sqp);
+    let sqp = sqp();
     let rti = run(Mode::Rti);
     assert!(rti.updates.iter().all(|u| u.failures == 0));
     assert!(

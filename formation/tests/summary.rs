@@ -1,7 +1,7 @@
 //! The library's outputs on a short run of both controllers: `summary.json` has the contract's
 //! shape, and the CSV histories and figures are written.
 
-use formation::sim::{ControllerKind, SimOptions, simulate};
+use formation::sim::{ControllerKind, Mode, SimOptions, simulate};
 use serde_json::Value;
 use std::path::PathBuf;
 
@@ -27,8 +27,10 @@ fn summary_json_has_every_key() {
     let runs: Vec<_> = [ControllerKind::Centralized, ControllerKind::Distributed]
         .into_iter()
         .map(|controller| {
+            // A full solve first, then real-time iterations: short, and cheap in a debug build.
             let opts = SimOptions {
                 controller,
+                mode: Mode::Rti,
                 updates: 4,
                 ..Default::default()
             };

@@ -40,7 +40,17 @@ pub fn expand(input: TokenStream) -> TokenStream {
         }
     };
     let mut out = TokenStream::new();
+    let mut names: Vec<String> = Vec::new();
     for def in &input.problems {
+        let name = def.name.to_string();
+        if names.contains(&name) {
+            cx.error(
+                &def.name,
+                format!("problem `{name}` is declared twice in this `ocp!`"),
+            );
+            continue;
+        }
+        names.push(name);
         let before = cx.count();
         let mut model = lower::lower(def, &cx);
         if cx.count() > before {
@@ -95,6 +105,40 @@ mod tests {
             assert!(!out.contains("unexpected token"), "{body}: {out}");
             assert!(out.contains("struct P"), "{body}: no stubs in {out}");
         }
+    }
+
+    #[test]
+    fn a_problem_declared_twice_is_one_error_and_one_set_of_items() {
+        let one = frame("");
+        let out = expand_str(&format!("{one} {one}"));
+        assert_eq!(out.matches("compile_error").count(), 1, "{out}");
+        assert!(out.contains("declared twice"), "{out}");
+        assert_eq!(out.matches("struct P ;").count(), 1, "{out}");
+    }
+
+    /// A value that is a structural zero (here `F(s) = s + 1 * (-s)`) is still written, so a
+    /// reused buffer never keeps a stale entry; a zero derivative is not written.
+    #[test]
+    fn structurally_zero_values_are_written_and_zero_derivatives_are_not() {
+        let out = expand_str(
+            "problem P { states [s]; controls [c]; horizon 2; dt 1.0; integrator euler; \
+             dynamics { dot(s) = -s; } minimize { stage += sq(c); } subject_to { c in -1.0..=1.0; } }",
+        );
+        let sens = &out[out.find("fn dynamics_sens").expect("dynamics_sens")..];
+        let sens = &sens[..sens.find("fn stage_cost").expect("next fn")];
+        assert!(sens.contains("next [0usize] = 0f64"), "{sens}");
+        assert!(!sens.contains("A [(0usize , 0usize)]"), "{sens}");
+        assert!(!sens.contains("B [(0usize , 0usize)]"), "{sens}");
+    }
+
+    #[test]
+    fn raw_identifiers_are_valid_names() {
+        let out = expand_str(
+            "problem r#match { states [r#in]; controls [r#fn]; horizon 2; dt 1.0; \
+             dynamics { dot(r#in) = r#fn; } minimize { stage += sq(r#fn); } }",
+        );
+        assert!(!out.contains("compile_error"), "{out}");
+        assert!(out.contains("struct r#match"), "{out}");
     }
 
     #[test]

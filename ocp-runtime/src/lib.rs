@@ -106,6 +106,6 @@ pub use error::Error;
 /// The linear algebra of the stage functions, re-exported for generated code and users.
 pub use nalgebra;
 pub use ocp_macros::ocp;
-pub use options::{QpBackend, SqpOptions};
+pub use options::{HessianApproximation, QpBackend, SqpOptions};
 pub use problem::{ConstraintKind, Problem, SimpleBound};
 pub use solver::{Kkt, SolveReport, SolveStatus, Solver};

@@ -93,6 +93,19 @@ pub trait Problem<
     const CU_PATTERN: [[bool; NU]; NC];
     /// Whether the stage and terminal cost Hessians are constant (quadratic costs).
     const CONSTANT_COST_HESSIAN: bool;
+    /// Whether [`stage_lagrangian_hess`](Self::stage_lagrangian_hess) and
+    /// [`terminal_lagrangian_hess`](Self::terminal_lagrangian_hess) are the exact Hessians of
+    /// the Lagrangian (declared with `hessian exact;`) rather than the cost Hessians.
+    const EXACT_HESSIAN: bool = false;
+    /// Structural sparsity of the stage Hessian block `Q` (of the Lagrangian with
+    /// `EXACT_HESSIAN`, else of the cost).
+    const Q_PATTERN: [[bool; NX]; NX] = [[true; NX]; NX];
+    /// Structural sparsity of the stage Hessian block `S` (`NU x NX`).
+    const S_PATTERN: [[bool; NX]; NU] = [[true; NX]; NU];
+    /// Structural sparsity of the stage Hessian block `R`.
+    const R_PATTERN: [[bool; NU]; NU] = [[true; NU]; NU];
+    /// Structural sparsity of the terminal Hessian.
+    const QN_PATTERN: [[bool; NX]; NX] = [[true; NX]; NX];
 
     /// Discrete dynamics `F(x, u, p)` over one interval with the declared integrator.
     fn dynamics(
@@ -132,6 +145,37 @@ pub trait Problem<
         S: &mut SMatrix<f64, NU, NX>,
         R: &mut SMatrix<f64, NU, NU>,
     );
+
+    /// Hessian blocks of the stage Lagrangian `l + lam' F + mu' g` with the multipliers `lam`
+    /// of the dynamics (of `x_{k+1}`) and `mu` of the path rows. Without `EXACT_HESSIAN` this is
+    /// the cost Hessian, the Gauss-Newton choice.
+    #[allow(clippy::too_many_arguments)]
+    fn stage_lagrangian_hess(
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+        lam: &SVector<f64, NX>,
+        mu: &SVector<f64, NC>,
+        Q: &mut SMatrix<f64, NX, NX>,
+        S: &mut SMatrix<f64, NU, NX>,
+        R: &mut SMatrix<f64, NU, NU>,
+    ) {
+        let _ = (lam, mu);
+        Self::stage_cost_hess(x, u, p, Q, S, R);
+    }
+
+    /// Hessian of the terminal Lagrangian `m + mu' g(x, 0) + mu_t' g_N` (the path rows that
+    /// hold at `N` and the terminal rows). Without `EXACT_HESSIAN`, the terminal cost Hessian.
+    fn terminal_lagrangian_hess(
+        x: &SVector<f64, NX>,
+        p: &SVector<f64, NP>,
+        mu: &SVector<f64, NC>,
+        mu_t: &SVector<f64, NT>,
+        Q: &mut SMatrix<f64, NX, NX>,
+    ) {
+        let _ = (mu, mu_t);
+        Self::terminal_cost_hess(x, p, Q);
+    }
 
     /// Terminal cost `m(x, p)`.
     fn terminal_cost(x: &SVector<f64, NX>, p: &SVector<f64, NP>) -> f64;

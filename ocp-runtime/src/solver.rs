@@ -3,7 +3,7 @@
 
 use crate::condense::{Condenser, Patterns};
 use crate::error::Error;
-use crate::options::{QpBackend, SqpOptions};
+use crate::options::{HessianApproximation, QpBackend, SqpOptions};
 use crate::pattern::Pattern;
 use crate::problem::Problem;
 use crate::qp::{DenseQp, DenseQpSettings, DenseQpSolver, QpError, QpSolution, SparseQp};
@@ -197,7 +197,15 @@ where
     /// Structural sparsity of the stage data: generated for the model, and read off the
     /// (regularised) constant cost Hessian when it is constant.
     fn patterns(options: &SqpOptions) -> Patterns {
-        let (Q, S, R, QN) = if P::CONSTANT_COST_HESSIAN {
+        let (Q, S, R, QN) = if Self::exact(options) || !P::CONSTANT_COST_HESSIAN {
+            // The convexification may add to the diagonals.
+            (
+                Pattern::from_rows(&P::Q_PATTERN).union(&Pattern::identity(NX)),
+                Pattern::from_rows(&P::S_PATTERN),
+                Pattern::from_rows(&P::R_PATTERN).union(&Pattern::identity(NU)),
+                Pattern::from_rows(&P::QN_PATTERN).union(&Pattern::identity(NX)),
+            )
+        } else {
             let (x, u, p) = (SVector::zeros(), SVector::zeros(), SVector::zeros());
             let (mut Q, mut S, mut R, mut QN) = (
                 SMatrix::zeros(),
@@ -229,13 +237,6 @@ where
                     Pattern::full(NX, NX),
                 ),
             }
-        } else {
-            (
-                Pattern::full(NX, NX),
-                Pattern::full(NU, NX),
-                Pattern::full(NU, NU),
-                Pattern::full(NX, NX),
-            )
         };
         Patterns {
             A: Pattern::from_rows(&P::A_PATTERN),
@@ -246,6 +247,11 @@ where
             QN,
             Cx: Pattern::from_rows(&P::CX_PATTERN),
         }
+    }
+
+    /// Whether the QPs use the exact Lagrangian Hessian.
+    fn exact(options: &SqpOptions) -> bool {
+        P::EXACT_HESSIAN && options.hessian == HessianApproximation::Exact
     }
 
     /// The options the solver was made with.
@@ -487,32 +493,39 @@ where
         self.hessian()
     }
 
-    /// Exact cost Hessian, regularised where it is not convex.
+    /// Exact cost (or Lagrangian) Hessian, regularised where it is not convex.
     fn hessian(&mut self) -> Result<(), Error> {
         let n = P::N;
-        if P::CONSTANT_COST_HESSIAN && self.hessian_ready {
+        let exact = Self::exact(&self.options);
+        if !exact && P::CONSTANT_COST_HESSIAN && self.hessian_ready {
             return Ok(());
+        }
+        if exact {
+            // Multipliers of the dynamics consistent with the current constraint multipliers.
+            self.kkt_residual();
         }
         let reg = self.options.regularization;
         for k in 0..n {
-            if P::CONSTANT_COST_HESSIAN && k > 0 {
+            if !exact && P::CONSTANT_COST_HESSIAN && k > 0 {
                 self.lin.Q[k] = self.lin.Q[0];
                 self.lin.S[k] = self.lin.S[0];
                 self.lin.R[k] = self.lin.R[0];
                 continue;
             }
             let pt = &self.pt;
-            P::stage_cost_hess(
+            P::stage_lagrangian_hess(
                 &pt.x[k],
                 &pt.u[k],
                 &pt.p[k],
+                &self.lam[k + 1],
+                &pt.mu[k],
                 &mut self.Qraw,
                 &mut self.Sraw,
                 &mut self.Rraw,
             );
             let (Q, S, R) = convexify(&self.Qraw, &self.Sraw, &self.Rraw, reg).ok_or(
                 Error::ModelNonFinite {
-                    what: "stage cost Hessian",
+                    what: "stage Hessian",
                     stage: k,
                 },
             )?;
@@ -521,11 +534,11 @@ where
             self.lin.R[k] = R;
         }
         let pt = &self.pt;
-        P::terminal_cost_hess(&pt.x[n], &pt.p[n], &mut self.Qraw_t);
+        P::terminal_lagrangian_hess(&pt.x[n], &pt.p[n], &pt.mu[n], &pt.mu_t, &mut self.Qraw_t);
         let zs = SMatrix::<f64, NU, NX>::zeros();
         let big = SMatrix::<f64, NU, NU>::identity();
         let (Q, _, _) = convexify(&self.Qraw_t, &zs, &big, reg).ok_or(Error::ModelNonFinite {
-            what: "terminal cost Hessian",
+            what: "terminal Hessian",
             stage: n,
         })?;
         self.lin.Q[n] = Q;
@@ -571,10 +584,9 @@ where
     /// Solves the QP of the current linearisation for the initial state step `dx0` and expands
     /// its solution into `dx`, `du`, `mu_qp`. Returns the QP iterations.
     fn solve_qp(&mut self, dx0: &SVector<f64, NX>, iteration: usize) -> Result<usize, Error> {
-        let n = P::N;
         let qp_err = |source: QpError| Error::Qp { iteration, source };
         let result = if let Some(sp) = &mut self.sparse {
-            sp.solve(
+            let it = sp.solve(
                 &self.lin,
                 &self.layout,
                 &self.pt.u,
@@ -582,26 +594,22 @@ where
                 &mut self.du,
                 &mut self.mu_qp,
                 &mut self.mu_t_qp,
-            )
-            .map(|it| {
-                // The step's states follow from the linearised dynamics.
-                self.dx[0] = *dx0;
-                for k in 0..n {
-                    self.dx[k + 1] =
-                        self.lin.A[k] * self.dx[k] + self.lin.B[k] * self.du[k] + self.lin.c[k];
-                }
-                it
-            })
+            );
+            if it.is_ok() {
+                self.expand_states(dx0);
+            }
+            it
         } else {
             if !self.prepared {
                 self.cond.prepare(&self.lin, &self.layout, &mut self.qp);
             }
             self.cond
                 .feedback(&self.lin, &self.layout, &self.pt.u, dx0, &mut self.qp);
-            self.dense.solve_warm(&self.qp, &mut self.sol).map(|stats| {
+            let stats = self.dense.solve_warm(&self.qp, &mut self.sol);
+            if stats.is_ok() {
                 self.expand(dx0);
-                stats.iterations
-            })
+            }
+            stats.map(|s| s.iterations)
         };
         self.elastic_step = matches!(result, Err(QpError::Infeasible));
         match result {
@@ -662,6 +670,15 @@ where
         Ok(stats.iterations)
     }
 
+    /// The state steps from the control steps through the linearised dynamics.
+    fn expand_states(&mut self, dx0: &SVector<f64, NX>) {
+        self.dx[0] = *dx0;
+        for k in 0..P::N {
+            self.dx[k + 1] =
+                self.lin.A[k] * self.dx[k] + self.lin.B[k] * self.du[k] + self.lin.c[k];
+        }
+    }
+
     /// The dense QP's solution as stage steps and stage multipliers.
     fn expand(&mut self, dx0: &SVector<f64, NX>) {
         let n = P::N;
@@ -670,11 +687,7 @@ where
                 self.du[k][c] = self.sol.z[k * NU + c];
             }
         }
-        self.dx[0] = *dx0;
-        for k in 0..n {
-            self.dx[k + 1] =
-                self.lin.A[k] * self.dx[k] + self.lin.B[k] * self.du[k] + self.lin.c[k];
-        }
+        self.expand_states(dx0);
         let mut row = 0;
         for k in 0..=n {
             self.mu_qp[k].fill(0.0);

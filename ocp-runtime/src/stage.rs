@@ -132,10 +132,11 @@ impl Layout {
         let n = P::N;
         let mut control_bound = vec![None; NU];
         for (r, sb) in P::SIMPLE_BOUNDS.iter().enumerate() {
-            if let SimpleBound::Control(i) = *sb {
-                if control_bound[i].is_none() && P::CONSTRAINT_KINDS[r] == ConstraintKind::Control {
-                    control_bound[i] = Some(r);
-                }
+            if let SimpleBound::Control(i) = *sb
+                && control_bound[i].is_none()
+                && P::CONSTRAINT_KINDS[r] == ConstraintKind::Control
+            {
+                control_bound[i] = Some(r);
             }
         }
         let is_qp_bound = |r: usize| control_bound.contains(&Some(r));

@@ -78,7 +78,11 @@ fn unconstrained_lq_equals_riccati_in_one_iteration() {
     );
 }
 
-fn solve_box(backend: QpBackend) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>, f64) {
+/// Per-stage vectors of a solution.
+type Stages = Vec<Vec<f64>>;
+
+/// Controls, states, constraint multipliers and objective of the box-constrained problem.
+fn solve_box(backend: QpBackend) -> (Stages, Stages, Stages, f64) {
     let mut s = LqBox::solver_with(SqpOptions {
         tol: 1e-9,
         qp: backend,

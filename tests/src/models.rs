@@ -53,7 +53,8 @@ ocp! {
                    + (0.5 * w).acos() + (a * w).atan() + b.atan2(2.0 + c) + (0.5 * a).sinh() * b
                    + (0.2 * c).cosh() + (u - a).tanh().sq() + (0.5 * w).exp() + (2.0 + b).ln() * c
                    + (1.5 + c).sqrt() + w.powi(4) + (1.0 + u.sq()).powf(k) + a.hypot(1.0 + u);
-            terminal += a.exp() + sq(b - k) + k * c.powi(2) + (1.0 + sq(c)).ln() * a;
+            terminal += a.exp() + sq(b - k) + k * c.powi(2) + (1.0 + sq(c)).ln() * a
+                      + powi(2.0 + b, -2) + (1.5 + a).powi(-3);
         }
         subject_to {
             sin(a) + u.cos() >= -2.0;

@@ -49,7 +49,12 @@ fn stage(x: &[f64; 3], u: &[f64; 2], p: &[f64; 1]) -> f64 {
 
 fn terminal(x: &[f64; 3], p: &[f64; 1]) -> f64 {
     let ([a, b, c], [k]) = (*x, *p);
-    a.exp() + (b - k).powi(2) + k * c.powi(2) + (1.0 + c * c).ln() * a
+    a.exp()
+        + (b - k).powi(2)
+        + k * c.powi(2)
+        + (1.0 + c * c).ln() * a
+        + (2.0 + b).powi(-2)
+        + (1.5 + a).powi(-3)
 }
 
 fn constraints(x: &[f64; 3], u: &[f64; 2], _p: &[f64; 1]) -> [f64; 3] {

@@ -679,7 +679,8 @@ impl<const R: usize, const C: usize> PatternCheck<R, C> {
     }
 }
 
-/// `A_PATTERN`, `B_PATTERN`, `CX_PATTERN`, `CU_PATTERN` are exactly the nonzero entries.
+/// `A_PATTERN`, `B_PATTERN`, `CX_PATTERN`, `CU_PATTERN` are exactly the nonzero entries, and
+/// the values beside the derivatives (`next`, `g`) are always written in full.
 pub fn check_sparsity<
     P,
     const NX: usize,
@@ -712,12 +713,24 @@ pub fn check_sparsity<
         let mut next = SVector::<f64, NX>::from_element(f64::NAN);
         let (mut A, mut B) = (nan_matrix::<NX, NX>(), nan_matrix::<NX, NU>());
         P::dynamics_sens(&xs, &us, &ps, &mut next, &mut A, &mut B);
+        for i in 0..NX {
+            assert!(
+                !next[i].is_nan(),
+                "{model} point {k}: dynamics_sens leaves next[{i}] unwritten"
+            );
+        }
         a.point(model, k, &A, &fd(|z| F(z, &u, &p), &x));
         b.point(model, k, &B, &fd(|z| F(&x, z, &p), &u));
 
         let mut gv = SVector::<f64, NC>::from_element(f64::NAN);
         let (mut Cx, mut Cu) = (nan_matrix::<NC, NX>(), nan_matrix::<NC, NU>());
         P::constraints_jac(&xs, &us, &ps, &mut gv, &mut Cx, &mut Cu);
+        for i in 0..NC {
+            assert!(
+                !gv[i].is_nan(),
+                "{model} point {k}: constraints_jac leaves g[{i}] unwritten"
+            );
+        }
         cx.point(model, k, &Cx, &fd(|z| g(z, &u, &p), &x));
         cu.point(model, k, &Cu, &fd(|z| g(&x, z, &p), &u));
     }

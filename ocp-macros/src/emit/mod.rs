@@ -18,9 +18,13 @@ use syn::Visibility;
 struct Write {
     target: TokenStream,
     id: Id,
+    /// A value (not a derivative): always written, even where it is a structural zero, so that
+    /// a caller may reuse the buffer of a value without zeroing it.
+    value: bool,
 }
 
-/// A body computing `writes` (structural zeros skipped when `skip_zeros`) and then `tail`.
+/// A body computing `writes` (structural zeros of derivatives skipped when `skip_zeros`) and
+/// then `tail`.
 fn body(
     g: &Graph,
     writes: &[Write],
@@ -30,7 +34,7 @@ fn body(
 ) -> TokenStream {
     let writes: Vec<&Write> = writes
         .iter()
-        .filter(|w| !(skip_zeros && g.is_const(w.id, 0.0)))
+        .filter(|w| w.value || !(skip_zeros && g.is_const(w.id, 0.0)))
         .collect();
     let mut roots: Vec<Id> = writes.iter().map(|w| w.id).collect();
     roots.extend_from_slice(extra_roots);
@@ -43,6 +47,7 @@ fn body(
     quote! { #lets #(#stores)* #tail }
 }
 
+/// Derivative entries `name[i]` (a gradient), structural zeros skipped.
 fn vector(name: &str, ids: &[Id]) -> Vec<Write> {
     let n = local(name);
     ids.iter()
@@ -50,8 +55,18 @@ fn vector(name: &str, ids: &[Id]) -> Vec<Write> {
         .map(|(i, &id)| Write {
             target: quote!(#n[#i]),
             id,
+            value: false,
         })
         .collect()
+}
+
+/// Values `name[i]` (the next state, constraint values, bounds), every entry written.
+fn values(name: &str, ids: &[Id]) -> Vec<Write> {
+    let mut w = vector(name, ids);
+    for e in &mut w {
+        e.value = true;
+    }
+    w
 }
 
 fn matrix(name: &str, rows: &[Vec<Id>]) -> Vec<Write> {
@@ -62,6 +77,7 @@ fn matrix(name: &str, rows: &[Vec<Id>]) -> Vec<Write> {
             out.push(Write {
                 target: quote!(#n[(#i, #j)]),
                 id,
+                value: false,
             });
         }
     }
@@ -76,6 +92,7 @@ fn nested(name: &str, rows: &[Vec<Id>]) -> Vec<Write> {
             out.push(Write {
                 target: quote!(#n[#i][#j]),
                 id,
+                value: false,
             });
         }
     }
@@ -258,7 +275,7 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
         false,
         quote!(<#X as ::core::convert::From<[#f64_; #nx]>>::from([#(#f_vals),*])),
     );
-    let mut sens = vector("next", &d.f);
+    let mut sens = values("next", &d.f);
     sens.extend(matrix("A", &d.a));
     sens.extend(matrix("B", &d.b));
     let sens_body = body(g, &sens, &[], true, quote!());
@@ -285,34 +302,34 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
     let mh_body = body(g, &matrix("Q", &d.mxx), &[], true, quote!());
 
     let gs: Vec<Id> = m.constraints.iter().map(|c| c.g).collect();
-    let c_body = body(g, &vector("g", &gs), &[], false, quote!());
-    let mut cj = vector("g", &gs);
+    let c_body = body(g, &values("g", &gs), &[], false, quote!());
+    let mut cj = values("g", &gs);
     cj.extend(matrix("Cx", &d.cx));
     cj.extend(matrix("Cu", &d.cu));
     let cj_body = body(g, &cj, &[], true, quote!());
-    let mut cb = vector(
+    let mut cb = values(
         "lo",
         &m.constraints.iter().map(|c| c.lo).collect::<Vec<_>>(),
     );
-    cb.extend(vector(
+    cb.extend(values(
         "hi",
         &m.constraints.iter().map(|c| c.hi).collect::<Vec<_>>(),
     ));
     let cb_body = body(g, &cb, &[], false, quote!());
 
     let ts: Vec<Id> = m.terminal_constraints.iter().map(|c| c.g).collect();
-    let t_body = body(g, &vector("g", &ts), &[], false, quote!());
-    let mut tj = vector("g", &ts);
+    let t_body = body(g, &values("g", &ts), &[], false, quote!());
+    let mut tj = values("g", &ts);
     tj.extend(matrix("Cx", &d.tx));
     let tj_body = body(g, &tj, &[], true, quote!());
-    let mut tb = vector(
+    let mut tb = values(
         "lo",
         &m.terminal_constraints
             .iter()
             .map(|c| c.lo)
             .collect::<Vec<_>>(),
     );
-    tb.extend(vector(
+    tb.extend(values(
         "hi",
         &m.terminal_constraints
             .iter()

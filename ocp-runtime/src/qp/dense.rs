@@ -49,20 +49,13 @@ use super::{DenseQp, QpError, QpSolution, QpStats};
 
 /// Marker for "not in the active set".
 const NONE: usize = usize::MAX;
-fn dbg_ratio() -> f64 {
-    std::env::var("QP_RATIO")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0.0)
-}
-fn dbg_watch() -> usize {
-    std::env::var("QP_WATCH")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(WATCH)
-}
 /// Length of the watch list of `find_violated`.
 const WATCH: usize = 48;
+/// `find_violated` falls back to a full evaluation when the best watch-listed violation is below
+/// this fraction of the largest violation at the last full evaluation.
+const WATCH_RATIO: f64 = 0.3;
+/// Initial sets (equalities and warm start) of at least this size are factorised as a block.
+const BLOCK_MIN: usize = 8;
 /// Re-orthogonalise when `|u|^2 < REORTH |w|^2`: one Gram–Schmidt pass leaves `u` off
 /// orthogonal by about `eps |w| / |u|`, harmless unless `|u| << |w|`.
 const REORTH: f64 = 1e-4;
@@ -141,9 +134,14 @@ pub struct DenseQpSolver {
     Q: Mat<f64>,
     /// Leading `q x q` block: upper triangular `R`.
     R: Mat<f64>,
+    /// Scratch `n x n` (Gram matrices of the block factorisation).
+    G: Mat<f64>,
+    /// Initial active set (equalities, then warm-start inequalities) before factorisation.
+    init: Vec<ActiveConstraint>,
     chol_mem: MemBuffer,
-    /// `A'` (`n x m`): the rows of `A` as contiguous columns.
+    /// `A'` (`n x m`): the rows of `A` as contiguous columns (valid when `at_valid`).
     At: Mat<f64>,
+    at_valid: bool,
     /// Current iterate in the scaled space, `y = L' x`.
     y: Vec<f64>,
     /// Current iterate `x = L^{-T} y` (valid when `x_fresh`).
@@ -231,20 +229,24 @@ const DUMMY: ActiveConstraint = ActiveConstraint {
 impl DenseQpSolver {
     /// A solver for QPs with `n` variables and `m` general rows. Allocates all work memory.
     ///
-    /// Also runs one dummy factorisation so that faer's per-thread matrix-multiply buffers exist
+    /// Also runs one dummy matrix product so that faer's per-thread matrix-multiply buffers exist
     /// on the constructing thread: the first solve on *another* thread lets faer allocate those
-    /// buffers once for that thread; every other solve allocates nothing.
+    /// buffers once for that thread (call [`warm_up_thread`](Self::warm_up_thread) there first
+    /// to avoid it); every other solve allocates nothing.
     pub fn new(n: usize, m: usize, settings: DenseQpSettings) -> Self {
         let req = cholesky_in_place_scratch::<f64>(n, Par::Seq, chol_params());
-        let mut this = Self {
+        let this = Self {
             n,
             m,
             settings,
             L: Mat::zeros(n, n),
             Q: Mat::zeros(n, n),
             R: Mat::zeros(n, n),
+            G: Mat::zeros(n, n),
+            init: vec![DUMMY; n + m],
             chol_mem: MemBuffer::new(req),
             At: Mat::zeros(n, m),
+            at_valid: false,
             y: vec![0.0; n],
             x: vec![0.0; n],
             x_fresh: false,
@@ -271,18 +273,14 @@ impl DenseQpSolver {
             warm: vec![DUMMY; n],
             n_warm: 0,
         };
-        // Warm up faer's thread-local gemm buffers (see the doc comment).
-        for i in 0..n {
-            this.L[(i, i)] = 1.0;
-        }
-        let _ = cholesky_in_place(
-            this.L.as_mut(),
-            LltRegularization::default(),
-            Par::Seq,
-            MemStack::new(&mut this.chol_mem),
-            chol_params(),
-        );
+        warm_up_gemm();
         this
+    }
+
+    /// Creates faer's per-thread matrix-multiply buffers on the calling thread, so that solves on
+    /// this thread allocate nothing even if the solver was constructed on another thread.
+    pub fn warm_up_thread(&self) {
+        warm_up_gemm();
     }
 
     /// Number of variables this solver was built for.
@@ -395,16 +393,10 @@ impl DenseQpSolver {
         Ok(())
     }
 
-    /// Checks the data, factorises `H` and prepares `At`, `rnorm`, `gt`.
+    /// Checks the data, factorises `H` and prepares `rnorm`, `gt` (`At` is built on first use).
     fn setup(&mut self, qp: &DenseQp) -> Result<(), QpError> {
         let (n, m) = (self.n, self.m);
         let tol = self.settings.feas_tol;
-        for j in 0..n {
-            let c = &qp.H.col_as_slice(j)[j..];
-            if !c.iter().all(|v| v.is_finite()) {
-                return Err(QpError::NonFinite { what: "H" });
-            }
-        }
         if !qp.g.iter().all(|v| v.is_finite()) {
             return Err(QpError::NonFinite { what: "g" });
         }
@@ -417,16 +409,12 @@ impl DenseQpSolver {
                 return Err(QpError::Infeasible);
             }
         }
-        self.At.copy_from(qp.A.transpose());
+        self.at_valid = false;
+        row_norms(&qp.A, &mut self.rnorm);
         for i in 0..m {
-            let a = self.At.col_as_slice(i);
-            let s = dot(a, a);
-            if !s.is_finite() && !a.iter().all(|v| v.is_finite()) {
+            if !self.rnorm[i].is_finite() && !(0..n).all(|j| qp.A[(i, j)].is_finite()) {
                 return Err(QpError::NonFinite { what: "A" });
             }
-            self.rnorm[i] = s.sqrt();
-        }
-        for i in 0..m {
             let (l, u) = (qp.lbA[i], qp.ubA[i]);
             if l.is_nan() || u.is_nan() {
                 return Err(QpError::NonFinite { what: "lbA/ubA" });
@@ -445,15 +433,22 @@ impl DenseQpSolver {
             dst[..j].fill(0.0);
             dst[j..].copy_from_slice(src);
         }
-        cholesky_in_place(
+        let ok = cholesky_in_place(
             self.L.as_mut(),
             LltRegularization::default(),
             Par::Seq,
             MemStack::new(&mut self.chol_mem),
             chol_params(),
         )
-        .map_err(|_| QpError::NotConvex)?;
-        if !(0..n).all(|i| self.L[(i, i)].is_finite() && self.L[(i, i)] > 0.0) {
+        .is_ok();
+        // A NaN or inf in the lower triangle of H reaches the diagonal of L, so H is only scanned
+        // when the factorisation looks bad.
+        if !ok || !(0..n).all(|i| self.L[(i, i)].is_finite() && self.L[(i, i)] > 0.0) {
+            for j in 0..n {
+                if !qp.H.col_as_slice(j)[j..].iter().all(|v| v.is_finite()) {
+                    return Err(QpError::NonFinite { what: "H" });
+                }
+            }
             return Err(QpError::NotConvex);
         }
         self.gt.copy_from_slice(&qp.g);
@@ -463,6 +458,14 @@ impl DenseQpSolver {
             Par::Seq,
         );
         Ok(())
+    }
+
+    /// Builds `At = A'` if it is not current.
+    fn ensure_at(&mut self, qp: &DenseQp) {
+        if !self.at_valid {
+            transpose_into(&qp.A, &mut self.At);
+            self.at_valid = true;
+        }
     }
 
     /// Runs the active-set iteration. Returns the iteration count; the solution is in `x`,
@@ -481,35 +484,27 @@ impl DenseQpSolver {
         let max_iter = self.settings.max_iter.unwrap_or(10 * (n + m) + 10);
         let mut iter = 0usize;
 
-        // ---- equalities --------------------------------------------------------------------
+        // ---- initial active set: equalities, then warm-start inequalities -----------------
+        let mut k0 = 0;
         for i in 0..n + m {
             let is_eq = if i < n {
                 qp.lb[i] == qp.ub[i]
             } else {
                 qp.lbA[i - n] == qp.ubA[i - n] && self.rnorm[i - n] > 0.0
             };
-            if !is_eq {
-                continue;
-            }
-            let c = ActiveConstraint {
-                index: i,
-                side: ActiveSide::Equality,
-            };
-            self.normal_into_w(c);
-            let (nu2, wn2) = self.orthogonalize();
-            if self.q >= n || nu2 <= dep2 * wn2 {
-                self.dep_eq[self.n_dep_eq] = i;
-                self.n_dep_eq += 1;
-            } else {
-                self.append(c, nu2, 0.0);
+            if is_eq {
+                self.init[k0] = ActiveConstraint {
+                    index: i,
+                    side: ActiveSide::Equality,
+                };
+                k0 += 1;
             }
         }
-        self.n_eq = self.q;
-
-        // ---- warm start: previous inequalities, temporarily as equalities -------------------
+        let n_eq_init = k0;
         if warm {
             for k in 0..self.n_warm {
                 let c = self.warm[k];
+                // skip out of range and duplicates (pos marks the ones taken)
                 if c.index >= n + m || self.pos[c.index] != NONE {
                     continue;
                 }
@@ -519,14 +514,35 @@ impl DenseQpSolver {
                     ActiveSide::Upper => hi.is_finite() && lo != hi,
                     ActiveSide::Equality => false,
                 };
-                if !usable || (c.index >= n && self.rnorm[c.index - n] == 0.0) {
-                    continue;
+                if usable && (c.index < n || self.rnorm[c.index - n] > 0.0) {
+                    self.pos[c.index] = 0;
+                    self.init[k0] = c;
+                    k0 += 1;
                 }
-                self.normal_into_w(c);
+            }
+            for k in n_eq_init..k0 {
+                self.pos[self.init[k].index] = NONE;
+            }
+        }
+        if !(BLOCK_MIN <= k0 && k0 <= n && self.factor_block(qp, k0, n_eq_init)) {
+            // one at a time, skipping dependent constraints
+            self.q = 0;
+            for k in 0..k0 {
+                let c = self.init[k];
+                if k == n_eq_init {
+                    self.n_eq = self.q;
+                }
+                self.normal_into_w(qp, c);
                 let (nu2, wn2) = self.orthogonalize();
                 if self.q < n && nu2 > dep2 * wn2 {
                     self.append(c, nu2, 0.0);
+                } else if c.side == ActiveSide::Equality {
+                    self.dep_eq[self.n_dep_eq] = c.index;
+                    self.n_dep_eq += 1;
                 }
+            }
+            if k0 == n_eq_init {
+                self.n_eq = self.q;
             }
         }
         self.recompute_primal_dual(qp);
@@ -539,11 +555,8 @@ impl DenseQpSolver {
                 (self.x[i], qp.lb[i], 1.0)
             } else {
                 let r = i - n;
-                (
-                    dot(self.At.col_as_slice(r), &self.x),
-                    qp.lbA[r],
-                    self.rnorm[r],
-                )
+                let v = (0..n).map(|j| qp.A[(r, j)] * self.x[j]).sum::<f64>();
+                (v, qp.lbA[r], self.rnorm[r])
             };
             if (v - b).abs() > 10.0 * tol * (scale + b.abs()) {
                 return Err(QpError::Infeasible);
@@ -566,7 +579,7 @@ impl DenseQpSolver {
                 return Ok(iter);
             };
             let mut s = s0;
-            self.normal_into_w(p);
+            self.normal_into_w(qp, p);
             let mut up = 0.0;
             loop {
                 if iter >= max_iter {
@@ -632,6 +645,163 @@ impl DenseQpSolver {
         }
     }
 
+    /// Factorises the first `k` entries of `init` (the first `n_eq` equalities) as a block:
+    /// `Y = L^{-1} N` with one multi-right-hand-side triangular solve, then `Y = Q1 R` by
+    /// Cholesky QR done twice (`Y'Y = R'R`, `Q1 = Y R^{-1}`, repeated on `Q1` for
+    /// orthogonality to rounding error). Returns `false`, leaving the factorisation empty, if
+    /// the Gram matrix shows (near) linear dependence; the caller then falls back to adding the
+    /// constraints one at a time.
+    fn factor_block(&mut self, qp: &DenseQp, k: usize, n_eq: usize) -> bool {
+        let n = self.n;
+        self.q = 0;
+        self.n_eq = 0;
+        // N into Q[:, ..k]
+        for j in 0..k {
+            let c = self.init[j];
+            let sigma = if c.side == ActiveSide::Upper {
+                -1.0
+            } else {
+                1.0
+            };
+            let dst = self.Q.col_as_slice_mut(j);
+            if c.index < n {
+                dst.fill(0.0);
+                dst[c.index] = sigma;
+            } else if self.at_valid {
+                for (d, &a) in dst.iter_mut().zip(self.At.col_as_slice(c.index - n)) {
+                    *d = sigma * a;
+                }
+            } else {
+                let r = c.index - n;
+                for (l, d) in dst.iter_mut().enumerate() {
+                    *d = sigma * qp.A[(r, l)];
+                }
+            }
+        }
+        solve_lower_triangular_in_place(
+            self.L.as_ref(),
+            self.Q.as_mut().subcols_mut(0, k),
+            Par::Seq,
+        );
+        // first pass: Y'Y = C C', Q1 = Y C^{-T}, R = C'
+        self.gram(k);
+        if !self.cholesky_qr_finish(k) {
+            return false;
+        }
+        self.R
+            .as_mut()
+            .submatrix_mut(0, 0, k, k)
+            .copy_from(self.G.as_ref().submatrix(0, 0, k, k).transpose());
+        // second pass, unless Q1 is already orthonormal to rounding error: probe
+        // |(Q1'Q1 - I) v| for a fixed vector v (two mat-vecs instead of a Gram matrix)
+        let Q1 = self.Q.as_ref().subcols(0, k);
+        for (j, v) in self.tmp[..k].iter_mut().enumerate() {
+            *v = 1.0 + 0.37 * ((j * 7 + 3) % 11) as f64;
+        }
+        matmul(
+            col_mut(&mut self.uv),
+            Accum::Replace,
+            Q1,
+            col(&self.tmp[..k]),
+            1.0,
+            Par::Seq,
+        );
+        matmul(
+            col_mut(&mut self.d[..k]),
+            Accum::Replace,
+            Q1.transpose(),
+            col(&self.uv),
+            1.0,
+            Par::Seq,
+        );
+        let mut err2 = 0.0;
+        let mut v2 = 0.0;
+        for j in 0..k {
+            err2 += (self.d[j] - self.tmp[j]) * (self.d[j] - self.tmp[j]);
+            v2 += self.tmp[j] * self.tmp[j];
+        }
+        if err2 > (64.0 * f64::EPSILON).powi(2) * v2 * k as f64 {
+            self.gram(k);
+            if !self.cholesky_qr_finish(k) {
+                return false;
+            }
+            // R <- C2' R, one column at a time (R[..=j, j] only meets C2'[..=j, ..=j])
+            use faer::linalg::matmul::triangular::{BlockStructure, matmul as tri_matmul};
+            for j in 0..k {
+                tri_matmul(
+                    col_mut(&mut self.tmp[..=j]).as_mat_mut(),
+                    BlockStructure::Rectangular,
+                    Accum::Replace,
+                    self.G.as_ref().submatrix(0, 0, j + 1, j + 1).transpose(),
+                    BlockStructure::TriangularUpper,
+                    self.R.as_ref().submatrix(0, j, j + 1, 1),
+                    BlockStructure::Rectangular,
+                    1.0,
+                    Par::Seq,
+                );
+                self.R.col_as_slice_mut(j)[..=j].copy_from_slice(&self.tmp[..=j]);
+            }
+        }
+        for j in 0..k {
+            let c = self.init[j];
+            self.act[j] = c;
+            self.mult[j] = 0.0;
+            self.pos[c.index] = j;
+        }
+        self.q = k;
+        self.n_eq = n_eq;
+        true
+    }
+
+    /// Lower triangle of `Q[:, ..k]' Q[:, ..k]` into `G`.
+    fn gram(&mut self, k: usize) {
+        use faer::linalg::matmul::triangular::{BlockStructure, matmul as tri_matmul};
+        let Y = self.Q.as_ref().subcols(0, k);
+        tri_matmul(
+            self.G.as_mut().submatrix_mut(0, 0, k, k),
+            BlockStructure::TriangularLower,
+            Accum::Replace,
+            Y.transpose(),
+            BlockStructure::Rectangular,
+            Y,
+            BlockStructure::Rectangular,
+            1.0,
+            Par::Seq,
+        );
+    }
+
+    /// Finishes a Cholesky-QR pass from the Gram matrix in `G`: its Cholesky factor `C` replaces
+    /// the lower triangle of `G`, and `Q <- Q C^{-T}`. Returns `false` on a pivot that reveals
+    /// near dependence (a column's residual below `1e-5` of its norm).
+    fn cholesky_qr_finish(&mut self, k: usize) -> bool {
+        for j in 0..k {
+            self.tmp[j] = self.G[(j, j)];
+        }
+        let ok = cholesky_in_place(
+            self.G.as_mut().submatrix_mut(0, 0, k, k),
+            LltRegularization::default(),
+            Par::Seq,
+            MemStack::new(&mut self.chol_mem),
+            chol_params(),
+        )
+        .is_ok();
+        if !ok
+            || !(0..k).all(|j| {
+                let c = self.G[(j, j)];
+                c.is_finite() && c * c > 1e-10 * self.tmp[j]
+            })
+        {
+            return false;
+        }
+        // Q C' = Y  <=>  C Q' = Y'
+        solve_lower_triangular_in_place(
+            self.G.as_ref().submatrix(0, 0, k, k),
+            self.Q.as_mut().subcols_mut(0, k).transpose_mut(),
+            Par::Seq,
+        );
+        true
+    }
+
     /// Drops inequalities with clearly negative multipliers one at a time (recomputing the
     /// equality-constrained minimiser after each drop) and clamps rounding-level negative ones.
     /// Returns the number of drops.
@@ -672,7 +842,7 @@ impl DenseQpSolver {
 
     /// `w = L^{-1} n_c` for the normal `n_c` of constraint side `c` (`+a` for lower sides and
     /// equalities, `-a` for upper sides).
-    fn normal_into_w(&mut self, c: ActiveConstraint) {
+    fn normal_into_w(&mut self, qp: &DenseQp, c: ActiveConstraint) {
         let n = self.n;
         let sigma = if c.side == ActiveSide::Upper {
             -1.0
@@ -700,6 +870,7 @@ impl DenseQpSolver {
             }
         } else {
             let r = c.index - n;
+            self.ensure_at(qp);
             for (w, &a) in self.w.iter_mut().zip(self.At.col_as_slice(r)) {
                 *w = sigma * a;
             }
@@ -907,6 +1078,7 @@ impl DenseQpSolver {
             return best.c;
         }
         if self.ref_valid {
+            self.ensure_at(qp);
             for k in 0..self.n_watch {
                 let i = self.watch[k];
                 if self.pos[n + i] == NONE {
@@ -914,7 +1086,7 @@ impl DenseQpSolver {
                     best.consider(n + i, v, qp.lbA[i], qp.ubA[i], self.rnorm[i], tol);
                 }
             }
-            if best.c.is_some() && best.score >= dbg_ratio() * self.last_score {
+            if best.c.is_some() && best.score >= WATCH_RATIO * self.last_score {
                 return best.c;
             }
             best = Best::default();
@@ -950,7 +1122,7 @@ impl DenseQpSolver {
         }
         // watch list: the rows with the smallest scaled slack
         self.last_score = best.score;
-        let k = dbg_watch().min(m);
+        let k = WATCH.min(m);
         let kappa = &self.kappa;
         if k < m {
             self.watch
@@ -982,6 +1154,21 @@ impl DenseQpSolver {
     }
 }
 
+/// Makes faer's matrix-multiply backend create its per-thread packing buffers now (they are
+/// allocated on the first multiply above its small-size threshold on each thread).
+fn warm_up_gemm() {
+    let a = Mat::<f64>::zeros(32, 32);
+    let mut c = Mat::<f64>::zeros(32, 32);
+    matmul(
+        c.as_mut(),
+        Accum::Replace,
+        a.as_ref(),
+        a.as_ref(),
+        1.0,
+        Par::Seq,
+    );
+}
+
 /// Running maximum of the scaled violation.
 #[derive(Default)]
 struct Best {
@@ -1004,6 +1191,56 @@ impl Best {
             self.score = vu / rn;
             let side = ActiveSide::Upper;
             self.c = Some((ActiveConstraint { index, side }, -vu));
+        }
+    }
+}
+
+/// Euclidean norms of the rows of `A` (column-major, four columns per sweep).
+fn row_norms(A: &Mat<f64>, out: &mut [f64]) {
+    let n = A.ncols();
+    out.fill(0.0);
+    let mut j = 0;
+    while j + 4 <= n {
+        let (a0, a1, a2, a3) = (
+            A.col_as_slice(j),
+            A.col_as_slice(j + 1),
+            A.col_as_slice(j + 2),
+            A.col_as_slice(j + 3),
+        );
+        for ((((o, &x0), &x1), &x2), &x3) in out.iter_mut().zip(a0).zip(a1).zip(a2).zip(a3) {
+            *o += (x0 * x0 + x1 * x1) + (x2 * x2 + x3 * x3);
+        }
+        j += 4;
+    }
+    while j < n {
+        for (o, &x) in out.iter_mut().zip(A.col_as_slice(j)) {
+            *o += x * x;
+        }
+        j += 1;
+    }
+    for o in out.iter_mut() {
+        *o = o.sqrt();
+    }
+}
+
+/// `At = A'` with a cache-blocked copy through a small tile buffer.
+fn transpose_into(A: &Mat<f64>, At: &mut Mat<f64>) {
+    const B: usize = 16;
+    let (m, n) = (A.nrows(), A.ncols());
+    let mut tile = [[0.0f64; B]; B];
+    for i0 in (0..m).step_by(B) {
+        let bi = B.min(m - i0);
+        for j0 in (0..n).step_by(B) {
+            let bj = B.min(n - j0);
+            for (jj, t) in tile.iter_mut().enumerate().take(bj) {
+                t[..bi].copy_from_slice(&A.col_as_slice(j0 + jj)[i0..i0 + bi]);
+            }
+            for ii in 0..bi {
+                let dst = &mut At.col_as_slice_mut(i0 + ii)[j0..j0 + bj];
+                for (d, t) in dst.iter_mut().zip(tile.iter()) {
+                    *d = t[ii];
+                }
+            }
         }
     }
 }
