@@ -22,6 +22,17 @@ pub struct Derived {
     pub cx: Vec<Vec<Id>>,
     pub cu: Vec<Vec<Id>>,
     pub tx: Vec<Vec<Id>>,
+    /// With `hessian exact;`: the Hessian blocks of the stage Lagrangian `l + lam' F + mu' g`
+    /// (`Q`, `S`, `R`) and of the terminal one `m + mu' g + mu_t' g_N` (state rows of `g`).
+    pub lagrangian: Option<Lagrangian>,
+}
+
+/// Hessian blocks of the Lagrangians.
+pub struct Lagrangian {
+    pub qxx: Vec<Vec<Id>>,
+    pub qux: Vec<Vec<Id>>,
+    pub quu: Vec<Vec<Id>>,
+    pub nxx: Vec<Vec<Id>>,
 }
 
 /// `d outs_i / d vars_j` as rows.
@@ -55,6 +66,50 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
     let cu = jacobian(g, &gs, &us);
     let ts: Vec<Id> = m.terminal_constraints.iter().map(|c| c.g).collect();
     let tx = jacobian(g, &ts, &xs);
+
+    let lagrangian = m.exact_hessian.then(|| {
+        // Gradients of the Lagrangians from the derivatives already built, then differentiated
+        // once more.
+        let weighted = |g: &mut Graph, base: &[Id], terms: &[(Var, &Vec<Id>)]| -> Vec<Id> {
+            let mut out = base.to_vec();
+            for (w, row) in terms {
+                let w = g.var(*w);
+                for (o, &d) in out.iter_mut().zip(row.iter()) {
+                    let t = g.mul(w, d);
+                    *o = g.add(*o, t);
+                }
+            }
+            out
+        };
+        let mut sx: Vec<(Var, &Vec<Id>)> = a
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (Var::Lam(i), r))
+            .collect();
+        sx.extend(cx.iter().enumerate().map(|(r, row)| (Var::Mu(r), row)));
+        let mut su: Vec<(Var, &Vec<Id>)> = b
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (Var::Lam(i), r))
+            .collect();
+        su.extend(cu.iter().enumerate().map(|(r, row)| (Var::Mu(r), row)));
+        let gx = weighted(g, &lx, &sx);
+        let gu = weighted(g, &lu, &su);
+        let mut tn: Vec<(Var, &Vec<Id>)> = cx
+            .iter()
+            .enumerate()
+            .filter(|(r, _)| m.constraints[*r].kind == crate::lower::Kind::State)
+            .map(|(r, row)| (Var::Mu(r), row))
+            .collect();
+        tn.extend(tx.iter().enumerate().map(|(r, row)| (Var::MuT(r), row)));
+        let gn = weighted(g, &mx, &tn);
+        Lagrangian {
+            qxx: symmetric(g, &gx, &xs),
+            qux: jacobian(g, &gu, &xs),
+            quu: symmetric(g, &gu, &us),
+            nxx: symmetric(g, &gn, &xs),
+        }
+    });
     Derived {
         f,
         a,
@@ -69,6 +124,7 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
         cx,
         cu,
         tx,
+        lagrangian,
     }
 }
 

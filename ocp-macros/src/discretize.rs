@@ -17,12 +17,15 @@ pub fn discretize(
     let h = dt / steps as f64;
     let u: Vec<Id> = (0..nu).map(|i| g.var(Var::U(i))).collect();
     let p: Vec<Id> = (0..np).map(|i| g.var(Var::P(i))).collect();
+    let zero = g.constant(0.0);
     let mut x: Vec<Id> = (0..ode.len()).map(|i| g.var(Var::X(i))).collect();
     let f = |g: &mut Graph, at: &[Id]| -> Vec<Id> {
         let map = |v: Var| match v {
             Var::X(i) => at[i],
             Var::U(i) => u[i],
             Var::P(i) => p[i],
+            // Multipliers never appear in the dynamics.
+            Var::Lam(_) | Var::Mu(_) | Var::MuT(_) => zero,
         };
         let mut memo = HashMap::new();
         ode.iter()

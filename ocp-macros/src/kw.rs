@@ -22,6 +22,7 @@ pub const SECTION_NAMES: &[&str] = &[
     "horizon",
     "dt",
     "integrator",
+    "hessian",
     "dynamics",
     "minimize",
     "subject_to",
@@ -29,4 +30,4 @@ pub const SECTION_NAMES: &[&str] = &[
 ];
 
 /// The section keywords, for messages.
-pub const SECTIONS: &str = "`const`, `states`, `controls`, `params`, `horizon`, `dt`, `integrator`, `dynamics`, `minimize`, `subject_to` or `terminal_constraints`";
+pub const SECTIONS: &str = "`const`, `states`, `controls`, `params`, `horizon`, `dt`, `integrator`, `hessian`, `dynamics`, `minimize`, `subject_to` or `terminal_constraints`";

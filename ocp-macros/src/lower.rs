@@ -47,6 +47,8 @@ pub struct Model {
     pub dt: f64,
     pub method: Method,
     pub steps: usize,
+    /// Whether to generate the exact Hessians of the Lagrangian (`hessian exact;`).
+    pub exact_hessian: bool,
     /// `dx/dt`, one node per state.
     pub ode: Vec<Id>,
     pub stage_cost: Id,
@@ -263,6 +265,7 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
     let mut horizon = None;
     let mut dt = None;
     let mut integrator: Option<(Method, usize)> = None;
+    let mut hessian: Option<bool> = None;
     let mut ode: Vec<Option<Id>> = vec![None; l.states.len()];
     let mut seen_dynamics = false;
     let zero = l.g.constant(0.0);
@@ -297,6 +300,19 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
                     } else {
                         cx.error(value, format!("`dt` must be positive, found {v}"));
                     }
+                }
+            }
+            Item::Hessian { kw, method } => {
+                if hessian.is_some() {
+                    cx.error_at(*kw, "`hessian` is given twice");
+                }
+                match method.to_string().as_str() {
+                    "exact" => hessian = Some(true),
+                    "gauss_newton" => hessian = Some(false),
+                    other => cx.error(
+                        method,
+                        format!("unknown Hessian `{other}`; expected `exact` or `gauss_newton`"),
+                    ),
                 }
             }
             Item::Integrator { kw, method, steps } => {
@@ -402,6 +418,7 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         dt: dt.unwrap_or(1.0),
         method,
         steps,
+        exact_hessian: hessian.unwrap_or(false),
         stage_cost,
         terminal_cost,
         constraints,

@@ -82,7 +82,8 @@
 //! A problem declares `const NAME = value;` compile-time constants, `states [..];`,
 //! `controls [..];` and `params [..];` (each may repeat; `[a, b; K]` declares `K` interleaved
 //! groups referenced as `a[i]`), `horizon N;`, `dt seconds;`, `integrator rk4;` (default; also
-//! `rk4(steps = M)`, `euler`, `euler(steps = M)`), a `dynamics` block with one `dot(s) = e;`
+//! `rk4(steps = M)`, `euler`, `euler(steps = M)`), optionally `hessian exact;` (also generate
+//! the Hessians of the Lagrangian, [`Problem::stage_lagrangian_hess`]), a `dynamics` block with one `dot(s) = e;`
 //! per state, a `minimize` block of `stage += e;` and `terminal += e;` terms, and
 //! `subject_to` / `terminal_constraints` blocks of `e in lo..=hi;`, `e >= b;`, `e <= b;` and
 //! `e == b;`. `for i in 0..K { … }` loops (also `for i in 0..K, j in (i + 1)..K`) unroll at
@@ -106,6 +107,6 @@ pub use error::Error;
 /// The linear algebra of the stage functions, re-exported for generated code and users.
 pub use nalgebra;
 pub use ocp_macros::ocp;
-pub use options::{HessianApproximation, QpBackend, SqpOptions};
+pub use options::{QpBackend, SqpOptions};
 pub use problem::{ConstraintKind, Problem, SimpleBound};
 pub use solver::{Kkt, SolveReport, SolveStatus, Solver};

@@ -12,18 +12,6 @@ pub enum QpBackend {
     Clarabel,
 }
 
-/// The Hessian of the SQP subproblems.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum HessianApproximation {
-    /// Exact cost Hessian, dynamics and constraints linearised (Gauss-Newton): cheap, robust,
-    /// linear convergence when nonlinear constraints are active (the default).
-    #[default]
-    GaussNewton,
-    /// Exact Hessian of the Lagrangian where the problem provides it (`hessian exact;`),
-    /// convexified per stage: fast local convergence. Falls back to Gauss-Newton otherwise.
-    Exact,
-}
-
 /// Options of the SQP solver: a plain struct, checked when the solver is made.
 ///
 /// ```
@@ -39,8 +27,6 @@ pub struct SqpOptions {
     pub max_iter: usize,
     /// QP backend (default: the native dense solver).
     pub qp: QpBackend,
-    /// Hessian of the QPs (default: Gauss-Newton).
-    pub hessian: HessianApproximation,
     /// Smallest eigenvalue kept when a stage Hessian block is regularised (default 1e-8).
     pub regularization: f64,
     /// Armijo constant of the line search (default 1e-4).
@@ -59,7 +45,6 @@ impl Default for SqpOptions {
             tol: 1e-6,
             max_iter: 100,
             qp: QpBackend::Dense,
-            hessian: HessianApproximation::GaussNewton,
             regularization: 1e-8,
             armijo: 1e-4,
             backtrack: 0.5,

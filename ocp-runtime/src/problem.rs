@@ -95,10 +95,12 @@ pub trait Problem<
     const CONSTANT_COST_HESSIAN: bool;
     /// Whether [`stage_lagrangian_hess`](Self::stage_lagrangian_hess) and
     /// [`terminal_lagrangian_hess`](Self::terminal_lagrangian_hess) are the exact Hessians of
-    /// the Lagrangian (declared with `hessian exact;`) rather than the cost Hessians.
+    /// the Lagrangian (declared with `hessian exact;`) rather than the cost Hessians. The SQP
+    /// solver uses the Gauss-Newton Hessian either way; the Lagrangian Hessians are there for
+    /// exact-Hessian methods and sensitivity analysis.
     const EXACT_HESSIAN: bool = false;
-    /// Structural sparsity of the stage Hessian block `Q` (of the Lagrangian with
-    /// `EXACT_HESSIAN`, else of the cost).
+    /// Structural sparsity of the stage cost Hessian block `Q` (with `EXACT_HESSIAN`, of the
+    /// Lagrangian Hessian, a superset).
     const Q_PATTERN: [[bool; NX]; NX] = [[true; NX]; NX];
     /// Structural sparsity of the stage Hessian block `S` (`NU x NX`).
     const S_PATTERN: [[bool; NX]; NU] = [[true; NX]; NU];

@@ -3,7 +3,7 @@
 
 use crate::condense::{Condenser, Patterns};
 use crate::error::Error;
-use crate::options::{HessianApproximation, QpBackend, SqpOptions};
+use crate::options::{QpBackend, SqpOptions};
 use crate::pattern::Pattern;
 use crate::problem::Problem;
 use crate::qp::{DenseQp, DenseQpSettings, DenseQpSolver, QpError, QpSolution, SparseQp};
@@ -197,7 +197,7 @@ where
     /// Structural sparsity of the stage data: generated for the model, and read off the
     /// (regularised) constant cost Hessian when it is constant.
     fn patterns(options: &SqpOptions) -> Patterns {
-        let (Q, S, R, QN) = if Self::exact(options) || !P::CONSTANT_COST_HESSIAN {
+        let (Q, S, R, QN) = if !P::CONSTANT_COST_HESSIAN {
             // The convexification may add to the diagonals.
             (
                 Pattern::from_rows(&P::Q_PATTERN).union(&Pattern::identity(NX)),
@@ -247,11 +247,6 @@ where
             QN,
             Cx: Pattern::from_rows(&P::CX_PATTERN),
         }
-    }
-
-    /// Whether the QPs use the exact Lagrangian Hessian.
-    fn exact(options: &SqpOptions) -> bool {
-        P::EXACT_HESSIAN && options.hessian == HessianApproximation::Exact
     }
 
     /// The options the solver was made with.
@@ -493,39 +488,32 @@ where
         self.hessian()
     }
 
-    /// Exact cost (or Lagrangian) Hessian, regularised where it is not convex.
+    /// Exact cost Hessian, regularised where it is not convex.
     fn hessian(&mut self) -> Result<(), Error> {
         let n = P::N;
-        let exact = Self::exact(&self.options);
-        if !exact && P::CONSTANT_COST_HESSIAN && self.hessian_ready {
+        if P::CONSTANT_COST_HESSIAN && self.hessian_ready {
             return Ok(());
-        }
-        if exact {
-            // Multipliers of the dynamics consistent with the current constraint multipliers.
-            self.kkt_residual();
         }
         let reg = self.options.regularization;
         for k in 0..n {
-            if !exact && P::CONSTANT_COST_HESSIAN && k > 0 {
+            if P::CONSTANT_COST_HESSIAN && k > 0 {
                 self.lin.Q[k] = self.lin.Q[0];
                 self.lin.S[k] = self.lin.S[0];
                 self.lin.R[k] = self.lin.R[0];
                 continue;
             }
             let pt = &self.pt;
-            P::stage_lagrangian_hess(
+            P::stage_cost_hess(
                 &pt.x[k],
                 &pt.u[k],
                 &pt.p[k],
-                &self.lam[k + 1],
-                &pt.mu[k],
                 &mut self.Qraw,
                 &mut self.Sraw,
                 &mut self.Rraw,
             );
             let (Q, S, R) = convexify(&self.Qraw, &self.Sraw, &self.Rraw, reg).ok_or(
                 Error::ModelNonFinite {
-                    what: "stage Hessian",
+                    what: "stage cost Hessian",
                     stage: k,
                 },
             )?;
@@ -534,11 +522,11 @@ where
             self.lin.R[k] = R;
         }
         let pt = &self.pt;
-        P::terminal_lagrangian_hess(&pt.x[n], &pt.p[n], &pt.mu[n], &pt.mu_t, &mut self.Qraw_t);
+        P::terminal_cost_hess(&pt.x[n], &pt.p[n], &mut self.Qraw_t);
         let zs = SMatrix::<f64, NU, NX>::zeros();
         let big = SMatrix::<f64, NU, NU>::identity();
         let (Q, _, _) = convexify(&self.Qraw_t, &zs, &big, reg).ok_or(Error::ModelNonFinite {
-            what: "terminal Hessian",
+            what: "terminal cost Hessian",
             stage: n,
         })?;
         self.lin.Q[n] = Q;
@@ -824,12 +812,36 @@ where
                 if accept {
                     break;
                 }
+                if alpha == 1.0 && self.kkt_watchdog(kkt.max()) {
+                    // The full step was taken on the strength of the KKT residual and the trial
+                    // point is linearised already.
+                    alpha = 0.0;
+                    break;
+                }
                 alpha *= self.options.backtrack;
             }
-            core::mem::swap(&mut self.pt, &mut self.trial);
-            self.prepared = false;
-            self.linearize()?;
+            if alpha > 0.0 {
+                core::mem::swap(&mut self.pt, &mut self.trial);
+                self.prepared = false;
+                self.linearize()?;
+            }
         }
+    }
+
+    /// The merit function can reject full steps that are good near a solution (the Maratos
+    /// effect). Accept the full step anyway when it halves the KKT residual; then the trial
+    /// point becomes the iterate, linearised. Otherwise restore the iterate's linearisation.
+    fn kkt_watchdog(&mut self, kkt: f64) -> bool {
+        core::mem::swap(&mut self.pt, &mut self.trial);
+        self.prepared = false;
+        if self.linearize().is_ok() && self.kkt_residual().max() <= 0.5 * kkt {
+            return true;
+        }
+        core::mem::swap(&mut self.pt, &mut self.trial);
+        // The iterate was linearised successfully before, so this cannot fail.
+        let restored = self.linearize();
+        debug_assert!(restored.is_ok());
+        false
     }
 
     /// Infinity norm of the primal step.

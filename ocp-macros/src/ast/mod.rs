@@ -65,6 +65,10 @@ pub enum Item {
         kw: Span,
         value: Expr,
     },
+    Hessian {
+        kw: Span,
+        method: Ident,
+    },
     Integrator {
         kw: Span,
         method: Ident,
@@ -221,6 +225,11 @@ impl Item {
                 }
                 semi(input, cx, starts_item)?;
                 Ok(Item::Integrator { kw, method, steps })
+            }
+            "hessian" => {
+                let method: Ident = input.parse()?;
+                semi(input, cx, starts_item)?;
+                Ok(Item::Hessian { kw, method })
             }
             "dynamics" => Ok(Item::Dynamics {
                 kw,

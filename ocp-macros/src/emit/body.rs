@@ -26,6 +26,9 @@ pub fn value(g: &Graph, id: Id) -> TokenStream {
                 Var::X(i) => ("x", i),
                 Var::U(i) => ("u", i),
                 Var::P(i) => ("p", i),
+                Var::Lam(i) => ("lam", i),
+                Var::Mu(i) => ("mu", i),
+                Var::MuT(i) => ("mu_t", i),
             };
             let array = local(array);
             quote!(#array[#i])

@@ -178,9 +178,12 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
         a,
         b,
         options,
+        lam,
+        mu,
+        mu_t,
     ] = [
         "x", "u", "p", "next", "A", "B", "gx", "gu", "Q", "S", "R", "g", "Cx", "Cu", "lo", "hi",
-        "a", "b", "options",
+        "a", "b", "options", "lam", "mu", "mu_t",
     ]
     .map(local);
 
@@ -342,6 +345,42 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
     let pb = pattern(g, &d.b);
     let pcx = pattern(g, &d.cx);
     let pcu = pattern(g, &d.cu);
+    // Hessian sparsity: of the Lagrangian with `hessian exact;`, else of the cost.
+    let (hq, hs, hr, hn) = match &d.lagrangian {
+        Some(h) => (&h.qxx, &h.qux, &h.quu, &h.nxx),
+        None => (&d.lxx, &d.lux, &d.luu, &d.mxx),
+    };
+    let (pq, ps, pr, pn) = (
+        pattern(g, hq),
+        pattern(g, hs),
+        pattern(g, hr),
+        pattern(g, hn),
+    );
+    let lagrangian_items = match &d.lagrangian {
+        None => quote!(),
+        Some(h) => {
+            let mut w = matrix("Q", &h.qxx);
+            w.extend(matrix("S", &h.qux));
+            w.extend(matrix("R", &h.quu));
+            let stage = body(g, &w, &[], true, quote!());
+            let terminal = body(g, &matrix("Q", &h.nxx), &[], true, quote!());
+            let Lam = quote!(#na::SVector<#f64_, #nx>);
+            quote! {
+                const EXACT_HESSIAN: ::core::primitive::bool = true;
+                #[inline]
+                fn stage_lagrangian_hess(
+                    #x: &#X, #u: &#U, #p: &#P, #lam: &#Lam, #mu: &#G,
+                    #Q: &mut #Mxx, #S: &mut #Mux, #R: &mut #Muu,
+                ) {
+                    #stage
+                }
+                #[inline]
+                fn terminal_lagrangian_hess(#x: &#X, #p: &#P, #mu: &#G, #mu_t: &#T, #Q: &mut #Mxx) {
+                    #terminal
+                }
+            }
+        }
+    };
     let constant_hessian = d
         .lxx
         .iter()
@@ -424,6 +463,11 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
             const CX_PATTERN: [[::core::primitive::bool; #nx]; #nc] = #pcx;
             const CU_PATTERN: [[::core::primitive::bool; #nu]; #nc] = #pcu;
             const CONSTANT_COST_HESSIAN: bool = #constant_hessian;
+            const Q_PATTERN: [[::core::primitive::bool; #nx]; #nx] = #pq;
+            const S_PATTERN: [[::core::primitive::bool; #nx]; #nu] = #ps;
+            const R_PATTERN: [[::core::primitive::bool; #nu]; #nu] = #pr;
+            const QN_PATTERN: [[::core::primitive::bool; #nx]; #nx] = #pn;
+            #lagrangian_items
 
             #[inline]
             fn dynamics(#x: &#X, #u: &#U, #p: &#P) -> #X {

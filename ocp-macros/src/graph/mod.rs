@@ -23,6 +23,12 @@ pub enum Var {
     U(usize),
     /// Param component.
     P(usize),
+    /// Multiplier of a dynamics row (Lagrangian Hessians only).
+    Lam(usize),
+    /// Multiplier of a path constraint row (Lagrangian Hessians only).
+    Mu(usize),
+    /// Multiplier of a terminal constraint row (Lagrangian Hessians only).
+    MuT(usize),
 }
 
 /// Smooth functions of one argument.
