@@ -13,6 +13,9 @@ use core::marker::PhantomData;
 use nalgebra::{SMatrix, SVector};
 use std::time::{Duration, Instant};
 
+/// Penalty on the slack of the elastic QP.
+const ELASTIC_PENALTY: f64 = 1e4;
+
 /// How a solve ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SolveStatus {
@@ -113,6 +116,8 @@ pub struct Solver<
     penalty: f64,
     /// Whether the last QP was the elastic one.
     elastic_step: bool,
+    /// Infeasibility before the last elastic step, to detect that they stall.
+    elastic_theta: Option<f64>,
     _problem: PhantomData<P>,
 }
 
@@ -189,6 +194,7 @@ where
             prepare_error: None,
             penalty: 1.0,
             elastic_step: false,
+            elastic_theta: None,
             layout,
             _problem: PhantomData,
         }
@@ -617,7 +623,9 @@ where
         }
         let (nv, m) = (self.qp.H.nrows(), self.qp.A.nrows());
         let e = &mut self.elastic;
-        let rho = 1e4 * self.penalty.max(1.0);
+        // A fixed slack penalty: the elastic multipliers are bounded by it, so the merit
+        // penalty that follows them cannot grow without bound.
+        let rho = ELASTIC_PENALTY;
         for j in 0..nv {
             for i in 0..nv {
                 e.H[(i, j)] = self.qp.H[(i, j)];
@@ -742,6 +750,7 @@ where
         let n = P::N;
         self.pt.x[0] = x0;
         self.prepared = false;
+        self.elastic_theta = None;
         let zero = SVector::<f64, NX>::zeros();
         let mut qp_iterations = 0;
         let mut iterations = 0;
@@ -765,7 +774,15 @@ where
             }
             qp_iterations += self.solve_qp(&zero, iterations)?;
             iterations += 1;
-            if self.elastic_step && self.step_norm() <= self.options.tol {
+            // Locally infeasible: the linearisation stays inconsistent and the elastic steps no
+            // longer reduce the violation.
+            let theta_now = self.infeasibility(&self.pt);
+            let stalled = self.elastic_step
+                && self
+                    .elastic_theta
+                    .is_some_and(|before| before - theta_now <= 1e-9 * before.max(1.0));
+            self.elastic_theta = self.elastic_step.then_some(theta_now);
+            if self.elastic_step && (self.step_norm() <= self.options.tol || stalled) {
                 return Ok(SolveReport {
                     status: SolveStatus::Infeasible,
                     iterations,
@@ -797,11 +814,13 @@ where
                 slope += self.lin.q[k].dot(&self.dx[k]) + self.lin.r[k].dot(&self.du[k]);
             }
             slope += self.lin.q[n].dot(&self.dx[n]);
-            let theta0 = self.infeasibility(&self.pt);
+            let theta0 = theta_now;
             let phi0 = self.lin.cost + self.penalty * theta0;
             let dphi = slope - self.penalty * theta0;
 
-            let mut alpha = 1.0;
+            // An inconsistent linearisation (elastic step) is trusted only half-way, which keeps
+            // the information of a dynamically inconsistent guess for the next linearisation.
+            let mut alpha = if self.elastic_step { 0.5 } else { 1.0 };
             loop {
                 self.trial_point(alpha);
                 let f = self.objective_of(&self.trial);
@@ -812,7 +831,7 @@ where
                 if accept {
                     break;
                 }
-                if alpha == 1.0 && self.kkt_watchdog(kkt.max()) {
+                if alpha == 1.0 && !self.elastic_step && self.kkt_watchdog(kkt.max()) {
                     // The full step was taken on the strength of the KKT residual and the trial
                     // point is linearised already.
                     alpha = 0.0;

@@ -43,7 +43,11 @@ fn lagrangian_hessians_match_finite_differences() {
         <P as Problem<NX, NU, NP, NC, NT>>::EXACT_HESSIAN,
         <Central3 as Problem<9, 6, 9, 21, 0>>::EXACT_HESSIAN,
     ];
-    assert_eq!(flags, [true, false], "only `hessian exact;` sets EXACT_HESSIAN");
+    assert_eq!(
+        flags,
+        [true, false],
+        "only `hessian exact;` sets EXACT_HESSIAN"
+    );
     let mut rng = StdRng::seed_from_u64(7);
     for trial in 0..20 {
         let x = SVector::<f64, NX>::from_fn(|_, _| rng.gen_range(-2.0..8.0));

@@ -180,6 +180,25 @@ fn dense_solves_do_not_allocate() {
 }
 
 #[test]
+fn solves_on_another_thread_do_not_allocate_after_warm_up() {
+    let mut rng = StdRng::seed_from_u64(7);
+    let (n, m) = (60, 120);
+    let qp = random_qp(&mut rng, n, m, 2.0);
+    let mut solver = DenseQpSolver::new(n, m, DenseQpSettings::default());
+    std::thread::spawn(move || {
+        let mut sol = QpSolution::new(n, m);
+        solver.warm_up_thread();
+        let (allocs, ()) = allocations(|| {
+            solver.solve(&qp, &mut sol).unwrap();
+            solver.solve_warm(&qp, &mut sol).unwrap();
+        });
+        assert_eq!(allocs, 0);
+    })
+    .join()
+    .unwrap();
+}
+
+#[test]
 fn counter_sees_allocations() {
     // the harness itself must be able to see an allocation
     let (allocs, v) = allocations(|| vec![1.0f64; 16]);

@@ -184,6 +184,9 @@ pub struct DenseQpSolver {
     /// Warm-start active set (inequalities of the last successful solve).
     warm: Vec<ActiveConstraint>,
     n_warm: usize,
+    /// Test statistics: block factorisations that succeeded / fell back.
+    #[cfg(test)]
+    pub(crate) block_paths: [usize; 2],
 }
 
 impl core::fmt::Debug for DenseQpSolver {
@@ -272,6 +275,8 @@ impl DenseQpSolver {
             n_dep_eq: 0,
             warm: vec![DUMMY; n],
             n_warm: 0,
+            #[cfg(test)]
+            block_paths: [0; 2],
         };
         warm_up_gemm();
         this
@@ -524,7 +529,13 @@ impl DenseQpSolver {
                 self.pos[self.init[k].index] = NONE;
             }
         }
-        if !(BLOCK_MIN <= k0 && k0 <= n && self.factor_block(qp, k0, n_eq_init)) {
+        let block = BLOCK_MIN <= k0 && k0 <= n && self.factor_block(qp, k0, n_eq_init);
+        #[cfg(test)]
+        {
+            self.block_paths[usize::from(!block && BLOCK_MIN <= k0 && k0 <= n)] +=
+                usize::from(k0 >= BLOCK_MIN && k0 <= n);
+        }
+        if !block {
             // one at a time, skipping dependent constraints
             self.q = 0;
             for k in 0..k0 {

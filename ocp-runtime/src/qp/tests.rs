@@ -339,23 +339,6 @@ fn random_dense_matches_clarabel_and_kkt() {
         assert_kkt(&qp, &d);
         let c = clarabel_solve(&qp).unwrap_or_else(|e| panic!("case {case}: clarabel failed: {e}"));
         let ctx = format!("case {case} (n {}, m {})", o.n, o.m);
-        if std::env::var("QP_DEBUG").is_ok() {
-            for k in 0..qp.m() {
-                if (d.y_constraints[k] - c.y_constraints[k]).abs() > 1e-9 {
-                    let v: f64 = (0..qp.n()).map(|j| qp.A[(k, j)] * d.z[j]).sum();
-                    eprintln!(
-                        "{ctx} row {k}: lb {} v {} ub {} yd {} yc {}",
-                        qp.lbA[k], v, qp.ubA[k], d.y_constraints[k], c.y_constraints[k]
-                    );
-                }
-            }
-            let zd: f64 =
-                d.z.iter()
-                    .zip(&c.z)
-                    .map(|(a, b)| (a - b).abs())
-                    .fold(0.0, f64::max);
-            eprintln!("{ctx} max z diff {zd:e}");
-        }
         assert_vec_close(&format!("{ctx} z"), &d.z, &c.z, 1e-8);
         assert_vec_close(&format!("{ctx} y_bounds"), &d.y_bounds, &c.y_bounds, 1e-8);
         assert_vec_close(
@@ -789,79 +772,196 @@ fn clarabel_dense_to_sparse_layout() {
     assert_eq!(sp.hi[2], INF);
 }
 
+/// Largest relative difference between the dense solution and Clarabel's (through
+/// [`dense_to_sparse`]) over `z` and all multipliers.
+fn max_rel_diff(d: &QpSolution, c: &SparseQpSolution, n: usize) -> f64 {
+    let dense = d.z.iter().chain(&d.y_bounds).chain(&d.y_constraints);
+    let clar = c.z.iter().chain(&c.y_ineq[..n]).chain(&c.y_ineq[n..]);
+    dense
+        .zip(clar)
+        .map(|(a, b)| (a - b).abs() / a.abs().max(b.abs()).max(1.0))
+        .fold(0.0, f64::max)
+}
+
+/// The study behind the default Clarabel settings (run with `--ignored --nocapture`): worst
+/// disagreement with the dense solver over 500 random QPs, with and without polishing, and how
+/// often Clarabel does not report `Solved`.
 #[test]
 #[ignore]
-fn debug_clarabel_tolerances() {
-    for tol in [1e-8, 1e-10, 1e-12, 1e-13] {
-        let mut rng = StdRng::seed_from_u64(20240611);
-        let mut worst: f64 = 0.0;
-        let mut fails = 0;
-        let mut almost = 0;
-        let mut its = 0;
-        for _case in 0..500 {
-            let o = random_gen(&mut rng);
-            let qp = random_qp(&mut rng, o);
-            let d = dense_solve(&qp).unwrap();
-            let sp = dense_to_sparse(&qp);
-            let settings = ClarabelQpSettings {
-                tol,
-                accept_almost_solved: false,
-                ..Default::default()
-            };
-            let mut s = ClarabelQpSolver::new(settings);
-            let mut sol = SparseQpSolution::default();
-            match s.solve(&sp, &mut sol) {
-                Ok(st) => {
-                    its += st.iterations;
-                    let n = qp.n();
-                    let mut diff: f64 = 0.0;
-                    for (a, b) in
-                        d.z.iter()
-                            .chain(&d.y_bounds)
-                            .chain(&d.y_constraints)
-                            .zip(sol.z.iter().chain(&sol.y_ineq[..n]).chain(&sol.y_ineq[n..]))
-                    {
-                        diff = diff.max((a - b).abs() / a.abs().max(b.abs()).max(1.0));
-                    }
-                    if diff > 1e-8 {
-                        let kd = kkt_residuals(&qp, &d);
-                        let kc = kkt_residuals(
-                            &qp,
-                            &QpSolution {
-                                z: sol.z.clone(),
-                                y_bounds: sol.y_ineq[..n].to_vec(),
-                                y_constraints: sol.y_ineq[n..].to_vec(),
-                            },
-                        );
-                        eprintln!("   diff {diff:e}: kkt dense {kd:?} clarabel {kc:?}");
-                    }
-                    worst = worst.max(diff);
+fn clarabel_tolerance_study() {
+    for polish in [false, true] {
+        for tol in [1e-10, 1e-12, 1e-13, 1e-14] {
+            let mut rng = StdRng::seed_from_u64(20240611);
+            let (mut worst, mut not_solved) = (0.0f64, 0);
+            for _ in 0..500 {
+                let o = random_gen(&mut rng);
+                let qp = random_qp(&mut rng, o);
+                let d = dense_solve(&qp).unwrap();
+                let sp = dense_to_sparse(&qp);
+                let settings = ClarabelQpSettings {
+                    tol,
+                    polish,
+                    accept_almost_solved: false,
+                    ..Default::default()
+                };
+                let mut sol = SparseQpSolution::default();
+                match ClarabelQpSolver::new(settings).solve(&sp, &mut sol) {
+                    Ok(_) => worst = worst.max(max_rel_diff(&d, &sol, qp.n())),
+                    Err(_) => not_solved += 1,
                 }
-                Err(QpError::Backend { message }) => {
-                    almost += 1;
-                    let settings = ClarabelQpSettings {
-                        tol,
-                        ..Default::default()
-                    };
-                    let mut s = ClarabelQpSolver::new(settings);
-                    s.solve(&sp, &mut sol).unwrap();
-                    let n = qp.n();
-                    let mut diff: f64 = 0.0;
-                    for (a, b) in
-                        d.z.iter()
-                            .chain(&d.y_bounds)
-                            .chain(&d.y_constraints)
-                            .zip(sol.z.iter().chain(&sol.y_ineq[..n]).chain(&sol.y_ineq[n..]))
-                    {
-                        diff = diff.max((a - b).abs() / a.abs().max(b.abs()).max(1.0));
-                    }
-                    eprintln!("   {message}: almost-solved diff {diff:e}");
-                }
-                Err(_) => fails += 1,
             }
+            eprintln!("polish {polish}, tol {tol:e}: worst {worst:e}, not Solved {not_solved}");
         }
-        eprintln!(
-            "tol {tol:e}: worst rel diff {worst:e}, not-solved {almost}, failed {fails}, iterations {its}"
-        );
     }
+}
+
+#[test]
+fn equality_heavy_block_and_sequential_paths() {
+    // Many equalities (block factorisation of the initial set) plus inequalities; then the same
+    // with a duplicated equality (the block path detects the dependence and falls back).
+    let mut rng = StdRng::seed_from_u64(77);
+    for case in 0..20 {
+        let n = rng.gen_range(12..=40);
+        let m = rng.gen_range(10..=60);
+        let o = Gen {
+            n,
+            m,
+            p_side: 0.7,
+            p_eq: 0.3,
+            g_scale: 3.0,
+            cond_exp: 2.0,
+        };
+        let qp = random_qp(&mut rng, o);
+        let d = dense_solve(&qp).unwrap_or_else(|e| panic!("case {case}: {e}"));
+        assert_kkt(&qp, &d);
+        let c = clarabel_solve(&qp).unwrap();
+        assert_vec_close("z", &d.z, &c.z, 1e-8);
+        assert_vec_close("y_constraints", &d.y_constraints, &c.y_constraints, 1e-8);
+        // duplicate an equality row (if any) into an extra row
+        if let Some(k) = (0..m).find(|&k| qp.lbA[k] == qp.ubA[k]) {
+            let mut qp2 = DenseQp::new(n, m + 1);
+            qp2.H = qp.H.clone();
+            qp2.g = qp.g.clone();
+            qp2.lb = qp.lb.clone();
+            qp2.ub = qp.ub.clone();
+            for r in 0..m {
+                for j in 0..n {
+                    qp2.A[(r, j)] = qp.A[(r, j)];
+                }
+                qp2.lbA[r] = qp.lbA[r];
+                qp2.ubA[r] = qp.ubA[r];
+            }
+            for j in 0..n {
+                qp2.A[(m, j)] = 2.0 * qp.A[(k, j)];
+            }
+            qp2.lbA[m] = 2.0 * qp.lbA[k];
+            qp2.ubA[m] = 2.0 * qp.ubA[k];
+            let d2 = dense_solve(&qp2).unwrap_or_else(|e| panic!("case {case} dup: {e}"));
+            assert_kkt(&qp2, &d2);
+            assert_vec_close("z (duplicated equality)", &d2.z, &d.z, 1e-8);
+        }
+    }
+}
+
+#[test]
+fn warm_start_from_dependent_set_falls_back() {
+    // A warm-start set containing rows that duplicate bounds: the block factorisation sees the
+    // dependence and falls back to the sequential path, which skips the duplicates; the result
+    // is the cold one.
+    let n = 10;
+    let mut qp = identity_qp(n, 3);
+    qp.g = vec![-2.0; n];
+    qp.ub = vec![1.0; n];
+    qp.A[(0, 0)] = 1.0; // same as the bound on z0
+    qp.ubA[0] = 1.0;
+    qp.A[(1, 1)] = 2.0; // twice the bound on z1
+    qp.ubA[1] = 2.0;
+    for j in 0..n {
+        qp.A[(2, j)] = 1.0;
+    }
+    qp.ubA[2] = 20.0;
+    let cold = dense_solve(&qp).unwrap();
+    assert_kkt(&qp, &cold);
+    assert_vec_close("z", &cold.z, &[1.0; 10], 1e-12);
+    let mut s = DenseQpSolver::new(n, 3, DenseQpSettings::default());
+    let upper = |index| ActiveConstraint {
+        index,
+        side: ActiveSide::Upper,
+    };
+    let mut set: Vec<ActiveConstraint> = (0..7).map(upper).collect();
+    set.extend([upper(n), upper(n + 1), upper(n), upper(99)]);
+    s.set_warm_start(&set);
+    let mut warm = QpSolution::new(n, 3);
+    s.solve_warm(&qp, &mut warm).unwrap();
+    assert_eq!(
+        s.block_paths,
+        [0, 1],
+        "block factorisation must have fallen back"
+    );
+    assert_kkt(&qp, &warm);
+    assert_vec_close("z", &warm.z, &cold.z, 1e-12);
+    // a bound and the row that duplicates it: only the combined multiplier is determined
+    for i in 0..2 {
+        let a = qp.A[(i, i)];
+        let yw = warm.y_bounds[i] + a * warm.y_constraints[i];
+        let yc = cold.y_bounds[i] + a * cold.y_constraints[i];
+        assert!(close(yw, yc, 1e-12), "{yw} vs {yc}");
+    }
+}
+
+#[test]
+fn large_warm_start_uses_block_factorisation() {
+    // n = 80 with many active constraints: the warm start from the optimal set takes no
+    // iteration and reproduces the cold solution (block Cholesky-QR path).
+    let mut rng = StdRng::seed_from_u64(123);
+    let o = Gen {
+        n: 80,
+        m: 160,
+        p_side: 1.0,
+        p_eq: 0.05,
+        g_scale: 10.0,
+        cond_exp: 1.0,
+    };
+    let qp = random_qp(&mut rng, o);
+    let mut s = DenseQpSolver::new(80, 160, DenseQpSettings::default());
+    let mut cold = QpSolution::new(80, 160);
+    let st = s.solve(&qp, &mut cold).unwrap();
+    assert!(s.active_set().len() > 20, "{} active", s.active_set().len());
+    assert!(st.iterations >= s.active_set().len());
+    let mut warm = QpSolution::new(80, 160);
+    let st = s.solve_warm(&qp, &mut warm).unwrap();
+    assert_eq!(st.iterations, 0);
+    let paths = s.block_paths;
+    assert!(
+        paths[0] >= 1 && paths[1] == 0,
+        "block factorisation must have been used: {paths:?}"
+    );
+    assert_kkt(&qp, &warm);
+    assert_vec_close("z", &warm.z, &cold.z, 1e-10);
+    assert_vec_close("y_bounds", &warm.y_bounds, &cold.y_bounds, 1e-10);
+    assert_vec_close(
+        "y_constraints",
+        &warm.y_constraints,
+        &cold.y_constraints,
+        1e-10,
+    );
+}
+
+#[test]
+fn solution_untouched_on_error_and_solver_reusable() {
+    let mut qp = identity_qp(2, 2);
+    qp.A[(0, 1)] = 1.0;
+    qp.A[(1, 1)] = 1.0;
+    qp.lbA[0] = 1.0;
+    qp.ubA[1] = 0.0;
+    let mut s = DenseQpSolver::new(2, 2, DenseQpSettings::default());
+    let mut sol = QpSolution::new(2, 2);
+    sol.z[0] = 42.0;
+    assert_eq!(s.solve(&qp, &mut sol).unwrap_err(), QpError::Infeasible);
+    assert_eq!(sol.z[0], 42.0);
+    assert!(s.active_set().is_empty());
+    qp.ubA[1] = 2.0;
+    s.solve(&qp, &mut sol).unwrap();
+    assert_kkt(&qp, &sol);
+    assert!(close(sol.z[1], 1.0, 1e-12));
 }
