@@ -2,7 +2,7 @@
 //! warm from the previous QP of an SQP run) and the Clarabel reference, on
 //!
 //! * condensed QPs of the paper's centralized 3-robot problem (N = 30: 180 variables, 180 simple
-//!   bounds, 450 general rows), exported at SQP iterations 1, 3 and 6 of the first update;
+//!   bounds, 450 general rows), exported after 3 and 6 SQP iterations of the first update;
 //! * a random dense QP of the same size (180 variables, 180 two-sided bounds, 450 two-sided
 //!   dense rows), with a neighbouring QP for the warm start.
 //!
@@ -86,7 +86,7 @@ fn qp(c: &mut Criterion) {
 
     // ---- centralized 3-robot problem ------------------------------------------------------
     let mut exported = Vec::new();
-    for iters in [1, 3, 6] {
+    for iters in [3, 6] {
         let mut s = first_update(SqpOptions {
             tol: 1e-6,
             max_iter: iters,
@@ -113,9 +113,9 @@ fn qp(c: &mut Criterion) {
             b.iter(|| black_box(clarabel.solve(sparse, &mut ssol).unwrap()))
         });
     }
-    // warm start across SQP iterations: QP of iteration 6 from the active set of iteration 3
+    // warm start across SQP iterations: QP after 6 iterations from the active set after 3
     {
-        let (prev, next) = (&exported[1].1.0, &exported[2].1.0);
+        let (prev, next) = (&exported[0].1.0, &exported[1].1.0);
         let (n, m) = (next.n(), next.m());
         let mut native = DenseQpSolver::new(n, m, DenseQpSettings::default());
         let mut sol = QpSolution::new(n, m);

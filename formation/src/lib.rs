@@ -4,16 +4,20 @@
 //!
 //! - [`scenario`]: every number of the experiment, with the paper's equation or table;
 //! - [`problems`]: the OCPs, [`problems::Centralized3`] (all robots) and [`problems::Robot`]
-//!   (one robot of the distributed scheme), declared with `ocp!`;
+//!   (one robot of the distributed scheme), declared with `ocp!`, and their 6- and 10-robot
+//!   versions;
 //! - [`sim`]: the exact unicycle plant and the closed loop of both controllers, full SQP or
 //!   real-time iteration;
 //! - [`metrics`]: Table I (final pose errors, control energies), the constraint margins at the
 //!   nodes and along the plant arcs between them, timings, and `summary.json`;
-//! - [`plot`]: figures like the paper's Fig. 2-7.
+//! - [`plot`]: figures like the paper's Fig. 2-7;
+//! - [`scaling`]: beyond the paper, the scenario family for 3, 6 and 10 robots and the time per
+//!   update of both controllers against the number of robots.
 //!
 //! `cargo run --release -p formation` runs the paper's scenario with both controllers, prints
 //! Table I beside the paper's numbers and writes everything to `out/`; [`write_outputs`] does
-//! the writing for a library user.
+//! the writing for a library user. `--robots 6` or `--robots 10` runs a larger member of the
+//! scenario family; `--scaling` runs the scaling study and [`write_scaling`] writes it.
 //!
 //! ```
 //! use formation::metrics::Summary;
@@ -34,10 +38,12 @@
 pub mod metrics;
 pub mod plot;
 pub mod problems;
+pub mod scaling;
 pub mod scenario;
 pub mod sim;
 
 use metrics::Summary;
+use scaling::Study;
 use sim::History;
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
@@ -93,4 +99,33 @@ pub fn write_outputs(dir: &Path, runs: &[History]) -> Result<(Summary, Vec<PathB
     write_file(&json, |w| writeln!(w, "{}", summary.to_json()))?;
     files.push(json);
     Ok((summary, files))
+}
+
+/// Writes the scaling study of the given runs into `dir` (created if missing): `scaling.csv`
+/// ([`Study::write_csv`]), the figure `scaling.svg` and `.png` ([`plot::scaling`]), and the
+/// outputs of the runs of each size and mode ([`write_outputs`]) in `dir/k<K>-<mode>/`. Returns
+/// the study and the files written.
+pub fn write_scaling(dir: &Path, runs: &[History]) -> Result<(Study, Vec<PathBuf>), OutputError> {
+    fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let study = Study::of(runs);
+    let csv = dir.join("scaling.csv");
+    write_file(&csv, |w| study.write_csv(w))?;
+    let mut files = vec![csv];
+    files.extend(plot::scaling(&study, dir)?);
+    let mut groups: Vec<(usize, sim::Mode)> = Vec::new();
+    for h in runs {
+        if !groups.contains(&(h.robots(), h.mode)) {
+            groups.push((h.robots(), h.mode));
+        }
+    }
+    for (k, mode) in groups {
+        let group: Vec<History> = runs
+            .iter()
+            .filter(|h| (h.robots(), h.mode) == (k, mode))
+            .cloned()
+            .collect();
+        let (_, written) = write_outputs(&dir.join(format!("k{k}-{mode}")), &group)?;
+        files.extend(written);
+    }
+    Ok((study, files))
 }

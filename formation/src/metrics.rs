@@ -2,9 +2,9 @@
 //! (SCENARIO.md "Plant and metrics"), and the JSON summary.
 
 use crate::scenario::{
-    self, ARC_SAMPLES, DT, K, MAP, OBSTACLES, OMEGA_BOUNDS, PaperTable, RC, REFS, V_BOUNDS,
+    self, ARC_SAMPLES, DT, K, OBSTACLES, OMEGA_BOUNDS, PaperTable, RC, Scenario, V_BOUNDS,
 };
-use crate::sim::{ControllerKind, History, Input, Pose, arc};
+use crate::sim::{ControllerKind, History, Input, arc};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -103,45 +103,51 @@ pub struct Metrics {
     pub updates: usize,
 }
 
-/// The robots' positions at one instant.
-fn positions(poses: &[Pose; K]) -> [[f64; 2]; K] {
-    core::array::from_fn(|i| [poses[i][0], poses[i][1]])
+/// The map of a scenario, `((x_min, x_max), (y_min, y_max))`.
+type Map = ((f64, f64), (f64, f64));
+
+fn map_of(s: &Scenario) -> Map {
+    (s.map_x, s.map_y)
 }
 
 /// Smallest pairwise distance, obstacle level and map margin of one configuration.
-fn margins(p: &[[f64; 2]; K]) -> (f64, f64, f64) {
+fn margins(p: &[[f64; 2]], map: Map) -> (f64, f64, f64) {
     let mut d = f64::INFINITY;
     let mut level = f64::INFINITY;
-    let mut map = f64::INFINITY;
-    for i in 0..K {
-        for j in (i + 1)..K {
-            d = d.min(((p[i][0] - p[j][0]).powi(2) + (p[i][1] - p[j][1]).powi(2)).sqrt());
+    let mut margin = f64::INFINITY;
+    for (i, a) in p.iter().enumerate() {
+        for b in &p[i + 1..] {
+            d = d.min((a[0] - b[0]).hypot(a[1] - b[1]));
         }
         for o in &OBSTACLES {
-            level = level.min(o.level(p[i][0], p[i][1]));
+            level = level.min(o.level(a[0], a[1]));
         }
-        for &q in &p[i] {
-            map = map.min(q - MAP.0).min(MAP.1 - q);
-        }
+        margin = margin
+            .min(a[0] - map.0.0)
+            .min(map.0.1 - a[0])
+            .min(a[1] - map.1.0)
+            .min(map.1.1 - a[1]);
     }
-    (d, level, map)
+    (d, level, margin)
 }
 
 /// Largest violation of the path constraints by one configuration, in the units of the
 /// `ocp!` rows (squared distance, obstacle level, position).
-fn violation(p: &[[f64; 2]; K]) -> f64 {
+fn violation(p: &[[f64; 2]], map: Map) -> f64 {
     let mut v: f64 = 0.0;
-    for i in 0..K {
-        for j in (i + 1)..K {
-            let d2 = (p[i][0] - p[j][0]).powi(2) + (p[i][1] - p[j][1]).powi(2);
+    for (i, a) in p.iter().enumerate() {
+        for b in &p[i + 1..] {
+            let d2 = (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
             v = v.max((2.0 * RC).powi(2) - d2);
         }
         for o in &OBSTACLES {
-            v = v.max(1.0 - o.level(p[i][0], p[i][1]));
+            v = v.max(1.0 - o.level(a[0], a[1]));
         }
-        for &q in &p[i] {
-            v = v.max(MAP.0 - q).max(q - MAP.1);
-        }
+        v = v
+            .max(map.0.0 - a[0])
+            .max(a[0] - map.0.1)
+            .max(map.1.0 - a[1])
+            .max(a[1] - map.1.1);
     }
     v
 }
@@ -157,10 +163,12 @@ fn input_violation(u: &Input) -> f64 {
 impl Metrics {
     /// The metrics of a run; the plant arcs are sampled at [`ARC_SAMPLES`] points each.
     pub fn of(h: &History) -> Self {
-        let last = h.states.last().copied().unwrap_or(scenario::STARTS);
-        let robots = (0..K)
+        let s = &h.scenario;
+        let map = map_of(s);
+        let last = h.states.last().unwrap_or(&s.starts);
+        let robots = (0..h.robots())
             .map(|i| RobotMetrics {
-                final_error: core::array::from_fn(|c| REFS[i][c] - last[i][c]),
+                final_error: core::array::from_fn(|c| s.refs[i][c] - last[i][c]),
                 energy_sq: h
                     .controls
                     .iter()
@@ -172,11 +180,14 @@ impl Metrics {
 
         let mut node = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
         let mut max_violation: f64 = 0.0;
+        let mut p = vec![[0.0; 2]; h.robots()];
         for poses in &h.states {
-            let p = positions(poses);
-            let (d, l, m) = margins(&p);
+            for (q, x) in p.iter_mut().zip(poses) {
+                *q = [x[0], x[1]];
+            }
+            let (d, l, m) = margins(&p, map);
             node = (node.0.min(d), node.1.min(l), node.2.min(m));
-            max_violation = max_violation.max(violation(&p));
+            max_violation = max_violation.max(violation(&p, map));
         }
         for u in h.controls.iter().flatten() {
             max_violation = max_violation.max(input_violation(u));
@@ -184,17 +195,18 @@ impl Metrics {
 
         let mut between = node;
         for (poses, u) in h.states.iter().zip(&h.controls) {
-            let mut arcs: Vec<_> = (0..K)
-                .map(|i| arc(&poses[i], &u[i], DT, ARC_SAMPLES))
+            let mut arcs: Vec<_> = poses
+                .iter()
+                .zip(u)
+                .map(|(x, u)| arc(x, u, DT, ARC_SAMPLES))
                 .collect();
             for _ in 0..=ARC_SAMPLES {
-                let mut p = [[0.0; 2]; K];
-                for (i, a) in arcs.iter_mut().enumerate() {
+                for (q, a) in p.iter_mut().zip(&mut arcs) {
                     if let Some(x) = a.next() {
-                        p[i] = [x[0], x[1]];
+                        *q = [x[0], x[1]];
                     }
                 }
-                let (d, l, m) = margins(&p);
+                let (d, l, m) = margins(&p, map);
                 between = (between.0.min(d), between.1.min(l), between.2.min(m));
             }
         }
@@ -226,10 +238,23 @@ impl Metrics {
     }
 }
 
+impl Metrics {
+    /// The largest final position error over the robots, `max_i |(x_e, y_e)|` in m.
+    pub fn max_position_error(&self) -> f64 {
+        self.robots
+            .iter()
+            .map(|r| r.final_error[0].hypot(r.final_error[1]))
+            .fold(0.0, f64::max)
+    }
+}
+
 /// The content of `summary.json`: `{"centralized": C, "distributed": C}`, each present when
-/// that controller ran, plus the solve mode.
+/// that controller ran, plus the solve mode, the first guess and the scenario.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
+    /// The scenario of the runs (the paper's, or a member of [`Scenario::family`]).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub scenario: Option<Scenario>,
     /// The centralized controller's metrics.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub centralized: Option<Metrics>,
@@ -242,6 +267,9 @@ pub struct Summary {
     pub guess: String,
 }
 
+/// One row of Table I: label, our figure of a robot, the paper's figures.
+type Row = (&'static str, fn(&RobotMetrics) -> f64, [f64; K]);
+
 impl Summary {
     /// The summary of the given runs (at most one per controller; a later one replaces an
     /// earlier one of the same controller).
@@ -250,6 +278,7 @@ impl Summary {
         for h in histories {
             s.mode = h.mode.name().to_string();
             s.guess = h.guess.name().to_string();
+            s.scenario = Some(h.scenario.clone());
             let m = Some(Metrics::of(h));
             match h.controller {
                 ControllerKind::Centralized => s.centralized = m,
@@ -265,8 +294,15 @@ impl Summary {
         serde_json::to_string_pretty(self).unwrap_or_default()
     }
 
-    /// Table I with our figures beside the paper's, then the constraint margins, timings and
-    /// solver statistics.
+    /// Whether the runs are of the paper's scenario, so that Table I compares with the paper.
+    pub fn is_paper(&self) -> bool {
+        self.scenario
+            .as_ref()
+            .is_none_or(|s| *s == Scenario::paper())
+    }
+
+    /// Table I with our figures beside the paper's (for another scenario than the paper's, ours
+    /// only), then the constraint margins, timings and solver statistics.
     pub fn table(&self) -> String {
         let runs: Vec<(&str, &Metrics, &PaperTable)> = [
             (
@@ -283,42 +319,59 @@ impl Summary {
         .into_iter()
         .filter_map(|(n, m, p)| m.map(|m| (n, m, p)))
         .collect();
+        let paper = self.is_paper();
         let mut t = String::new();
-        let _ = writeln!(
-            t,
-            "Table I: formation stabilisation performance, ours (paper); mode {}, first guess {}",
-            self.mode, self.guess
-        );
-        for (name, m, paper) in &runs {
+        if paper {
+            let _ = writeln!(
+                t,
+                "Table I: formation stabilisation performance, ours (paper); mode {}, first guess {}",
+                self.mode, self.guess
+            );
+        } else {
+            let k = self.scenario.as_ref().map_or(0, Scenario::robots);
+            let _ = writeln!(
+                t,
+                "Formation stabilisation performance, {k} robots (scenario family, no paper \
+                 figures); mode {}, first guess {}",
+                self.mode, self.guess
+            );
+        }
+        for (name, m, table) in &runs {
             let _ = writeln!(t, "\n{name} ({} updates)", m.updates);
-            let _ = writeln!(t, "  {:<22}{:>18}{:>18}{:>18}", "", "R1", "R2", "R3");
-            let robots = m.robots.len().min(K);
-            let ours = |f: &dyn Fn(&RobotMetrics) -> f64| -> Vec<f64> {
-                m.robots[..robots].iter().map(f).collect()
-            };
-            let rows = [
+            let width = if paper { 18 } else { 9 };
+            let _ = write!(t, "  {:<22}", "");
+            for i in 1..=m.robots.len() {
+                let _ = write!(t, "{:>width$}", format!("R{i}"));
+            }
+            let _ = writeln!(t);
+            let rows: [Row; 5] = [
                 (
                     "x_e [m]",
-                    ours(&|r| r.final_error[0]),
-                    paper.final_error.map(|e| e[0]),
+                    |r| r.final_error[0],
+                    table.final_error.map(|e| e[0]),
                 ),
                 (
                     "y_e [m]",
-                    ours(&|r| r.final_error[1]),
-                    paper.final_error.map(|e| e[1]),
+                    |r| r.final_error[1],
+                    table.final_error.map(|e| e[1]),
                 ),
                 (
                     "theta_e [rad]",
-                    ours(&|r| r.final_error[2]),
-                    paper.final_error.map(|e| e[2]),
+                    |r| r.final_error[2],
+                    table.final_error.map(|e| e[2]),
                 ),
-                ("gamma sum|u|^2 dt", ours(&|r| r.energy_sq), paper.gamma),
-                ("sum |u| dt", ours(&|r| r.energy), paper.gamma),
+                ("gamma sum|u|^2 dt", |r| r.energy_sq, table.gamma),
+                ("sum |u| dt", |r| r.energy, table.gamma),
             ];
             for (label, ours, theirs) in &rows {
                 let _ = write!(t, "  {label:<22}");
-                for (o, p) in ours.iter().zip(theirs) {
-                    let _ = write!(t, "{:>18}", format!("{o:.3} ({p})"));
+                for (i, r) in m.robots.iter().enumerate() {
+                    let o = ours(r);
+                    let cell = match theirs.get(i) {
+                        Some(p) if paper => format!("{o:.3} ({p})"),
+                        _ => format!("{o:.3}"),
+                    };
+                    let _ = write!(t, "{cell:>width$}");
                 }
                 let _ = writeln!(t);
             }
@@ -341,7 +394,7 @@ impl Summary {
             );
             let _ = writeln!(
                 t,
-                "  time per update [ms]: mean {:.3}, median {:.3}, max {:.3}{} (paper: mean {:.1})",
+                "  time per update [ms]: mean {:.3}, median {:.3}, max {:.3}{}{}",
                 m.time_ms.mean,
                 m.time_ms.median,
                 m.time_ms.max,
@@ -350,7 +403,11 @@ impl Summary {
                 } else {
                     ""
                 },
-                paper.time_per_update * 1e3
+                if paper {
+                    format!(" (paper: mean {:.1})", table.time_per_update * 1e3)
+                } else {
+                    String::new()
+                }
             );
             if let Some(s) = &m.time_ms_sum {
                 let _ = writeln!(
@@ -377,15 +434,17 @@ impl Summary {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::STARTS;
-    use crate::sim::{Guess, Mode, UpdateRecord, plant};
+    use crate::scenario::REFS;
+    use crate::sim::{Guess, Mode, Pose, UpdateRecord, plant};
     use std::time::Duration;
 
-    fn history(controls: Vec<[Input; K]>) -> History {
-        let mut states = vec![STARTS];
+    /// A distributed run of `scenario` that applies `controls`.
+    fn history_of(scenario: Scenario, controls: Vec<Vec<Input>>) -> History {
+        let mut states = vec![scenario.starts.clone()];
         for u in &controls {
-            let last = *states.last().unwrap();
-            states.push(core::array::from_fn(|i| plant(&last[i], &u[i], DT)));
+            let last = states.last().unwrap();
+            let next = last.iter().zip(u).map(|(x, u)| plant(x, u, DT)).collect();
+            states.push(next);
         }
         let updates = (0..controls.len())
             .map(|j| UpdateRecord {
@@ -400,10 +459,19 @@ mod tests {
             controller: ControllerKind::Distributed,
             mode: Mode::Sqp,
             guess: Guess::Line,
+            scenario,
             states,
             controls,
             updates,
         }
+    }
+
+    /// A run of the paper's scenario.
+    fn history(controls: Vec<[Input; K]>) -> History {
+        history_of(
+            Scenario::paper(),
+            controls.into_iter().map(|u| u.to_vec()).collect(),
+        )
     }
 
     #[test]
@@ -456,11 +524,11 @@ mod tests {
         // Robot 1 near the map's lower edge, heading slightly down and turning up: its arc dips
         // below both ends. Robots 2 and 3 stand still, far from everything.
         let mut h = history(vec![]);
-        h.states = vec![[[4.0, 0.2, -0.1], [1.0, 4.0, 0.0], [1.0, 6.0, 0.0]]];
-        let u = [[0.6, 0.7], [0.0, 0.0], [0.0, 0.0]];
-        let next: [Pose; K] = core::array::from_fn(|i| plant(&h.states[0][i], &u[i], DT));
-        h.states.push(next);
-        h.controls.push(u);
+        h.states = vec![vec![[4.0, 0.2, -0.1], [1.0, 4.0, 0.0], [1.0, 6.0, 0.0]]];
+        let u = vec![[0.6, 0.7], [0.0, 0.0], [0.0, 0.0]];
+        let next: Vec<Pose> = (0..K).map(|i| plant(&h.states[0][i], &u[i], DT)).collect();
+        h.states.push(next.clone());
+        h.controls.push(u.clone());
         h.updates.push(UpdateRecord::default());
         let m = Metrics::of(&h);
         let lowest = (0..=10_000)
@@ -509,5 +577,46 @@ mod tests {
         assert!(d["sqp_iterations"]["max"].is_u64());
         assert!(d["qp_failures"].is_u64());
         assert!(s.table().contains("Distributed NMPC"));
+        assert!(
+            s.table().contains("(8.557)"),
+            "the paper's figures beside ours"
+        );
+        assert_eq!(v["scenario"]["refs"].as_array().unwrap().len(), K);
+    }
+
+    #[test]
+    fn another_scenario_uses_its_map_and_references() {
+        // Ten robots at rest: the top one at (1, 10), 1 m below the enlarged map's edge; every
+        // robot 5 or 6 m short of its reference in x.
+        let s = Scenario::family(10);
+        let h = history_of(s.clone(), vec![vec![[0.0, 0.0]; 10]]);
+        let m = Metrics::of(&h);
+        assert_eq!(m.robots.len(), 10);
+        assert!((m.min_map_margin - 1.0).abs() < 1e-15);
+        assert_eq!(m.max_violation, 0.0);
+        for (r, (x0, xr)) in m.robots.iter().zip(s.starts.iter().zip(&s.refs)) {
+            assert_eq!(r.final_error, [xr[0] - x0[0], xr[1] - x0[1], 0.0]);
+        }
+        let want = s
+            .starts
+            .iter()
+            .zip(&s.refs)
+            .map(|(a, b)| (b[0] - a[0]).hypot(b[1] - a[1]))
+            .fold(0.0, f64::max);
+        assert_eq!(m.max_position_error(), want);
+        // The paper's 8 m map would have the top robots outside.
+        let mut small = h.clone();
+        small.scenario.map_y = (0.0, 8.0);
+        assert!((Metrics::of(&small).max_violation - 2.0).abs() < 1e-12);
+
+        let table = Summary::of([&h]).table();
+        assert!(
+            table.contains("10 robots") && table.contains("R10"),
+            "{table}"
+        );
+        assert!(
+            !table.contains("(8.557)") && !table.contains("paper:"),
+            "{table}"
+        );
     }
 }

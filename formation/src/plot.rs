@@ -1,8 +1,10 @@
 //! Figures like the paper's Fig. 2-7, as SVG and PNG: the paths in the map with the obstacles
-//! and six pose snapshots, the states over time, the controls over the first 30 s.
+//! and six pose snapshots, the states over time, the controls over the first 30 s; and the
+//! scaling study's time per update against the number of robots.
 
-use crate::scenario::{DT, K, MAP, OBSTACLES, OMEGA_BOUNDS, RC, REFS, SNAPSHOTS, V_BOUNDS};
-use crate::sim::History;
+use crate::scaling::Study;
+use crate::scenario::{DT, OBSTACLES, OMEGA_BOUNDS, RC, SNAPSHOTS, V_BOUNDS};
+use crate::sim::{ControllerKind, History, Mode};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -18,12 +20,25 @@ pub struct PlotError {
     pub message: String,
 }
 
-/// Colours of robots 1..3.
-pub const ROBOT_COLORS: [RGBColor; K] = [
+/// Colours of robots 1..10 (robots 1..3 as in the paper's figures, then the rest of the
+/// tab10 palette); robot `i` has `ROBOT_COLORS[i % 10]`.
+pub const ROBOT_COLORS: [RGBColor; 10] = [
     RGBColor(214, 39, 40),
     RGBColor(31, 119, 180),
     RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
 ];
+
+/// The colour of robot `i` (0-based).
+fn color(i: usize) -> RGBColor {
+    ROBOT_COLORS[i % ROBOT_COLORS.len()]
+}
 
 /// Seconds of the closed loop shown in the control figures (paper, Fig. 6 and 7).
 pub const CONTROL_WINDOW: f64 = 30.0;
@@ -33,7 +48,7 @@ type Drawn = Result<(), String>;
 /// A figure that can be drawn on any plotters backend.
 trait Figure {
     /// Pixel size.
-    const SIZE: (u32, u32);
+    fn size(&self) -> (u32, u32);
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Drawn;
 }
 
@@ -50,13 +65,13 @@ fn save<F: Figure>(fig: &F, dir: &Path, name: &str) -> Result<Vec<PathBuf>, Plot
         move |message| PlotError { path, message }
     };
     {
-        let area = SVGBackend::new(&svg, F::SIZE).into_drawing_area();
+        let area = SVGBackend::new(&svg, fig.size()).into_drawing_area();
         fig.draw(&area)
             .and_then(|()| area.present().map_err(err))
             .map_err(fail(&svg))?;
     }
     {
-        let area = BitMapBackend::new(&png, F::SIZE).into_drawing_area();
+        let area = BitMapBackend::new(&png, fig.size()).into_drawing_area();
         fig.draw(&area)
             .and_then(|()| area.present().map_err(err))
             .map_err(fail(&png))?;
@@ -78,10 +93,17 @@ fn ellipse_outline(x: f64, y: f64, a: f64, b: f64) -> Vec<(f64, f64)> {
 struct Paths<'a>(&'a History);
 
 impl Figure for Paths<'_> {
-    const SIZE: (u32, u32) = (820, 860);
+    /// 820 px wide, as high as the map's aspect ratio asks (820 x 860 for the paper's map).
+    fn size(&self) -> (u32, u32) {
+        let s = &self.0.scenario;
+        let ratio = (s.map_y.1 - s.map_y.0 + 0.4) / (s.map_x.1 - s.map_x.0 + 0.4);
+        (820, 135 + (725.0 * ratio).round() as u32)
+    }
 
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Drawn {
         let h = self.0;
+        let s = &h.scenario;
+        let ((x0, x1), (y0, y1)) = (s.map_x, s.map_y);
         area.fill(&WHITE).map_err(err)?;
         let snaps: Vec<usize> = SNAPSHOTS.iter().map(|&j| j.min(h.len())).collect();
         let times: Vec<String> = snaps
@@ -102,7 +124,7 @@ impl Figure for Paths<'_> {
             .margin_right(25)
             .x_label_area_size(45)
             .y_label_area_size(50)
-            .build_cartesian_2d(MAP.0 - 0.2..MAP.1 + 0.2, MAP.0 - 0.2..MAP.1 + 0.2)
+            .build_cartesian_2d(x0 - 0.2..x1 + 0.2, y0 - 0.2..y1 + 0.2)
             .map_err(err)?;
         chart
             .configure_mesh()
@@ -115,13 +137,7 @@ impl Figure for Paths<'_> {
         // Map margins.
         chart
             .draw_series(std::iter::once(PathElement::new(
-                vec![
-                    (MAP.0, MAP.0),
-                    (MAP.1, MAP.0),
-                    (MAP.1, MAP.1),
-                    (MAP.0, MAP.1),
-                    (MAP.0, MAP.0),
-                ],
+                vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
                 BLACK.stroke_width(2),
             )))
             .map_err(err)?;
@@ -140,8 +156,8 @@ impl Figure for Paths<'_> {
                 )))
                 .map_err(err)?;
         }
-        for i in 0..K {
-            let color = ROBOT_COLORS[i];
+        for i in 0..h.robots() {
+            let color = color(i);
             chart
                 .draw_series(LineSeries::new(
                     h.states.iter().map(|s| (s[i][0], s[i][1])),
@@ -153,7 +169,7 @@ impl Figure for Paths<'_> {
                     PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
                 });
             // Reference pose: a dashed circle of radius Rc.
-            let r = ellipse_outline(REFS[i][0], REFS[i][1], RC, RC);
+            let r = ellipse_outline(s.refs[i][0], s.refs[i][1], RC, RC);
             chart
                 .draw_series(std::iter::once(DashedPathElement::new(
                     r,
@@ -215,9 +231,9 @@ fn title(h: &History) -> &'static str {
 struct Panel<'a> {
     label: &'a str,
     /// Robot `i`'s samples `(t, value)`.
-    series: [Vec<(f64, f64)>; K],
+    series: Vec<Vec<(f64, f64)>>,
     /// Per-robot reference levels, drawn dashed in the robot's colour.
-    refs: Option<[f64; K]>,
+    refs: Option<Vec<f64>>,
     /// Bounds, drawn dashed in black.
     bounds: Option<(f64, f64)>,
     t_end: f64,
@@ -263,9 +279,9 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel, lege
                 .map_err(err)?;
         }
     }
-    for i in 0..K {
-        let color = ROBOT_COLORS[i];
-        if let Some(r) = p.refs {
+    for (i, series) in p.series.iter().enumerate() {
+        let color = color(i);
+        if let Some(r) = &p.refs {
             chart
                 .draw_series(std::iter::once(DashedPathElement::new(
                     vec![(0.0, r[i]), (p.t_end, r[i])],
@@ -277,7 +293,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel, lege
         }
         chart
             .draw_series(LineSeries::new(
-                p.series[i].iter().copied(),
+                series.iter().copied(),
                 color.stroke_width(2),
             ))
             .map_err(err)?
@@ -303,7 +319,9 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel, lege
 struct States<'a>(&'a History);
 
 impl Figure for States<'_> {
-    const SIZE: (u32, u32) = (900, 960);
+    fn size(&self) -> (u32, u32) {
+        (900, 960)
+    }
 
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Drawn {
         let h = self.0;
@@ -319,14 +337,16 @@ impl Figure for States<'_> {
         for (c, panel) in area.split_evenly((3, 1)).iter().enumerate() {
             let p = Panel {
                 label: labels[c],
-                series: core::array::from_fn(|i| {
-                    h.states
-                        .iter()
-                        .enumerate()
-                        .map(|(j, s)| (j as f64 * DT, s[i][c]))
-                        .collect()
-                }),
-                refs: Some(core::array::from_fn(|i| REFS[i][c])),
+                series: (0..h.robots())
+                    .map(|i| {
+                        h.states
+                            .iter()
+                            .enumerate()
+                            .map(|(j, s)| (j as f64 * DT, s[i][c]))
+                            .collect()
+                    })
+                    .collect(),
+                refs: Some(h.scenario.refs.iter().map(|r| r[c]).collect()),
                 bounds: None,
                 t_end,
             };
@@ -340,7 +360,9 @@ impl Figure for States<'_> {
 struct Controls<'a>(&'a History);
 
 impl Figure for Controls<'_> {
-    const SIZE: (u32, u32) = (900, 700);
+    fn size(&self) -> (u32, u32) {
+        (900, 700)
+    }
 
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Drawn {
         let h = self.0;
@@ -363,16 +385,18 @@ impl Figure for Controls<'_> {
         for (c, panel) in area.split_evenly((2, 1)).iter().enumerate() {
             let p = Panel {
                 label: labels[c],
-                series: core::array::from_fn(|i| {
-                    h.controls[..steps]
-                        .iter()
-                        .enumerate()
-                        .flat_map(|(j, u)| {
-                            let t = j as f64 * DT;
-                            [(t, u[i][c]), (t + DT, u[i][c])]
-                        })
-                        .collect()
-                }),
+                series: (0..h.robots())
+                    .map(|i| {
+                        h.controls[..steps]
+                            .iter()
+                            .enumerate()
+                            .flat_map(|(j, u)| {
+                                let t = j as f64 * DT;
+                                [(t, u[i][c]), (t + DT, u[i][c])]
+                            })
+                            .collect()
+                    })
+                    .collect(),
                 refs: None,
                 bounds: Some(bounds[c]),
                 t_end,
@@ -391,4 +415,123 @@ pub fn figures(h: &History, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     files.extend(save(&States(h), dir, &format!("{stem}_states"))?);
     files.extend(save(&Controls(h), dir, &format!("{stem}_controls"))?);
     Ok(files)
+}
+
+/// The scaling study: mean time per update against the number of robots, log-log, one curve
+/// per series with its growth exponent in the legend and its fitted power law dotted.
+struct Scaling<'a>(&'a Study);
+
+impl Figure for Scaling<'_> {
+    fn size(&self) -> (u32, u32) {
+        (900, 660)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Drawn {
+        let study = self.0;
+        area.fill(&WHITE).map_err(err)?;
+        let series = study.series();
+        let all: Vec<(f64, f64)> = series.iter().flat_map(|&s| study.points(s)).collect();
+        let fold = |f: fn(f64, f64) -> f64, init: f64, pick: fn(&(f64, f64)) -> f64| {
+            all.iter().map(pick).fold(init, f)
+        };
+        let (k0, k1) = (
+            fold(f64::min, f64::INFINITY, |p| p.0),
+            fold(f64::max, f64::NEG_INFINITY, |p| p.0),
+        );
+        let (t0, t1) = (
+            fold(f64::min, f64::INFINITY, |p| p.1),
+            fold(f64::max, f64::NEG_INFINITY, |p| p.1),
+        );
+        let (k0, k1, t0, t1) = if k0.is_finite() && t0 > 0.0 {
+            (k0, k1, t0, t1)
+        } else {
+            (1.0, 10.0, 0.1, 10.0)
+        };
+        let mut chart = ChartBuilder::on(area)
+            .caption(
+                "Time per update against the number of robots (log-log)",
+                ("sans-serif", 22),
+            )
+            .margin(15)
+            .margin_right(30)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(
+                (0.85 * k0..1.15 * k1).log_scale(),
+                (t0 / 2.0..t1 * 2.0).log_scale(),
+            )
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("robots K")
+            .y_desc("time per update [ms]")
+            .x_label_formatter(&|k| format!("{k:.0}"))
+            .y_label_formatter(&|t| format!("{t}"))
+            .light_line_style(RGBColor(235, 235, 235))
+            .label_style(("sans-serif", 16))
+            .draw()
+            .map_err(err)?;
+        for s in series {
+            let color = match (s.controller, s.summed) {
+                (ControllerKind::Centralized, _) => RGBColor(214, 39, 40),
+                (ControllerKind::Distributed, false) => RGBColor(31, 119, 180),
+                (ControllerKind::Distributed, true) => RGBColor(44, 160, 44),
+            };
+            let pts = study.points(s);
+            let p = study.exponent(s);
+            let label = match p {
+                Some(p) => format!("{}: p = {p:.2}", s.label()),
+                None => s.label(),
+            };
+            let style = color.stroke_width(2);
+            let drawn = if s.mode == Mode::Sqp {
+                chart.draw_series(LineSeries::new(pts.iter().copied(), style).point_size(4))
+            } else {
+                chart.draw_series(DashedLineSeries::new(pts.iter().copied(), 8, 5, style))
+            };
+            drawn.map_err(err)?.label(label).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
+            });
+            if s.mode == Mode::Rti {
+                chart
+                    .draw_series(pts.iter().map(|&q| Circle::new(q, 4, color.filled())))
+                    .map_err(err)?;
+            }
+            // The fitted power law through the points' log-mean.
+            if let (Some(p), false) = (p, pts.is_empty()) {
+                let n = pts.len() as f64;
+                let lk = pts.iter().map(|q| q.0.ln()).sum::<f64>() / n;
+                let lt = pts.iter().map(|q| q.1.ln()).sum::<f64>() / n;
+                let fit = |k: f64| (lt + p * (k.ln() - lk)).exp();
+                let (a, b) = (pts[0].0, pts[pts.len() - 1].0);
+                let line = (0..=20).map(|m| {
+                    let k = a * (b / a).powf(m as f64 / 20.0);
+                    (k, fit(k))
+                });
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        line,
+                        2,
+                        4,
+                        color.mix(0.6).stroke_width(1),
+                    ))
+                    .map_err(err)?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 16))
+            .draw()
+            .map_err(err)?;
+        Ok(())
+    }
+}
+
+/// Writes the scaling figure into `dir` as `scaling.svg` and `scaling.png`; returns the files
+/// written.
+pub fn scaling(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    save(&Scaling(study), dir, "scaling")
 }

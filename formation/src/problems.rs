@@ -1,8 +1,12 @@
-//! The paper's optimal control problems, declared with `ocp!`.
+//! The optimal control problems, declared with `ocp!`: the paper's ([`Centralized3`],
+//! [`Robot`]) and those of the scaling study, for 6 and 10 robots ([`Centralized6`],
+//! [`Robot6`], [`Centralized10`], [`Robot10`]).
 //!
 //! The numbers are those of [`crate::scenario`] (the macro needs literals); the unit tests below
-//! check both against each other.
+//! check both against each other. Each fleet size is a separate problem, compiled into its own
+//! solver: the dimensions are type parameters of the generated code.
 
+use crate::scenario::Scenario;
 use ocp_runtime::ocp;
 
 ocp! {
@@ -94,6 +98,167 @@ ocp! {
     }
 }
 
+/// Declares the centralized problem of a scenario family member ([`Scenario::family`]):
+/// [`Centralized3`] for `$k` robots, with the map's `y` range `0..=$ymax`.
+macro_rules! centralized {
+    ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt) => {
+        ocp! {
+            $(#[doc = $doc])*
+            pub problem $name {
+                const K = $k;
+                const RC = 0.25;
+                const YMAX = $ymax;
+                states   [x, y, theta; K];
+                controls [v, omega; K];
+                params   [xr, yr, thr; K];
+                horizon  30;
+                dt       0.3;
+                integrator rk4;
+
+                dynamics {
+                    for i in 0..K {
+                        dot(x[i])     = v[i] * cos(theta[i]);
+                        dot(y[i])     = v[i] * sin(theta[i]);
+                        dot(theta[i]) = omega[i];
+                    }
+                }
+
+                minimize {
+                    for i in 0..K {
+                        stage += 0.5 * sq(x[i] - xr[i]) + 2.0 * sq(y[i] - yr[i])
+                               + 0.5 * sq(theta[i] - thr[i])
+                               + 20.0 * sq(v[i]) + 60.0 * sq(omega[i]);
+                        terminal += 0.5 * (0.5 * sq(x[i] - xr[i]) + 2.0 * sq(y[i] - yr[i])
+                                         + 0.5 * sq(theta[i] - thr[i]));
+                    }
+                }
+
+                subject_to {
+                    for i in 0..K {
+                        v[i] in -0.25..=0.6;
+                        omega[i] in -0.7..=0.7;
+                        x[i] in 0.0..=8.0;
+                        y[i] in 0.0..=YMAX;
+                        sq(x[i] - 3.0) / sq(1.5) + sq(y[i] - 1.5) / sq(0.5) >= 1.0;
+                        sq(x[i] - 3.5) / sq(1.5) + sq(y[i] - 6.5) / sq(0.5) >= 1.0;
+                    }
+                    for i in 0..K, j in (i + 1)..K {
+                        sq(x[i] - x[j]) + sq(y[i] - y[j]) >= sq(2.0 * RC);
+                    }
+                }
+            }
+        }
+    };
+}
+
+/// Declares one robot's problem of the distributed scheme for a scenario family member:
+/// [`Robot`] with `$k - 1` neighbours as per-stage params and the map's `y` range `0..=$ymax`.
+macro_rules! robot {
+    ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt) => {
+        ocp! {
+            $(#[doc = $doc])*
+            pub problem $name {
+                const M = $k - 1;
+                const RC = 0.25;
+                const YMAX = $ymax;
+                states   [x, y, theta];
+                controls [v, omega];
+                params   [xr, yr, thr];
+                params   [ox, oy; M];
+                horizon  30;
+                dt       0.3;
+                integrator rk4;
+
+                dynamics {
+                    dot(x)     = v * cos(theta);
+                    dot(y)     = v * sin(theta);
+                    dot(theta) = omega;
+                }
+
+                minimize {
+                    stage += 0.5 * sq(x - xr) + 2.0 * sq(y - yr) + 0.5 * sq(theta - thr)
+                           + 20.0 * sq(v) + 60.0 * sq(omega);
+                    terminal += 0.5 * (0.5 * sq(x - xr) + 2.0 * sq(y - yr) + 0.5 * sq(theta - thr));
+                }
+
+                subject_to {
+                    v in -0.25..=0.6;
+                    omega in -0.7..=0.7;
+                    x in 0.0..=8.0;
+                    y in 0.0..=YMAX;
+                    sq(x - 3.0) / sq(1.5) + sq(y - 1.5) / sq(0.5) >= 1.0;
+                    sq(x - 3.5) / sq(1.5) + sq(y - 6.5) / sq(0.5) >= 1.0;
+                    for j in 0..M {
+                        sq(x - ox[j]) + sq(y - oy[j]) >= sq(2.0 * RC);
+                    }
+                }
+            }
+        }
+    };
+}
+
+centralized! {
+    /// The centralized problem of the 6-robot scenario ([`Scenario::family`]`(6)`): as
+    /// [`Centralized3`], with 18 states, 12 controls, 15 distance constraints per stage, and the
+    /// paper's 8 m x 8 m map.
+    Centralized6, robots = 6, map_y_max = 8.0
+}
+
+robot! {
+    /// One robot of the distributed scheme in the 6-robot scenario: as [`Robot`], with the
+    /// predicted positions of 5 neighbours as per-stage params (`ox[j], oy[j]`).
+    Robot6, robots = 6, map_y_max = 8.0
+}
+
+centralized! {
+    /// The centralized problem of the 10-robot scenario ([`Scenario::family`]`(10)`): as
+    /// [`Centralized3`], with 30 states, 20 controls, 45 distance constraints per stage, and the
+    /// map enlarged to `0 <= y <= 11`.
+    Centralized10, robots = 10, map_y_max = 11.0
+}
+
+robot! {
+    /// One robot of the distributed scheme in the 10-robot scenario: as [`Robot`], with the
+    /// predicted positions of 9 neighbours as per-stage params, and the map enlarged to
+    /// `0 <= y <= 11`.
+    Robot10, robots = 10, map_y_max = 11.0
+}
+
+/// The fleet sizes with compiled problems: the paper's 3 robots, and 6 and 10 for the scaling
+/// study. Each selects a member of [`Scenario::family`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, clap::ValueEnum)]
+pub enum Robots {
+    /// The paper's three robots ([`Centralized3`], [`Robot`]).
+    #[default]
+    #[value(name = "3")]
+    Three,
+    /// Six robots ([`Centralized6`], [`Robot6`]).
+    #[value(name = "6")]
+    Six,
+    /// Ten robots ([`Centralized10`], [`Robot10`]).
+    #[value(name = "10")]
+    Ten,
+}
+
+impl Robots {
+    /// Every size, smallest first.
+    pub const ALL: [Self; 3] = [Self::Three, Self::Six, Self::Ten];
+
+    /// The number of robots `K`.
+    pub fn count(self) -> usize {
+        match self {
+            Self::Three => 3,
+            Self::Six => 6,
+            Self::Ten => 10,
+        }
+    }
+
+    /// The scenario of this size: [`Scenario::family`]`(K)` (the paper's for 3 robots).
+    pub fn scenario(self) -> Scenario {
+        Scenario::family(self.count())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -168,6 +333,127 @@ mod tests {
                 "robot stage cost"
             );
         }
+    }
+
+    /// A centralized problem of `k` robots against the scenario family's numbers: dimensions,
+    /// costs, and every constraint row with its bounds, in declaration order, at varied points.
+    fn check_centralized<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize>(
+        k: usize,
+    ) where
+        P: Problem<NX, NU, NP, NC, 0>,
+    {
+        assert_eq!((NX, NU, NP), (3 * k, 2 * k, 3 * k));
+        assert_eq!(NC, 6 * k + k * (k - 1) / 2, "rows of {k} robots");
+        assert_eq!((P::N, P::DT), (N, DT));
+        let s = Scenario::family(k);
+        for seed in 0..5 {
+            let x = SVector::<f64, NX>::from_column_slice(&point(seed, NX, 5.0)).add_scalar(4.0);
+            let u = SVector::<f64, NU>::from_column_slice(&point(seed + 10, NU, 0.7));
+            let p = SVector::<f64, NP>::from_column_slice(&point(seed + 20, NP, 4.0));
+            let (mut cost, mut cost_t) = (0.0, 0.0);
+            for i in 0..k {
+                let xi = [x[3 * i], x[3 * i + 1], x[3 * i + 2]];
+                let pi = [p[3 * i], p[3 * i + 1], p[3 * i + 2]];
+                cost += scenario::stage_cost(&xi, &pi, &[u[2 * i], u[2 * i + 1]]);
+                cost_t += scenario::terminal_cost(&xi, &pi);
+            }
+            let got = P::stage_cost(&x, &u, &p);
+            assert!((got - cost).abs() <= 1e-12 * cost, "{k} robots: stage cost");
+            let got = P::terminal_cost(&x, &p);
+            assert!(
+                (got - cost_t).abs() <= 1e-12 * cost_t,
+                "{k} robots: terminal"
+            );
+
+            let mut g = SVector::<f64, NC>::zeros();
+            let (mut lo, mut hi) = (SVector::<f64, NC>::zeros(), SVector::<f64, NC>::zeros());
+            P::constraints(&x, &u, &p, &mut g);
+            P::constraint_bounds(&p, &mut lo, &mut hi);
+            let mut want = Vec::new();
+            for i in 0..k {
+                let (xi, yi) = (x[3 * i], x[3 * i + 1]);
+                want.extend([
+                    (u[2 * i], scenario::V_BOUNDS.0, scenario::V_BOUNDS.1),
+                    (
+                        u[2 * i + 1],
+                        scenario::OMEGA_BOUNDS.0,
+                        scenario::OMEGA_BOUNDS.1,
+                    ),
+                    (xi, s.map_x.0, s.map_x.1),
+                    (yi, s.map_y.0, s.map_y.1),
+                    (OBSTACLES[0].level(xi, yi), 1.0, f64::INFINITY),
+                    (OBSTACLES[1].level(xi, yi), 1.0, f64::INFINITY),
+                ]);
+            }
+            for i in 0..k {
+                for j in (i + 1)..k {
+                    let d2 = (x[3 * i] - x[3 * j]).powi(2) + (x[3 * i + 1] - x[3 * j + 1]).powi(2);
+                    want.push((d2, (2.0 * RC).powi(2), f64::INFINITY));
+                }
+            }
+            assert_eq!(want.len(), NC);
+            for (r, (gw, lw, hw)) in want.iter().enumerate() {
+                assert!(
+                    (g[r] - gw).abs() <= 1e-12 * gw.abs().max(1.0),
+                    "{k} robots, row {r}"
+                );
+                assert!(lo[r] == *lw && hi[r] == *hw, "{k} robots, row {r} bounds");
+            }
+        }
+    }
+
+    /// A distributed robot's problem for `k` robots against the scenario family's numbers.
+    fn check_robot<P, const NP: usize, const NC: usize>(k: usize)
+    where
+        P: Problem<3, 2, NP, NC, 0>,
+    {
+        assert_eq!((NP, NC), (3 + 2 * (k - 1), 6 + (k - 1)), "{k} robots");
+        assert_eq!((P::N, P::DT), (N, DT));
+        let s = Scenario::family(k);
+        for seed in 0..5 {
+            let x = SVector::<f64, 3>::from_column_slice(&point(seed, 3, 5.0)).add_scalar(4.0);
+            let u = SVector::<f64, 2>::from_column_slice(&point(seed + 10, 2, 0.7));
+            let p = SVector::<f64, NP>::from_column_slice(&point(seed + 20, NP, 4.0));
+            let want =
+                scenario::stage_cost(&[x[0], x[1], x[2]], &[p[0], p[1], p[2]], &[u[0], u[1]]);
+            let got = P::stage_cost(&x, &u, &p);
+            assert!((got - want).abs() <= 1e-12 * want, "{k} robots: stage cost");
+
+            let mut g = SVector::<f64, NC>::zeros();
+            let (mut lo, mut hi) = (SVector::<f64, NC>::zeros(), SVector::<f64, NC>::zeros());
+            P::constraints(&x, &u, &p, &mut g);
+            P::constraint_bounds(&p, &mut lo, &mut hi);
+            let mut want = vec![
+                (u[0], scenario::V_BOUNDS.0, scenario::V_BOUNDS.1),
+                (u[1], scenario::OMEGA_BOUNDS.0, scenario::OMEGA_BOUNDS.1),
+                (x[0], s.map_x.0, s.map_x.1),
+                (x[1], s.map_y.0, s.map_y.1),
+                (OBSTACLES[0].level(x[0], x[1]), 1.0, f64::INFINITY),
+                (OBSTACLES[1].level(x[0], x[1]), 1.0, f64::INFINITY),
+            ];
+            for j in 0..k - 1 {
+                let d2 = (x[0] - p[3 + 2 * j]).powi(2) + (x[1] - p[4 + 2 * j]).powi(2);
+                want.push((d2, (2.0 * RC).powi(2), f64::INFINITY));
+            }
+            for (r, (gw, lw, hw)) in want.iter().enumerate() {
+                assert!(
+                    (g[r] - gw).abs() <= 1e-12 * gw.abs().max(1.0),
+                    "{k} robots, row {r}"
+                );
+                assert!(lo[r] == *lw && hi[r] == *hw, "{k} robots, row {r} bounds");
+            }
+        }
+    }
+
+    #[test]
+    fn family_problems_match_the_scenario_family() {
+        check_centralized::<Centralized3, 9, 6, 9, NC3>(3);
+        check_centralized::<Centralized6, 18, 12, 18, { Centralized6::NC }>(6);
+        check_centralized::<Centralized10, 30, 20, 30, { Centralized10::NC }>(10);
+        check_robot::<Robot, 7, NCR>(3);
+        check_robot::<Robot6, 13, { Robot6::NC }>(6);
+        check_robot::<Robot10, 21, { Robot10::NC }>(10);
+        assert_eq!(Robots::ALL.map(Robots::count), [3, 6, 10]);
     }
 
     /// The constraint rows of `Robot`, in declaration order, against the scenario's numbers.

@@ -1,4 +1,5 @@
-//! Every number of the paper's experiment, each with where it comes from.
+//! Every number of the paper's experiment, each with where it comes from, and the scenario
+//! family of the scaling study ([`Scenario::family`]), which extends it to more robots.
 //!
 //! "SCENARIO.md" is the experiment's pinned-down specification (shared with the paper's text);
 //! "paper" is Mehrez, Mann, Gosine, *Formation Stabilization of Nonholonomic Robots Using
@@ -134,6 +135,97 @@ pub const PAPER_DISTRIBUTED: PaperTable = PaperTable {
     gamma: [8.557, 8.637, 7.247],
     time_per_update: 0.04,
 };
+
+/// `x` of every start in the scenario family (paper, Sec. IV: the robots start on a column at
+/// `x = 1`).
+pub const FAMILY_START_X: f64 = 1.0;
+
+/// The two columns of the family's reference formation, `x` in m (our choice, for `K != 3`).
+pub const FAMILY_REF_X: [f64; 2] = [6.0, 7.0];
+
+/// Vertical step between consecutive references of the family's formation, in m (our choice):
+/// references alternate between the two columns, so neighbours are `hypot(1, 0.5) = 1.12` m
+/// apart and column mates 1 m.
+pub const FAMILY_REF_DY: f64 = 0.5;
+
+/// Free space kept above the top start of the family, in m: the map's `y` range is
+/// `0..=max(8, K + 1)`, as the paper's bottom robot starts 1 m above the map's edge (our
+/// choice).
+pub const FAMILY_MARGIN: f64 = 1.0;
+
+/// One member of the scenario family of the scaling study: `K` robots, their starts, reference
+/// poses and the map. Obstacles, bounds, weights, horizon and closed loop are the paper's for
+/// every member.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Scenario {
+    /// Initial poses `(x, y, theta)` of robots 1..K.
+    pub starts: Vec<[f64; 3]>,
+    /// Reference poses of robots 1..K (reference controls zero).
+    pub refs: Vec<[f64; 3]>,
+    /// Map bounds on `x` in m.
+    pub map_x: (f64, f64),
+    /// Map bounds on `y` in m.
+    pub map_y: (f64, f64),
+}
+
+impl Scenario {
+    /// The paper's scenario: [`STARTS`], [`REFS`], the 8 m x 8 m [`MAP`].
+    pub fn paper() -> Self {
+        Self {
+            starts: STARTS.to_vec(),
+            refs: REFS.to_vec(),
+            map_x: MAP,
+            map_y: MAP,
+        }
+    }
+
+    /// The member with `k` robots (our choice beyond the paper):
+    ///
+    /// - starts on a column at `x = 1`: robot `i` (1-based) at `(1, i, 0)`, as in the paper;
+    /// - the map `0 <= x <= 8`, `0 <= y <= max(8, k + 1)`: the paper's, enlarged upwards so that
+    ///   the top robot starts 1 m below the edge, as the bottom one starts 1 m above it;
+    /// - references with heading 0 on a two-column formation centred on the map's mid-height:
+    ///   robot `i` at `x = 6` (odd `i`) or `7` (even `i`), `y = y_mid + (i - (k + 1) / 2) 0.5`,
+    ///   ordered as the starts, so that no two straight paths cross;
+    /// - for `k = 3`, the paper's references instead ([`REFS`]), so that the member is the
+    ///   paper's scenario (the starts and the map of the rule are the paper's already).
+    ///
+    /// ```
+    /// use formation::scenario::Scenario;
+    /// assert_eq!(Scenario::family(3), Scenario::paper());
+    /// let s = Scenario::family(10);
+    /// assert_eq!(s.starts[9], [1.0, 10.0, 0.0]);
+    /// assert_eq!(s.map_y, (0.0, 11.0));
+    /// assert_eq!(s.refs[0], [6.0, 3.25, 0.0]);
+    /// ```
+    pub fn family(k: usize) -> Self {
+        let map_y = (MAP.0, MAP.1.max(k as f64 + FAMILY_MARGIN));
+        let starts = (1..=k).map(|i| [FAMILY_START_X, i as f64, 0.0]).collect();
+        let refs = if k == K {
+            REFS.to_vec()
+        } else {
+            let mid = 0.5 * (map_y.0 + map_y.1);
+            let centre = 0.5 * (k as f64 + 1.0);
+            (1..=k)
+                .map(|i| {
+                    let x = FAMILY_REF_X[(i - 1) % 2];
+                    [x, mid + (i as f64 - centre) * FAMILY_REF_DY, 0.0]
+                })
+                .collect()
+        };
+        Self {
+            starts,
+            refs,
+            map_x: MAP,
+            map_y,
+        }
+    }
+
+    /// The number of robots `K`.
+    pub fn robots(&self) -> usize {
+        self.starts.len()
+    }
+}
 
 /// Closed-loop times (update indices) of the six pose snapshots in the path figures
 /// (paper, Fig. 2 and 3 show six snapshots; the instants are our choice): t = 0, 6, 12, 18, 30, 60 s.

@@ -5,9 +5,12 @@
 //! on the exact plant (SCENARIO.md "Closed loop", "Plant and metrics"). A failed solve never
 //! stops the run: the controller applies its previous plan shifted by one stage and the failure
 //! is counted.
+//!
+//! The controllers are generic over the generated problem; [`controller`] picks the problems of
+//! a fleet size ([`Robots`]) and the scenario of that size.
 
-use crate::problems::{Centralized3, Robot};
-use crate::scenario::{DT, K, KKT_TOL, MAX_ITER, N, REFS, STARTS, UPDATES};
+use crate::problems::{Centralized3, Centralized6, Centralized10, Robot, Robot6, Robot10, Robots};
+use crate::scenario::{DT, KKT_TOL, MAX_ITER, N, Scenario, UPDATES};
 use ocp_runtime::{Error, Problem, SolveReport, SolveStatus, Solver, SqpOptions};
 use std::fmt;
 use std::io::{self, Write};
@@ -155,15 +158,22 @@ pub struct History {
     pub mode: Mode,
     /// The first update's state guess.
     pub guess: Guess,
-    /// Poses of all robots at `t = j DT`, `j = 0..=updates`.
-    pub states: Vec<[Pose; K]>,
-    /// Controls applied over `[j DT, (j + 1) DT)`, `j = 0..updates`.
-    pub controls: Vec<[Input; K]>,
+    /// The scenario that ran: starts, references, map.
+    pub scenario: Scenario,
+    /// Poses of robots 1..K at `t = j DT`, `j = 0..=updates`: `states[j][i]`.
+    pub states: Vec<Vec<Pose>>,
+    /// Controls of robots 1..K applied over `[j DT, (j + 1) DT)`, `j = 0..updates`.
+    pub controls: Vec<Vec<Input>>,
     /// One record per update.
     pub updates: Vec<UpdateRecord>,
 }
 
 impl History {
+    /// Number of robots `K`.
+    pub fn robots(&self) -> usize {
+        self.scenario.robots()
+    }
+
     /// Number of updates run.
     pub fn len(&self) -> usize {
         self.controls.len()
@@ -183,11 +193,12 @@ impl History {
     /// ms (slowest and summed), SQP iterations (largest and summed), failures. The last row
     /// (`t` of the final poses) has empty control and solver columns.
     pub fn write_csv(&self, mut w: impl Write) -> io::Result<()> {
+        let k = self.robots();
         let mut head = vec!["t".to_string()];
-        for i in 1..=K {
+        for i in 1..=k {
             head.extend([format!("x{i}"), format!("y{i}"), format!("theta{i}")]);
         }
-        for i in 1..=K {
+        for i in 1..=k {
             head.extend([format!("v{i}"), format!("omega{i}")]);
         }
         head.extend(
@@ -215,7 +226,7 @@ impl History {
                     row.push(rec.failures.to_string());
                     row.push(rec.unconverged.to_string());
                 }
-                _ => row.extend(std::iter::repeat_n(String::new(), 2 * K + 6)),
+                _ => row.extend(std::iter::repeat_n(String::new(), 2 * k + 6)),
             }
             writeln!(w, "{}", row.join(","))?;
         }
@@ -419,94 +430,187 @@ fn note<const NU: usize>(
     }
 }
 
-/// The centralized controller: one [`Centralized3`] solver for all robots.
-pub struct Centralized {
-    mode: Mode,
-    guess: Guess,
-    agent: Agent<Centralized3, 9, 6, 9, { Centralized3::NC }, { Centralized3::NT }>,
+/// A closed-loop controller of `K` robots: from the measured poses, the controls to apply.
+pub trait Controller {
+    /// Number of robots `K`.
+    fn robots(&self) -> usize;
+
+    /// One update from the measured poses of robots 1..K: their controls and what the update
+    /// did. Solver failures are recorded in the [`UpdateRecord`] (the previous plan is applied);
+    /// the only error is a wrong number of poses.
+    fn update(&mut self, poses: &[Pose]) -> Result<(Vec<Input>, UpdateRecord), Error>;
 }
 
-impl Centralized {
-    /// A controller with the paper's solver options and references.
-    pub fn new(mode: Mode, guess: Guess) -> Result<Self, Error> {
-        let mut solver = Centralized3::solver_with(sqp_options());
-        solver.set_params(&REFS.concat())?;
+fn check_poses(poses: &[Pose], k: usize) -> Result<(), Error> {
+    if poses.len() == k {
+        Ok(())
+    } else {
+        Err(Error::WrongLength {
+            what: "poses",
+            expected: k,
+            found: poses.len(),
+        })
+    }
+}
+
+/// The centralized controller: one solver of the augmented problem of all robots
+/// ([`Centralized3`], [`Centralized6`], [`Centralized10`]), states `(x, y, theta)` and controls
+/// `(v, omega)` of robot `i` at `3 i..3 i + 3` and `2 i..2 i + 2`, the references as params.
+struct Centralized<
+    P,
+    const NX: usize,
+    const NU: usize,
+    const NP: usize,
+    const NC: usize,
+    const NT: usize,
+> {
+    mode: Mode,
+    guess: Guess,
+    refs: Vec<Pose>,
+    agent: Agent<P, NX, NU, NP, NC, NT>,
+}
+
+impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
+    Centralized<P, NX, NU, NP, NC, NT>
+where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
+    /// A controller for `scenario` with `solver`, whose problem must be of its size.
+    fn new(
+        mut solver: Solver<P, NX, NU, NP, NC, NT>,
+        scenario: &Scenario,
+        mode: Mode,
+        guess: Guess,
+    ) -> Result<Self, Error> {
+        let k = scenario.robots();
+        if NX != 3 * k || NU != 2 * k {
+            return Err(Error::WrongLength {
+                what: "scenario robots",
+                expected: NX / 3,
+                found: k,
+            });
+        }
+        solver.set_params(&scenario.refs.concat())?;
         Ok(Self {
             mode,
             guess,
+            refs: scenario.refs.clone(),
             agent: Agent::new(solver),
         })
     }
+}
 
-    /// One update from the measured poses: the controls to apply and what the update did.
-    pub fn update(&mut self, poses: &[Pose; K]) -> ([Input; K], UpdateRecord) {
+impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
+    Controller for Centralized<P, NX, NU, NP, NC, NT>
+where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
+    fn robots(&self) -> usize {
+        self.refs.len()
+    }
+
+    fn update(&mut self, poses: &[Pose]) -> Result<(Vec<Input>, UpdateRecord), Error> {
+        check_poses(poses, self.refs.len())?;
         let start = Instant::now();
-        let x0: [f64; 9] = flatten(poses);
-        let guess = |k| {
-            let g: [Pose; K] = core::array::from_fn(|i| self.guess.pose(&poses[i], &REFS[i], k));
-            flatten(&g)
-        };
+        let x0: [f64; NX] = core::array::from_fn(|c| poses[c / 3][c % 3]);
+        let (g, refs) = (self.guess, &self.refs);
+        let guess = |k| core::array::from_fn(|c| g.pose(&poses[c / 3], &refs[c / 3], k)[c % 3]);
         let step = self.agent.step(self.mode, &x0, guess, start);
         let mut rec = UpdateRecord::default();
         let objective = self.agent.solver.objective();
         note(&mut rec, &step, || objective);
-        let u = core::array::from_fn(|i| [step.u[2 * i], step.u[2 * i + 1]]);
-        (u, rec)
+        let u = (0..poses.len())
+            .map(|i| [step.u[2 * i], step.u[2 * i + 1]])
+            .collect();
+        Ok((u, rec))
     }
 }
 
-/// The distributed controller: one [`Robot`] solver per robot, Jacobi updates from shared
-/// poses and last applied controls.
-pub struct Distributed {
-    mode: Mode,
-    guess: Guess,
-    agents: Vec<Agent<Robot, 3, 2, 7, { Robot::NC }, { Robot::NT }>>,
-    /// The controls applied at the previous update (zero before the first).
-    last: [Input; K],
-    /// Predicted positions of every robot, stage `0..=N`, from the shared information.
-    predicted: Vec<[[f64; 2]; K]>,
+/// Robot `j`'s position at `k DT` as every robot predicts it: the exact plant from `j`'s
+/// shared pose with its last applied control held constant (SCENARIO.md "Distributed NMPC").
+///
+/// ```
+/// use formation::sim::predict;
+/// assert_eq!(predict(&[1.0, 2.0, 0.0], &[0.0, 0.0], 30), [1.0, 2.0]);
+/// ```
+pub fn predict(pose: &Pose, last: &Input, k: usize) -> [f64; 2] {
+    let p = plant(pose, last, k as f64 * DT);
+    [p[0], p[1]]
 }
 
-impl Distributed {
-    /// A controller with the paper's solver options and references.
-    pub fn new(mode: Mode, guess: Guess) -> Result<Self, Error> {
-        let agents = (0..K)
-            .map(|_| Agent::new(Robot::solver_with(sqp_options())))
-            .collect();
+/// The distributed controller: one solver per robot ([`Robot`], [`Robot6`], [`Robot10`]: own
+/// reference in params `0..3`, the `K - 1` others' predicted positions after it, in robot
+/// order), Jacobi updates from shared poses and last applied controls.
+struct Distributed<P, const NP: usize, const NC: usize, const NT: usize> {
+    mode: Mode,
+    guess: Guess,
+    refs: Vec<Pose>,
+    agents: Vec<Agent<P, 3, 2, NP, NC, NT>>,
+    /// The controls applied at the previous update (zero before the first).
+    last: Vec<Input>,
+    /// Predicted positions of every robot, stage `0..=N`, from the shared information.
+    predicted: Vec<Vec<[f64; 2]>>,
+}
+
+impl<P, const NP: usize, const NC: usize, const NT: usize> Distributed<P, NP, NC, NT>
+where
+    P: Problem<3, 2, NP, NC, NT>,
+{
+    /// A controller for `scenario`, one solver per robot made by `solver`; the problem must
+    /// have params for `K - 1` neighbours.
+    fn new(
+        solver: impl Fn() -> Solver<P, 3, 2, NP, NC, NT>,
+        scenario: &Scenario,
+        mode: Mode,
+        guess: Guess,
+    ) -> Result<Self, Error> {
+        let k = scenario.robots();
+        if NP != 3 + 2 * k.saturating_sub(1) {
+            return Err(Error::WrongLength {
+                what: "scenario robots",
+                expected: (NP - 1) / 2,
+                found: k,
+            });
+        }
         Ok(Self {
             mode,
             guess,
-            agents,
-            last: [[0.0; 2]; K],
-            predicted: vec![[[0.0; 2]; K]; N + 1],
+            refs: scenario.refs.clone(),
+            agents: (0..k).map(|_| Agent::new(solver())).collect(),
+            last: vec![[0.0; 2]; k],
+            predicted: vec![vec![[0.0; 2]; k]; N + 1],
         })
     }
+}
 
-    /// Robot `j`'s position at `k DT` as every robot predicts it: the exact plant from `j`'s
-    /// shared pose with its last applied control held constant (SCENARIO.md "Distributed NMPC").
-    pub fn predict(pose: &Pose, last: &Input, k: usize) -> [f64; 2] {
-        let p = plant(pose, last, k as f64 * DT);
-        [p[0], p[1]]
+impl<P, const NP: usize, const NC: usize, const NT: usize> Controller for Distributed<P, NP, NC, NT>
+where
+    P: Problem<3, 2, NP, NC, NT>,
+{
+    fn robots(&self) -> usize {
+        self.refs.len()
     }
 
     /// One Jacobi update: every robot solves from the same shared poses and last controls, then
     /// all controls are returned together.
-    pub fn update(&mut self, poses: &[Pose; K]) -> ([Input; K], UpdateRecord) {
+    fn update(&mut self, poses: &[Pose]) -> Result<(Vec<Input>, UpdateRecord), Error> {
+        let robots = self.refs.len();
+        check_poses(poses, robots)?;
         for (k, pred) in self.predicted.iter_mut().enumerate() {
-            for j in 0..K {
-                pred[j] = Self::predict(&poses[j], &self.last[j], k);
+            for j in 0..robots {
+                pred[j] = predict(&poses[j], &self.last[j], k);
             }
         }
         let mut rec = UpdateRecord::default();
-        let mut u = [[0.0; 2]; K];
+        let mut u = vec![[0.0; 2]; robots];
         for (i, agent) in self.agents.iter_mut().enumerate() {
             let start = Instant::now();
-            let mut p = [0.0; 7];
-            p[..3].copy_from_slice(&REFS[i]);
+            let mut p = [0.0; NP];
+            p[..3].copy_from_slice(&self.refs[i]);
             let mut params_ok = Ok(());
             for k in 0..=N {
                 let mut slot = 3;
-                for j in (0..K).filter(|&j| j != i) {
+                for j in (0..robots).filter(|&j| j != i) {
                     p[slot..slot + 2].copy_from_slice(&self.predicted[k][j]);
                     slot += 2;
                 }
@@ -514,7 +618,7 @@ impl Distributed {
             }
             let step = match params_ok {
                 Ok(()) => {
-                    let guess = |k| self.guess.pose(&poses[i], &REFS[i], k);
+                    let guess = |k| self.guess.pose(&poses[i], &self.refs[i], k);
                     agent.step(self.mode, &poses[i], guess, start)
                 }
                 Err(e) => {
@@ -530,13 +634,65 @@ impl Distributed {
             note(&mut rec, &step, || objective);
             u[i] = step.u;
         }
-        self.last = u;
-        (u, rec)
+        self.last.copy_from_slice(&u);
+        Ok((u, rec))
     }
 }
 
-fn flatten<const M: usize>(poses: &[Pose; K]) -> [f64; M] {
-    core::array::from_fn(|c| poses[c / 3][c % 3])
+/// The controller `kind` for a fleet of `robots` in its scenario ([`Robots::scenario`]), with
+/// the paper's solver options ([`sqp_options`]).
+///
+/// ```
+/// use formation::problems::Robots;
+/// use formation::sim::{controller, ControllerKind, Guess, Mode};
+/// let mut c = controller(ControllerKind::Distributed, Robots::Six, Mode::Rti, Guess::Line)?;
+/// let (u, rec) = c.update(&Robots::Six.scenario().starts)?;
+/// assert_eq!((u.len(), rec.failures), (6, 0));
+/// # Ok::<(), ocp_runtime::Error>(())
+/// ```
+pub fn controller(
+    kind: ControllerKind,
+    robots: Robots,
+    mode: Mode,
+    guess: Guess,
+) -> Result<Box<dyn Controller>, Error> {
+    let s = robots.scenario();
+    let o = sqp_options();
+    Ok(match (kind, robots) {
+        (ControllerKind::Centralized, Robots::Three) => Box::new(Centralized::new(
+            Centralized3::solver_with(o),
+            &s,
+            mode,
+            guess,
+        )?),
+        (ControllerKind::Centralized, Robots::Six) => Box::new(Centralized::new(
+            Centralized6::solver_with(o),
+            &s,
+            mode,
+            guess,
+        )?),
+        (ControllerKind::Centralized, Robots::Ten) => Box::new(Centralized::new(
+            Centralized10::solver_with(o),
+            &s,
+            mode,
+            guess,
+        )?),
+        (ControllerKind::Distributed, Robots::Three) => {
+            Box::new(Distributed::new(|| Robot::solver_with(o), &s, mode, guess)?)
+        }
+        (ControllerKind::Distributed, Robots::Six) => Box::new(Distributed::new(
+            || Robot6::solver_with(o),
+            &s,
+            mode,
+            guess,
+        )?),
+        (ControllerKind::Distributed, Robots::Ten) => Box::new(Distributed::new(
+            || Robot10::solver_with(o),
+            &s,
+            mode,
+            guess,
+        )?),
+    })
 }
 
 /// What to simulate.
@@ -544,6 +700,8 @@ fn flatten<const M: usize>(poses: &[Pose; K]) -> [f64; M] {
 pub struct SimOptions {
     /// Which controller.
     pub controller: ControllerKind,
+    /// The fleet size, and with it the scenario (the paper: [`Robots::Three`]).
+    pub robots: Robots,
     /// Full SQP or RTI after the first update.
     pub mode: Mode,
     /// Closed-loop updates of `DT` (the paper: [`UPDATES`]).
@@ -558,6 +716,7 @@ impl Default for SimOptions {
     fn default() -> Self {
         Self {
             controller: ControllerKind::Centralized,
+            robots: Robots::Three,
             mode: Mode::Sqp,
             updates: UPDATES,
             guess: Guess::Line,
@@ -565,9 +724,9 @@ impl Default for SimOptions {
     }
 }
 
-/// Runs the closed loop of the paper's scenario; `progress` is called after each update with
-/// the number done. Fails only if a controller cannot be set up; solver failures during the
-/// run are recorded in the history.
+/// Runs the closed loop of the scenario of `opts.robots` (the paper's by default); `progress` is
+/// called after each update with the number done. Fails only if a controller cannot be set up;
+/// solver failures during the run are recorded in the history.
 ///
 /// ```no_run
 /// use formation::sim::{simulate, ControllerKind, SimOptions};
@@ -577,47 +736,41 @@ impl Default for SimOptions {
 /// # Ok::<(), ocp_runtime::Error>(())
 /// ```
 pub fn simulate(opts: &SimOptions, mut progress: impl FnMut(usize)) -> Result<History, Error> {
-    enum C {
-        Central(Box<Centralized>),
-        Dist(Box<Distributed>),
-    }
     let SimOptions {
-        controller,
+        controller: kind,
+        robots,
         mode,
         updates,
         guess,
     } = *opts;
-    let mut c = match controller {
-        ControllerKind::Centralized => C::Central(Box::new(Centralized::new(mode, guess)?)),
-        ControllerKind::Distributed => C::Dist(Box::new(Distributed::new(mode, guess)?)),
-    };
+    let mut c = controller(kind, robots, mode, guess)?;
+    let scenario = robots.scenario();
     let mut h = History {
-        controller,
+        controller: kind,
         mode,
         guess,
         states: Vec::with_capacity(updates + 1),
         controls: Vec::with_capacity(updates),
         updates: Vec::with_capacity(updates),
+        scenario,
     };
-    let mut poses = STARTS;
-    h.states.push(poses);
+    let mut poses = h.scenario.starts.clone();
     for j in 0..updates {
-        let (u, rec) = match &mut c {
-            C::Central(c) => c.update(&poses),
-            C::Dist(c) => c.update(&poses),
-        };
-        poses = core::array::from_fn(|i| plant(&poses[i], &u[i], DT));
-        h.states.push(poses);
+        let (u, rec) = c.update(&poses)?;
+        let next = poses.iter().zip(&u).map(|(x, u)| plant(x, u, DT)).collect();
+        h.states.push(std::mem::replace(&mut poses, next));
         h.controls.push(u);
         h.updates.push(rec);
         progress(j + 1);
     }
+    h.states.push(poses);
     Ok(h)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::K;
 
     fn rk4(x: &Pose, u: &Input, t: f64, steps: usize) -> Pose {
         let f = |x: &Pose| [u[0] * x[2].cos(), u[0] * x[2].sin(), u[1]];
@@ -700,8 +853,8 @@ mod tests {
     #[test]
     fn prediction_holds_the_last_control() {
         let pose = [1.0, 2.0, 0.0];
-        assert_eq!(Distributed::predict(&pose, &[0.0, 0.0], 30), [1.0, 2.0]);
-        let p = Distributed::predict(&pose, &[0.5, 0.0], 10);
+        assert_eq!(predict(&pose, &[0.0, 0.0], 30), [1.0, 2.0]);
+        let p = predict(&pose, &[0.5, 0.0], 10);
         assert!((p[0] - 2.5).abs() < 1e-12 && (p[1] - 2.0).abs() < 1e-15);
     }
 
@@ -754,13 +907,15 @@ mod tests {
 
     #[test]
     fn csv_has_a_header_and_one_row_per_node() {
+        let scenario = Scenario::paper();
         let h = History {
             controller: ControllerKind::Centralized,
             mode: Mode::Sqp,
             guess: Guess::Line,
-            states: vec![STARTS, STARTS],
-            controls: vec![[[0.1, 0.2]; K]],
+            states: vec![scenario.starts.clone(); 2],
+            controls: vec![vec![[0.1, 0.2]; K]],
             updates: vec![UpdateRecord::default()],
+            scenario,
         };
         let mut out = Vec::new();
         h.write_csv(&mut out).unwrap();

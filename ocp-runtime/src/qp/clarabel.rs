@@ -86,7 +86,9 @@ impl ClarabelQpSolver {
         &self.settings
     }
 
-    /// Solves `qp`; `sol` is resized to the problem dimensions.
+    /// Solves `qp`; `sol` is resized to the problem dimensions (and left unchanged on error).
+    /// `QpStats::iterations` counts the interior-point iterations, including those of the
+    /// polishing solve.
     pub fn solve(&mut self, qp: &SparseQp, sol: &mut SparseQpSolution) -> Result<QpStats, QpError> {
         let n = qp.n;
         check_len("q", n, qp.q.len())?;

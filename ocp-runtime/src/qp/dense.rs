@@ -4,13 +4,12 @@
 //!
 //! Every side of a bound or row is a one-sided constraint `n'z >= b` (`n = a, b = lb` for a lower
 //! side, `n = -a, b = -ub` for an upper side); equalities are added first and never dropped. The
-//! iteration starts from the unconstrained minimiser `-H^{-1} g` and repeatedly adds the most
-//! violated constraint (violation scaled by the row norm), taking primal-dual steps and dropping
-//! a blocking active constraint when its multiplier reaches zero, as in Goldfarb & Idnani
-//! (1983). Every iterate minimises the objective subject to its active set with non-negative
-//! multipliers, so the first primal-feasible iterate is optimal; a violated constraint that is
-//! linearly dependent on the active set with no active multiplier able to decrease proves
-//! infeasibility.
+//! iteration starts from the unconstrained minimiser `-H^{-1} g` and repeatedly adds a violated
+//! constraint, taking primal-dual steps and dropping a blocking active constraint when its
+//! multiplier reaches zero, as in Goldfarb & Idnani (1983). Every iterate minimises the
+//! objective subject to its active set with non-negative multipliers, so the first
+//! primal-feasible iterate is optimal; a violated constraint that is linearly dependent on the
+//! active set with no active multiplier able to decrease proves infeasibility.
 //!
 //! # Factorisation
 //!
@@ -18,15 +17,32 @@
 //! thin QR factorisation `L^{-1} N = Q1 R` (`Q1` orthonormal `n x q`, `R` upper triangular). This
 //! is Goldfarb–Idnani's `J = L^{-T} [Q1 Q2]` with the null-space part `Q2` left implicit: a new
 //! normal costs one triangular solve `w = L^{-1} n` (for a simple bound only the trailing part of
-//! a column of `L^{-1}`) and the split `d = Q1'w`, `u = w - Q1 d` (classical Gram–Schmidt,
-//! repeated when cancellation is severe); the primal step is `u` in the scaled variables
-//! `y = L' x`, so steps need no triangular solve, and `R^{-1} d` is the dual step. Dropping a
-//! constraint restores `R` with Givens rotations on the rows of `R` and the columns of `Q1`.
-//! Compared with an explicit `J` this avoids forming `L^{-T}` (`n^3/3` flops) and touches
-//! `n x q` instead of `n x n` data per step.
+//! a column of `L^{-1}`, no mat-vec) and the split `d = Q1'w`, `u = w - Q1 d` (classical
+//! Gram–Schmidt, repeated when cancellation is severe); the primal step is `u` in the scaled
+//! variables `y = L' x`, so steps need no triangular solve, and `R^{-1} d` is the dual step.
+//! Dropping a constraint restores `R` with Givens rotations on the rows of `R` and the columns of
+//! `Q1`. Compared with an explicit `J` this avoids forming `L^{-T}` (another `n^3/3` flops) and
+//! touches `n x q` instead of `n x n` data per step.
 //!
-//! Violated rows are found with a screened test (see `find_violated`): the exact `A x` is only
-//! recomputed when many rows could have become violated since the last full evaluation.
+//! # Pricing
+//!
+//! Bounds are checked every iteration (`O(n)`). For the rows, a full evaluation of `A x` (one
+//! mat-vec) picks the most violated constraint, violation scaled by the row norm, and keeps the
+//! rows with the smallest scaled slack as a watch list; the next iterations only price the
+//! watch list (one dot product per row, against a row-major copy of `A` made on first use) as
+//! long as it yields a violation of at least a fraction of the last full evaluation's. A full
+//! evaluation finds nothing violated before the solver stops, so the termination test is exact.
+//!
+//! # Initial active set and warm start
+//!
+//! Equalities, and for [`DenseQpSolver::solve_warm`] the inequalities of the warm-start set, are
+//! factorised before the iteration starts, as a block when there are at least 8 of them: one
+//! multi-right-hand-side triangular solve `Y = L^{-1} N` and Cholesky QR (`Y'Y = R'R`,
+//! `Q1 = Y R^{-1}`, repeated if a probe shows `Q1` is not orthonormal to rounding error). If the
+//! Gram matrix reveals near dependence, the constraints are added one at a time instead, skipping
+//! dependent ones (dependent equalities must be consistent, else the QP is infeasible). The
+//! equality-constrained minimiser over that set is computed, warm-start constraints with a
+//! negative multiplier are dropped one at a time, and the dual iteration continues from there.
 //!
 //! All memory is allocated by [`DenseQpSolver::new`]; the solves allocate nothing.
 //!
@@ -184,9 +200,9 @@ pub struct DenseQpSolver {
     /// Warm-start active set (inequalities of the last successful solve).
     warm: Vec<ActiveConstraint>,
     n_warm: usize,
-    /// Test statistics: block factorisations that succeeded / fell back.
+    /// Test statistics: block factorisations that succeeded / fell back / needed a second pass.
     #[cfg(test)]
-    pub(crate) block_paths: [usize; 2],
+    pub(crate) block_paths: [usize; 3],
 }
 
 impl core::fmt::Debug for DenseQpSolver {
@@ -276,7 +292,7 @@ impl DenseQpSolver {
             warm: vec![DUMMY; n],
             n_warm: 0,
             #[cfg(test)]
-            block_paths: [0; 2],
+            block_paths: [0; 3],
         };
         warm_up_gemm();
         this
@@ -332,7 +348,9 @@ impl DenseQpSolver {
         self.n_warm = 0;
     }
 
-    /// Solves `qp` from the unconstrained minimiser (cold start). Allocates nothing.
+    /// Solves `qp` from the unconstrained minimiser (cold start). Allocates nothing. On error
+    /// `sol` is left unchanged. `QpStats::iterations` counts the active-set changes of the dual
+    /// iteration (adds and drops; the initial factorisation of equalities is not counted).
     pub fn solve(&mut self, qp: &DenseQp, sol: &mut QpSolution) -> Result<QpStats, QpError> {
         self.solve_impl(qp, sol, false)
     }
@@ -531,9 +549,8 @@ impl DenseQpSolver {
         }
         let block = BLOCK_MIN <= k0 && k0 <= n && self.factor_block(qp, k0, n_eq_init);
         #[cfg(test)]
-        {
-            self.block_paths[usize::from(!block && BLOCK_MIN <= k0 && k0 <= n)] +=
-                usize::from(k0 >= BLOCK_MIN && k0 <= n);
+        if (BLOCK_MIN..=n).contains(&k0) {
+            self.block_paths[usize::from(!block)] += 1;
         }
         if !block {
             // one at a time, skipping dependent constraints
@@ -586,6 +603,13 @@ impl DenseQpSolver {
                 if dropped > 0 {
                     iter += dropped;
                     continue;
+                }
+                // finite data can still overflow (e.g. entries near f64::MAX)
+                let q = self.q;
+                if !self.x.iter().chain(&self.mult[..q]).all(|v| v.is_finite()) {
+                    return Err(QpError::NonFinite {
+                        what: "solution (overflow)",
+                    });
                 }
                 return Ok(iter);
             };
@@ -658,9 +682,9 @@ impl DenseQpSolver {
 
     /// Factorises the first `k` entries of `init` (the first `n_eq` equalities) as a block:
     /// `Y = L^{-1} N` with one multi-right-hand-side triangular solve, then `Y = Q1 R` by
-    /// Cholesky QR done twice (`Y'Y = R'R`, `Q1 = Y R^{-1}`, repeated on `Q1` for
-    /// orthogonality to rounding error). Returns `false`, leaving the factorisation empty, if
-    /// the Gram matrix shows (near) linear dependence; the caller then falls back to adding the
+    /// Cholesky QR (`Y'Y = R'R`, `Q1 = Y R^{-1}`), repeated on `Q1` if a probe shows it is not
+    /// orthonormal to rounding error. Returns `false`, leaving the factorisation empty, if the
+    /// Gram matrix shows (near) linear dependence; the caller then falls back to adding the
     /// constraints one at a time.
     fn factor_block(&mut self, qp: &DenseQp, k: usize, n_eq: usize) -> bool {
         let n = self.n;
@@ -732,6 +756,10 @@ impl DenseQpSolver {
             v2 += self.tmp[j] * self.tmp[j];
         }
         if err2 > (64.0 * f64::EPSILON).powi(2) * v2 * k as f64 {
+            #[cfg(test)]
+            {
+                self.block_paths[2] += 1;
+            }
             self.gram(k);
             if !self.cholesky_qr_finish(k) {
                 return false;
@@ -967,8 +995,7 @@ impl DenseQpSolver {
         self.pos[self.act[k].index] = NONE;
         // shift columns k+1.. of R one to the left (column j has rows 0..=j)
         for j in k + 1..q {
-            let rc = self.R.col_as_slice_mut(j);
-            self.tmp[..=j].copy_from_slice(&rc[..=j]);
+            self.tmp[..=j].copy_from_slice(&self.R.col_as_slice(j)[..=j]);
             self.R.col_as_slice_mut(j - 1)[..=j].copy_from_slice(&self.tmp[..=j]);
         }
         // Givens rotations on rows (j, j+1) zero the sub-diagonal R[j+1, j]

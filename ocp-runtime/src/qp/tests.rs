@@ -224,8 +224,7 @@ fn clarabel_sign_convention_with_equality_rows() {
     assert_vec_close("z", &sol.z, &[0.5, 0.5], 1e-8);
     assert_vec_close("y_eq", &sol.y_eq, &[-0.5], 1e-8);
     assert_vec_close("y_ineq", &sol.y_ineq, &[2.0, 0.0], 1e-8);
-    // Lower side active instead: z0 >= 0.8 gives z = (0.8, 0.2), y_e = -0.2,
-    // y_g = 2 - 0.8 + 0.2 = 1.4 > 0 ... with the sign flipped by the lower side: check KKT.
+    // Lower side active instead.
     let qp2 = SparseQp {
         q: vec![0.0, 0.0],
         lo: vec![0.8, -INF],
@@ -674,7 +673,7 @@ fn degenerate_and_dependent_constraints() {
         let base = random_qp(&mut rng, Gen { m: 10, ..o });
         let n = base.n();
         // rows: 10 base rows, their duplicates, the bounds as rows, 2 zero rows, 2 free rows,
-        // 2 dependent equalities (sums of base-row pairs at the feasible value)
+        // 2 equalities that are sums of base-row pairs
         let m = 10 + 10 + n + 2 + 2 + 2;
         let mut qp = DenseQp::new(n, m);
         qp.H = base.H.clone();
@@ -717,8 +716,8 @@ fn degenerate_and_dependent_constraints() {
             }
             r += 1;
         }
-        // an equality a1 + a2 = v at the unconstrained... use a feasible point: the dense
-        // solution of the base problem
+        // equalities on sums of two base rows, at the solution of the base problem (which
+        // keeps the QP feasible)
         let zb = dense_solve(&base).unwrap().z;
         for e in 0..2 {
             let mut v = 0.0;
@@ -731,7 +730,6 @@ fn degenerate_and_dependent_constraints() {
             r += 1;
         }
         assert_eq!(r, m);
-        // duplicate the first equality as a second, scaled, equality row is covered by e = 1
         let d = dense_solve(&qp).unwrap_or_else(|e| panic!("case {case}: {e}"));
         assert_kkt(&qp, &d);
         let c = clarabel_solve(&qp).unwrap();
@@ -895,7 +893,7 @@ fn warm_start_from_dependent_set_falls_back() {
     s.solve_warm(&qp, &mut warm).unwrap();
     assert_eq!(
         s.block_paths,
-        [0, 1],
+        [0, 1, 0],
         "block factorisation must have fallen back"
     );
     assert_kkt(&qp, &warm);
@@ -964,4 +962,74 @@ fn solution_untouched_on_error_and_solver_reusable() {
     s.solve(&qp, &mut sol).unwrap();
     assert_kkt(&qp, &sol);
     assert!(close(sol.z[1], 1.0, 1e-12));
+}
+
+#[test]
+fn warm_start_ill_conditioned_block_needs_second_pass() {
+    // Nearly parallel active rows a_k = e_0 + eps e_k: one Cholesky-QR pass loses orthogonality
+    // (about eps_mach / eps^2), the probe detects it and the second pass restores it.
+    let n = 12;
+    let m = n - 1;
+    let eps = 2e-3;
+    let mut qp = identity_qp(n, m);
+    for k in 0..m {
+        qp.A[(k, 0)] = 1.0;
+        qp.A[(k, k + 1)] = eps;
+        qp.ubA[k] = 1.0 - 0.5 * eps * (k as f64 + 1.0) / m as f64;
+    }
+    qp.g = vec![-5.0; n];
+    let cold = dense_solve(&qp).unwrap();
+    assert_kkt(&qp, &cold);
+    let mut s = DenseQpSolver::new(n, m, DenseQpSettings::default());
+    let set: Vec<ActiveConstraint> = (0..m)
+        .map(|k| ActiveConstraint {
+            index: n + k,
+            side: ActiveSide::Upper,
+        })
+        .collect();
+    s.set_warm_start(&set);
+    let mut warm = QpSolution::new(n, m);
+    s.solve_warm(&qp, &mut warm).unwrap();
+    assert_eq!(s.block_paths, [1, 0, 1], "second Cholesky-QR pass expected");
+    assert_kkt(&qp, &warm);
+    assert_vec_close("z", &warm.z, &cold.z, 1e-9);
+    assert_vec_close(
+        "y_constraints",
+        &warm.y_constraints,
+        &cold.y_constraints,
+        1e-7,
+    );
+}
+
+#[test]
+fn unconstrained_and_free_rows() {
+    // all sides infinite: the unconstrained minimiser -H^{-1} g, zero multipliers
+    let mut qp = identity_qp(3, 2);
+    qp.H[(0, 0)] = 2.0;
+    qp.g = vec![2.0, -1.0, 0.5];
+    qp.A[(0, 0)] = 1.0;
+    qp.A[(1, 2)] = 3.0;
+    check_tiny(&qp, &[-1.0, 1.0, -0.5], &[0.0; 3], &[0.0; 2]);
+    // empty problem
+    let qp = DenseQp::new(0, 0);
+    let mut s = DenseQpSolver::new(0, 0, DenseQpSettings::default());
+    let mut sol = QpSolution::new(0, 0);
+    assert_eq!(s.solve(&qp, &mut sol).unwrap().iterations, 0);
+    assert_eq!(s.solve_warm(&qp, &mut sol).unwrap().iterations, 0);
+}
+
+#[test]
+fn overflow_is_an_error_not_nan() {
+    // finite data whose solution overflows
+    let mut qp = identity_qp(2, 0);
+    qp.H[(0, 0)] = 1e-300;
+    qp.H[(1, 1)] = 1e-300;
+    qp.g = vec![1e300, -1e300];
+    match dense_solve(&qp) {
+        Ok(sol) => assert!(sol.z.iter().all(|v| v.is_finite())),
+        Err(e) => assert!(
+            matches!(e, QpError::NonFinite { .. } | QpError::NotConvex),
+            "{e}"
+        ),
+    }
 }
