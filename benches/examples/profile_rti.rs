@@ -5,7 +5,11 @@ use ocp_benches::central::first_update;
 use ocp_runtime::SqpOptions;
 
 fn main() {
-    let mut s = first_update(SqpOptions { tol: 1e-6, max_iter: 1000, ..Default::default() });
+    let mut s = first_update(SqpOptions {
+        tol: 1e-6,
+        max_iter: 1000,
+        ..Default::default()
+    });
     s.solve().expect("first update");
     let x0 = s.state(0).to_vec();
     for _ in 0..200 {

@@ -46,10 +46,14 @@ pub(crate) struct Condenser<const NX: usize, const NU: usize, const NC: usize, c
     SG: Product,
     /// Entries `(a, b)` of a Hessian block that can be nonzero.
     H_nz: Vec<(usize, usize)>,
+    /// Flat indices of the entries of `P` that can be nonzero.
+    P_nz: Vec<usize>,
     /// Per path row, the `(control column, state)` pairs of `Cx G` that can be nonzero, by column.
     row_terms: Vec<Vec<(usize, usize)>>,
     /// Control columns of each path row's `Cx G`.
     row_cols: Vec<Vec<usize>>,
+    /// Scratch: one row's coefficients.
+    coef: Vec<(u32, u32, f64)>,
 }
 
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condenser<NX, NU, NC, NT> {
@@ -78,6 +82,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                 .union(&p.S.times(&Gp))
                 .union(&p.R);
         let Hp = Hp.union(&Hp.transpose());
+        let P_nz = (0..NX * NU).filter(|&f| Pp.get(f % NX, f / NX)).collect();
         let H_nz = (0..NU)
             .flat_map(|a| (0..NU).map(move |b| (a, b)))
             .filter(|&(a, b)| Hp.get(a, b))
@@ -113,6 +118,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
             BtP: Product::new(&p.B, true, &Pp),
             SG: Product::new(&p.S, false, &Gp),
             H_nz,
+            P_nz,
+            coef: Vec::with_capacity(NX * NU),
             row_terms,
             row_cols,
         }
@@ -149,7 +156,10 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         let mut P2 = SMatrix::<f64, NX, NU>::zeros();
         let mut Hij = SMatrix::<f64, NU, NU>::zeros();
         for j in 0..n {
-            P.fill(0.0);
+            let p = P.as_mut_slice();
+            for &f in &self.P_nz {
+                p[f] = 0.0;
+            }
             self.QNG.add(
                 P.as_mut_slice(),
                 lin.Q[n].as_slice(),
@@ -181,18 +191,20 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         let mut row = 0;
         for k in 0..=n {
             for &r in &layout.rows[k] {
-                let terms = &self.row_terms[r];
+                // The row's coefficients, once for all blocks: (flat index into G, column, w).
+                self.coef.clear();
+                for &(c, i) in &self.row_terms[r] {
+                    self.coef
+                        .push(((i + c * NX) as u32, c as u32, lin.Cx[k][(r, i)]));
+                }
                 for j in 0..k {
-                    let G = &self.G[Self::gi(k, j)];
-                    let mut t = 0;
+                    let G = self.G[Self::gi(k, j)].as_slice();
+                    let mut acc = [0.0; NU];
+                    for &(gf, c, w) in &self.coef {
+                        acc[c as usize] += w * G[gf as usize];
+                    }
                     for &c in &self.row_cols[r] {
-                        let mut s = 0.0;
-                        while t < terms.len() && terms[t].0 == c {
-                            let i = terms[t].1;
-                            s += lin.Cx[k][(r, i)] * G[(i, c)];
-                            t += 1;
-                        }
-                        qp.A[(row, j * NU + c)] = s;
+                        qp.A[(row, j * NU + c)] = acc[c];
                     }
                 }
                 if k < n {
@@ -220,8 +232,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
 
     fn put_block(&self, qp: &mut DenseQp, i: usize, j: usize, block: &SMatrix<f64, NU, NU>) {
         for &(a, b) in &self.H_nz {
-            qp.H[(i * NU + a, j * NU + b)] = block[(a, b)];
-            qp.H[(j * NU + b, i * NU + a)] = block[(a, b)];
+            let v = block[(a, b)];
+            qp.H.col_as_slice_mut(j * NU + b)[i * NU + a] = v;
+            qp.H.col_as_slice_mut(i * NU + a)[j * NU + b] = v;
         }
     }
 
