@@ -447,6 +447,10 @@ impl Figure for Scaling<'_> {
         } else {
             (1.0, 10.0, 0.1, 10.0)
         };
+        // Ticks at the sizes run.
+        let mut sizes: Vec<f64> = all.iter().map(|p| p.0).collect();
+        sizes.sort_by(f64::total_cmp);
+        sizes.dedup();
         let mut chart = ChartBuilder::on(area)
             .caption(
                 "Time per update against the number of robots (log-log)",
@@ -457,7 +461,7 @@ impl Figure for Scaling<'_> {
             .x_label_area_size(45)
             .y_label_area_size(70)
             .build_cartesian_2d(
-                (0.85 * k0..1.15 * k1).log_scale(),
+                (0.85 * k0..1.15 * k1).log_scale().with_key_points(sizes),
                 (t0 / 2.0..t1 * 2.0).log_scale(),
             )
             .map_err(err)?;
@@ -484,15 +488,21 @@ impl Figure for Scaling<'_> {
                 None => s.label(),
             };
             let style = color.stroke_width(2);
-            let drawn = if s.mode == Mode::Sqp {
-                chart.draw_series(LineSeries::new(pts.iter().copied(), style).point_size(4))
+            if s.mode == Mode::Sqp {
+                chart
+                    .draw_series(LineSeries::new(pts.iter().copied(), style).point_size(4))
+                    .map_err(err)?
+                    .label(label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
             } else {
-                chart.draw_series(DashedLineSeries::new(pts.iter().copied(), 8, 5, style))
-            };
-            drawn.map_err(err)?.label(label).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
-            });
-            if s.mode == Mode::Rti {
+                chart
+                    .draw_series(DashedLineSeries::new(pts.iter().copied(), 8, 5, style))
+                    .map_err(err)?
+                    .label(label)
+                    .legend(move |(x, y)| {
+                        DashedPathElement::new(vec![(x, y), (x + 24, y)], 6, 3, style)
+                    });
+
                 chart
                     .draw_series(pts.iter().map(|&q| Circle::new(q, 4, color.filled())))
                     .map_err(err)?;

@@ -198,27 +198,27 @@ macro_rules! robot {
 }
 
 centralized! {
-    /// The centralized problem of the 6-robot scenario ([`Scenario::family`]`(6)`): as
-    /// [`Centralized3`], with 18 states, 12 controls, 15 distance constraints per stage, and the
+    /// The centralized problem of the 6-robot scenario (`Scenario::family(6)`): as
+    /// [`Centralized3`](crate::problems::Centralized3), with 18 states, 12 controls, 15 distance constraints per stage, and the
     /// paper's 8 m x 8 m map.
     Centralized6, robots = 6, map_y_max = 8.0
 }
 
 robot! {
-    /// One robot of the distributed scheme in the 6-robot scenario: as [`Robot`], with the
+    /// One robot of the distributed scheme in the 6-robot scenario: as [`Robot`](crate::problems::Robot), with the
     /// predicted positions of 5 neighbours as per-stage params (`ox[j], oy[j]`).
     Robot6, robots = 6, map_y_max = 8.0
 }
 
 centralized! {
-    /// The centralized problem of the 10-robot scenario ([`Scenario::family`]`(10)`): as
-    /// [`Centralized3`], with 30 states, 20 controls, 45 distance constraints per stage, and the
+    /// The centralized problem of the 10-robot scenario (`Scenario::family(10)`): as
+    /// [`Centralized3`](crate::problems::Centralized3), with 30 states, 20 controls, 45 distance constraints per stage, and the
     /// map enlarged to `0 <= y <= 11`.
     Centralized10, robots = 10, map_y_max = 11.0
 }
 
 robot! {
-    /// One robot of the distributed scheme in the 10-robot scenario: as [`Robot`], with the
+    /// One robot of the distributed scheme in the 10-robot scenario: as [`Robot`](crate::problems::Robot), with the
     /// predicted positions of 9 neighbours as per-stage params, and the map enlarged to
     /// `0 <= y <= 11`.
     Robot10, robots = 10, map_y_max = 11.0

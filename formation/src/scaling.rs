@@ -87,16 +87,21 @@ impl Series {
         format!("{} {}{which}", self.controller, self.mode)
     }
 
-    /// The mean time per update of this series in a row, if the row belongs to it.
-    pub fn mean_ms(&self, row: &ScalingRow) -> Option<f64> {
+    /// The time per update of this series in a row (ms), if the row belongs to it.
+    pub fn time_ms(&self, row: &ScalingRow) -> Option<Stats> {
         if row.controller != self.controller || row.mode != self.mode {
             return None;
         }
         if self.summed {
-            row.time_ms_sum.map(|s| s.mean)
+            row.time_ms_sum
         } else {
-            Some(row.time_ms.mean)
+            Some(row.time_ms)
         }
+    }
+
+    /// The mean time per update of this series in a row (ms), if the row belongs to it.
+    pub fn mean_ms(&self, row: &ScalingRow) -> Option<f64> {
+        self.time_ms(row).map(|s| s.mean)
     }
 }
 
@@ -161,20 +166,31 @@ impl Study {
         out
     }
 
-    /// The points `(K, mean ms per update)` of a curve, by increasing `K`.
-    pub fn points(&self, s: Series) -> Vec<(f64, f64)> {
+    /// The points `(K, statistic of the ms per update)` of a curve, by increasing `K`.
+    fn points_of(&self, s: Series, stat: fn(&Stats) -> f64) -> Vec<(f64, f64)> {
         let mut p: Vec<(f64, f64)> = self
             .rows
             .iter()
-            .filter_map(|r| s.mean_ms(r).map(|t| (r.robots as f64, t)))
+            .filter_map(|r| s.time_ms(r).map(|t| (r.robots as f64, stat(&t))))
             .collect();
         p.sort_by(|a, b| a.0.total_cmp(&b.0));
         p
     }
 
-    /// The growth exponent of a curve ([`growth_exponent`] of its points).
+    /// The points `(K, mean ms per update)` of a curve, by increasing `K`.
+    pub fn points(&self, s: Series) -> Vec<(f64, f64)> {
+        self.points_of(s, |t| t.mean)
+    }
+
+    /// The growth exponent of a curve: [`growth_exponent`] of its mean times.
     pub fn exponent(&self, s: Series) -> Option<f64> {
         growth_exponent(&self.points(s))
+    }
+
+    /// The growth exponent of a curve's median times, which a machine shared with other work
+    /// disturbs less than the mean.
+    pub fn median_exponent(&self, s: Series) -> Option<f64> {
+        growth_exponent(&self.points_of(s, |t| t.median))
     }
 
     /// The table of the study, then the growth exponents.
@@ -226,14 +242,18 @@ impl Study {
         }
         let _ = writeln!(
             t,
-            "\nGrowth exponents p of the mean time per update, time ~ K^p (least-squares slope \
-             of log time against log K):"
+            "\nGrowth exponents p, time per update ~ K^p (least-squares slope of log time \
+             against log K):"
         );
+        let show = |p: Option<f64>| p.map_or_else(|| "n/a".to_string(), |p| format!("{p:.2}"));
         for s in self.series() {
-            let p = self
-                .exponent(s)
-                .map_or_else(|| "n/a".to_string(), |p| format!("{p:.2}"));
-            let _ = writeln!(t, "  {:<38} p = {p}", s.label());
+            let _ = writeln!(
+                t,
+                "  {:<38} p = {} (mean), {} (median)",
+                s.label(),
+                show(self.exponent(s)),
+                show(self.median_exponent(s))
+            );
         }
         t
     }
@@ -341,7 +361,8 @@ mod tests {
     fn table_and_csv_have_one_line_per_run() {
         let s = study();
         let t = s.table();
-        assert!(t.contains("p = 3.00") && t.contains("p = 0.50") && t.contains("p = 1.50"));
+        assert!(t.contains("p = 3.00 (mean), 3.00 (median)"), "{t}");
+        assert!(t.contains("p = 0.50") && t.contains("p = 1.50"), "{t}");
         let mut out = Vec::new();
         s.write_csv(&mut out).unwrap();
         let text = String::from_utf8(out).unwrap();

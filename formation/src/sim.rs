@@ -568,7 +568,7 @@ where
         if NP != 3 + 2 * k.saturating_sub(1) {
             return Err(Error::WrongLength {
                 what: "scenario robots",
-                expected: (NP - 1) / 2,
+                expected: NP.saturating_sub(1) / 2,
                 found: k,
             });
         }

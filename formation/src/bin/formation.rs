@@ -168,11 +168,19 @@ fn main() -> ExitCode {
         if !cli.quiet {
             println!("{}", study.table());
             print_reports(&runs);
-            print_files(
-                &cli,
-                &files,
-                "scaling.csv, scaling figure, and per run of each size and mode in k<K>-<mode>/ \
-                 CSV histories, summary.json, figures",
+            let mut folders: Vec<String> = files
+                .iter()
+                .filter_map(|f| f.parent().filter(|d| *d != cli.out.as_path()))
+                .map(|d| d.display().to_string())
+                .collect();
+            folders.dedup();
+            println!(
+                "\nWrote {} files: {}, {} and the outputs of every run (CSV histories, \
+                 summary.json, figures) in {}",
+                files.len(),
+                cli.out.join("scaling.csv").display(),
+                cli.out.join("scaling.png").display(),
+                folders.join(", ")
             );
         }
         return ExitCode::SUCCESS;
