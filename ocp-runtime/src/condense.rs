@@ -54,6 +54,12 @@ pub(crate) struct Condenser<const NX: usize, const NU: usize, const NC: usize, c
     row_cols: Vec<Vec<usize>>,
     /// Scratch: one row's coefficients.
     coef: Vec<(u32, u32, f64)>,
+    /// QP variable of control `c` at stage `k`, at `k * NU + c`: the controls are ordered by
+    /// groups that the Hessian does not couple (one robot each, say), stage by stage within a
+    /// group, so the condensed Hessian is block diagonal.
+    col: Vec<usize>,
+    /// Sizes of the diagonal blocks of the condensed Hessian, in QP order.
+    blocks: Vec<usize>,
 }
 
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condenser<NX, NU, NC, NT> {
@@ -87,6 +93,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
             .flat_map(|a| (0..NU).map(move |b| (a, b)))
             .filter(|&(a, b)| Hp.get(a, b))
             .collect();
+        let (col, blocks) = Self::ordering(n, &Hp);
         let mut row_terms = Vec::with_capacity(NC);
         let mut row_cols = Vec::with_capacity(NC);
         for r in 0..NC {
@@ -120,9 +127,58 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
             H_nz,
             P_nz,
             coef: Vec::with_capacity(NX * NU),
+            col,
+            blocks,
             row_terms,
             row_cols,
         }
+    }
+
+    /// Groups of controls that the Hessian pattern `Hp` couples (connected components), and
+    /// the QP ordering that makes the condensed Hessian block diagonal over them.
+    fn ordering(n: usize, Hp: &Pattern) -> (Vec<usize>, Vec<usize>) {
+        let mut group: Vec<usize> = (0..NU).collect();
+        fn root(g: &mut [usize], mut a: usize) -> usize {
+            while g[a] != a {
+                g[a] = g[g[a]];
+                a = g[a];
+            }
+            a
+        }
+        for a in 0..NU {
+            for b in 0..NU {
+                if Hp.get(a, b) {
+                    let (ra, rb) = (root(&mut group, a), root(&mut group, b));
+                    group[ra.max(rb)] = ra.min(rb);
+                }
+            }
+        }
+        let roots: Vec<usize> = (0..NU).map(|a| root(&mut group, a)).collect();
+        let mut col = vec![0; n * NU];
+        let mut blocks = Vec::new();
+        let mut offset = 0;
+        for g in (0..NU).filter(|&a| roots[a] == a) {
+            let members: Vec<usize> = (0..NU).filter(|&a| roots[a] == g).collect();
+            for k in 0..n {
+                for (pos, &c) in members.iter().enumerate() {
+                    col[k * NU + c] = offset + k * members.len() + pos;
+                }
+            }
+            blocks.push(n * members.len());
+            offset += n * members.len();
+        }
+        (col, blocks)
+    }
+
+    /// The QP variable of control `c` at stage `k`.
+    #[inline]
+    pub fn col(&self, k: usize, c: usize) -> usize {
+        self.col[k * NU + c]
+    }
+
+    /// Sizes of the diagonal blocks of the condensed Hessian, in QP order.
+    pub fn blocks(&self) -> &[usize] {
+        &self.blocks
     }
 
     #[inline]
@@ -204,12 +260,12 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                         acc[c as usize] += w * G[gf as usize];
                     }
                     for &c in &self.row_cols[r] {
-                        qp.A[(row, j * NU + c)] = acc[c];
+                        qp.A[(row, self.col[j * NU + c])] = acc[c];
                     }
                 }
                 if k < n {
                     for &c in &layout.cu_cols[r] {
-                        qp.A[(row, k * NU + c)] = lin.Cu[k][(r, c)];
+                        qp.A[(row, self.col[k * NU + c])] = lin.Cu[k][(r, c)];
                     }
                 }
                 row += 1;
@@ -223,7 +279,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                     for i in 0..NX {
                         s += lin.Ct[(r, i)] * G[(i, c)];
                     }
-                    qp.A[(row, j * NU + c)] = s;
+                    qp.A[(row, self.col[j * NU + c])] = s;
                 }
             }
             row += 1;
@@ -233,8 +289,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
     fn put_block(&self, qp: &mut DenseQp, i: usize, j: usize, block: &SMatrix<f64, NU, NU>) {
         for &(a, b) in &self.H_nz {
             let v = block[(a, b)];
-            qp.H.col_as_slice_mut(j * NU + b)[i * NU + a] = v;
-            qp.H.col_as_slice_mut(i * NU + a)[j * NU + b] = v;
+            let (ia, jb) = (self.col[i * NU + a], self.col[j * NU + b]);
+            qp.H.col_as_slice_mut(jb)[ia] = v;
+            qp.H.col_as_slice_mut(ia)[jb] = v;
         }
     }
 
@@ -257,7 +314,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
             let gk: SVector<f64, NU> =
                 lin.r[k] + lin.S[k] * self.xi[k] + lin.B[k].tr_mul(&self.pi[k + 1]);
             for c in 0..NU {
-                qp.g[k * NU + c] = gk[c];
+                qp.g[self.col[k * NU + c]] = gk[c];
             }
             self.pi[k] = lin.Q[k] * self.xi[k] + lin.q[k] + lin.A[k].tr_mul(&self.pi[k + 1]);
         }
@@ -267,8 +324,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                     Some(r) => (lin.lo[k][r] - u[k][c], lin.hi[k][r] - u[k][c]),
                     None => (f64::NEG_INFINITY, f64::INFINITY),
                 };
-                qp.lb[k * NU + c] = lb;
-                qp.ub[k * NU + c] = ub;
+                qp.lb[self.col[k * NU + c]] = lb;
+                qp.ub[self.col[k * NU + c]] = ub;
             }
         }
         let mut row = 0;

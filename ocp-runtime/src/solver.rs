@@ -164,19 +164,30 @@ where
             QpBackend::Clarabel => Some(SparseBackend::new(n, &layout)),
             QpBackend::Dense => None,
         };
+        // The condensed Hessian is block diagonal over control groups the model does not
+        // couple; the QP factorises the blocks alone. The block sizes sum to N * NU by
+        // construction, so declaring them cannot fail.
+        let cond = Condenser::new(n, &patterns);
+        let mut dense = DenseQpSolver::new(nv, m, settings);
+        let mut elastic_solver = DenseQpSolver::new(nv + 1, 2 * m, settings);
+        let mut elastic_blocks = cond.blocks().to_vec();
+        elastic_blocks.push(1);
+        let declared = dense.set_diagonal_blocks(cond.blocks()).is_ok()
+            && elastic_solver.set_diagonal_blocks(&elastic_blocks).is_ok();
+        debug_assert!(declared);
         Self {
             invalid: options.validate().err(),
             options,
             pt: Point::new(n),
             trial: Point::new(n),
             lin: Linearization::new(n),
-            cond: Condenser::new(n, &patterns),
+            cond,
             qp: DenseQp::new(nv, m),
             sol: QpSolution::new(nv, m),
-            dense: DenseQpSolver::new(nv, m, settings),
+            dense,
             elastic: DenseQp::new(nv + 1, 2 * m),
             elastic_sol: QpSolution::new(nv + 1, 2 * m),
-            elastic_solver: DenseQpSolver::new(nv + 1, 2 * m, settings),
+            elastic_solver,
             sparse,
             dx: vec![SVector::zeros(); n + 1],
             du: vec![SVector::zeros(); n],
@@ -680,7 +691,7 @@ where
         let n = P::N;
         for k in 0..n {
             for c in 0..NU {
-                self.du[k][c] = self.sol.z[k * NU + c];
+                self.du[k][c] = self.sol.z[self.cond.col(k, c)];
             }
         }
         self.expand_states(dx0);
@@ -694,7 +705,7 @@ where
             if k < n {
                 for c in 0..NU {
                     if let Some(r) = self.layout.control_bound[c] {
-                        self.mu_qp[k][r] = self.sol.y_bounds[k * NU + c];
+                        self.mu_qp[k][r] = self.sol.y_bounds[self.cond.col(k, c)];
                     }
                 }
             }

@@ -131,3 +131,34 @@ fn three_robots_converge_from_both_guesses_with_both_backends() {
         }
     }
 }
+
+#[test]
+fn condensed_hessian_of_decoupled_robots_is_block_diagonal() {
+    let mut s = Central3::solver();
+    s.set_params(&REFS.concat()).unwrap();
+    s.set_initial_state(&STARTS.concat()).unwrap();
+    let (dense, _) = s.export_qp().unwrap();
+    // One block of 30 stages x 2 controls per robot.
+    let block = |i: usize| i / 60;
+    let mut inside = 0;
+    for i in 0..180 {
+        for j in 0..180 {
+            let h = dense.H[(i, j)];
+            if block(i) == block(j) {
+                inside += usize::from(h != 0.0);
+            } else {
+                assert_eq!(
+                    h,
+                    0.0,
+                    "H[({i}, {j})] couples robots {} and {}",
+                    block(i),
+                    block(j)
+                );
+            }
+        }
+    }
+    assert!(
+        inside > 3 * 60,
+        "the blocks are not empty: {inside} nonzeros"
+    );
+}

@@ -155,6 +155,8 @@ pub struct DenseQpSolver {
     /// Initial active set (equalities, then warm-start inequalities) before factorisation.
     init: Vec<ActiveConstraint>,
     chol_mem: MemBuffer,
+    /// Ends of the diagonal blocks of `H` (one block `0..n` by default).
+    block_ends: Vec<usize>,
     /// `A'` (`n x m`): the rows of `A` as contiguous columns (valid when `at_valid`).
     At: Mat<f64>,
     at_valid: bool,
@@ -264,6 +266,7 @@ impl DenseQpSolver {
             G: Mat::zeros(n, n),
             init: vec![DUMMY; n + m],
             chol_mem: MemBuffer::new(req),
+            block_ends: vec![n],
             At: Mat::zeros(n, m),
             at_valid: false,
             y: vec![0.0; n],
@@ -322,6 +325,27 @@ impl DenseQpSolver {
     /// Mutable access to the settings (used from the next solve on).
     pub fn settings_mut(&mut self) -> &mut DenseQpSettings {
         &mut self.settings
+    }
+
+    /// Declares `H` block diagonal with consecutive diagonal blocks of the given sizes (summing
+    /// to `n`), as the condensed Hessian of decoupled subsystems is; the factorisation then
+    /// factors each block alone. Every entry of `H` outside the blocks must be zero. Allocates.
+    pub fn set_diagonal_blocks(&mut self, sizes: &[usize]) -> Result<(), QpError> {
+        let total: usize = sizes.iter().sum();
+        if total != self.n || sizes.contains(&0) {
+            return Err(QpError::DimensionMismatch {
+                what: "diagonal blocks",
+                expected: self.n,
+                found: total,
+            });
+        }
+        self.block_ends.clear();
+        let mut end = 0;
+        for &b in sizes {
+            end += b;
+            self.block_ends.push(end);
+        }
+        Ok(())
     }
 
     /// The active set of the last successful solve (equalities first); empty after a failure.
@@ -456,14 +480,22 @@ impl DenseQpSolver {
             dst[..j].fill(0.0);
             dst[j..].copy_from_slice(src);
         }
-        let ok = cholesky_in_place(
-            self.L.as_mut(),
-            LltRegularization::default(),
-            Par::Seq,
-            MemStack::new(&mut self.chol_mem),
-            chol_params(),
-        )
-        .is_ok();
+        // Each diagonal block alone: the blocks between them are zero, and so are those of L.
+        let mut ok = true;
+        let mut start = 0;
+        for &end in &self.block_ends {
+            ok &= cholesky_in_place(
+                self.L
+                    .as_mut()
+                    .submatrix_mut(start, start, end - start, end - start),
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut self.chol_mem),
+                chol_params(),
+            )
+            .is_ok();
+            start = end;
+        }
         // A NaN or inf in the lower triangle of H reaches the diagonal of L, so H is only scanned
         // when the factorisation looks bad.
         if !ok || !(0..n).all(|i| self.L[(i, i)].is_finite() && self.L[(i, i)] > 0.0) {

@@ -1033,3 +1033,60 @@ fn overflow_is_an_error_not_nan() {
         ),
     }
 }
+
+#[test]
+fn declared_diagonal_blocks_give_the_same_solution() {
+    let mut rng = StdRng::seed_from_u64(41);
+    let (sizes, m) = ([4usize, 5, 3], 14);
+    let n: usize = sizes.iter().sum();
+    for trial in 0..20 {
+        let mut qp = DenseQp::new(n, m);
+        let mut start = 0;
+        for &b in &sizes {
+            // An SPD block M M' + I.
+            let M = Mat::<f64>::from_fn(b, b, |_, _| rng.gen_range(-1.0..1.0));
+            for i in 0..b {
+                for j in 0..b {
+                    let v: f64 = (0..b).map(|l| M[(i, l)] * M[(j, l)]).sum();
+                    qp.H[(start + i, start + j)] = v + if i == j { 1.0 } else { 0.0 };
+                }
+            }
+            start += b;
+        }
+        for i in 0..n {
+            qp.g[i] = rng.gen_range(-3.0..3.0);
+            qp.lb[i] = -1.0;
+            qp.ub[i] = 1.0;
+        }
+        for r in 0..m {
+            for j in 0..n {
+                qp.A[(r, j)] = rng.gen_range(-1.0..1.0);
+            }
+            qp.lbA[r] = -0.5;
+            qp.ubA[r] = 0.7;
+        }
+        let plain = dense_solve(&qp).unwrap();
+        let mut blocked = DenseQpSolver::new(n, m, DenseQpSettings::default());
+        blocked.set_diagonal_blocks(&sizes).unwrap();
+        let mut sol = QpSolution::new(n, m);
+        blocked.solve(&qp, &mut sol).unwrap();
+        assert_vec_close(&format!("trial {trial} z"), &sol.z, &plain.z, 1e-10);
+        assert_vec_close(
+            &format!("trial {trial} y_bounds"),
+            &sol.y_bounds,
+            &plain.y_bounds,
+            1e-10,
+        );
+        assert_vec_close(
+            &format!("trial {trial} y_constraints"),
+            &sol.y_constraints,
+            &plain.y_constraints,
+            1e-10,
+        );
+    }
+    let mut s = DenseQpSolver::new(n, m, DenseQpSettings::default());
+    assert!(matches!(
+        s.set_diagonal_blocks(&[4, 4]),
+        Err(QpError::DimensionMismatch { .. })
+    ));
+}
