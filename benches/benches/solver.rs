@@ -52,6 +52,7 @@ fn solver(c: &mut Criterion) {
     let (dense, sparse) = s.export_qp().unwrap();
     let (n, m) = (dense.H.nrows(), dense.A.nrows());
     let mut native = DenseQpSolver::new(n, m, DenseQpSettings::default());
+    native.set_diagonal_blocks(s.qp_blocks()).unwrap();
     let mut sol = QpSolution::new(n, m);
     g.bench_function("qp_native_dense", |b| {
         b.iter(|| black_box(native.solve(&dense, &mut sol).unwrap()))

@@ -224,12 +224,17 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
             for i in (j..n).rev() {
                 if i > j {
                     let G_ij = self.G[Self::gi(i, j)].as_slice();
-                    Hij.fill(0.0);
+                    for &(a, b) in &self.H_nz {
+                        Hij[(a, b)] = 0.0;
+                    }
                     self.BtP
                         .add(Hij.as_mut_slice(), lin.B[i].as_slice(), P.as_slice());
                     self.SG.add(Hij.as_mut_slice(), lin.S[i].as_slice(), G_ij);
                     self.put_block(qp, i, j, &Hij);
-                    P2.fill(0.0);
+                    let p2 = P2.as_mut_slice();
+                    for &f in &self.P_nz {
+                        p2[f] = 0.0;
+                    }
                     self.QG.add(P2.as_mut_slice(), lin.Q[i].as_slice(), G_ij);
                     self.AtP
                         .add(P2.as_mut_slice(), lin.A[i].as_slice(), P.as_slice());

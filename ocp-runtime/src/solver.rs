@@ -934,6 +934,13 @@ where
         Ok((self.qp.clone(), sparse.qp().clone()))
     }
 
+    /// Sizes of the diagonal blocks of the condensed Hessian in the variable order of
+    /// [`export_qp`](Self::export_qp): one block per group of controls that the model does not
+    /// couple (one per robot for independent robots).
+    pub fn qp_blocks(&self) -> &[usize] {
+        self.cond.blocks()
+    }
+
     /// First half of a real-time iteration: linearises and condenses at the current guess,
     /// before the next state is known. Errors are reported by `rti_feedback`.
     pub fn rti_prepare(&mut self) {
