@@ -227,6 +227,37 @@ fn chol_params() -> Spec<LltParams, f64> {
 }
 
 #[inline]
+/// `X <- L^{-1} X` for a block-diagonal lower-triangular `L` (diagonal blocks ending at
+/// `ends`): each block alone, since the blocks between them are zero.
+fn solve_l_blocks(L: faer::MatRef<'_, f64>, ends: &[usize], mut X: faer::MatMut<'_, f64>) {
+    let mut start = 0;
+    for &end in ends {
+        let b = end - start;
+        let k = X.ncols();
+        solve_lower_triangular_in_place(
+            L.submatrix(start, start, b, b),
+            X.as_mut().submatrix_mut(start, 0, b, k),
+            Par::Seq,
+        );
+        start = end;
+    }
+}
+
+/// `X <- L^{-T} X`, block by block as [`solve_l_blocks`].
+fn solve_lt_blocks(L: faer::MatRef<'_, f64>, ends: &[usize], mut X: faer::MatMut<'_, f64>) {
+    let mut start = 0;
+    for &end in ends {
+        let b = end - start;
+        let k = X.ncols();
+        solve_upper_triangular_in_place(
+            L.submatrix(start, start, b, b).transpose(),
+            X.as_mut().submatrix_mut(start, 0, b, k),
+            Par::Seq,
+        );
+        start = end;
+    }
+}
+
 fn col(v: &[f64]) -> ColRef<'_, f64> {
     ColRef::from_slice(v)
 }
@@ -507,10 +538,10 @@ impl DenseQpSolver {
             return Err(QpError::NotConvex);
         }
         self.gt.copy_from_slice(&qp.g);
-        solve_lower_triangular_in_place(
+        solve_l_blocks(
             self.L.as_ref(),
+            &self.block_ends,
             col_mut(&mut self.gt).as_mat_mut(),
-            Par::Seq,
         );
         Ok(())
     }
@@ -745,10 +776,10 @@ impl DenseQpSolver {
                 }
             }
         }
-        solve_lower_triangular_in_place(
+        solve_l_blocks(
             self.L.as_ref(),
+            &self.block_ends,
             self.Q.as_mut().subcols_mut(0, k),
-            Par::Seq,
         );
         // first pass: Y'Y = C C', Q1 = Y C^{-T}, R = C'
         self.gram(k);
@@ -930,12 +961,20 @@ impl DenseQpSolver {
             for (w, &l) in self.w[i + 1..].iter_mut().zip(lc) {
                 *w = -l * wi;
             }
-            if i + 1 < n {
+            // ... and below the end of i's diagonal block.
+            let end = self
+                .block_ends
+                .iter()
+                .copied()
+                .find(|&e| e > i)
+                .unwrap_or(n);
+            self.w[end..].fill(0.0);
+            if i + 1 < end {
                 solve_lower_triangular_in_place(
                     self.L
                         .as_ref()
-                        .submatrix(i + 1, i + 1, n - i - 1, n - i - 1),
-                    col_mut(&mut self.w[i + 1..]).as_mat_mut(),
+                        .submatrix(i + 1, i + 1, end - i - 1, end - i - 1),
+                    col_mut(&mut self.w[i + 1..end]).as_mat_mut(),
                     Par::Seq,
                 );
             }
@@ -945,10 +984,10 @@ impl DenseQpSolver {
             for (w, &a) in self.w.iter_mut().zip(self.At.col_as_slice(r)) {
                 *w = sigma * a;
             }
-            solve_lower_triangular_in_place(
+            solve_l_blocks(
                 self.L.as_ref(),
+                &self.block_ends,
                 col_mut(&mut self.w).as_mat_mut(),
-                Par::Seq,
             );
         }
     }
@@ -1065,10 +1104,10 @@ impl DenseQpSolver {
     fn update_x(&mut self) {
         if !self.x_fresh {
             self.x.copy_from_slice(&self.y);
-            solve_upper_triangular_in_place(
-                self.L.as_ref().transpose(),
+            solve_lt_blocks(
+                self.L.as_ref(),
+                &self.block_ends,
                 col_mut(&mut self.x).as_mat_mut(),
-                Par::Seq,
             );
             self.x_fresh = true;
         }
