@@ -6,12 +6,21 @@ use crate::error::Error;
 use crate::options::{QpBackend, SqpOptions};
 use crate::pattern::Pattern;
 use crate::problem::Problem;
-use crate::qp::{DenseQp, DenseQpSettings, DenseQpSolver, QpError, QpSolution, SparseQp};
+use crate::qp::{
+    ActiveConstraint, DenseQp, DenseQpSettings, DenseQpSolver, QpError, QpSolution, SparseQp,
+};
 use crate::sparse::SparseBackend;
 use crate::stage::{Layout, Linearization, Point};
 use core::marker::PhantomData;
 use nalgebra::{SMatrix, SVector};
 use std::time::{Duration, Instant};
+
+/// A general row of the condensed QP.
+#[derive(Clone, Copy, Debug)]
+enum RowRef {
+    Path(usize),
+    Terminal,
+}
 
 /// Penalty on the slack of the elastic QP.
 const ELASTIC_PENALTY: f64 = 1e4;
@@ -116,6 +125,14 @@ pub struct Solver<
     penalty: f64,
     /// Whether the last QP was the elastic one.
     elastic_step: bool,
+    /// Stage and control of each QP variable.
+    var_of: Vec<(usize, usize)>,
+    /// Stage and row of each general QP row.
+    row_of: Vec<(usize, RowRef)>,
+    /// General QP row of path row `r` at stage `k`, at `k * NC + r` (`usize::MAX`: none).
+    row_at: Vec<usize>,
+    /// Scratch for the shifted active set.
+    warm: Vec<ActiveConstraint>,
     /// Infeasibility before the last elastic step, to detect that they stall.
     elastic_theta: Option<f64>,
     _problem: PhantomData<P>,
@@ -172,6 +189,21 @@ where
         let mut elastic_solver = DenseQpSolver::new(nv + 1, 2 * m, settings);
         let mut elastic_blocks = cond.blocks().to_vec();
         elastic_blocks.push(1);
+        let mut var_of = vec![(0, 0); nv];
+        for k in 0..n {
+            for c in 0..NU {
+                var_of[cond.col(k, c)] = (k, c);
+            }
+        }
+        let mut row_of = Vec::with_capacity(m);
+        let mut row_at = vec![usize::MAX; (n + 1) * NC];
+        for k in 0..=n {
+            for &r in &layout.rows[k] {
+                row_at[k * NC + r] = row_of.len();
+                row_of.push((k, RowRef::Path(r)));
+            }
+        }
+        row_of.extend(layout.terminal_rows.iter().map(|_| (n, RowRef::Terminal)));
         let declared = dense.set_diagonal_blocks(cond.blocks()).is_ok()
             && elastic_solver.set_diagonal_blocks(&elastic_blocks).is_ok();
         debug_assert!(declared);
@@ -205,6 +237,10 @@ where
             prepare_error: None,
             penalty: 1.0,
             elastic_step: false,
+            var_of,
+            row_of,
+            row_at,
+            warm: Vec::with_capacity(nv),
             elastic_theta: None,
             layout,
             _problem: PhantomData,
@@ -418,7 +454,43 @@ where
         self.pt.u.copy_within(1..n, 0);
         self.pt.mu.copy_within(1..=n, 0);
         // The state rows do not hold at stage 0.
+        for r in 0..NC {
+            if !P::CONSTRAINT_KINDS[r].holds_at(0, n) {
+                self.pt.mu[0][r] = 0.0;
+            }
+        }
+        self.shift_active_set();
         self.prepared = false;
+    }
+
+    /// Moves the QP's warm-start active set one stage on, like the guess: a bound or row of
+    /// stage `k` becomes the same bound or row of stage `k - 1`; those of stage 0, and rows that
+    /// do not exist one stage earlier, are dropped; terminal rows stay.
+    fn shift_active_set(&mut self) {
+        let nv = P::N * NU;
+        self.warm.clear();
+        for c in self.dense.warm_start() {
+            let moved = if c.index < nv {
+                let (k, u) = self.var_of[c.index];
+                (k > 0).then(|| self.cond.col(k - 1, u))
+            } else {
+                match self.row_of[c.index - nv] {
+                    (k, RowRef::Path(r)) if k > 0 => {
+                        let to = self.row_at[(k - 1) * NC + r];
+                        (to != usize::MAX).then_some(nv + to)
+                    }
+                    (_, RowRef::Terminal) => Some(c.index),
+                    _ => None,
+                }
+            };
+            if let Some(index) = moved {
+                self.warm.push(ActiveConstraint {
+                    index,
+                    side: c.side,
+                });
+            }
+        }
+        self.dense.set_warm_start(&self.warm);
     }
 
     /// Evaluates the model and its derivatives at the current point.
