@@ -477,7 +477,7 @@ where
                 match self.row_of[c.index - nv] {
                     (k, RowRef::Path(r)) if k > 0 => {
                         let to = self.row_at[(k - 1) * NC + r];
-                        (to != usize::MAX).then_some(nv + to)
+                        (to != usize::MAX).then(|| nv + to)
                     }
                     (_, RowRef::Terminal) => Some(c.index),
                     _ => None,
