@@ -227,33 +227,25 @@ fn chol_params() -> Spec<LltParams, f64> {
 }
 
 #[inline]
-/// `X <- L^{-1} X` for a block-diagonal lower-triangular `L` (diagonal blocks ending at
-/// `ends`): each block alone, since the blocks between them are zero.
-fn solve_l_blocks(L: faer::MatRef<'_, f64>, ends: &[usize], mut X: faer::MatMut<'_, f64>) {
+/// `X <- L^{-1} X`, or `X <- L^{-T} X` when `transposed`, for a block-diagonal
+/// lower-triangular `L` (diagonal blocks ending at `ends`): each block alone, since the blocks
+/// between them are zero.
+fn solve_blocks(
+    L: faer::MatRef<'_, f64>,
+    ends: &[usize],
+    mut X: faer::MatMut<'_, f64>,
+    transposed: bool,
+) {
     let mut start = 0;
     for &end in ends {
-        let b = end - start;
-        let k = X.ncols();
-        solve_lower_triangular_in_place(
-            L.submatrix(start, start, b, b),
-            X.as_mut().submatrix_mut(start, 0, b, k),
-            Par::Seq,
-        );
-        start = end;
-    }
-}
-
-/// `X <- L^{-T} X`, block by block as [`solve_l_blocks`].
-fn solve_lt_blocks(L: faer::MatRef<'_, f64>, ends: &[usize], mut X: faer::MatMut<'_, f64>) {
-    let mut start = 0;
-    for &end in ends {
-        let b = end - start;
-        let k = X.ncols();
-        solve_upper_triangular_in_place(
-            L.submatrix(start, start, b, b).transpose(),
-            X.as_mut().submatrix_mut(start, 0, b, k),
-            Par::Seq,
-        );
+        let (b, k) = (end - start, X.ncols());
+        let Lb = L.submatrix(start, start, b, b);
+        let Xb = X.as_mut().submatrix_mut(start, 0, b, k);
+        if transposed {
+            solve_upper_triangular_in_place(Lb.transpose(), Xb, Par::Seq);
+        } else {
+            solve_lower_triangular_in_place(Lb, Xb, Par::Seq);
+        }
         start = end;
     }
 }
@@ -538,10 +530,11 @@ impl DenseQpSolver {
             return Err(QpError::NotConvex);
         }
         self.gt.copy_from_slice(&qp.g);
-        solve_l_blocks(
+        solve_blocks(
             self.L.as_ref(),
             &self.block_ends,
             col_mut(&mut self.gt).as_mat_mut(),
+            false,
         );
         Ok(())
     }
@@ -776,10 +769,11 @@ impl DenseQpSolver {
                 }
             }
         }
-        solve_l_blocks(
+        solve_blocks(
             self.L.as_ref(),
             &self.block_ends,
             self.Q.as_mut().subcols_mut(0, k),
+            false,
         );
         // first pass: Y'Y = C C', Q1 = Y C^{-T}, R = C'
         self.gram(k);
@@ -984,10 +978,11 @@ impl DenseQpSolver {
             for (w, &a) in self.w.iter_mut().zip(self.At.col_as_slice(r)) {
                 *w = sigma * a;
             }
-            solve_l_blocks(
+            solve_blocks(
                 self.L.as_ref(),
                 &self.block_ends,
                 col_mut(&mut self.w).as_mat_mut(),
+                false,
             );
         }
     }
@@ -1104,10 +1099,11 @@ impl DenseQpSolver {
     fn update_x(&mut self) {
         if !self.x_fresh {
             self.x.copy_from_slice(&self.y);
-            solve_lt_blocks(
+            solve_blocks(
                 self.L.as_ref(),
                 &self.block_ends,
                 col_mut(&mut self.x).as_mat_mut(),
+                true,
             );
             self.x_fresh = true;
         }
