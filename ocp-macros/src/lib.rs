@@ -1,6 +1,42 @@
 //! The `ocp!` macro: a nonlinear optimal control problem written symbolically, compiled to
-//! straight-line Rust with exact derivatives. Use it through `ocp-runtime`, which re-exports it
-//! and documents the language.
+//! straight-line Rust with exact derivatives. Use it through `ocp-runtime`, which re-exports it,
+//! documents the language and provides the solver the generated code plugs into.
+//!
+//! ```
+//! use ocp_runtime::ocp;
+//!
+//! ocp! {
+//!     /// A pendulum on a cart, swung by the cart's force.
+//!     pub problem Pendulum {
+//!         states [phi, w];
+//!         controls [f];
+//!         horizon 20;
+//!         dt 0.05;
+//!         integrator rk4(steps = 2);
+//!         dynamics {
+//!             dot(phi) = w;
+//!             dot(w) = -9.81 * sin(phi) + f * phi.cos();
+//!         }
+//!         minimize {
+//!             stage += sq(phi) + 0.1 * sq(w) + 0.01 * sq(f);
+//!         }
+//!         subject_to {
+//!             f in -2.0..=2.0;
+//!         }
+//!     }
+//! }
+//!
+//! // The exact Jacobian of one integrator step, generated at compile time, against a central
+//! // difference of the step itself.
+//! let (x, u) = ([0.3, -0.2], [0.5]);
+//! let (a, _b) = Pendulum::discrete_dynamics_jacobian(&x, &u, &[]);
+//! let h = 1e-6;
+//! let plus = Pendulum::discrete_dynamics(&[x[0] + h, x[1]], &u, &[]);
+//! let minus = Pendulum::discrete_dynamics(&[x[0] - h, x[1]], &u, &[]);
+//! for i in 0..2 {
+//!     assert!((a[i][0] - (plus[i] - minus[i]) / (2.0 * h)).abs() < 1e-8);
+//! }
+//! ```
 
 mod ast;
 mod ctxt;
