@@ -23,7 +23,7 @@ type X = SVector<f64, NX>;
 type U = SVector<f64, NU>;
 type Pv = SVector<f64, NP>;
 
-/// The scenario's straight-line initial guess (SCENARIO.md) with small nonzero controls, so
+/// The scenario's straight-line initial guess (docs/scenario.md) with small nonzero controls, so
 /// that every stage is a different point.
 fn horizon() -> (Vec<X>, Vec<U>, Pv) {
     let x0 = [1.0, 1.0, 0.0, 1.0, 2.0, 0.0, 1.0, 3.0, 0.0];

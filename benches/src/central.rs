@@ -4,7 +4,7 @@ pub use formation::problems::{Centralized3, Centralized3Solver};
 use formation::scenario::{REFS, STARTS};
 use ocp_runtime::SqpOptions;
 
-/// A solver at the first update: initial poses, references, SCENARIO.md's straight-line state
+/// A solver at the first update: initial poses, references, docs/scenario.md's straight-line state
 /// guess.
 pub fn first_update(options: SqpOptions) -> Centralized3Solver {
     let (x0, xr) = (STARTS.concat(), REFS.concat());

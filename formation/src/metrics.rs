@@ -1,5 +1,5 @@
 //! The performance figures of Table I and the constraint margins, from a closed-loop history
-//! (SCENARIO.md "Plant and metrics"), and the JSON summary.
+//! (docs/scenario.md "Plant and metrics"), and the JSON summary.
 
 use crate::scenario::{
     self, ARC_SAMPLES, DT, K, OBSTACLES, OMEGA_BOUNDS, PaperTable, RC, Scenario, V_BOUNDS,
@@ -263,7 +263,7 @@ pub struct Summary {
     pub distributed: Option<Metrics>,
     /// `"sqp"` or `"rti"`.
     pub mode: String,
-    /// The first update's state guess: `"line"` (SCENARIO.md) or `"heading"`.
+    /// The first update's state guess: `"line"` (docs/scenario.md) or `"heading"`.
     pub guess: String,
 }
 

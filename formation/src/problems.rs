@@ -12,7 +12,7 @@ use ocp_runtime::ocp;
 ocp! {
     /// The centralized problem (paper, eq. 4-11): the augmented model of three unicycles, their
     /// reference poses as params, all pairwise distance constraints, both ellipses, map and input
-    /// bounds. Explicit RK4, one step per interval (SCENARIO.md).
+    /// bounds. Explicit RK4, one step per interval (docs/scenario.md).
     pub problem Centralized3 {
         const K = 3;
         const RC = 0.25;

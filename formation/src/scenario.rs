@@ -1,7 +1,7 @@
 //! Every number of the paper's experiment, each with where it comes from, and the scenario
 //! family of the scaling study ([`Scenario::family`]), which extends it to more robots.
 //!
-//! "SCENARIO.md" is the experiment's pinned-down specification (shared with the paper's text);
+//! `docs/scenario.md` is the experiment's pinned-down specification;
 //! "paper" is Mehrez, Mann, Gosine, *Formation Stabilization of Nonholonomic Robots Using
 //! Nonlinear Model Predictive Control*. The `ocp!` declarations in [`crate::problems`] repeat
 //! these numbers as literals (the macro folds them at compile time); a unit test checks that both
@@ -16,14 +16,14 @@ pub const DT: f64 = 0.3;
 /// Prediction horizon in steps (paper, Sec. IV: N = 30, so T = 9 s).
 pub const N: usize = 30;
 
-/// Closed-loop updates (paper, Sec. IV: 60 s of simulation; SCENARIO.md: 200 updates of `DT`).
+/// Closed-loop updates (paper, Sec. IV: 60 s of simulation; docs/scenario.md: 200 updates of `DT`).
 pub const UPDATES: usize = 200;
 
-/// Initial poses `(x, y, theta)` of robots 1..3 (paper, Sec. IV; SCENARIO.md "Scenario").
+/// Initial poses `(x, y, theta)` of robots 1..3 (paper, Sec. IV; docs/scenario.md "Scenario").
 pub const STARTS: [[f64; 3]; K] = [[1.0, 1.0, 0.0], [1.0, 2.0, 0.0], [1.0, 3.0, 0.0]];
 
 /// Reference poses `x_ir` of robots 1..3; the reference controls are zero (paper, Sec. IV and
-/// eq. 3; SCENARIO.md "Scenario").
+/// eq. 3; docs/scenario.md "Scenario").
 pub const REFS: [[f64; 3]; K] = [[6.5, 4.0, 0.0], [6.0, 6.0, 0.0], [6.0, 2.0, 0.0]];
 
 /// Linear speed bounds `v_min, v_max` in m/s (paper, eq. 9 and Sec. IV).
@@ -60,7 +60,7 @@ impl Ellipse {
 }
 
 /// The two obstacles: centres (3, 1.5) and (3.5, 6.5), a = 1.5, b = 0.5, applied to the robot
-/// centres without inflation by `R_c` (paper, eq. 11 and Sec. IV; SCENARIO.md "Scenario").
+/// centres without inflation by `R_c` (paper, eq. 11 and Sec. IV; docs/scenario.md "Scenario").
 pub const OBSTACLES: [Ellipse; 2] = [
     Ellipse {
         x: 3.0,
@@ -91,7 +91,7 @@ pub const KKT_TOL: f64 = 1e-6;
 /// Iteration limit of the full SQP (paper, Sec. IV: ACADO's default 1000).
 pub const MAX_ITER: usize = 1000;
 
-/// Stage cost `e' Q e + u' R u` of one robot, no `dt` factor (SCENARIO.md "Optimal control
+/// Stage cost `e' Q e + u' R u` of one robot, no `dt` factor (docs/scenario.md "Optimal control
 /// problem"; paper, eq. 6).
 pub fn stage_cost(x: &[f64; 3], xr: &[f64; 3], u: &[f64; 2]) -> f64 {
     (0..3).map(|c| Q[c] * (x[c] - xr[c]).powi(2)).sum::<f64>()
@@ -114,7 +114,7 @@ pub struct PaperTable {
     pub time_per_update: f64,
 }
 
-/// The paper's Table I, centralized NMPC (SCENARIO.md "The paper's Table I").
+/// The paper's Table I, centralized NMPC (docs/scenario.md "The paper's Table I").
 pub const PAPER_CENTRALIZED: PaperTable = PaperTable {
     final_error: [
         [0.031, -0.148, 0.022],
@@ -125,7 +125,7 @@ pub const PAPER_CENTRALIZED: PaperTable = PaperTable {
     time_per_update: 0.0625,
 };
 
-/// The paper's Table I, distributed NMPC (SCENARIO.md "The paper's Table I").
+/// The paper's Table I, distributed NMPC (docs/scenario.md "The paper's Table I").
 pub const PAPER_DISTRIBUTED: PaperTable = PaperTable {
     final_error: [
         [-0.18, -0.103, 0.403],

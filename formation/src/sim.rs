@@ -2,7 +2,7 @@
 //! and the recorded history.
 //!
 //! Each update measures the poses, computes every robot's control, and applies it for one `DT`
-//! on the exact plant (SCENARIO.md "Closed loop", "Plant and metrics"). A failed solve never
+//! on the exact plant (docs/scenario.md "Closed loop", "Plant and metrics"). A failed solve never
 //! stops the run: the controller applies its previous plan shifted by one stage and the failure
 //! is counted.
 //!
@@ -234,7 +234,7 @@ impl History {
     }
 }
 
-/// The straight-line state guess `x_k = x_0 + (k/N)(x_r - x_0)` (SCENARIO.md "Initial guess").
+/// The straight-line state guess `x_k = x_0 + (k/N)(x_r - x_0)` (docs/scenario.md "Initial guess").
 pub fn straight_line<const NX: usize>(x0: &[f64; NX], xr: &[f64; NX], k: usize) -> [f64; NX] {
     let s = k as f64 / N as f64;
     core::array::from_fn(|c| x0[c] + s * (xr[c] - x0[c]))
@@ -243,7 +243,7 @@ pub fn straight_line<const NX: usize>(x0: &[f64; NX], xr: &[f64; NX], k: usize) 
 /// The state guess of the first update, for one robot.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum Guess {
-    /// SCENARIO.md's choice: the straight line `x_k = x_0 + (k/N)(x_r - x_0)` in all three
+    /// docs/scenario.md's choice: the straight line `x_k = x_0 + (k/N)(x_r - x_0)` in all three
     /// states (so the heading guess stays 0 here), controls zero.
     #[default]
     Line,
@@ -527,7 +527,7 @@ where
 }
 
 /// Robot `j`'s position at `k DT` as every robot predicts it: the exact plant from `j`'s
-/// shared pose with its last applied control held constant (SCENARIO.md "Distributed NMPC").
+/// shared pose with its last applied control held constant (docs/scenario.md "Distributed NMPC").
 ///
 /// ```
 /// use formation::sim::predict;
@@ -711,7 +711,7 @@ pub struct SimOptions {
 }
 
 impl Default for SimOptions {
-    /// The paper's run of the centralized controller: full SQP, 200 updates, SCENARIO.md's
+    /// The paper's run of the centralized controller: full SQP, 200 updates, docs/scenario.md's
     /// straight-line guess.
     fn default() -> Self {
         Self {

@@ -238,7 +238,7 @@ ocp! {
 }
 
 ocp! {
-    /// The paper's centralized problem (SCENARIO.md): three unicycles with the weights
+    /// The paper's centralized problem (docs/scenario.md): three unicycles with the weights
     /// Q = P = diag(0.5, 2, 0.5) and R = diag(20, 60), terminal cost 1/2 e' P e, input and map
     /// bounds, every pair kept 2 Rc apart and both ellipses avoided by every robot.
     pub problem Centralized3 {

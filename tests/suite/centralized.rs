@@ -1,4 +1,4 @@
-//! `Centralized3`: the paper's centralized problem with three robots (SCENARIO.md). Its values
+//! `Centralized3`: the paper's centralized problem with three robots (docs/scenario.md). Its values
 //! against the scenario written by hand and against three `Unicycle`s side by side, its
 //! derivatives against finite differences, and its sparsity: the robots' dynamics do not couple.
 
@@ -246,7 +246,7 @@ fn the_constraint_jacobian_touches_only_the_robots_involved() {
 
 #[test]
 fn it_is_three_unicycles_side_by_side() {
-    // The DESIGN.md `Unicycle` has the same model and weights (its terminal weights are half of
+    // The reference `Unicycle` has the same model and weights (its terminal weights are half of
     // P), so the centralized values are the three robots' values.
     let mut rng = oracle::rng(810);
     for k in 0..oracle::POINTS {
@@ -306,7 +306,7 @@ fn it_is_three_unicycles_side_by_side() {
 
 #[test]
 fn the_scenario_start_is_feasible() {
-    // SCENARIO.md: initial poses (1, 1, 0), (1, 2, 0), (1, 3, 0); references as params.
+    // docs/scenario.md: initial poses (1, 1, 0), (1, 2, 0), (1, 3, 0); references as params.
     let x = SVector::from([1.0, 1.0, 0.0, 1.0, 2.0, 0.0, 1.0, 3.0, 0.0]);
     let u = SVector::<f64, 6>::zeros();
     let p = SVector::from([6.5, 4.0, 0.0, 6.0, 6.0, 0.0, 6.0, 2.0, 0.0]);

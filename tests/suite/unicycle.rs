@@ -1,4 +1,4 @@
-//! The DESIGN.md example, `Unicycle`: one robot, params as the reference pose.
+//! The reference example of the language, `Unicycle`: one robot, params as the reference pose.
 
 use crate::oracle::{Hand, Method, Point};
 use ocp_runtime::{ConstraintKind, Problem, SimpleBound};

@@ -47,7 +47,7 @@ struct Cli {
     /// Closed-loop updates of 0.3 s (the paper: 200, i.e. 60 s).
     #[arg(long, default_value_t = UPDATES)]
     updates: usize,
-    /// State guess of the first update: SCENARIO.md's straight line (`line`), or the same
+    /// State guess of the first update: docs/scenario.md's straight line (`line`), or the same
     /// with each robot's heading along its line (`heading`, our extension).
     #[arg(long, value_enum, default_value_t = Guess::Line)]
     guess: Guess,
