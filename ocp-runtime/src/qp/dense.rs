@@ -250,6 +250,19 @@ fn solve_blocks(
     }
 }
 
+/// One Gram-Schmidt pass: `coef = Q1' v`, `v <- v - Q1 coef`.
+fn project_out(Q1: faer::MatRef<'_, f64>, v: &mut [f64], coef: &mut [f64]) {
+    matmul(
+        col_mut(coef),
+        Accum::Replace,
+        Q1.transpose(),
+        col(v),
+        1.0,
+        Par::Seq,
+    );
+    matmul(col_mut(v), Accum::Add, Q1, col(coef), -1.0, Par::Seq);
+}
+
 fn col(v: &[f64]) -> ColRef<'_, f64> {
     ColRef::from_slice(v)
 }
@@ -996,40 +1009,12 @@ impl DenseQpSolver {
             return (wn2, wn2);
         }
         let Q1 = self.Q.as_ref().subcols(0, q);
-        matmul(
-            col_mut(&mut self.d[..q]),
-            Accum::Replace,
-            Q1.transpose(),
-            col(&self.w),
-            1.0,
-            Par::Seq,
-        );
-        matmul(
-            col_mut(&mut self.uv),
-            Accum::Add,
-            Q1,
-            col(&self.d[..q]),
-            -1.0,
-            Par::Seq,
-        );
+        // uv == w here, so this is d = Q1'w, uv = w - Q1 d.
+        project_out(Q1, &mut self.uv, &mut self.d[..q]);
         let mut nu2 = dot(&self.uv, &self.uv);
         if nu2 < REORTH * wn2 {
-            matmul(
-                col_mut(&mut self.tmp[..q]),
-                Accum::Replace,
-                Q1.transpose(),
-                col(&self.uv),
-                1.0,
-                Par::Seq,
-            );
-            matmul(
-                col_mut(&mut self.uv),
-                Accum::Add,
-                Q1,
-                col(&self.tmp[..q]),
-                -1.0,
-                Par::Seq,
-            );
+            // Second Gram-Schmidt pass against cancellation.
+            project_out(Q1, &mut self.uv, &mut self.tmp[..q]);
             for j in 0..q {
                 self.d[j] += self.tmp[j];
             }
