@@ -1,5 +1,6 @@
 //! The solver on the paper's centralized 3-robot problem (N = 30) at its first update: one
-//! real-time iteration, one full SQP solve, and the QP alone with each backend.
+//! real-time iteration (from the straight-line guess, and at the solution), one full SQP
+//! solve, and the QP alone with each backend.
 
 #![allow(missing_docs)] // criterion's macros generate undocumented items
 
@@ -24,6 +25,19 @@ fn solver(c: &mut Criterion) {
                 })
             },
             |mut s| black_box(s.solve().unwrap()),
+            BatchSize::SmallInput,
+        )
+    });
+    // One real-time iteration from the straight-line guess: the first update in RTI mode, whose
+    // linearisation is inconsistent (two robots coincide), so it takes the elastic QP.
+    g.bench_function("rti_first_update", |b| {
+        b.iter_batched(
+            || first_update(SqpOptions::default()),
+            |mut s| {
+                let x0 = s.state(0).to_vec();
+                s.rti_prepare();
+                black_box(s.rti_feedback(&x0).unwrap())
+            },
             BatchSize::SmallInput,
         )
     });

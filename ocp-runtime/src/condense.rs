@@ -16,7 +16,7 @@
 
 use crate::pattern::{Pattern, Product};
 use crate::qp::DenseQp;
-use crate::stage::{Layout, Linearization};
+use crate::stage::{Layout, Linearization, Row};
 use nalgebra::{SMatrix, SVector};
 
 /// The structural sparsity the condensing exploits.
@@ -186,12 +186,13 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         k * (k - 1) / 2 + j
     }
 
-    /// Sensitivities `G`, the Hessian and the constraint matrix: everything that does not
-    /// depend on `dx_0`.
+    /// Sensitivities `G`, the Hessian and the constraint matrix of the rows `rows` (global
+    /// indices, in the QP's order): everything that does not depend on `dx_0`.
     pub fn prepare(
         &mut self,
         lin: &Linearization<NX, NU, NC, NT>,
         layout: &Layout,
+        rows: &[usize],
         qp: &mut DenseQp,
     ) {
         let n = self.n;
@@ -248,15 +249,54 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                 }
             }
         }
-        // Constraint rows.
-        let mut row = 0;
-        for k in 0..=n {
-            for &r in &layout.rows[k] {
+        // Constraint rows: the selected ones, in the QP's order, on a zeroed matrix.
+        let nv = qp.n();
+        qp.A.resize_with(0, nv, |_, _| 0.0);
+        qp.A.resize_with(rows.len(), nv, |_, _| 0.0);
+        qp.lbA.resize(rows.len(), f64::NEG_INFINITY);
+        qp.ubA.resize(rows.len(), f64::INFINITY);
+        for (i, &row) in rows.iter().enumerate() {
+            self.condense_row(lin, layout, layout.all[row], i, qp);
+        }
+    }
+
+    /// Appends the rows `rows` (global indices) to the QP after its current ones, once the
+    /// feedback has run: their matrix rows and their bounds.
+    pub fn append_rows(
+        &mut self,
+        lin: &Linearization<NX, NU, NC, NT>,
+        layout: &Layout,
+        rows: &[usize],
+        qp: &mut DenseQp,
+    ) {
+        let (first, nv) = (qp.m(), qp.n());
+        let m = first + rows.len();
+        qp.A.resize_with(m, nv, |_, _| 0.0);
+        qp.lbA.resize(m, f64::NEG_INFINITY);
+        qp.ubA.resize(m, f64::INFINITY);
+        for (i, &row) in rows.iter().enumerate() {
+            self.condense_row(lin, layout, layout.all[row], first + i, qp);
+            self.row_bounds(lin, layout, layout.all[row], first + i, qp);
+        }
+    }
+
+    /// Writes row `row` of the constraints, condensed, as QP row `i` (whose entries are zero).
+    fn condense_row(
+        &mut self,
+        lin: &Linearization<NX, NU, NC, NT>,
+        layout: &Layout,
+        row: Row,
+        i: usize,
+        qp: &mut DenseQp,
+    ) {
+        let n = self.n;
+        match row {
+            Row::Path { k, r } => {
                 // The row's coefficients, once for all blocks: (flat index into G, column, w).
                 self.coef.clear();
-                for &(c, i) in &self.row_terms[r] {
+                for &(c, x) in &self.row_terms[r] {
                     self.coef
-                        .push(((i + c * NX) as u32, c as u32, lin.Cx[k][(r, i)]));
+                        .push(((x + c * NX) as u32, c as u32, lin.Cx[k][(r, x)]));
                 }
                 for j in 0..k {
                     let G = self.G[Self::gi(k, j)].as_slice();
@@ -265,30 +305,55 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                         acc[c as usize] += w * G[gf as usize];
                     }
                     for &c in &self.row_cols[r] {
-                        qp.A[(row, self.col[j * NU + c])] = acc[c];
+                        qp.A[(i, self.col[j * NU + c])] = acc[c];
                     }
                 }
                 if k < n {
                     for &c in &layout.cu_cols[r] {
-                        qp.A[(row, self.col[k * NU + c])] = lin.Cu[k][(r, c)];
+                        qp.A[(i, self.col[k * NU + c])] = lin.Cu[k][(r, c)];
                     }
                 }
-                row += 1;
             }
-        }
-        for &r in &layout.terminal_rows {
-            for j in 0..n {
-                let G = &self.G[Self::gi(n, j)];
-                for c in 0..NU {
-                    let mut s = 0.0;
-                    for i in 0..NX {
-                        s += lin.Ct[(r, i)] * G[(i, c)];
+            Row::Terminal(r) => {
+                for j in 0..n {
+                    let G = &self.G[Self::gi(n, j)];
+                    for c in 0..NU {
+                        let mut s = 0.0;
+                        for x in 0..NX {
+                            s += lin.Ct[(r, x)] * G[(x, c)];
+                        }
+                        qp.A[(i, self.col[j * NU + c])] = s;
                     }
-                    qp.A[(row, self.col[j * NU + c])] = s;
                 }
             }
-            row += 1;
         }
+    }
+
+    /// Bounds of QP row `i`, which is row `row`, from the free response `xi`.
+    fn row_bounds(
+        &self,
+        lin: &Linearization<NX, NU, NC, NT>,
+        layout: &Layout,
+        row: Row,
+        i: usize,
+        qp: &mut DenseQp,
+    ) {
+        let (s, lo, hi) = match row {
+            Row::Path { k, r } => {
+                let mut s = lin.g[k][r];
+                for &x in &layout.cx_cols[r] {
+                    s += lin.Cx[k][(r, x)] * self.xi[k][x];
+                }
+                (s, lin.lo[k][r], lin.hi[k][r])
+            }
+            Row::Terminal(r) => (
+                lin.gt[r] + (lin.Ct.row(r) * self.xi[self.n])[0],
+                lin.lot[r],
+                lin.hit[r],
+            ),
+        };
+        qp.lbA[i] = lo - s;
+        qp.ubA[i] = hi - s;
     }
 
     fn put_block(&self, qp: &mut DenseQp, i: usize, j: usize, block: &SMatrix<f64, NU, NU>) {
@@ -300,11 +365,13 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         }
     }
 
-    /// Gradient and bounds of the QP for the initial state step `dx0`.
+    /// Gradient and bounds of the QP for the initial state step `dx0`, the QP's rows being the
+    /// rows `rows` (global indices).
     pub fn feedback(
         &mut self,
         lin: &Linearization<NX, NU, NC, NT>,
         layout: &Layout,
+        rows: &[usize],
         u: &[SVector<f64, NU>],
         dx0: &SVector<f64, NX>,
         qp: &mut DenseQp,
@@ -333,23 +400,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                 qp.ub[self.col[k * NU + c]] = ub;
             }
         }
-        let mut row = 0;
-        for k in 0..=n {
-            for &r in &layout.rows[k] {
-                let mut s = lin.g[k][r];
-                for &i in &layout.cx_cols[r] {
-                    s += lin.Cx[k][(r, i)] * self.xi[k][i];
-                }
-                qp.lbA[row] = lin.lo[k][r] - s;
-                qp.ubA[row] = lin.hi[k][r] - s;
-                row += 1;
-            }
-        }
-        for &r in &layout.terminal_rows {
-            let s = lin.gt[r] + (lin.Ct.row(r) * self.xi[n])[0];
-            qp.lbA[row] = lin.lot[r] - s;
-            qp.ubA[row] = lin.hit[r] - s;
-            row += 1;
+        for (i, &row) in rows.iter().enumerate() {
+            self.row_bounds(lin, layout, layout.all[row], i, qp);
         }
     }
 }

@@ -37,6 +37,11 @@ pub struct SqpOptions {
     pub min_step: f64,
     /// Maximum number of active-set changes of one dense QP (default 0: ten times the size).
     pub qp_max_iter: usize,
+    /// Constraint screening of the dense QP: a row whose value at the linearisation point lies
+    /// farther than this from both of its bounds is left out of the condensed QP and only
+    /// checked against the QP's solution; a violated row is added and the QP solved again from
+    /// its active set, so the step is the same. `f64::INFINITY` keeps every row (default 0.3).
+    pub screening: f64,
 }
 
 impl Default for SqpOptions {
@@ -50,6 +55,7 @@ impl Default for SqpOptions {
             backtrack: 0.5,
             min_step: 1e-8,
             qp_max_iter: 0,
+            screening: 0.3,
         }
     }
 }
@@ -76,6 +82,9 @@ impl SqpOptions {
         }
         if !(self.min_step > 0.0 && self.min_step < 1.0) {
             return bad("min_step", "must lie in (0, 1)");
+        }
+        if self.screening.is_nan() || self.screening < 0.0 {
+            return bad("screening", "must be non-negative");
         }
         Ok(())
     }

@@ -10,17 +10,10 @@ use crate::qp::{
     ActiveConstraint, DenseQp, DenseQpSettings, DenseQpSolver, QpError, QpSolution, SparseQp,
 };
 use crate::sparse::SparseBackend;
-use crate::stage::{Layout, Linearization, Point};
+use crate::stage::{Layout, Linearization, Point, Row};
 use core::marker::PhantomData;
 use nalgebra::{SMatrix, SVector};
 use std::time::{Duration, Instant};
-
-/// A general row of the condensed QP.
-#[derive(Clone, Copy, Debug)]
-enum RowRef {
-    Path(usize),
-    Terminal,
-}
 
 /// Penalty on the slack of the elastic QP.
 const ELASTIC_PENALTY: f64 = 1e4;
@@ -103,6 +96,8 @@ pub struct Solver<
     elastic: DenseQp,
     elastic_sol: QpSolution,
     elastic_solver: DenseQpSolver,
+    /// Row of the condensed QP and slack sign of each row of the elastic QP.
+    elastic_rows: Vec<(usize, f64)>,
     sparse: Option<SparseBackend<NX, NU, NC, NT>>,
     // The step and the QP's multipliers.
     dx: Vec<SVector<f64, NX>>,
@@ -127,11 +122,16 @@ pub struct Solver<
     elastic_step: bool,
     /// Stage and control of each QP variable.
     var_of: Vec<(usize, usize)>,
-    /// Stage and row of each general QP row.
-    row_of: Vec<(usize, RowRef)>,
-    /// General QP row of path row `r` at stage `k`, at `k * NC + r` (`usize::MAX`: none).
-    row_at: Vec<usize>,
-    /// Scratch for the shifted active set.
+    /// Rows of the condensed QP as global rows (`Layout::all`), in the QP's order: those that
+    /// can become active; the others are only checked against the QP's solution.
+    sel: Vec<usize>,
+    /// QP row of each global row (`usize::MAX`: left out).
+    sel_pos: Vec<usize>,
+    /// Scratch: rows to add to the QP.
+    added: Vec<usize>,
+    /// The dense QP's warm-start active set, rows as global rows.
+    warm_rows: Vec<ActiveConstraint>,
+    /// Scratch: the warm-start active set in QP rows.
     warm: Vec<ActiveConstraint>,
     /// Infeasibility before the last elastic step, to detect that they stall.
     elastic_theta: Option<f64>,
@@ -195,15 +195,6 @@ where
                 var_of[cond.col(k, c)] = (k, c);
             }
         }
-        let mut row_of = Vec::with_capacity(m);
-        let mut row_at = vec![usize::MAX; (n + 1) * NC];
-        for k in 0..=n {
-            for &r in &layout.rows[k] {
-                row_at[k * NC + r] = row_of.len();
-                row_of.push((k, RowRef::Path(r)));
-            }
-        }
-        row_of.extend(layout.terminal_rows.iter().map(|_| (n, RowRef::Terminal)));
         let declared = dense.set_diagonal_blocks(cond.blocks()).is_ok()
             && elastic_solver.set_diagonal_blocks(&elastic_blocks).is_ok();
         debug_assert!(declared);
@@ -220,6 +211,7 @@ where
             elastic: DenseQp::new(nv + 1, 2 * m),
             elastic_sol: QpSolution::new(nv + 1, 2 * m),
             elastic_solver,
+            elastic_rows: Vec::with_capacity(2 * m),
             sparse,
             dx: vec![SVector::zeros(); n + 1],
             du: vec![SVector::zeros(); n],
@@ -238,8 +230,10 @@ where
             penalty: 1.0,
             elastic_step: false,
             var_of,
-            row_of,
-            row_at,
+            sel: Vec::with_capacity(m),
+            sel_pos: vec![usize::MAX; m],
+            added: Vec::with_capacity(m),
+            warm_rows: Vec::with_capacity(nv),
             warm: Vec::with_capacity(nv),
             elastic_theta: None,
             layout,
@@ -468,29 +462,153 @@ where
     /// do not exist one stage earlier, are dropped; terminal rows stay.
     fn shift_active_set(&mut self) {
         let nv = P::N * NU;
-        self.warm.clear();
-        for c in self.dense.warm_start() {
+        let layout = &self.layout;
+        let (var_of, cond) = (&self.var_of, &self.cond);
+        self.warm_rows.retain_mut(|c| {
             let moved = if c.index < nv {
-                let (k, u) = self.var_of[c.index];
-                (k > 0).then(|| self.cond.col(k - 1, u))
+                let (k, u) = var_of[c.index];
+                (k > 0).then(|| cond.col(k - 1, u))
             } else {
-                match self.row_of[c.index - nv] {
-                    (k, RowRef::Path(r)) if k > 0 => {
-                        let to = self.row_at[(k - 1) * NC + r];
+                match layout.all[c.index - nv] {
+                    Row::Path { k, r } if k > 0 => {
+                        let to = layout.row_at[(k - 1) * NC + r];
                         (to != usize::MAX).then(|| nv + to)
                     }
-                    (_, RowRef::Terminal) => Some(c.index),
-                    _ => None,
+                    Row::Terminal(_) => Some(c.index),
+                    Row::Path { .. } => None,
                 }
             };
             if let Some(index) = moved {
-                self.warm.push(ActiveConstraint {
-                    index,
-                    side: c.side,
-                });
+                c.index = index;
+            }
+            moved.is_some()
+        });
+    }
+
+    /// Chooses the rows of the next condensed QP: all of them (in their global order) when
+    /// `all`, else the rows of the warm-start active set and those within `screening` of a
+    /// bound at the linearisation point. Hands the warm start to the dense QP in its rows.
+    fn select_rows(&mut self, all: bool) {
+        let nv = P::N * NU;
+        let m = self.layout.all.len();
+        self.sel.clear();
+        self.sel_pos.fill(usize::MAX);
+        if !all {
+            for c in &self.warm_rows {
+                if c.index >= nv && self.sel_pos[c.index - nv] == usize::MAX {
+                    self.sel_pos[c.index - nv] = self.sel.len();
+                    self.sel.push(c.index - nv);
+                }
             }
         }
+        let margin = self.options.screening;
+        for g in 0..m {
+            if self.sel_pos[g] != usize::MAX {
+                continue;
+            }
+            let keep = all
+                || match self.layout.all[g] {
+                    Row::Path { k, r } => {
+                        let (v, lo, hi) = (self.lin.g[k][r], self.lin.lo[k][r], self.lin.hi[k][r]);
+                        !(v - lo > margin && hi - v > margin)
+                    }
+                    Row::Terminal(_) => true,
+                };
+            if keep {
+                self.sel_pos[g] = self.sel.len();
+                self.sel.push(g);
+            }
+        }
+        self.warm.clear();
+        for c in &self.warm_rows {
+            let index = if c.index < nv {
+                c.index
+            } else {
+                nv + self.sel_pos[c.index - nv]
+            };
+            self.warm.push(ActiveConstraint {
+                index,
+                side: c.side,
+            });
+        }
         self.dense.set_warm_start(&self.warm);
+    }
+
+    /// Selects the rows (all of them if `all`) and condenses: the part before `dx0` is known.
+    fn prepare_rows(&mut self, all: bool) {
+        self.select_rows(all);
+        self.cond
+            .prepare(&self.lin, &self.layout, &self.sel, &mut self.qp);
+    }
+
+    /// Gradient and bounds of the condensed QP for the initial state step `dx0`.
+    fn feedback_rows(&mut self, dx0: &SVector<f64, NX>) {
+        self.cond.feedback(
+            &self.lin,
+            &self.layout,
+            &self.sel,
+            &self.pt.u,
+            dx0,
+            &mut self.qp,
+        );
+        self.sol.y_constraints.resize(self.qp.m(), 0.0);
+    }
+
+    /// Keeps the dense QP's last active set, rows as global rows.
+    fn store_warm_start(&mut self) {
+        let nv = P::N * NU;
+        self.warm_rows.clear();
+        for c in self.dense.warm_start() {
+            let index = if c.index < nv {
+                c.index
+            } else {
+                nv + self.sel[c.index - nv]
+            };
+            self.warm_rows.push(ActiveConstraint {
+                index,
+                side: c.side,
+            });
+        }
+    }
+
+    /// Adds to the QP the rows left out that the linearised step `dx`, `du` violates, or every
+    /// row left out when `all`. Returns how many were added.
+    fn add_rows(&mut self, all: bool) -> usize {
+        let n = P::N;
+        let tol = self.dense.settings().feas_tol;
+        self.added.clear();
+        for (g, row) in self.layout.all.iter().enumerate() {
+            if self.sel_pos[g] != usize::MAX {
+                continue;
+            }
+            let Row::Path { k, r } = *row else {
+                continue;
+            };
+            let lin = &self.lin;
+            let mut v = lin.g[k][r];
+            for &x in &self.layout.cx_cols[r] {
+                v += lin.Cx[k][(r, x)] * self.dx[k][x];
+            }
+            if k < n {
+                for &c in &self.layout.cu_cols[r] {
+                    v += lin.Cu[k][(r, c)] * self.du[k][c];
+                }
+            }
+            let (lo, hi) = (lin.lo[k][r], lin.hi[k][r]);
+            if all || v < lo - tol * (1.0 + lo.abs()) || v > hi + tol * (1.0 + hi.abs()) {
+                self.added.push(g);
+            }
+        }
+        for &g in &self.added {
+            self.sel_pos[g] = self.sel.len();
+            self.sel.push(g);
+        }
+        if !self.added.is_empty() {
+            self.cond
+                .append_rows(&self.lin, &self.layout, &self.added, &mut self.qp);
+        }
+        self.sol.y_constraints.resize(self.qp.m(), 0.0);
+        self.added.len()
     }
 
     /// Evaluates the model and its derivatives at the current point.
@@ -678,15 +796,24 @@ where
             it
         } else {
             if !self.prepared {
-                self.cond.prepare(&self.lin, &self.layout, &mut self.qp);
+                self.prepare_rows(false);
             }
-            self.cond
-                .feedback(&self.lin, &self.layout, &self.pt.u, dx0, &mut self.qp);
-            let stats = self.dense.solve_warm(&self.qp, &mut self.sol);
-            if stats.is_ok() {
-                self.expand(dx0);
+            self.feedback_rows(dx0);
+            // Solve, then add the rows left out that the step violates, until there are none.
+            let mut total = 0;
+            loop {
+                match self.dense.solve_warm(&self.qp, &mut self.sol) {
+                    Ok(stats) => {
+                        total += stats.iterations;
+                        self.expand(dx0);
+                        if self.add_rows(false) == 0 {
+                            self.store_warm_start();
+                            break Ok(total);
+                        }
+                    }
+                    Err(e) => break Err(e),
+                }
             }
-            stats.map(|s| s.iterations)
         };
         self.elastic_step = matches!(result, Err(QpError::Infeasible));
         match result {
@@ -700,52 +827,88 @@ where
     /// when they are inconsistent. Simple bounds stay hard.
     fn solve_elastic(&mut self, dx0: &SVector<f64, NX>) -> Result<usize, QpError> {
         if self.sparse.is_some() {
-            self.cond.prepare(&self.lin, &self.layout, &mut self.qp);
-            self.cond
-                .feedback(&self.lin, &self.layout, &self.pt.u, dx0, &mut self.qp);
+            self.prepare_rows(true);
+            self.feedback_rows(dx0);
         }
+        // The rows left out are checked against the elastic step without slack, and added if
+        // it violates them: then the step is the one of the elastic QP with every row.
+        let mut total = 0;
+        for round in 0.. {
+            // Later rounds start from the active set of the last: its rows keep their places.
+            total += self.solve_elastic_rows(round > 0)?;
+            self.expand(dx0);
+            if self.sparse.is_some() || self.add_rows(false) == 0 {
+                break;
+            }
+        }
+        Ok(total)
+    }
+
+    /// The elastic QP of the current rows of the condensed QP, solved into `sol`, from the
+    /// last elastic active set if `warm`.
+    fn solve_elastic_rows(&mut self, warm: bool) -> Result<usize, QpError> {
         let (nv, m) = (self.qp.H.nrows(), self.qp.A.nrows());
+        // One elastic row per finite side: `a'z + tau >= lo`, `a'z - tau <= hi`.
+        self.elastic_rows.clear();
+        for i in 0..m {
+            if self.qp.lbA[i].is_finite() {
+                self.elastic_rows.push((i, 1.0));
+            }
+            if self.qp.ubA[i].is_finite() {
+                self.elastic_rows.push((i, -1.0));
+            }
+        }
+        let me = self.elastic_rows.len();
         let e = &mut self.elastic;
+        e.A.resize_with(me, nv + 1, |_, _| 0.0);
+        e.lbA.resize(me, f64::NEG_INFINITY);
+        e.ubA.resize(me, f64::INFINITY);
+        self.elastic_sol.y_constraints.resize(me, 0.0);
         // A fixed slack penalty: the elastic multipliers are bounded by it, so the merit
         // penalty that follows them cannot grow without bound.
         let rho = ELASTIC_PENALTY;
         for j in 0..nv {
-            for i in 0..nv {
-                e.H[(i, j)] = self.qp.H[(i, j)];
-            }
-            e.g[j] = self.qp.g[j];
-            e.lb[j] = self.qp.lb[j];
-            e.ub[j] = self.qp.ub[j];
+            e.H.col_as_slice_mut(j)[..nv].copy_from_slice(self.qp.H.col_as_slice(j));
         }
+        e.g[..nv].copy_from_slice(&self.qp.g);
+        e.lb[..nv].copy_from_slice(&self.qp.lb);
+        e.ub[..nv].copy_from_slice(&self.qp.ub);
         e.H[(nv, nv)] = 1.0;
         e.g[nv] = rho;
         e.lb[nv] = 0.0;
         e.ub[nv] = f64::INFINITY;
-        for i in 0..m {
-            for j in 0..nv {
-                let a = self.qp.A[(i, j)];
-                e.A[(2 * i, j)] = a;
-                e.A[(2 * i + 1, j)] = a;
+        for j in 0..nv {
+            let (src, dst) = (self.qp.A.col_as_slice(j), e.A.col_as_slice_mut(j));
+            for (d, &(i, _)) in dst.iter_mut().zip(&self.elastic_rows) {
+                *d = src[i];
             }
-            e.A[(2 * i, nv)] = 1.0;
-            e.A[(2 * i + 1, nv)] = -1.0;
-            e.lbA[2 * i] = self.qp.lbA[i];
-            e.ubA[2 * i] = f64::INFINITY;
-            e.lbA[2 * i + 1] = f64::NEG_INFINITY;
-            e.ubA[2 * i + 1] = self.qp.ubA[i];
         }
-        let stats = self
-            .elastic_solver
-            .solve(&self.elastic, &mut self.elastic_sol)?;
+        let slack = e.A.col_as_slice_mut(nv);
+        for (l, &(i, sign)) in self.elastic_rows.iter().enumerate() {
+            slack[l] = sign;
+            if sign > 0.0 {
+                e.lbA[l] = self.qp.lbA[i];
+                e.ubA[l] = f64::INFINITY;
+            } else {
+                e.lbA[l] = f64::NEG_INFINITY;
+                e.ubA[l] = self.qp.ubA[i];
+            }
+        }
+        let stats = if warm {
+            self.elastic_solver
+                .solve_warm(&self.elastic, &mut self.elastic_sol)?
+        } else {
+            self.elastic_solver
+                .solve(&self.elastic, &mut self.elastic_sol)?
+        };
         for j in 0..nv {
             self.sol.z[j] = self.elastic_sol.z[j];
             self.sol.y_bounds[j] = self.elastic_sol.y_bounds[j];
         }
-        for i in 0..m {
-            self.sol.y_constraints[i] =
-                self.elastic_sol.y_constraints[2 * i] + self.elastic_sol.y_constraints[2 * i + 1];
+        self.sol.y_constraints.fill(0.0);
+        for (l, &(i, _)) in self.elastic_rows.iter().enumerate() {
+            self.sol.y_constraints[i] += self.elastic_sol.y_constraints[l];
         }
-        self.expand(dx0);
         Ok(stats.iterations)
     }
 
@@ -767,24 +930,22 @@ where
             }
         }
         self.expand_states(dx0);
-        let mut row = 0;
-        for k in 0..=n {
-            self.mu_qp[k].fill(0.0);
-            for &r in &self.layout.rows[k] {
-                self.mu_qp[k][r] = self.sol.y_constraints[row];
-                row += 1;
-            }
-            if k < n {
-                for c in 0..NU {
-                    if let Some(r) = self.layout.control_bound[c] {
-                        self.mu_qp[k][r] = self.sol.y_bounds[self.cond.col(k, c)];
-                    }
-                }
+        for mu in &mut self.mu_qp {
+            mu.fill(0.0);
+        }
+        self.mu_t_qp.fill(0.0);
+        for (i, &g) in self.sel.iter().enumerate() {
+            match self.layout.all[g] {
+                Row::Path { k, r } => self.mu_qp[k][r] = self.sol.y_constraints[i],
+                Row::Terminal(r) => self.mu_t_qp[r] = self.sol.y_constraints[i],
             }
         }
-        for &r in &self.layout.terminal_rows {
-            self.mu_t_qp[r] = self.sol.y_constraints[row];
-            row += 1;
+        for k in 0..n {
+            for c in 0..NU {
+                if let Some(r) = self.layout.control_bound[c] {
+                    self.mu_qp[k][r] = self.sol.y_bounds[self.cond.col(k, c)];
+                }
+            }
         }
     }
 
@@ -997,9 +1158,8 @@ where
         self.pt.x[0] = x0;
         self.linearize()?;
         let zero = SVector::<f64, NX>::zeros();
-        self.cond.prepare(&self.lin, &self.layout, &mut self.qp);
-        self.cond
-            .feedback(&self.lin, &self.layout, &self.pt.u, &zero, &mut self.qp);
+        self.prepare_rows(true);
+        self.feedback_rows(&zero);
         self.prepared = false;
         let mut sparse = SparseBackend::<NX, NU, NC, NT>::new(P::N, &self.layout);
         sparse.build(&self.lin, &self.layout, &self.pt.u, &zero);
@@ -1023,7 +1183,7 @@ where
             return;
         }
         if self.sparse.is_none() {
-            self.cond.prepare(&self.lin, &self.layout, &mut self.qp);
+            self.prepare_rows(false);
         }
         self.prepared = true;
     }

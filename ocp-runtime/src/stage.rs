@@ -101,8 +101,19 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     }
 }
 
+/// One general row of the QP: path row `r` at stage `k`, or terminal row `r`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Row {
+    Path { k: usize, r: usize },
+    Terminal(usize),
+}
+
 /// Which rows hold where, and how the QP sees them; fixed by the problem, computed once.
 pub(crate) struct Layout {
+    /// Every general row, stage by stage, then the terminal rows: the rows' global order.
+    pub all: Vec<Row>,
+    /// Global index of path row `r` at stage `k`, at `k * NC + r` (`usize::MAX`: none).
+    pub row_at: Vec<usize>,
     /// Per stage `0..=N`, the path rows that hold there and are general QP rows.
     pub rows: Vec<Vec<usize>>,
     /// Terminal rows that are general QP rows (all of them).
@@ -155,7 +166,18 @@ impl Layout {
         let cu_cols = (0..NC)
             .map(|r| (0..NU).filter(|&j| P::CU_PATTERN[r][j]).collect())
             .collect();
+        let mut all = Vec::with_capacity(m);
+        let mut row_at = vec![usize::MAX; (n + 1) * NC];
+        for (k, rs) in rows.iter().enumerate() {
+            for &r in rs {
+                row_at[k * NC + r] = all.len();
+                all.push(Row::Path { k, r });
+            }
+        }
+        all.extend(terminal_rows.iter().map(|&r| Row::Terminal(r)));
         Self {
+            all,
+            row_at,
             rows,
             terminal_rows,
             control_bound,

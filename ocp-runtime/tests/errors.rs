@@ -124,6 +124,20 @@ fn invalid_options_are_reported_by_the_first_fallible_call() {
             },
             "backtrack",
         ),
+        (
+            SqpOptions {
+                screening: -0.1,
+                ..Default::default()
+            },
+            "screening",
+        ),
+        (
+            SqpOptions {
+                screening: f64::NAN,
+                ..Default::default()
+            },
+            "screening",
+        ),
     ] {
         let mut s = UnicycleObs::solver_with(opts);
         match s.set_initial_state(&[1.0, 1.0, 0.0]) {

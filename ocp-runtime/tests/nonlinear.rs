@@ -82,7 +82,12 @@ fn unicycle_converges_from_both_guesses_with_both_backends() {
 }
 
 fn central(qp: QpBackend, straight: bool) -> (Vec<Vec<f64>>, f64, usize) {
-    let mut s = Central3::solver_with(opts(qp));
+    central_with(opts(qp), straight)
+}
+
+fn central_with(opts: SqpOptions, straight: bool) -> (Vec<Vec<f64>>, f64, usize) {
+    let qp = opts.qp;
+    let mut s = Central3::solver_with(opts);
     let x0: Vec<f64> = STARTS.concat();
     let xr: Vec<f64> = REFS.concat();
     s.set_params(&xr).unwrap();
@@ -161,4 +166,76 @@ fn condensed_hessian_of_decoupled_robots_is_block_diagonal() {
         inside > 3 * 60,
         "the blocks are not empty: {inside} nonzeros"
     );
+}
+
+/// Screening leaves far rows out of the dense QP and adds them back when the step violates them,
+/// so the QP steps are those of the QP with every row, and so is the solution.
+#[test]
+fn constraint_screening_does_not_change_the_solution() {
+    for straight in [true, false] {
+        let (u_all, f_all, it_all) = central_with(
+            SqpOptions {
+                screening: f64::INFINITY,
+                ..opts(QpBackend::Dense)
+            },
+            straight,
+        );
+        for screening in [0.0, 0.3, 2.0] {
+            let (u, f, it) = central_with(
+                SqpOptions {
+                    screening,
+                    ..opts(QpBackend::Dense)
+                },
+                straight,
+            );
+            // Degenerate QPs have many multipliers, so the path may differ: not the solution.
+            assert!(it > 0 && it_all > 0);
+            assert!(
+                (f - f_all).abs() <= 1e-9 * f_all,
+                "objective {f} vs {f_all}"
+            );
+            for k in 0..u.len() {
+                for c in 0..6 {
+                    assert!((u[k][c] - u_all[k][c]).abs() <= 1e-7, "u[{k}][{c}]");
+                }
+            }
+        }
+    }
+}
+
+/// The real-time iterations of a closed loop (the plant being the model) with and without
+/// screening: one QP step per update and no line search, so every step must agree.
+#[test]
+fn constraint_screening_does_not_change_real_time_steps() {
+    let run = |screening: f64| {
+        let mut s = Central3::solver_with(SqpOptions {
+            screening,
+            ..opts(QpBackend::Dense)
+        });
+        let x0: Vec<f64> = STARTS.concat();
+        let xr: Vec<f64> = REFS.concat();
+        s.set_params(&xr).unwrap();
+        s.set_initial_state(&x0).unwrap();
+        for k in 0..=Central3::N {
+            s.set_state_guess(k, &line(&x0, &xr, k, Central3::N))
+                .unwrap();
+        }
+        s.solve().unwrap();
+        let mut us = Vec::new();
+        for _ in 0..60 {
+            let x1 = s.state(1).to_vec();
+            s.shift();
+            s.rti_prepare();
+            s.rti_feedback(&x1).unwrap();
+            us.push(s.control(0).to_vec());
+        }
+        us
+    };
+    let all = run(f64::INFINITY);
+    let screened = run(0.0);
+    for (k, (a, b)) in all.iter().zip(&screened).enumerate() {
+        for c in 0..6 {
+            assert!((a[c] - b[c]).abs() <= 1e-8, "update {k}: {a:?} vs {b:?}");
+        }
+    }
 }

@@ -124,7 +124,8 @@ impl Default for DenseQpSettings {
     }
 }
 
-/// Dual active-set (Goldfarb–Idnani) solver for [`DenseQp`] of fixed dimensions.
+/// Dual active-set (Goldfarb–Idnani) solver for [`DenseQp`]s of `n` variables and up to `m`
+/// general rows (the row count may change from one solve to the next).
 ///
 /// ```
 /// use ocp_runtime::qp::{DenseQp, DenseQpSettings, DenseQpSolver, QpSolution};
@@ -142,7 +143,10 @@ impl Default for DenseQpSettings {
 /// ```
 pub struct DenseQpSolver {
     n: usize,
-    m: usize,
+    /// Largest number of general rows.
+    m_max: usize,
+    /// General rows of the QP being solved (at most `m_max`).
+    rows: usize,
     settings: DenseQpSettings,
     /// Cholesky factor of `H` (lower triangle, strict upper part zero).
     L: Mat<f64>,
@@ -211,7 +215,7 @@ impl core::fmt::Debug for DenseQpSolver {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("DenseQpSolver")
             .field("n", &self.n)
-            .field("m", &self.m)
+            .field("m", &self.m_max)
             .field("settings", &self.settings)
             .field("active_set", &self.active_set())
             .finish_non_exhaustive()
@@ -250,6 +254,59 @@ fn solve_blocks(
     }
 }
 
+/// `x <- L_b^{-1} x` for one vector, `L_b` the diagonal block of `L` at rows and columns
+/// `start..start + x.len()`: forward substitution by contiguous columns, skipping the columns
+/// where `x` is zero. For one right-hand side this takes several times fewer instructions than
+/// the recursive multi-column kernel (measured on the QPs of the SQP).
+fn lower_solve_vec(L: &Mat<f64>, start: usize, x: &mut [f64]) {
+    let b = x.len();
+    for j in 0..b {
+        let col = &L.col_as_slice(start + j)[start + j..start + b];
+        if x[j] != 0.0 {
+            let xj = x[j] / col[0];
+            x[j] = xj;
+            for (xi, &l) in x[j + 1..].iter_mut().zip(&col[1..]) {
+                *xi -= xj * l;
+            }
+        }
+    }
+}
+
+/// `x <- L_b^{-T} x` for one vector (see [`lower_solve_vec`]): backward substitution with dot
+/// products on contiguous columns.
+fn lower_t_solve_vec(L: &Mat<f64>, start: usize, x: &mut [f64]) {
+    let b = x.len();
+    for j in (0..b).rev() {
+        let col = &L.col_as_slice(start + j)[start + j..start + b];
+        let (head, tail) = x[j..].split_at_mut(1);
+        let s = if tail.len() >= 16 {
+            dot(&col[1..], tail)
+        } else {
+            dot4(&col[1..], tail)
+        };
+        head[0] = (head[0] - s) / col[0];
+    }
+}
+
+/// `a'b` with four accumulators, which the compiler vectorises; for the short vectors of the
+/// triangular solves.
+#[inline]
+fn dot4(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for l in 0..4 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
+}
+
 /// One Gram-Schmidt pass: `coef = Q1' v`, `v <- v - Q1 coef`.
 fn project_out(Q1: faer::MatRef<'_, f64>, v: &mut [f64], coef: &mut [f64]) {
     matmul(
@@ -284,7 +341,7 @@ const DUMMY: ActiveConstraint = ActiveConstraint {
 };
 
 impl DenseQpSolver {
-    /// A solver for QPs with `n` variables and `m` general rows. Allocates all work memory.
+    /// A solver for QPs with `n` variables and up to `m` general rows. Allocates all work memory.
     ///
     /// Also runs one dummy matrix product so that faer's per-thread matrix-multiply buffers exist
     /// on the constructing thread: the first solve on *another* thread lets faer allocate those
@@ -294,7 +351,8 @@ impl DenseQpSolver {
         let req = cholesky_in_place_scratch::<f64>(n, Par::Seq, chol_params());
         let this = Self {
             n,
-            m,
+            m_max: m,
+            rows: m,
             settings,
             L: Mat::zeros(n, n),
             Q: Mat::zeros(n, n),
@@ -348,9 +406,9 @@ impl DenseQpSolver {
         self.n
     }
 
-    /// Number of general rows this solver was built for.
+    /// Largest number of general rows this solver was built for.
     pub fn m(&self) -> usize {
-        self.m
+        self.m_max
     }
 
     /// The settings.
@@ -448,8 +506,16 @@ impl DenseQpSolver {
         }
     }
 
-    fn check_dims(&self, qp: &DenseQp, sol: &QpSolution) -> Result<(), QpError> {
-        let (n, m) = (self.n, self.m);
+    /// Checks the sizes of `qp` and `sol` and takes the QP's row count (at most the capacity).
+    fn check_dims(&mut self, qp: &DenseQp, sol: &QpSolution) -> Result<(), QpError> {
+        let (n, m) = (self.n, qp.m());
+        if m > self.m_max {
+            return Err(QpError::DimensionMismatch {
+                what: "lbA (rows above capacity)",
+                expected: self.m_max,
+                found: m,
+            });
+        }
         let checks: [(&'static str, usize, usize); 12] = [
             ("H rows", n, qp.H.nrows()),
             ("H cols", n, qp.H.ncols()),
@@ -473,12 +539,19 @@ impl DenseQpSolver {
                 });
             }
         }
+        if m != self.rows {
+            // The watch list must be a permutation of the current rows.
+            self.rows = m;
+            for (i, w) in self.watch[..m].iter_mut().enumerate() {
+                *w = i;
+            }
+        }
         Ok(())
     }
 
     /// Checks the data, factorises `H` and prepares `rnorm`, `gt` (`At` is built on first use).
     fn setup(&mut self, qp: &DenseQp) -> Result<(), QpError> {
-        let (n, m) = (self.n, self.m);
+        let (n, m) = (self.n, self.rows);
         let tol = self.settings.feas_tol;
         if !qp.g.iter().all(|v| v.is_finite()) {
             return Err(QpError::NonFinite { what: "g" });
@@ -493,7 +566,7 @@ impl DenseQpSolver {
             }
         }
         self.at_valid = false;
-        row_norms(&qp.A, &mut self.rnorm);
+        row_norms(&qp.A, &mut self.rnorm[..m]);
         for i in 0..m {
             if !self.rnorm[i].is_finite() && !(0..n).all(|j| qp.A[(i, j)].is_finite()) {
                 return Err(QpError::NonFinite { what: "A" });
@@ -543,12 +616,11 @@ impl DenseQpSolver {
             return Err(QpError::NotConvex);
         }
         self.gt.copy_from_slice(&qp.g);
-        solve_blocks(
-            self.L.as_ref(),
-            &self.block_ends,
-            col_mut(&mut self.gt).as_mat_mut(),
-            false,
-        );
+        let mut start = 0;
+        for &end in &self.block_ends {
+            lower_solve_vec(&self.L, start, &mut self.gt[start..end]);
+            start = end;
+        }
         Ok(())
     }
 
@@ -563,7 +635,7 @@ impl DenseQpSolver {
     /// Runs the active-set iteration. Returns the iteration count; the solution is in `x`,
     /// `act[..q]`, `mult[..q]`.
     fn run(&mut self, qp: &DenseQp, warm: bool) -> Result<usize, QpError> {
-        let (n, m) = (self.n, self.m);
+        let (n, m) = (self.n, self.rows);
         self.q = 0;
         self.n_eq = 0;
         self.n_dep_eq = 0;
@@ -977,13 +1049,7 @@ impl DenseQpSolver {
                 .unwrap_or(n);
             self.w[end..].fill(0.0);
             if i + 1 < end {
-                solve_lower_triangular_in_place(
-                    self.L
-                        .as_ref()
-                        .submatrix(i + 1, i + 1, end - i - 1, end - i - 1),
-                    col_mut(&mut self.w[i + 1..end]).as_mat_mut(),
-                    Par::Seq,
-                );
+                lower_solve_vec(&self.L, i + 1, &mut self.w[i + 1..end]);
             }
         } else {
             let r = c.index - n;
@@ -991,12 +1057,13 @@ impl DenseQpSolver {
             for (w, &a) in self.w.iter_mut().zip(self.At.col_as_slice(r)) {
                 *w = sigma * a;
             }
-            solve_blocks(
-                self.L.as_ref(),
-                &self.block_ends,
-                col_mut(&mut self.w).as_mat_mut(),
-                false,
-            );
+            // Block by block; the substitution skips the zeros of the row (rows of decoupled
+            // subsystems touch few blocks, and few stages of those).
+            let mut start = 0;
+            for &end in &self.block_ends {
+                lower_solve_vec(&self.L, start, &mut self.w[start..end]);
+                start = end;
+            }
         }
     }
 
@@ -1084,12 +1151,11 @@ impl DenseQpSolver {
     fn update_x(&mut self) {
         if !self.x_fresh {
             self.x.copy_from_slice(&self.y);
-            solve_blocks(
-                self.L.as_ref(),
-                &self.block_ends,
-                col_mut(&mut self.x).as_mat_mut(),
-                true,
-            );
+            let mut start = 0;
+            for &end in &self.block_ends {
+                lower_t_solve_vec(&self.L, start, &mut self.x[start..end]);
+                start = end;
+            }
             self.x_fresh = true;
         }
     }
@@ -1154,7 +1220,7 @@ impl DenseQpSolver {
     /// calls only price the bounds and the watch list (one dot product per row) and return the
     /// most violated of those; `None` is only returned after a full evaluation.
     fn find_violated(&mut self, qp: &DenseQp) -> Option<(ActiveConstraint, f64)> {
-        let (n, m) = (self.n, self.m);
+        let (n, m) = (self.n, self.rows);
         let tol = self.settings.feas_tol;
         self.update_x();
         let mut best = Best::default();
@@ -1189,7 +1255,7 @@ impl DenseQpSolver {
         }
         // full evaluation
         matmul(
-            col_mut(&mut self.ax),
+            col_mut(&mut self.ax[..m]),
             Accum::Replace,
             qp.A.as_ref(),
             col(&self.x),
@@ -1215,8 +1281,7 @@ impl DenseQpSolver {
         let k = WATCH.min(m);
         let kappa = &self.kappa;
         if k < m {
-            self.watch
-                .select_nth_unstable_by(k, |&a, &b| kappa[a].total_cmp(&kappa[b]));
+            self.watch[..m].select_nth_unstable_by(k, |&a, &b| kappa[a].total_cmp(&kappa[b]));
         }
         self.n_watch = k;
         best.c

@@ -409,6 +409,59 @@ fn warm_start_equals_cold() {
     }
 }
 
+/// The rows of `qp` truncated to the first `m`.
+fn first_rows(qp: &DenseQp, m: usize) -> DenseQp {
+    let mut q = qp.clone();
+    q.A.resize_with(m, qp.n(), |_, _| 0.0);
+    q.lbA.truncate(m);
+    q.ubA.truncate(m);
+    q
+}
+
+#[test]
+fn fewer_rows_than_capacity() {
+    let mut rng = StdRng::seed_from_u64(11);
+    let mut cases = 0;
+    while cases < 25 {
+        let o = random_gen(&mut rng);
+        if o.m < 10 {
+            continue;
+        }
+        cases += 1;
+        let qp = random_qp(&mut rng, o);
+        let (n, m) = (qp.n(), qp.m());
+        let mut solver = DenseQpSolver::new(n, m, DenseQpSettings::default());
+        let mut full = QpSolution::new(n, m);
+        solver.solve(&qp, &mut full).unwrap();
+        // Half the rows, warm from the full QP's active set (rows beyond are ignored), and cold.
+        let half = first_rows(&qp, m / 2);
+        let alone = dense_solve(&half).unwrap();
+        for warm in [true, false] {
+            let mut sol = QpSolution::new(n, m / 2);
+            if warm {
+                solver.solve_warm(&half, &mut sol).unwrap();
+            } else {
+                solver.solve(&half, &mut sol).unwrap();
+            }
+            assert_kkt(&half, &sol);
+            assert_vec_close("z", &sol.z, &alone.z, 1e-9);
+            assert_vec_close("y", &sol.y_constraints, &alone.y_constraints, 1e-9);
+        }
+        // All rows again, warm from the half QP's active set.
+        let mut sol = QpSolution::new(n, m);
+        solver.solve_warm(&qp, &mut sol).unwrap();
+        assert_vec_close("z", &sol.z, &full.z, 1e-9);
+        assert_vec_close("y", &sol.y_constraints, &full.y_constraints, 1e-9);
+    }
+    // More rows than the capacity is an error.
+    let qp = identity_qp(2, 3);
+    let mut s = DenseQpSolver::new(2, 2, DenseQpSettings::default());
+    assert!(matches!(
+        s.solve(&qp, &mut QpSolution::new(2, 3)),
+        Err(QpError::DimensionMismatch { .. })
+    ));
+}
+
 #[test]
 fn warm_start_with_bad_active_set() {
     // A warm-start set with wrong constraints (wrong sides, inactive constraints) must still
