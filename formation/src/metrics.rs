@@ -90,6 +90,10 @@ pub struct Metrics {
     pub first_objective: f64,
     /// Solve time per update in ms; for the distributed controller the slowest robot's.
     pub time_ms: Stats,
+    /// Solve time per update after the first (the first starts from the straight-line guess;
+    /// in RTI mode it is the full solve that initialises the real-time iterations), in ms, as
+    /// `time_ms`.
+    pub time_ms_after_first: Stats,
     /// Distributed controller only: solve time per update summed over the robots, in ms.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub time_ms_sum: Option<Stats>,
@@ -225,6 +229,7 @@ impl Metrics {
             max_violation,
             first_objective: h.first_objective(),
             time_ms: Stats::of(h.updates.iter().map(|u| ms(u.time))),
+            time_ms_after_first: Stats::of(h.updates.iter().skip(1).map(|u| ms(u.time))),
             time_ms_sum: distributed.then(|| Stats::of(h.updates.iter().map(|u| ms(u.time_sum)))),
             sqp_iterations: IterationStats {
                 mean: iterations.iter().map(|u| u.iterations as f64).sum::<f64>()
@@ -409,6 +414,12 @@ impl Summary {
                     String::new()
                 }
             );
+            let a = &m.time_ms_after_first;
+            let _ = writeln!(
+                t,
+                "  after the first update [ms]: mean {:.3}, median {:.3}, max {:.3}",
+                a.mean, a.median, a.max
+            );
             if let Some(s) = &m.time_ms_sum {
                 let _ = writeln!(
                     t,
@@ -501,6 +512,8 @@ mod tests {
         }
         assert_eq!(m.time_ms.max, 4.0);
         assert_eq!(m.time_ms.median, 2.5);
+        let a = m.time_ms_after_first;
+        assert_eq!((a.mean, a.median, a.max), (3.0, 3.0, 4.0));
         assert_eq!(m.time_ms_sum.unwrap().mean, 7.5);
         assert_eq!(m.sqp_iterations.max, 4);
         assert_eq!(m.sqp_iterations.mean, 2.5);

@@ -66,6 +66,9 @@ fn summary_json_has_every_key() {
             "time_ms.mean",
             "time_ms.median",
             "time_ms.max",
+            "time_ms_after_first.mean",
+            "time_ms_after_first.median",
+            "time_ms_after_first.max",
             "sqp_iterations.mean",
         ] {
             assert!(number(c, key).is_finite(), "`{name}.{key}`");
