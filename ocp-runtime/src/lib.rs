@@ -34,7 +34,11 @@
 //! minimise 1/2 w'Hw + g'w   subject to  lb <= w <= ub,  lbA <= A w <= ubA,
 //! ```
 //!
-//! solved by the native dual active-set solver ([`qp::DenseQpSolver`], warm-started). The
+//! solved by the native dual active-set solver ([`qp::DenseQpSolver`], warm-started across
+//! iterations and, through [`Solver::shift`], across updates). Rows far from their bounds (map
+//! limits, distant obstacles; [`SqpOptions::screening`]) are not condensed: the step is checked
+//! against them and the few it violates are added before the QP is solved again, so the step is
+//! that of the QP with every row. The
 //! uncondensed sparse QP solved by clarabel ([`QpBackend::Clarabel`]) is the reference. When
 //! the linearised constraints are inconsistent, an elastic QP minimises their largest violation.
 //! Full SQP ([`Solver::solve`]) globalises with a line search on the l1 merit function and stops

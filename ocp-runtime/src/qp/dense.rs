@@ -254,59 +254,6 @@ fn solve_blocks(
     }
 }
 
-/// `x <- L_b^{-1} x` for one vector, `L_b` the diagonal block of `L` at rows and columns
-/// `start..start + x.len()`: forward substitution by contiguous columns, skipping the columns
-/// where `x` is zero. For one right-hand side this takes several times fewer instructions than
-/// the recursive multi-column kernel (measured on the QPs of the SQP).
-fn lower_solve_vec(L: &Mat<f64>, start: usize, x: &mut [f64]) {
-    let b = x.len();
-    for j in 0..b {
-        let col = &L.col_as_slice(start + j)[start + j..start + b];
-        if x[j] != 0.0 {
-            let xj = x[j] / col[0];
-            x[j] = xj;
-            for (xi, &l) in x[j + 1..].iter_mut().zip(&col[1..]) {
-                *xi -= xj * l;
-            }
-        }
-    }
-}
-
-/// `x <- L_b^{-T} x` for one vector (see [`lower_solve_vec`]): backward substitution with dot
-/// products on contiguous columns.
-fn lower_t_solve_vec(L: &Mat<f64>, start: usize, x: &mut [f64]) {
-    let b = x.len();
-    for j in (0..b).rev() {
-        let col = &L.col_as_slice(start + j)[start + j..start + b];
-        let (head, tail) = x[j..].split_at_mut(1);
-        let s = if tail.len() >= 16 {
-            dot(&col[1..], tail)
-        } else {
-            dot4(&col[1..], tail)
-        };
-        head[0] = (head[0] - s) / col[0];
-    }
-}
-
-/// `a'b` with four accumulators, which the compiler vectorises; for the short vectors of the
-/// triangular solves.
-#[inline]
-fn dot4(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for l in 0..4 {
-            acc[l] += x[l] * y[l];
-        }
-    }
-    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
-    }
-    s
-}
-
 /// One Gram-Schmidt pass: `coef = Q1' v`, `v <- v - Q1 coef`.
 fn project_out(Q1: faer::MatRef<'_, f64>, v: &mut [f64], coef: &mut [f64]) {
     matmul(
@@ -616,11 +563,12 @@ impl DenseQpSolver {
             return Err(QpError::NotConvex);
         }
         self.gt.copy_from_slice(&qp.g);
-        let mut start = 0;
-        for &end in &self.block_ends {
-            lower_solve_vec(&self.L, start, &mut self.gt[start..end]);
-            start = end;
-        }
+        solve_blocks(
+            self.L.as_ref(),
+            &self.block_ends,
+            col_mut(&mut self.gt).as_mat_mut(),
+            false,
+        );
         Ok(())
     }
 
@@ -1049,7 +997,13 @@ impl DenseQpSolver {
                 .unwrap_or(n);
             self.w[end..].fill(0.0);
             if i + 1 < end {
-                lower_solve_vec(&self.L, i + 1, &mut self.w[i + 1..end]);
+                solve_lower_triangular_in_place(
+                    self.L
+                        .as_ref()
+                        .submatrix(i + 1, i + 1, end - i - 1, end - i - 1),
+                    col_mut(&mut self.w[i + 1..end]).as_mat_mut(),
+                    Par::Seq,
+                );
             }
         } else {
             let r = c.index - n;
@@ -1057,11 +1011,18 @@ impl DenseQpSolver {
             for (w, &a) in self.w.iter_mut().zip(self.At.col_as_slice(r)) {
                 *w = sigma * a;
             }
-            // Block by block; the substitution skips the zeros of the row (rows of decoupled
-            // subsystems touch few blocks, and few stages of those).
+            // Block by block, skipping the blocks where the row is zero (rows of decoupled
+            // subsystems touch few of them): there `L^{-1}` keeps the zero.
             let mut start = 0;
             for &end in &self.block_ends {
-                lower_solve_vec(&self.L, start, &mut self.w[start..end]);
+                let wb = &mut self.w[start..end];
+                if wb.iter().any(|&v| v != 0.0) {
+                    let Lb = self
+                        .L
+                        .as_ref()
+                        .submatrix(start, start, end - start, end - start);
+                    solve_lower_triangular_in_place(Lb, col_mut(wb).as_mat_mut(), Par::Seq);
+                }
                 start = end;
             }
         }
@@ -1151,11 +1112,12 @@ impl DenseQpSolver {
     fn update_x(&mut self) {
         if !self.x_fresh {
             self.x.copy_from_slice(&self.y);
-            let mut start = 0;
-            for &end in &self.block_ends {
-                lower_t_solve_vec(&self.L, start, &mut self.x[start..end]);
-                start = end;
-            }
+            solve_blocks(
+                self.L.as_ref(),
+                &self.block_ends,
+                col_mut(&mut self.x).as_mat_mut(),
+                true,
+            );
             self.x_fresh = true;
         }
     }
