@@ -1,6 +1,7 @@
 //! Runs the centralized problem's real-time iteration many times, for a profiler:
 //! `valgrind --tool=callgrind target/release/examples/profile_rti`, at a converged point by
-//! default, or `profile_rti first` for the first update's iteration from the straight-line guess.
+//! default, `profile_rti first` for the first update's iteration from the straight-line guess, or
+//! `profile_rti solve` for the first update's full solve.
 
 use ocp_benches::central::first_update;
 use ocp_runtime::SqpOptions;
@@ -11,6 +12,15 @@ fn main() {
         max_iter: 1000,
         ..Default::default()
     };
+    if std::env::args().nth(1).as_deref() == Some("solve") {
+        for _ in 0..5 {
+            let r = first_update(options).solve().expect("first update");
+            if std::env::var("SHOW").is_ok() {
+                eprintln!("{r:?}");
+            }
+        }
+        return;
+    }
     if std::env::args().nth(1).as_deref() == Some("first") {
         for _ in 0..50 {
             let mut s = first_update(options);
