@@ -11,7 +11,8 @@
 //! `P_{k,j} = Q_k G_{k,j} + A_k' P_{k+1,j}`,
 //! `H_{k,j} = B_k' P_{k+1,j} + S_k G_{k,j}` for `k > j` and `H_{j,j} = R_j + B_j' P_{j+1,j}`.
 //! Everything that depends on `dx_0` (gradient and constraint bounds) is split off, so the
-//! real-time iteration prepares the matrices before the state is known.
+//! real-time iteration prepares the matrices before the state is known. Only the constraint rows
+//! the solver selects are condensed, in its order; rows it adds later are appended.
 #![allow(non_snake_case)]
 
 use crate::pattern::{Pattern, Product};
