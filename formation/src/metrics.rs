@@ -270,6 +270,18 @@ pub struct Summary {
     pub mode: String,
     /// The first update's state guess: `"line"` (docs/scenario.md) or `"heading"`.
     pub guess: String,
+    /// The QP Hessian of full SQP: `"gauss-newton"` or `"exact"`.
+    #[serde(default)]
+    pub hessian: String,
+}
+
+/// `", exact Hessian"` when the run used it (the default, Gauss-Newton, goes unsaid).
+fn hessian_note(hessian: &str) -> String {
+    if hessian == "exact" {
+        ", exact Hessian".to_string()
+    } else {
+        String::new()
+    }
 }
 
 /// One row of Table I: label, our figure of a robot, the paper's figures.
@@ -283,6 +295,7 @@ impl Summary {
         for h in histories {
             s.mode = h.mode.name().to_string();
             s.guess = h.guess.name().to_string();
+            s.hessian = h.hessian.name().to_string();
             s.scenario = Some(h.scenario.clone());
             let m = Some(Metrics::of(h));
             match h.controller {
@@ -329,16 +342,20 @@ impl Summary {
         if paper {
             let _ = writeln!(
                 t,
-                "Table I: formation stabilisation performance, ours (paper); mode {}, first guess {}",
-                self.mode, self.guess
+                "Table I: formation stabilisation performance, ours (paper); mode {}, first guess {}{}",
+                self.mode,
+                self.guess,
+                hessian_note(&self.hessian)
             );
         } else {
             let k = self.scenario.as_ref().map_or(0, Scenario::robots);
             let _ = writeln!(
                 t,
                 "Formation stabilisation performance, {k} robots (scenario family, no paper \
-                 figures); mode {}, first guess {}",
-                self.mode, self.guess
+                 figures); mode {}, first guess {}{}",
+                self.mode,
+                self.guess,
+                hessian_note(&self.hessian)
             );
         }
         for (name, m, table) in &runs {
@@ -470,6 +487,7 @@ mod tests {
             controller: ControllerKind::Distributed,
             mode: Mode::Sqp,
             guess: Guess::Line,
+            hessian: Default::default(),
             scenario,
             states,
             controls,

@@ -12,7 +12,8 @@ use ocp_runtime::ocp;
 ocp! {
     /// The centralized problem (paper, eq. 4-11): the augmented model of three unicycles, their
     /// reference poses as params, all pairwise distance constraints, both ellipses, map and input
-    /// bounds. Explicit RK4, one step per interval (docs/scenario.md).
+    /// bounds. Explicit RK4, one step per interval (docs/scenario.md). With the Lagrangian
+    /// Hessian, for `HessianApprox::Exact`.
     pub problem Centralized3 {
         const K = 3;
         const RC = 0.25;
@@ -22,6 +23,7 @@ ocp! {
         horizon  30;
         dt       0.3;
         integrator rk4;
+        hessian exact;
 
         dynamics {
             for i in 0..K {
@@ -71,6 +73,7 @@ ocp! {
         horizon  30;
         dt       0.3;
         integrator rk4;
+        hessian exact;
 
         dynamics {
             dot(x)     = v * cos(theta);

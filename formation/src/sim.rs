@@ -11,7 +11,7 @@
 
 use crate::problems::{Centralized3, Centralized6, Centralized10, Robot, Robot6, Robot10, Robots};
 use crate::scenario::{DT, KKT_TOL, MAX_ITER, N, Scenario, UPDATES};
-use ocp_runtime::{Error, Problem, SolveReport, SolveStatus, Solver, SqpOptions};
+use ocp_runtime::{Error, HessianApprox, Problem, SolveReport, SolveStatus, Solver, SqpOptions};
 use std::fmt;
 use std::io::{self, Write};
 use std::time::{Duration, Instant};
@@ -158,6 +158,8 @@ pub struct History {
     pub mode: Mode,
     /// The first update's state guess.
     pub guess: Guess,
+    /// The QP Hessian of full SQP.
+    pub hessian: Hessian,
     /// The scenario that ran: starts, references, map.
     pub scenario: Scenario,
     /// Poses of robots 1..K at `t = j DT`, `j = 0..=updates`: `states[j][i]`.
@@ -268,6 +270,35 @@ impl Guess {
             g[2] = (xr[1] - x0[1]).atan2(xr[0] - x0[0]);
         }
         g
+    }
+}
+
+/// The QP Hessian of full SQP: [`HessianApprox`] for the command line.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
+pub enum Hessian {
+    /// Exact cost Hessian, Gauss-Newton for dynamics and constraints (the default).
+    #[default]
+    GaussNewton,
+    /// The exact Lagrangian Hessian once the active set has settled (the paper's three-robot
+    /// problems declare it; the 6- and 10-robot ones do not).
+    Exact,
+}
+
+impl Hessian {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::GaussNewton => "gauss-newton",
+            Self::Exact => "exact",
+        }
+    }
+
+    /// The solver option.
+    pub fn approx(self) -> HessianApprox {
+        match self {
+            Self::GaussNewton => HessianApprox::GaussNewton,
+            Self::Exact => HessianApprox::Exact,
+        }
     }
 }
 
@@ -656,8 +687,24 @@ pub fn controller(
     mode: Mode,
     guess: Guess,
 ) -> Result<Box<dyn Controller>, Error> {
+    controller_with(kind, robots, mode, guess, Hessian::GaussNewton)
+}
+
+/// [`controller`] with the QP Hessian `hessian` for full SQP; [`Hessian::Exact`] needs a problem
+/// that declares it (the paper's three-robot ones), else the first update reports an
+/// [`Error::InvalidOption`].
+pub fn controller_with(
+    kind: ControllerKind,
+    robots: Robots,
+    mode: Mode,
+    guess: Guess,
+    hessian: Hessian,
+) -> Result<Box<dyn Controller>, Error> {
     let s = robots.scenario();
-    let o = sqp_options();
+    let o = SqpOptions {
+        hessian: hessian.approx(),
+        ..sqp_options()
+    };
     Ok(match (kind, robots) {
         (ControllerKind::Centralized, Robots::Three) => Box::new(Centralized::new(
             Centralized3::solver_with(o),
@@ -708,6 +755,8 @@ pub struct SimOptions {
     pub updates: usize,
     /// State guess of the first update.
     pub guess: Guess,
+    /// QP Hessian of full SQP.
+    pub hessian: Hessian,
 }
 
 impl Default for SimOptions {
@@ -720,6 +769,7 @@ impl Default for SimOptions {
             mode: Mode::Sqp,
             updates: UPDATES,
             guess: Guess::Line,
+            hessian: Hessian::GaussNewton,
         }
     }
 }
@@ -742,13 +792,15 @@ pub fn simulate(opts: &SimOptions, mut progress: impl FnMut(usize)) -> Result<Hi
         mode,
         updates,
         guess,
+        hessian,
     } = *opts;
-    let mut c = controller(kind, robots, mode, guess)?;
+    let mut c = controller_with(kind, robots, mode, guess, hessian)?;
     let scenario = robots.scenario();
     let mut h = History {
         controller: kind,
         mode,
         guess,
+        hessian,
         states: Vec::with_capacity(updates + 1),
         controls: Vec::with_capacity(updates),
         updates: Vec::with_capacity(updates),
@@ -912,6 +964,7 @@ mod tests {
             controller: ControllerKind::Centralized,
             mode: Mode::Sqp,
             guess: Guess::Line,
+            hessian: Default::default(),
             states: vec![scenario.starts.clone(); 2],
             controls: vec![vec![[0.1, 0.2]; K]],
             updates: vec![UpdateRecord::default()],

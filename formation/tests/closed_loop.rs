@@ -3,7 +3,7 @@
 //! iteration stays close to the full SQP.
 
 use formation::scenario::{K, MAP, OBSTACLES, OMEGA_BOUNDS, RC, REFS, V_BOUNDS};
-use formation::sim::{ControllerKind, History, Mode, SimOptions, simulate};
+use formation::sim::{ControllerKind, Hessian, History, Mode, SimOptions, simulate};
 use std::sync::OnceLock;
 
 /// Updates run by these tests: the paper runs 200; 40 (12 s, through the gap) in an optimised
@@ -14,10 +14,15 @@ const UPDATES: usize = if cfg!(debug_assertions) { 10 } else { 40 };
 const TOL: f64 = 1e-6;
 
 fn run(mode: Mode) -> History {
+    run_with(mode, Hessian::GaussNewton)
+}
+
+fn run_with(mode: Mode, hessian: Hessian) -> History {
     let opts = SimOptions {
         controller: ControllerKind::Centralized,
         mode,
         updates: UPDATES,
+        hessian,
         ..Default::default()
     };
     simulate(&opts, |_| {}).expect("the controller is set up")
@@ -132,4 +137,31 @@ fn centralized_rti_tracks_the_full_sqp() {
         }
     }
     assert!(worst < 0.05, "RTI path departs {worst} m from the SQP path");
+}
+
+/// The exact Hessian changes how fast each update converges, not where: the same closed loop
+/// in fewer SQP iterations.
+#[test]
+fn centralized_exact_hessian_gives_the_same_closed_loop_in_fewer_iterations() {
+    let gn = sqp();
+    let ex = run_with(Mode::Sqp, Hessian::Exact);
+    assert!(
+        ex.updates
+            .iter()
+            .all(|u| u.failures == 0 && u.unconverged == 0)
+    );
+    let mut worst: f64 = 0.0;
+    for (a, b) in gn.states.iter().zip(&ex.states) {
+        for i in 0..K {
+            worst = worst.max((a[i][0] - b[i][0]).hypot(a[i][1] - b[i][1]));
+        }
+    }
+    assert!(worst < 1e-4, "the paths differ by {worst} m");
+    let total = |h: &History| h.updates.iter().map(|u| u.iterations).sum::<usize>();
+    assert!(
+        2 * total(&ex) <= total(gn),
+        "exact {} iterations, Gauss-Newton {}",
+        total(&ex),
+        total(gn)
+    );
 }

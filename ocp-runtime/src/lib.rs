@@ -42,7 +42,9 @@
 //! uncondensed sparse QP solved by clarabel ([`QpBackend::Clarabel`]) is the reference. When
 //! the linearised constraints are inconsistent, an elastic QP minimises their largest violation.
 //! Full SQP ([`Solver::solve`]) globalises with a line search on the l1 merit function and stops
-//! on the KKT conditions; the real-time iteration ([`Solver::rti_prepare`] /
+//! on the KKT conditions; with [`HessianApprox::Exact`] (for problems that declare
+//! `hessian exact;`) it takes the exact Lagrangian Hessian once the active set has settled, and
+//! converges superlinearly; the real-time iteration ([`Solver::rti_prepare`] /
 //! [`Solver::rti_feedback`]) linearises and condenses before the next state is known and then
 //! solves one QP.
 //!
@@ -111,6 +113,6 @@ pub use error::Error;
 /// The linear algebra of the stage functions, re-exported for generated code and users.
 pub use nalgebra;
 pub use ocp_macros::ocp;
-pub use options::{QpBackend, SqpOptions};
+pub use options::{HessianApprox, QpBackend, SqpOptions};
 pub use problem::{ConstraintKind, Problem, SimpleBound};
 pub use solver::{Kkt, SolveReport, SolveStatus, Solver};

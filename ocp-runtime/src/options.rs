@@ -12,6 +12,22 @@ pub enum QpBackend {
     Clarabel,
 }
 
+/// How the QP Hessian of full SQP treats the curvature of the dynamics and constraints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum HessianApprox {
+    /// The exact cost Hessian, Gauss-Newton for the dynamics and constraints (the default):
+    /// every QP is convex; the convergence is linear where active constraints are curved.
+    #[default]
+    GaussNewton,
+    /// The exact Hessian of the Lagrangian (the problem must declare `hessian exact;`; dense
+    /// backend only) once the QP's active set has settled, plus `rho c c'` for every active row
+    /// `c`, which leaves the step of that active set unchanged and makes the condensed Hessian
+    /// positive definite (`rho` grows tenfold until it is). Gauss-Newton before, and if `rho`
+    /// runs out of range. Superlinear local convergence; the real-time iteration keeps
+    /// Gauss-Newton.
+    Exact,
+}
+
 /// Options of the SQP solver: a plain struct, checked when the solver is made.
 ///
 /// ```
@@ -42,6 +58,8 @@ pub struct SqpOptions {
     /// checked against the QP's solution; a violated row is added and the QP solved again from
     /// its active set, so the step is the same. `f64::INFINITY` keeps every row (default 0.3).
     pub screening: f64,
+    /// QP Hessian of full SQP (default: Gauss-Newton).
+    pub hessian: HessianApprox,
 }
 
 impl Default for SqpOptions {
@@ -56,6 +74,7 @@ impl Default for SqpOptions {
             min_step: 1e-8,
             qp_max_iter: 0,
             screening: 0.3,
+            hessian: HessianApprox::GaussNewton,
         }
     }
 }
@@ -85,6 +104,9 @@ impl SqpOptions {
         }
         if self.screening.is_nan() || self.screening < 0.0 {
             return bad("screening", "must be non-negative");
+        }
+        if self.hessian == HessianApprox::Exact && self.qp == QpBackend::Clarabel {
+            return bad("hessian", "the exact Hessian needs the dense QP backend");
         }
         Ok(())
     }

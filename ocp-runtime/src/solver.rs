@@ -3,7 +3,7 @@
 
 use crate::condense::{Condenser, Patterns};
 use crate::error::Error;
-use crate::options::{QpBackend, SqpOptions};
+use crate::options::{HessianApprox, QpBackend, SqpOptions};
 use crate::pattern::Pattern;
 use crate::problem::Problem;
 use crate::qp::{
@@ -14,6 +14,9 @@ use crate::stage::{Layout, Linearization, Point, Row};
 use core::marker::PhantomData;
 use nalgebra::{SMatrix, SVector};
 use std::time::{Duration, Instant};
+
+/// Largest weight of the active rows' `c c'` in the exact Hessian.
+const RHO_MAX: f64 = 1e12;
 
 /// Penalty on the slack of the elastic QP.
 const ELASTIC_PENALTY: f64 = 1e4;
@@ -112,6 +115,14 @@ pub struct Solver<
     Rraw: SMatrix<f64, NU, NU>,
     Qraw_t: SMatrix<f64, NX, NX>,
     hessian_ready: bool,
+    /// Whether this solve has switched to the exact Hessian (`HessianApprox::Exact`).
+    exact: bool,
+    /// Weight of the active rows' `c c'` added to the exact Hessian.
+    rho: f64,
+    // Scratch for the exact Lagrangian Hessian blocks.
+    Lq: SMatrix<f64, NX, NX>,
+    Ls: SMatrix<f64, NU, NX>,
+    Lr: SMatrix<f64, NU, NU>,
     x0: Option<SVector<f64, NX>>,
     /// Whether the user has given any state guess (else `x_0` is held over the horizon).
     guessed: bool,
@@ -199,7 +210,14 @@ where
             && elastic_solver.set_diagonal_blocks(&elastic_blocks).is_ok();
         debug_assert!(declared);
         Self {
-            invalid: options.validate().err(),
+            invalid: options.validate().err().or_else(|| {
+                (options.hessian == HessianApprox::Exact && !P::EXACT_HESSIAN).then_some(
+                    Error::InvalidOption {
+                        field: "hessian",
+                        reason: "the exact Hessian needs a problem that declares `hessian exact;`",
+                    },
+                )
+            }),
             options,
             pt: Point::new(n),
             trial: Point::new(n),
@@ -223,6 +241,11 @@ where
             Rraw: SMatrix::zeros(),
             Qraw_t: SMatrix::zeros(),
             hessian_ready: false,
+            exact: false,
+            rho: 1.0,
+            Lq: SMatrix::zeros(),
+            Ls: SMatrix::zeros(),
+            Lr: SMatrix::zeros(),
             x0: None,
             guessed: false,
             prepared: false,
@@ -285,6 +308,28 @@ where
                 ),
             }
         };
+        let Cx = Pattern::from_rows(&P::CX_PATTERN);
+        let (Q, S, R, QN) = if options.hessian == HessianApprox::Exact {
+            // The exact Lagrangian Hessian, and the active rows' c c' on top.
+            let Cu = Pattern::from_rows(&P::CU_PATTERN);
+            let (Ct, Ut) = (Cx.transpose(), Cu.transpose());
+            let terminal = if NT > 0 {
+                Pattern::full(NX, NX)
+            } else {
+                Pattern::from_rows(&P::QN_PATTERN)
+            };
+            (
+                Q.union(&Pattern::from_rows(&P::Q_PATTERN))
+                    .union(&Ct.times(&Cx)),
+                S.union(&Pattern::from_rows(&P::S_PATTERN))
+                    .union(&Ut.times(&Cx)),
+                R.union(&Pattern::from_rows(&P::R_PATTERN))
+                    .union(&Ut.times(&Cu)),
+                QN.union(&terminal).union(&Ct.times(&Cx)),
+            )
+        } else {
+            (Q, S, R, QN)
+        };
         Patterns {
             A: Pattern::from_rows(&P::A_PATTERN),
             B: Pattern::from_rows(&P::B_PATTERN),
@@ -292,7 +337,7 @@ where
             S,
             R,
             QN,
-            Cx: Pattern::from_rows(&P::CX_PATTERN),
+            Cx,
         }
     }
 
@@ -741,6 +786,59 @@ where
         Ok(())
     }
 
+    /// The exact Lagrangian Hessian at the current point, with the multipliers of the last KKT
+    /// evaluation (`lam`) and of the point (`mu`), plus `rho c c'` for every active row.
+    fn exact_hessian(&mut self) {
+        let n = P::N;
+        let rho = self.rho;
+        let pt = &self.pt;
+        let lin = &mut self.lin;
+        for k in 0..n {
+            self.Lq.fill(0.0);
+            self.Ls.fill(0.0);
+            self.Lr.fill(0.0);
+            P::stage_lagrangian_hess(
+                &pt.x[k],
+                &pt.u[k],
+                &pt.p[k],
+                &self.lam[k + 1],
+                &pt.mu[k],
+                &mut self.Lq,
+                &mut self.Ls,
+                &mut self.Lr,
+            );
+            for r in 0..NC {
+                if pt.mu[k][r] != 0.0 && !self.layout.control_bound.contains(&Some(r)) {
+                    let (cx, cu) = (lin.Cx[k].row(r), lin.Cu[k].row(r));
+                    self.Lq += rho * cx.transpose() * cx;
+                    self.Ls += rho * cu.transpose() * cx;
+                    self.Lr += rho * cu.transpose() * cu;
+                }
+            }
+            lin.Q[k] = (self.Lq + self.Lq.transpose()) * 0.5;
+            lin.S[k] = self.Ls;
+            lin.R[k] = (self.Lr + self.Lr.transpose()) * 0.5;
+        }
+        self.Lq.fill(0.0);
+        P::terminal_lagrangian_hess(&pt.x[n], &pt.p[n], &pt.mu[n], &pt.mu_t, &mut self.Lq);
+        for r in 0..NC {
+            if pt.mu[n][r] != 0.0 {
+                let cx = lin.Cx[n].row(r);
+                self.Lq += rho * cx.transpose() * cx;
+            }
+        }
+        for r in 0..NT {
+            if pt.mu_t[r] != 0.0 {
+                let ct = lin.Ct.row(r);
+                self.Lq += rho * ct.transpose() * ct;
+            }
+        }
+        lin.Q[n] = (self.Lq + self.Lq.transpose()) * 0.5;
+        // The next linearisation recomputes the Gauss-Newton blocks.
+        self.hessian_ready = false;
+        self.prepared = false;
+    }
+
     fn kkt_residual(&mut self) -> Kkt {
         let n = P::N;
         let lin = &self.lin;
@@ -995,6 +1093,7 @@ where
         self.pt.x[0] = x0;
         self.prepared = false;
         self.elastic_theta = None;
+        self.exact = false;
         let zero = SVector::<f64, NX>::zeros();
         let mut qp_iterations = 0;
         let mut iterations = 0;
@@ -1016,7 +1115,43 @@ where
                     time: start.elapsed(),
                 });
             }
-            qp_iterations += self.solve_qp(&zero, iterations)?;
+            if self.exact {
+                self.exact_hessian();
+            }
+            let qp_it = loop {
+                match self.solve_qp(&zero, iterations) {
+                    // An exact Hessian that is not positive definite on the active rows' normals:
+                    // more weight on them, or back to Gauss-Newton.
+                    Err(Error::Qp {
+                        source: QpError::NotConvex,
+                        ..
+                    }) if self.exact => {
+                        self.rho *= 10.0;
+                        if self.rho > RHO_MAX {
+                            self.exact = false;
+                            self.hessian_ready = false;
+                            self.hessian()?;
+                            self.prepared = false;
+                        } else {
+                            self.exact_hessian();
+                        }
+                    }
+                    other => break other?,
+                }
+            };
+            qp_iterations += qp_it;
+            // The active set has settled when the QP keeps the last one: switch to the exact
+            // Hessian from the next iteration on.
+            if self.options.hessian == HessianApprox::Exact
+                && !self.exact
+                && qp_it == 0
+                && !self.elastic_step
+                && iterations > 0
+            {
+                self.exact = true;
+                let mu = self.pt.mu.iter().map(|m| m.amax()).fold(0.0, f64::max);
+                self.rho = 1.0 + mu;
+            }
             iterations += 1;
             // Locally infeasible: the linearisation stays inconsistent and the elastic steps no
             // longer reduce the violation.

@@ -5,8 +5,8 @@
 
 mod common;
 
-use common::{Central3, REFS, STARTS};
-use ocp_runtime::SqpOptions;
+use common::{Central3, Central3Exact, REFS, STARTS};
+use ocp_runtime::{HessianApprox, SqpOptions};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -87,4 +87,21 @@ fn solve_rti_and_shift_allocate_nothing() {
     let (r, n) = count(|| s.rti_feedback(&x1));
     r.unwrap();
     assert_eq!(n, 0, "rti_feedback allocated {n} times");
+}
+
+#[test]
+fn exact_hessian_solve_allocates_nothing() {
+    let mut s = Central3Exact::solver_with(SqpOptions {
+        tol: 1e-6,
+        max_iter: 1000,
+        hessian: HessianApprox::Exact,
+        ..Default::default()
+    });
+    let x0: Vec<f64> = STARTS.concat();
+    let xr: Vec<f64> = REFS.concat();
+    s.set_params(&xr).unwrap();
+    s.set_initial_state(&x0).unwrap();
+    let (r, n) = count(|| s.solve());
+    assert!(r.unwrap().iterations > 1);
+    assert_eq!(n, 0, "solve allocated {n} times");
 }

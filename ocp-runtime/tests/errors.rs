@@ -5,7 +5,7 @@ mod common;
 
 use common::{LqBox, UnicycleObs};
 use ocp_runtime::qp::QpError;
-use ocp_runtime::{Error, SolveStatus, SqpOptions, ocp};
+use ocp_runtime::{Error, HessianApprox, QpBackend, SolveStatus, SqpOptions, ocp};
 
 #[test]
 fn wrong_lengths_are_errors() {
@@ -137,6 +137,22 @@ fn invalid_options_are_reported_by_the_first_fallible_call() {
                 ..Default::default()
             },
             "screening",
+        ),
+        // The problem does not declare `hessian exact;`.
+        (
+            SqpOptions {
+                hessian: HessianApprox::Exact,
+                ..Default::default()
+            },
+            "hessian",
+        ),
+        (
+            SqpOptions {
+                hessian: HessianApprox::Exact,
+                qp: QpBackend::Clarabel,
+                ..Default::default()
+            },
+            "hessian",
         ),
     ] {
         let mut s = UnicycleObs::solver_with(opts);

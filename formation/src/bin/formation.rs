@@ -5,7 +5,7 @@
 use clap::Parser;
 use formation::problems::Robots;
 use formation::scenario::UPDATES;
-use formation::sim::{self, ControllerKind, Guess, History, Mode, SimOptions};
+use formation::sim::{self, ControllerKind, Guess, Hessian, History, Mode, SimOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -51,6 +51,10 @@ struct Cli {
     /// with each robot's heading along its line (`heading`, our extension).
     #[arg(long, value_enum, default_value_t = Guess::Line)]
     guess: Guess,
+    /// QP Hessian of full SQP: `gauss-newton`, or the exact Lagrangian Hessian once the active
+    /// set has settled (`exact`: superlinear convergence; the paper's three robots only).
+    #[arg(long, value_enum, default_value_t = Hessian::GaussNewton)]
+    hessian: Hessian,
     /// No progress bar and no table.
     #[arg(long)]
     quiet: bool,
@@ -85,6 +89,7 @@ fn run(
         mode,
         updates: cli.updates,
         guess: cli.guess,
+        hessian: cli.hessian,
     };
     let h = sim::simulate(&opts, |j| bar.set_position(j as u64));
     bar.finish_and_clear();
