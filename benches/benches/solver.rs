@@ -6,11 +6,11 @@
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use ocp_benches::central::first_update;
-use ocp_runtime::SqpOptions;
 use ocp_runtime::qp::{
     ClarabelQpSettings, ClarabelQpSolver, DenseQpSettings, DenseQpSolver, QpSolution,
     SparseQpSolution,
 };
+use ocp_runtime::{HessianApprox, SqpOptions};
 use std::hint::black_box;
 
 fn solver(c: &mut Criterion) {
@@ -21,6 +21,20 @@ fn solver(c: &mut Criterion) {
                 first_update(SqpOptions {
                     tol: 1e-6,
                     max_iter: 1000,
+                    ..Default::default()
+                })
+            },
+            |mut s| black_box(s.solve().unwrap()),
+            BatchSize::SmallInput,
+        )
+    });
+    g.bench_function("full_sqp_first_update_exact_hessian", |b| {
+        b.iter_batched(
+            || {
+                first_update(SqpOptions {
+                    tol: 1e-6,
+                    max_iter: 1000,
+                    hessian: HessianApprox::Exact,
                     ..Default::default()
                 })
             },
