@@ -564,18 +564,7 @@ where
                 self.sel.push(g);
             }
         }
-        self.warm.clear();
-        for c in &self.warm_rows {
-            let index = if c.index < nv {
-                c.index
-            } else {
-                nv + self.sel_pos[c.index - nv]
-            };
-            self.warm.push(ActiveConstraint {
-                index,
-                side: c.side,
-            });
-        }
+        renumber_rows(&self.warm_rows, &mut self.warm, nv, &self.sel_pos);
         self.dense.set_warm_start(&self.warm);
     }
 
@@ -602,18 +591,7 @@ where
     /// Keeps the dense QP's last active set, rows as global rows.
     fn store_warm_start(&mut self) {
         let nv = P::N * NU;
-        self.warm_rows.clear();
-        for c in self.dense.warm_start() {
-            let index = if c.index < nv {
-                c.index
-            } else {
-                nv + self.sel[c.index - nv]
-            };
-            self.warm_rows.push(ActiveConstraint {
-                index,
-                side: c.side,
-            });
-        }
+        renumber_rows(self.dense.warm_start(), &mut self.warm_rows, nv, &self.sel);
     }
 
     /// Adds to the QP the rows left out that the linearised step `dx`, `du` violates, or every
@@ -1361,6 +1339,25 @@ where
             time: start.elapsed(),
         })
     }
+}
+
+/// `to = from` with the general rows renumbered, row `i` (index `nv + i`) becoming row
+/// `row[i]`; bounds (indices below `nv`) keep theirs.
+fn renumber_rows(
+    from: &[ActiveConstraint],
+    to: &mut Vec<ActiveConstraint>,
+    nv: usize,
+    row: &[usize],
+) {
+    to.clear();
+    to.extend(from.iter().map(|c| ActiveConstraint {
+        index: if c.index < nv {
+            c.index
+        } else {
+            nv + row[c.index - nv]
+        },
+        side: c.side,
+    }));
 }
 
 /// Violation of `lo <= g <= hi` and the complementarity residual of its multiplier.

@@ -458,14 +458,7 @@ pub fn check_values<
         let (xs, us, ps) = (sv(&x), sv(&u), sv(&p));
         let ode = (inherent.ode)(&x, &u, &p);
         let want = (hand.ode)(&x, &u, &p);
-        for i in 0..NX {
-            assert_close(
-                &format!("{model} point {k}: ode[{i}]"),
-                ode[i],
-                want[i],
-                VALUE_TOL,
-            );
-        }
+        assert_all_close(&format!("{model} point {k}: ode"), &ode, &want);
         assert_close(
             &format!("{model} point {k}: stage_cost"),
             P::stage_cost(&xs, &us, &ps),
@@ -482,56 +475,59 @@ pub fn check_values<
         let mut g = SVector::<f64, NC>::zeros();
         P::constraints(&xs, &us, &ps, &mut g);
         let want = (hand.constraints)(&x, &u, &p);
-        for i in 0..NC {
-            assert_close(
-                &format!("{model} point {k}: constraints[{i}]"),
-                g[i],
-                want[i],
-                VALUE_TOL,
-            );
-        }
+        assert_all_close(
+            &format!("{model} point {k}: constraints"),
+            g.as_slice(),
+            &want,
+        );
         let (mut lo, mut hi) = (SVector::<f64, NC>::zeros(), SVector::<f64, NC>::zeros());
         P::constraint_bounds(&ps, &mut lo, &mut hi);
         let (want_lo, want_hi) = (hand.bounds)(&p);
-        for i in 0..NC {
-            assert_bound(
-                &format!("{model} point {k}: constraint_bounds lo[{i}]"),
-                lo[i],
-                want_lo[i],
-            );
-            assert_bound(
-                &format!("{model} point {k}: constraint_bounds hi[{i}]"),
-                hi[i],
-                want_hi[i],
-            );
-        }
+        assert_bounds(
+            &format!("{model} point {k}: constraint_bounds"),
+            (lo.as_slice(), hi.as_slice()),
+            (&want_lo, &want_hi),
+        );
 
         let mut t = SVector::<f64, NT>::zeros();
         P::terminal_constraints(&xs, &ps, &mut t);
         let want = (hand.terminal_constraints)(&x, &p);
-        for i in 0..NT {
-            assert_close(
-                &format!("{model} point {k}: terminal_constraints[{i}]"),
-                t[i],
-                want[i],
-                VALUE_TOL,
-            );
-        }
+        assert_all_close(
+            &format!("{model} point {k}: terminal_constraints"),
+            t.as_slice(),
+            &want,
+        );
         let (mut lo, mut hi) = (SVector::<f64, NT>::zeros(), SVector::<f64, NT>::zeros());
         P::terminal_constraint_bounds(&ps, &mut lo, &mut hi);
         let (want_lo, want_hi) = (hand.terminal_bounds)(&p);
-        for i in 0..NT {
-            assert_bound(
-                &format!("{model} point {k}: terminal_constraint_bounds lo[{i}]"),
-                lo[i],
-                want_lo[i],
-            );
-            assert_bound(
-                &format!("{model} point {k}: terminal_constraint_bounds hi[{i}]"),
-                hi[i],
-                want_hi[i],
-            );
-        }
+        assert_bounds(
+            &format!("{model} point {k}: terminal_constraint_bounds"),
+            (lo.as_slice(), hi.as_slice()),
+            (&want_lo, &want_hi),
+        );
+    }
+}
+
+/// [`assert_close`] on every entry, labelled `label[i]`.
+#[track_caller]
+fn assert_all_close(label: &str, exact: &[f64], oracle: &[f64]) {
+    assert_eq!(exact.len(), oracle.len(), "{label}: lengths");
+    for (i, (&e, &o)) in exact.iter().zip(oracle).enumerate() {
+        assert_close(&format!("{label}[{i}]"), e, o, VALUE_TOL);
+    }
+}
+
+/// [`assert_bound`] on every lower and upper bound, labelled `label lo[i]` and `label hi[i]`.
+#[track_caller]
+fn assert_bounds(label: &str, (lo, hi): (&[f64], &[f64]), (want_lo, want_hi): (&[f64], &[f64])) {
+    assert_eq!(
+        (lo.len(), hi.len()),
+        (want_lo.len(), want_hi.len()),
+        "{label}: lengths"
+    );
+    for i in 0..lo.len() {
+        assert_bound(&format!("{label} lo[{i}]"), lo[i], want_lo[i]);
+        assert_bound(&format!("{label} hi[{i}]"), hi[i], want_hi[i]);
     }
 }
 

@@ -409,6 +409,16 @@ fn warm_start_equals_cold() {
     }
 }
 
+/// `qp` with one more row, `lo <= sum_j a(j) z_j <= hi`.
+fn with_row(qp: &DenseQp, a: impl Fn(usize) -> f64, lo: f64, hi: f64) -> DenseQp {
+    let (n, m) = (qp.n(), qp.m());
+    let mut q = qp.clone();
+    q.A.resize_with(m + 1, n, |_, j| a(j));
+    q.lbA.push(lo);
+    q.ubA.push(hi);
+    q
+}
+
 /// The rows of `qp` truncated to the first `m`.
 fn first_rows(qp: &DenseQp, m: usize) -> DenseQp {
     let mut q = qp.clone();
@@ -564,23 +574,7 @@ fn random_infeasible() {
         o.p_side = 1.0;
         o.p_eq = 0.0;
         let base = random_qp(&mut rng, o);
-        let (n, m) = (base.n(), base.m());
-        let mut qp = DenseQp::new(n, m + 1);
-        qp.H = base.H.clone();
-        qp.g = base.g.clone();
-        qp.lb = base.lb.clone();
-        qp.ub = base.ub.clone();
-        for k in 0..m {
-            for j in 0..n {
-                qp.A[(k, j)] = base.A[(k, j)];
-            }
-            qp.lbA[k] = base.lbA[k];
-            qp.ubA[k] = base.ubA[k];
-        }
-        for j in 0..n {
-            qp.A[(m, j)] = 1.0;
-        }
-        qp.lbA[m] = qp.ub.iter().sum::<f64>() + 1.0;
+        let qp = with_row(&base, |_| 1.0, base.ub.iter().sum::<f64>() + 1.0, INF);
         assert_eq!(dense_solve(&qp).unwrap_err(), QpError::Infeasible);
         assert_eq!(clarabel_solve(&qp).unwrap_err(), QpError::Infeasible);
     }
@@ -890,23 +884,12 @@ fn equality_heavy_block_and_sequential_paths() {
         assert_vec_close("y_constraints", &d.y_constraints, &c.y_constraints, 1e-8);
         // duplicate an equality row (if any) into an extra row
         if let Some(k) = (0..m).find(|&k| qp.lbA[k] == qp.ubA[k]) {
-            let mut qp2 = DenseQp::new(n, m + 1);
-            qp2.H = qp.H.clone();
-            qp2.g = qp.g.clone();
-            qp2.lb = qp.lb.clone();
-            qp2.ub = qp.ub.clone();
-            for r in 0..m {
-                for j in 0..n {
-                    qp2.A[(r, j)] = qp.A[(r, j)];
-                }
-                qp2.lbA[r] = qp.lbA[r];
-                qp2.ubA[r] = qp.ubA[r];
-            }
-            for j in 0..n {
-                qp2.A[(m, j)] = 2.0 * qp.A[(k, j)];
-            }
-            qp2.lbA[m] = 2.0 * qp.lbA[k];
-            qp2.ubA[m] = 2.0 * qp.ubA[k];
+            let qp2 = with_row(
+                &qp,
+                |j| 2.0 * qp.A[(k, j)],
+                2.0 * qp.lbA[k],
+                2.0 * qp.ubA[k],
+            );
             let d2 = dense_solve(&qp2).unwrap_or_else(|e| panic!("case {case} dup: {e}"));
             assert_kkt(&qp2, &d2);
             assert_vec_close("z (duplicated equality)", &d2.z, &d.z, 1e-8);
