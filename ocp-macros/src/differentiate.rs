@@ -70,7 +70,7 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
     let lagrangian = m.exact_hessian.then(|| {
         // Gradients of the Lagrangians from the derivatives already built, then differentiated
         // once more.
-        let weighted = |g: &mut Graph, base: &[Id], terms: &[(Var, &Vec<Id>)]| -> Vec<Id> {
+        let weighted = |g: &mut Graph, base: &[Id], terms: &[(Var, Vec<Id>)]| -> Vec<Id> {
             let mut out = base.to_vec();
             for (w, row) in terms {
                 let w = g.var(*w);
@@ -81,27 +81,30 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
             }
             out
         };
-        let mut sx: Vec<(Var, &Vec<Id>)> = a
-            .iter()
-            .enumerate()
-            .map(|(i, r)| (Var::Lam(i), r))
-            .collect();
-        sx.extend(cx.iter().enumerate().map(|(r, row)| (Var::Mu(r), row)));
-        let mut su: Vec<(Var, &Vec<Id>)> = b
-            .iter()
-            .enumerate()
-            .map(|(i, r)| (Var::Lam(i), r))
-            .collect();
-        su.extend(cu.iter().enumerate().map(|(r, row)| (Var::Mu(r), row)));
+        // The rows weighted by the multipliers: dynamics (`lam`), then path rows (`mu`).
+        let by_multiplier = |f: &'_ [Vec<Id>], c: &'_ [Vec<Id>]| -> Vec<(Var, Vec<Id>)> {
+            let f = f.iter().enumerate().map(|(i, r)| (Var::Lam(i), r.clone()));
+            let c = c
+                .iter()
+                .enumerate()
+                .map(|(r, row)| (Var::Mu(r), row.clone()));
+            f.chain(c).collect()
+        };
+        let sx = by_multiplier(&a, &cx);
+        let su = by_multiplier(&b, &cu);
         let gx = weighted(g, &lx, &sx);
         let gu = weighted(g, &lu, &su);
-        let mut tn: Vec<(Var, &Vec<Id>)> = cx
+        let mut tn: Vec<(Var, Vec<Id>)> = cx
             .iter()
             .enumerate()
             .filter(|(r, _)| m.constraints[*r].kind == crate::lower::Kind::State)
-            .map(|(r, row)| (Var::Mu(r), row))
+            .map(|(r, row)| (Var::Mu(r), row.clone()))
             .collect();
-        tn.extend(tx.iter().enumerate().map(|(r, row)| (Var::MuT(r), row)));
+        tn.extend(
+            tx.iter()
+                .enumerate()
+                .map(|(r, row)| (Var::MuT(r), row.clone())),
+        );
         let gn = weighted(g, &mx, &tn);
         Lagrangian {
             qxx: symmetric(g, &gx, &xs),

@@ -1,10 +1,10 @@
-//! The pipeline, in one screen: parse -> lower (names, loops, constants) -> discretize ->
-//! differentiate -> emit. Errors from every stage are collected and reported together; a problem
+//! The pipeline, in one screen: parse -> lower (names, loops, constants) -> check ->
+//! discretize -> differentiate -> emit. Errors from every stage are collected and reported together; a problem
 //! with errors still expands to stub items, so the user sees the macro's errors and no others.
 
 use crate::ast::Input;
 use crate::ctxt::Ctxt;
-use crate::{differentiate, discretize, emit, lower};
+use crate::{check, differentiate, discretize, emit, lower};
 use proc_macro2::TokenStream;
 use syn::parse::Parser;
 
@@ -53,6 +53,9 @@ pub fn expand(input: TokenStream) -> TokenStream {
         names.push(name);
         let before = cx.count();
         let mut model = lower::lower(def, &cx);
+        if cx.count() == before {
+            check::check(&model, &cx);
+        }
         if cx.count() > before {
             out.extend(emit::emit(&model, None));
             continue;
@@ -145,7 +148,7 @@ mod tests {
     fn a_valid_problem_has_no_errors() {
         let out = expand_str(&frame(""));
         assert!(!out.contains("compile_error"), "{out}");
-        assert!(out.contains("impl :: ocp_runtime :: Problem"), "{out}");
+        assert!(out.contains(":: ocp_runtime :: Problem <"), "{out}");
     }
 
     #[test]
@@ -155,5 +158,124 @@ mod tests {
              dynamics { dot(s) = foo(c); } minimize { terminal += c; } subject_to { s > 0.0; } }",
         );
         assert_eq!(out.matches("compile_error").count(), 4, "{out}");
+    }
+
+    /// Deep and long input expands, on a thread with less stack than a compiler thread has.
+    #[test]
+    fn deep_and_long_models_expand() {
+        let parens = format!("{}v{}", "(".repeat(1000), ")".repeat(1000));
+        let sins = format!("{}p{}", "sin(".repeat(1000), ")".repeat(1000));
+        let sum: Vec<String> = (1..=4000).map(|i| format!("{i} * p")).collect();
+        let src = format!(
+            "problem Deep {{ states [p, v]; controls [f]; horizon 5; dt 0.1; \
+             dynamics {{ dot(p) = {parens}; dot(v) = f + {sins}; }} \
+             minimize {{ stage += {}; }} }}",
+            sum.join(" + ")
+        );
+        let out = std::thread::Builder::new()
+            .stack_size(4 << 20)
+            .spawn(move || expand_str(&src))
+            .expect("thread")
+            .join()
+            .expect("no stack overflow");
+        assert!(
+            !out.contains("compile_error"),
+            "{}",
+            &out[..out.len().min(2000)]
+        );
+    }
+
+    /// A loop of a hundred thousand terms, one past the limit and the limit itself.
+    #[test]
+    fn long_loops_expand_in_linear_time() {
+        let src = |k: usize| {
+            format!(
+                "problem Long {{ const K = {k}; states [a, b]; controls [u]; horizon 5; dt 0.1; \
+                 dynamics {{ dot(a) = b; dot(b) = u; }} \
+                 minimize {{ for i in 0..K {{ stage += 0.001 * sq(a - i * 0.001) * b; }} }} }}"
+            )
+        };
+        let time = |k: usize| {
+            let s = src(k);
+            let t = std::time::Instant::now();
+            let out = expand_str(&s);
+            assert!(!out.contains("compile_error"), "{k}");
+            t.elapsed().as_secs_f64()
+        };
+        let small = time(10_000);
+        let large = time(100_000);
+        // Ten times the terms: well under a hundred times the time.
+        assert!(large < 30.0 * small.max(0.01), "{small} s, {large} s");
+    }
+
+    /// The expansion of one small model, formatted by rustfmt, is `tests/golden/cart.rs`:
+    /// a change of the generated code shows as a diff. `OCP_BLESS=1 cargo test -p ocp-macros
+    /// golden` rewrites the file after a deliberate change.
+    #[test]
+    fn golden_expansion() {
+        let src = "
+            /// A cart pushed to the origin.
+            pub problem Cart {
+                const W = 0.1;
+                states [p, v];
+                controls [f];
+                params [target];
+                horizon 10;
+                dt 0.1;
+                integrator euler;
+                dynamics {
+                    dot(p) = v;
+                    dot(v) = f - W * v;
+                }
+                minimize {
+                    stage += sq(p - target) + W * sq(f);
+                    terminal += 10.0 * sq(p - target) + sq(v);
+                }
+                subject_to {
+                    f in -1.0..=1.0;
+                    p * v <= 2.0;
+                }
+                terminal_constraints {
+                    v == 0.0;
+                }
+            }";
+        let out = expand_str(src);
+        let mut fmt = std::process::Command::new("rustfmt")
+            .args(["--edition", "2024", "--emit", "stdout"])
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .expect("rustfmt (the toolchain's) is on PATH");
+        use std::io::Write;
+        fmt.stdin
+            .take()
+            .expect("stdin")
+            .write_all(out.as_bytes())
+            .expect("write");
+        let done = fmt.wait_with_output().expect("rustfmt runs");
+        assert!(done.status.success(), "rustfmt failed on {out}");
+        let got = String::from_utf8(done.stdout).expect("utf-8");
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/cart.rs");
+        if std::env::var_os("OCP_BLESS").is_some() {
+            std::fs::write(path, &got).expect("write the golden file");
+            return;
+        }
+        let want = std::fs::read_to_string(path).unwrap_or_default();
+        if got != want {
+            let line = got
+                .lines()
+                .zip(want.lines())
+                .position(|(a, b)| a != b)
+                .unwrap_or(got.lines().count().min(want.lines().count()));
+            panic!(
+                "the expansion differs from {path} from line {}; rerun with OCP_BLESS=1 if the change is intended\n--- got:\n{}",
+                line + 1,
+                got.lines()
+                    .skip(line)
+                    .take(10)
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            );
+        }
     }
 }

@@ -39,6 +39,8 @@
 //! ```
 
 mod ast;
+mod builtins;
+mod check;
 mod ctxt;
 mod differentiate;
 mod discretize;
@@ -51,6 +53,18 @@ mod kw;
 mod lower;
 
 /// Declares one or more optimal control problems; see the `ocp-runtime` crate for the language.
+///
+/// A problem's `const`s become associated constants of its type (`Name::RC`, as `f64`), except
+/// those named like a generated item (`N`, `DT`, `NX`, `solver`, …). A problem without
+/// `minimize` (or with an empty one) is a feasibility problem: the solver looks for any
+/// trajectory that satisfies the dynamics and constraints. Generated code names the runtime
+/// `::ocp_runtime`; a crate that re-exports `ocp!` from a macro of its own names its path with
+/// `#[ocp(crate = path)]` on the problem (`$crate::ocp_runtime`, `::my_crate::ocp_runtime`,
+/// `crate::…`, or relative to the invocation's module; also as a string, as serde's
+/// `#[serde(crate = "…")]`). Problems that are certainly wrong are compile errors, among them
+/// constant bounds with no value between them, contradictory constraints on one expression,
+/// a division by zero, a constant outside a function's domain (`sqrt(-1.0)`, `ln(0.0)`), and a
+/// horizon whose solver would need more than 4 GiB.
 #[proc_macro]
 pub fn ocp(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
     expand::expand(input.into()).into()

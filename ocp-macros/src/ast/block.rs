@@ -1,9 +1,15 @@
 //! Statement blocks of `dynamics`, `minimize`, `subject_to` and `terminal_constraints`:
-//! statements and `for` loops, nested freely.
+//! statements and `for` loops, nested freely. A statement is read by its shape (`a = b;`,
+//! `a += b;`, `a in r;`, `a;` where `a` may be a comparison); what each section accepts is
+//! decided when it is lowered. New statement forms (`let name = e;`, a constraint's trailing
+//! `, soft(…)`) are parsed here.
 
+use super::expr::{self, Spans};
+use super::{Expr, semi, skip_item};
 use crate::ctxt::Ctxt;
+use proc_macro2::Span;
 use syn::parse::ParseStream;
-use syn::{Expr, Ident, Token, braced};
+use syn::{Ident, Token, braced};
 
 /// The statements of one block.
 pub struct Body {
@@ -20,10 +26,35 @@ pub struct ForVar {
 pub enum Stmt {
     /// `for i in a..b, j in c..d { … }`.
     For { vars: Vec<ForVar>, body: Body },
-    /// `expr;` (equations, cost terms, constraints).
+    /// `lhs = rhs;` (equations).
+    Assign { lhs: Expr, eq: Span, rhs: Expr },
+    /// `lhs += rhs;` (cost terms).
+    AddAssign { lhs: Expr, rhs: Expr },
+    /// `expr;` (constraints, as comparisons).
     Expr(Expr),
     /// `expr in lo..=hi;`.
     In { expr: Expr, range: Expr },
+}
+
+impl Stmt {
+    /// The tokens of the statement, for errors about it as a whole.
+    pub fn spans(&self) -> Spans {
+        match self {
+            Stmt::For { vars, .. } => {
+                Spans::one(vars.first().map_or_else(Span::call_site, |v| v.name.span()))
+            }
+            Stmt::Assign { lhs, rhs, .. }
+            | Stmt::AddAssign { lhs, rhs, .. }
+            | Stmt::In {
+                expr: lhs,
+                range: rhs,
+            } => Spans {
+                lo: lhs.spans().lo,
+                hi: rhs.spans().hi,
+            },
+            Stmt::Expr(e) => e.spans(),
+        }
+    }
 }
 
 impl Body {
@@ -41,7 +72,7 @@ impl Body {
                 Ok(s) => stmts.push(s),
                 Err(e) => {
                     cx.push(e);
-                    crate::ast::skip_item(input);
+                    skip_item(input);
                 }
             }
         }
@@ -57,7 +88,7 @@ impl Stmt {
             loop {
                 let name: Ident = input.parse()?;
                 input.parse::<Token![in]>()?;
-                let range = Expr::parse_without_eager_brace(input)?;
+                let range = expr::parse(input)?;
                 vars.push(ForVar { name, range });
                 if input.peek(Token![,]) {
                     input.parse::<Token![,]>()?;
@@ -68,15 +99,29 @@ impl Stmt {
             let body = Body::parse_braced(input, cx)?;
             return Ok(Stmt::For { vars, body });
         }
-        let expr: Expr = input.parse()?;
-        let stmt = if input.peek(Token![in]) {
+        let lhs = expr::parse(input)?;
+        let stmt = if input.peek(Token![+=]) {
+            input.parse::<Token![+=]>()?;
+            let rhs = expr::parse(input)?;
+            Stmt::AddAssign { lhs, rhs }
+        } else if input.peek(Token![=]) && !input.peek(Token![=>]) {
+            let eq: Token![=] = input.parse()?;
+            let rhs = expr::parse(input)?;
+            Stmt::Assign {
+                lhs,
+                eq: eq.span,
+                rhs,
+            }
+        } else if input.peek(Token![-=]) || input.peek(Token![*=]) || input.peek(Token![/=]) {
+            return Err(input.error("expected `+=`: cost terms are summed, as in `stage += -e;`"));
+        } else if input.peek(Token![in]) {
             input.parse::<Token![in]>()?;
-            let range: Expr = input.parse()?;
-            Stmt::In { expr, range }
+            let range = expr::parse(input)?;
+            Stmt::In { expr: lhs, range }
         } else {
-            Stmt::Expr(expr)
+            Stmt::Expr(lhs)
         };
-        crate::ast::semi(input, cx, |_| true)?;
+        semi(input, cx, |_| true)?;
         Ok(stmt)
     }
 }

@@ -1,15 +1,22 @@
-//! The DSL's syntax tree, with spans. Expressions stay `syn::Expr`; what the DSL accepts of them
-//! is decided when they are lowered.
+//! The DSL's syntax tree, with spans: the problem and its attributes here, the declarations in
+//! `decl`, the statement blocks in `block` and the expressions in `expr`. Parsing recovers at
+//! item and statement boundaries, so that one invocation reports all its mistakes.
 
+mod attr;
 mod block;
+mod decl;
+pub mod expr;
 
+pub use attr::Attrs;
 pub use block::{Body, ForVar, Stmt};
+pub use decl::{VarDecl, VarKind};
+pub use expr::Expr;
 
 use crate::ctxt::Ctxt;
-use crate::kw;
+use crate::kw::{self, Section};
 use proc_macro2::{Span, TokenTree};
 use syn::parse::ParseStream;
-use syn::{Attribute, Expr, Ident, Token, Visibility, bracketed, parenthesized};
+use syn::{Ident, Token, Visibility};
 
 /// Everything inside one `ocp! { … }`.
 pub struct Input {
@@ -18,39 +25,13 @@ pub struct Input {
 
 /// One `problem Name { … }`.
 pub struct ProblemDef {
-    pub docs: Vec<Attribute>,
+    pub attrs: Attrs,
     pub vis: Visibility,
     pub name: Ident,
     pub items: Vec<Item>,
 }
 
-/// Which kind of variable a declaration introduces.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum VarKind {
-    State,
-    Control,
-    Param,
-}
-
-impl VarKind {
-    /// Singular noun, for messages.
-    pub fn noun(self) -> &'static str {
-        match self {
-            VarKind::State => "state",
-            VarKind::Control => "control",
-            VarKind::Param => "param",
-        }
-    }
-}
-
-/// A `states`/`controls`/`params` declaration: `[a, b]` or the family `[a, b; K]`.
-pub struct VarDecl {
-    pub kind: VarKind,
-    pub names: Vec<Ident>,
-    pub count: Option<Expr>,
-}
-
-/// One section of a problem.
+/// One item of a problem, opened by its section keyword.
 pub enum Item {
     Const {
         name: Ident,
@@ -105,15 +86,7 @@ impl Input {
 
 impl ProblemDef {
     fn parse(input: ParseStream, cx: &Ctxt) -> syn::Result<Self> {
-        let attrs = input.call(Attribute::parse_outer)?;
-        let mut docs = Vec::new();
-        for attr in attrs {
-            if attr.path().is_ident("doc") {
-                docs.push(attr);
-            } else {
-                cx.error(&attr, "only doc comments are supported on a problem");
-            }
-        }
+        let attrs = Attrs::parse(input, cx)?;
         let vis: Visibility = input.parse()?;
         input
             .parse::<kw::problem>()
@@ -132,7 +105,7 @@ impl ProblemDef {
             }
         }
         Ok(ProblemDef {
-            docs,
+            attrs,
             vis,
             name,
             items,
@@ -158,151 +131,113 @@ pub(crate) fn skip_item(input: ParseStream) {
 
 impl Item {
     fn parse(input: ParseStream, cx: &Ctxt) -> syn::Result<Self> {
-        let (word, kw) = section_keyword(input, cx)?;
-        match word {
-            "const" => {
-                let name: Ident = input.parse()?;
-                if input.peek(Token![:]) {
-                    input.parse::<Token![:]>()?;
-                    input.parse::<syn::Type>()?;
-                }
-                input.parse::<Token![=]>()?;
-                let value: Expr = input.parse()?;
-                semi(input, cx, starts_item)?;
-                Ok(Item::Const { name, value })
-            }
-            "states" | "controls" | "params" => {
-                let kind = match word {
-                    "states" => VarKind::State,
-                    "controls" => VarKind::Control,
-                    _ => VarKind::Param,
-                };
-                let content;
-                bracketed!(content in input);
-                let mut names = Vec::new();
-                let mut count = None;
-                while !content.is_empty() {
-                    names.push(content.parse::<Ident>()?);
-                    if content.peek(Token![,]) {
-                        content.parse::<Token![,]>()?;
-                    } else if content.peek(Token![;]) {
-                        content.parse::<Token![;]>()?;
-                        count = Some(content.parse::<Expr>()?);
-                        if !content.is_empty() {
-                            return Err(content.error("expected `]` after the family size"));
-                        }
-                    } else if !content.is_empty() {
-                        return Err(content.error("expected `,`, `;` or `]`"));
-                    }
-                }
-                semi(input, cx, starts_item)?;
-                Ok(Item::Vars(VarDecl { kind, names, count }))
-            }
-            "horizon" => {
-                let value = input.parse()?;
-                semi(input, cx, starts_item)?;
-                Ok(Item::Horizon { kw, value })
-            }
-            "dt" => {
-                let value = input.parse()?;
-                semi(input, cx, starts_item)?;
-                Ok(Item::Dt { kw, value })
-            }
-            "integrator" => {
-                let method: Ident = input.parse()?;
-                let mut steps = None;
-                if input.peek(syn::token::Paren) {
-                    let content;
-                    parenthesized!(content in input);
-                    content
-                        .parse::<kw::steps>()
-                        .map_err(|e| syn::Error::new(e.span(), "expected `steps = M`"))?;
-                    content.parse::<Token![=]>()?;
-                    steps = Some(content.parse::<Expr>()?);
-                    if !content.is_empty() {
-                        return Err(content.error("expected `)` after `steps = M`"));
-                    }
-                }
-                semi(input, cx, starts_item)?;
-                Ok(Item::Integrator { kw, method, steps })
-            }
-            "hessian" => {
-                let method: Ident = input.parse()?;
-                semi(input, cx, starts_item)?;
-                Ok(Item::Hessian { kw, method })
-            }
-            "dynamics" => Ok(Item::Dynamics {
+        let kw = input.span();
+        let section = section_keyword(input, cx)?;
+        let item = match section {
+            Section::Const => decl::constant(input)?,
+            Section::States => Item::Vars(decl::vars(input, VarKind::State)?),
+            Section::Controls => Item::Vars(decl::vars(input, VarKind::Control)?),
+            Section::Params => Item::Vars(decl::vars(input, VarKind::Param)?),
+            Section::Horizon => Item::Horizon {
                 kw,
-                body: Body::parse_braced(input, cx)?,
-            }),
-            "minimize" => Ok(Item::Minimize {
-                body: Body::parse_braced(input, cx)?,
-            }),
-            "subject_to" => Ok(Item::SubjectTo {
-                body: Body::parse_braced(input, cx)?,
-            }),
-            _ => Ok(Item::TerminalConstraints {
-                body: Body::parse_braced(input, cx)?,
-            }),
-        }
+                value: expr::parse(input)?,
+            },
+            Section::Dt => Item::Dt {
+                kw,
+                value: expr::parse(input)?,
+            },
+            Section::Integrator => decl::integrator(input, kw)?,
+            Section::Hessian => Item::Hessian {
+                kw,
+                method: input.parse()?,
+            },
+            Section::Dynamics => {
+                return Ok(Item::Dynamics {
+                    kw,
+                    body: Body::parse_braced(input, cx)?,
+                });
+            }
+            Section::Minimize => {
+                return Ok(Item::Minimize {
+                    body: Body::parse_braced(input, cx)?,
+                });
+            }
+            Section::SubjectTo => {
+                return Ok(Item::SubjectTo {
+                    body: Body::parse_braced(input, cx)?,
+                });
+            }
+            Section::TerminalConstraints => {
+                return Ok(Item::TerminalConstraints {
+                    body: Body::parse_braced(input, cx)?,
+                });
+            }
+        };
+        semi(input, cx, starts_item)?;
+        Ok(item)
     }
 }
 
 /// Consumes the keyword that opens a section. A misspelt keyword close to one of the DSL's is
 /// reported with the suggestion and then read as that section, so that its contents are still
 /// checked and no "missing section" error follows.
-fn section_keyword(input: ParseStream, cx: &Ctxt) -> syn::Result<(&'static str, Span)> {
+fn section_keyword(input: ParseStream, cx: &Ctxt) -> syn::Result<Section> {
     let span = input.span();
-    let Some((word, _)) = input.cursor().ident() else {
-        let found = match input.fork().parse::<TokenTree>().ok() {
-            Some(TokenTree::Group(g)) => match g.delimiter() {
-                proc_macro2::Delimiter::Brace => ", found `{ … }`".to_string(),
-                proc_macro2::Delimiter::Parenthesis => ", found `( … )`".to_string(),
-                proc_macro2::Delimiter::Bracket => ", found `[ … ]`".to_string(),
-                proc_macro2::Delimiter::None => String::new(),
-            },
-            Some(t) => format!(", found `{t}`"),
-            None => String::new(),
-        };
+    let known = kw::SECTIONS.iter().find(|(_, _, peek)| peek(input));
+    let Some((_, _)) = input.cursor().ident() else {
         return Err(syn::Error::new(
             span,
-            format!("expected a section: {}{found}", kw::SECTIONS),
+            format!(
+                "expected a section: {}{}",
+                kw::sections(),
+                expr::found(input.cursor())
+            ),
         ));
     };
-    let text = word.to_string();
-    let known = kw::SECTION_NAMES.iter().find(|k| **k == text).copied();
     let section = match known {
-        Some(k) => k,
+        Some(&(s, _, _)) => s,
         None => {
-            let best = kw::SECTION_NAMES
-                .iter()
-                .map(|k| (strsim::levenshtein(k, &text), *k))
-                .filter(|(d, k)| *d <= 2.max(text.len() / 3) && *d < k.len().max(text.len()))
-                .min();
-            let Some((_, k)) = best else {
+            let text = input.cursor().ident().map(|(i, _)| i.to_string());
+            let text = text.unwrap_or_default();
+            let names = kw::SECTIONS.iter().map(|(s, name, _)| (*s, *name));
+            let Some((s, name)) = closest(&text, names) else {
                 return Err(syn::Error::new(
                     span,
-                    format!("expected a section: {}, found `{text}`", kw::SECTIONS),
+                    format!("expected a section: {}, found `{text}`", kw::sections()),
                 ));
             };
             cx.error_at(
                 span,
-                format!("unknown section `{text}`; did you mean `{k}`?"),
+                format!("unknown section `{text}`; did you mean `{name}`?"),
             );
-            k
+            s
         }
     };
     input.step(|cursor| match cursor.ident() {
         Some((_, rest)) => Ok(((), rest)),
         None => Err(cursor.error("expected a section")),
     })?;
-    Ok((section, span))
+    Ok(section)
+}
+
+/// The candidate closest to `word` in spelling, if it is close enough to be a slip.
+pub(crate) fn closest<'a, T>(
+    word: &str,
+    candidates: impl IntoIterator<Item = (T, &'a str)>,
+) -> Option<(T, &'a str)> {
+    candidates
+        .into_iter()
+        .map(|(t, c)| (strsim::levenshtein(c, word), t, c))
+        .filter(|(d, _, c)| *d <= 2.max(word.len() / 3) && *d < c.len().max(word.len()))
+        .min_by(|a, b| (a.0, a.2).cmp(&(b.0, b.2)))
+        .map(|(_, t, c)| (t, c))
 }
 
 /// Whether `word` can open the next section, so that a `;` missing before it is reported
 /// without losing that section.
 fn starts_item(word: &Ident) -> bool {
-    kw::SECTION_NAMES.contains(&word.to_string().as_str())
+    let w = word.to_string();
+    kw::SECTIONS.iter().any(|(_, name, _)| *name == w)
 }
 
 /// Consumes the `;` that ends an item or a statement. When it is missing before a token that

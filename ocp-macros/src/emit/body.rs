@@ -1,9 +1,16 @@
-//! Straight-line function bodies: one `let` per scheduled node, in arena order, then the writes
-//! of the outputs. Constants are folded into the code, variables read from the arguments.
+//! Straight-line function bodies: one assignment per scheduled node, in arena order, then the
+//! writes of the outputs. Constants are folded into the code, variables read from the
+//! arguments. Temporaries are numbered per function (`t0`, `t1`, …) and declared in groups,
+//! `let (t0, t1, …);`, before their assignments: one `let` per node would nest one scope per
+//! node, which makes rustc's debug info superlinear in the function's size (and crash on large
+//! models), while one group per [`GROUP`] temporaries keeps the nesting shallow.
 
 use crate::graph::{Graph, Id, Node, Var};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
+
+/// Temporaries declared by one `let`.
+pub const GROUP: usize = 256;
 
 /// An identifier local to the generated code (an argument or a temporary). Its mixed-site span
 /// gives it `macro_rules!` hygiene, so that the user's own items (a `const x`, a `struct A`, a
@@ -12,13 +19,23 @@ pub fn local(name: &str) -> Ident {
     Ident::new(name, Span::mixed_site())
 }
 
-/// The temporary holding node `id`.
-fn temp(id: Id) -> Ident {
-    local(&format!("t{}", id.0))
+/// The temporaries of one function: node id to its number.
+pub struct Temps {
+    number: Vec<u32>,
+}
+
+const NONE: u32 = u32::MAX;
+
+impl Temps {
+    fn temp(&self, id: Id) -> Ident {
+        let n = self.number[id.0 as usize];
+        debug_assert_ne!(n, NONE, "a scheduled node");
+        local(&format!("t{n}"))
+    }
 }
 
 /// Tokens that read node `id`: a literal, an argument entry or a temporary.
-pub fn value(g: &Graph, id: Id) -> TokenStream {
+pub fn value(g: &Graph, temps: &Temps, id: Id) -> TokenStream {
     match g.node(id) {
         Node::Const(bits) => float(f64::from_bits(bits)),
         Node::Var(var) => {
@@ -34,7 +51,7 @@ pub fn value(g: &Graph, id: Id) -> TokenStream {
             quote!(#array[#i])
         }
         _ => {
-            let t = temp(id);
+            let t = temps.temp(id);
             quote!(#t)
         }
     }
@@ -57,13 +74,26 @@ pub fn float(v: f64) -> TokenStream {
     }
 }
 
-/// The `let` statements that compute every node `roots` need.
-pub fn lets(g: &Graph, roots: &[Id]) -> TokenStream {
+/// The statements that compute every node `roots` need, and the numbering of their
+/// temporaries for the rest of the body.
+pub fn lets(g: &Graph, roots: &[Id]) -> (TokenStream, Temps) {
+    let schedule = g.schedule(roots);
+    let top = roots.iter().map(|r| r.0 as usize + 1).max().unwrap_or(0);
+    let mut temps = Temps {
+        number: vec![NONE; top],
+    };
+    for (n, id) in schedule.iter().enumerate() {
+        temps.number[id.0 as usize] = n as u32;
+    }
+    let f64_ = quote!(::core::primitive::f64);
     let mut out = TokenStream::new();
-    for id in g.schedule(roots) {
-        let t = temp(id);
-        let v = |c: Id| value(g, c);
-        let f64_ = quote!(::core::primitive::f64);
+    for (k, &id) in schedule.iter().enumerate() {
+        if k % GROUP == 0 {
+            let names = (k..schedule.len().min(k + GROUP)).map(|n| local(&format!("t{n}")));
+            out.extend(quote!(let (#(#names,)*);));
+        }
+        let t = temps.temp(id);
+        let v = |c: Id| value(g, &temps, c);
         let rhs = match g.node(id) {
             Node::Add(a, b) => {
                 let (a, b) = (v(a), v(b));
@@ -107,9 +137,9 @@ pub fn lets(g: &Graph, roots: &[Id]) -> TokenStream {
                 let name = Ident::new(f.name(), Span::call_site());
                 quote!(<#f64_>::#name(#a, #b))
             }
-            Node::Const(_) | Node::Var(_) => continue,
+            Node::Const(_) | Node::Var(_) => unreachable!("only interior nodes are scheduled"),
         };
-        out.extend(quote!(let #t: #f64_ = #rhs;));
+        out.extend(quote!(#t = #rhs;));
     }
-    out
+    (out, temps)
 }

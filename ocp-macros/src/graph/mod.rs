@@ -57,7 +57,7 @@ pub enum F2 {
 
 impl F1 {
     /// The `f64` method of the same name.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             F1::Sin => "sin",
             F1::Cos => "cos",
@@ -145,10 +145,47 @@ impl Node {
     }
 }
 
+/// Which kinds of variables a node depends on, kept for every node as it is built.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Uses {
+    pub states: bool,
+    pub controls: bool,
+    pub params: bool,
+    pub multipliers: bool,
+}
+
+impl Uses {
+    fn of(v: Var) -> Self {
+        let mut u = Uses::default();
+        match v {
+            Var::X(_) => u.states = true,
+            Var::U(_) => u.controls = true,
+            Var::P(_) => u.params = true,
+            Var::Lam(_) | Var::Mu(_) | Var::MuT(_) => u.multipliers = true,
+        }
+        u
+    }
+
+    fn or(self, o: Uses) -> Self {
+        Uses {
+            states: self.states || o.states,
+            controls: self.controls || o.controls,
+            params: self.params || o.params,
+            multipliers: self.multipliers || o.multipliers,
+        }
+    }
+
+    /// Whether the node depends on a variable of the optimisation (not only on params).
+    pub fn decision(self) -> bool {
+        self.states || self.controls || self.multipliers
+    }
+}
+
 /// A hash-consed expression DAG.
 #[derive(Clone, Debug, Default)]
 pub struct Graph {
     nodes: Vec<Node>,
+    uses: Vec<Uses>,
     memo: HashMap<Node, Id>,
 }
 
@@ -187,7 +224,14 @@ impl Graph {
             return id;
         }
         let id = Id(self.nodes.len() as u32);
+        let uses = match node {
+            Node::Var(v) => Uses::of(v),
+            _ => node
+                .children()
+                .fold(Uses::default(), |u, c| u.or(self.uses[c.0 as usize])),
+        };
         self.nodes.push(node);
+        self.uses.push(uses);
         self.memo.insert(node, id);
         id
     }
@@ -427,25 +471,9 @@ impl Graph {
         memo[&root]
     }
 
-    /// Whether any node reachable from `root` satisfies `pred` on its variable.
-    pub fn depends_on(&self, root: Id, pred: &dyn Fn(Var) -> bool) -> bool {
-        let mut seen = vec![false; self.nodes.len()];
-        let mut stack = vec![root];
-        while let Some(id) = stack.pop() {
-            let i = id.0 as usize;
-            if seen[i] {
-                continue;
-            }
-            seen[i] = true;
-            let node = self.node(id);
-            if let Node::Var(v) = node
-                && pred(v)
-            {
-                return true;
-            }
-            stack.extend(node.children());
-        }
-        false
+    /// Which kinds of variables `id` depends on.
+    pub fn uses(&self, id: Id) -> Uses {
+        self.uses[id.0 as usize]
     }
 }
 
@@ -471,15 +499,14 @@ mod tests {
     fn simplifications_keep_the_value() {
         let mut g = Graph::new();
         let x = g.var(Var::X(0));
-        let zero = g.constant(0.0);
-        let one = g.constant(1.0);
+        assert_eq!(g.powi(x, 1), x);
+        let (zero, one) = (g.constant(0.0), g.constant(1.0));
         assert_eq!(g.add(x, zero), x);
         assert_eq!(g.mul(x, one), x);
         assert_eq!(g.mul(zero, x), zero);
         assert_eq!(g.sub(x, x), zero);
         let n = g.neg(x);
         assert_eq!(g.neg(n), x);
-        assert_eq!(g.powi(x, 1), x);
         let two = g.constant(2.0);
         let three = g.constant(3.0);
         let six = g.mul(two, three);

@@ -1,0 +1,88 @@
+//! Declarations and settings: `const`, `states`/`controls`/`params`, `integrator`. (`horizon`,
+//! `dt` and `hessian` are one token or expression each, read in `Item::parse`.)
+
+use super::{Expr, Item, expr};
+use crate::kw;
+use proc_macro2::Span;
+use syn::parse::ParseStream;
+use syn::{Ident, Token, bracketed, parenthesized};
+
+/// Which kind of variable a declaration introduces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarKind {
+    State,
+    Control,
+    Param,
+}
+
+impl VarKind {
+    /// Singular noun, for messages.
+    pub fn noun(self) -> &'static str {
+        match self {
+            VarKind::State => "state",
+            VarKind::Control => "control",
+            VarKind::Param => "param",
+        }
+    }
+}
+
+/// A `states`/`controls`/`params` declaration: `[a, b]` or the family `[a, b; K]`.
+pub struct VarDecl {
+    pub kind: VarKind,
+    pub names: Vec<Ident>,
+    pub count: Option<Expr>,
+}
+
+/// `NAME = value` (an optional `: type` is read and ignored: every constant is a number).
+pub fn constant(input: ParseStream) -> syn::Result<Item> {
+    let name: Ident = input.parse()?;
+    if input.peek(Token![:]) {
+        input.parse::<Token![:]>()?;
+        input.parse::<syn::Type>()?;
+    }
+    input.parse::<Token![=]>()?;
+    let value = expr::parse(input)?;
+    Ok(Item::Const { name, value })
+}
+
+/// `[a, b, c]` or `[a, b; K]`.
+pub fn vars(input: ParseStream, kind: VarKind) -> syn::Result<VarDecl> {
+    let content;
+    bracketed!(content in input);
+    let mut names = Vec::new();
+    let mut count = None;
+    while !content.is_empty() {
+        names.push(content.parse::<Ident>()?);
+        if content.peek(Token![,]) {
+            content.parse::<Token![,]>()?;
+        } else if content.peek(Token![;]) {
+            content.parse::<Token![;]>()?;
+            count = Some(expr::parse(&content)?);
+            if !content.is_empty() {
+                return Err(content.error("expected `]` after the family size"));
+            }
+        } else if !content.is_empty() {
+            return Err(content.error("expected `,`, `;` or `]`"));
+        }
+    }
+    Ok(VarDecl { kind, names, count })
+}
+
+/// `rk4`, `euler`, with an optional `(steps = M)`.
+pub fn integrator(input: ParseStream, kw: Span) -> syn::Result<Item> {
+    let method: Ident = input.parse()?;
+    let mut steps = None;
+    if input.peek(syn::token::Paren) {
+        let content;
+        parenthesized!(content in input);
+        content
+            .parse::<kw::steps>()
+            .map_err(|e| syn::Error::new(e.span(), "expected `steps = M`"))?;
+        content.parse::<Token![=]>()?;
+        steps = Some(expr::parse(&content)?);
+        if !content.is_empty() {
+            return Err(content.error("expected `)` after `steps = M`"));
+        }
+    }
+    Ok(Item::Integrator { kw, method, steps })
+}

@@ -1,0 +1,302 @@
+//! The bodies of the generated functions, from the model and its derivatives: which nodes each
+//! function writes where, and the constants that describe the model's structure (names,
+//! constraint kinds, sparsity patterns).
+#![allow(non_snake_case)]
+
+use super::body::{Temps, lets, local, value};
+use super::signature::Names;
+use crate::differentiate::Derived;
+use crate::graph::{Graph, Id, Node, Var};
+use crate::lower::{Constraint, Kind, Model};
+use proc_macro2::TokenStream;
+use quote::quote;
+
+/// Where one output goes: `out[i]`, `out[(i, j)]` or `out[i][j]`.
+struct Write {
+    target: TokenStream,
+    id: Id,
+    /// A value (not a derivative): always written, even where it is a structural zero, so that
+    /// a caller may reuse the buffer of a value without zeroing it.
+    value: bool,
+}
+
+/// A body computing `writes` (structural zeros of derivatives skipped when `skip_zeros`) and
+/// then the expression `tail` makes of the values of `tail_roots`.
+fn body(
+    g: &Graph,
+    writes: &[Write],
+    tail_roots: &[Id],
+    skip_zeros: bool,
+    tail: impl FnOnce(Vec<TokenStream>) -> TokenStream,
+) -> TokenStream {
+    let writes: Vec<&Write> = writes
+        .iter()
+        .filter(|w| w.value || !(skip_zeros && g.is_const(w.id, 0.0)))
+        .collect();
+    let mut roots: Vec<Id> = writes.iter().map(|w| w.id).collect();
+    roots.extend_from_slice(tail_roots);
+    let (lets, temps) = lets(g, &roots);
+    let v = |id: Id, temps: &Temps| value(g, temps, id);
+    let stores = writes.iter().map(|w| {
+        let t = &w.target;
+        let v = v(w.id, &temps);
+        quote!(#t = #v;)
+    });
+    let stores: Vec<TokenStream> = stores.collect();
+    let tail = tail(tail_roots.iter().map(|&id| v(id, &temps)).collect());
+    quote! { #lets #(#stores)* #tail }
+}
+
+fn writes(ids: &[Id], value: bool, target: impl Fn(usize) -> TokenStream) -> Vec<Write> {
+    ids.iter()
+        .enumerate()
+        .map(|(i, &id)| Write {
+            target: target(i),
+            id,
+            value,
+        })
+        .collect()
+}
+
+/// Derivative entries `name[i]` (a gradient), structural zeros skipped.
+fn vector(name: &str, ids: &[Id]) -> Vec<Write> {
+    let n = local(name);
+    writes(ids, false, |i| quote!(#n[#i]))
+}
+
+/// Values `name[i]` (the next state, constraint values, bounds), every entry written.
+fn values(name: &str, ids: &[Id]) -> Vec<Write> {
+    let n = local(name);
+    writes(ids, true, |i| quote!(#n[#i]))
+}
+
+/// Entries `name[(i, j)]` of a nalgebra matrix, or `name[i][j]` of nested arrays.
+fn matrix(name: &str, rows: &[Vec<Id>], nalgebra: bool) -> Vec<Write> {
+    let n = local(name);
+    let mut out = Vec::new();
+    for (i, r) in rows.iter().enumerate() {
+        out.extend(writes(r, false, |j| {
+            if nalgebra {
+                quote!(#n[(#i, #j)])
+            } else {
+                quote!(#n[#i][#j])
+            }
+        }));
+    }
+    out
+}
+
+fn pattern(g: &Graph, rows: &[Vec<Id>]) -> TokenStream {
+    let rows = rows.iter().map(|r| {
+        let e = r.iter().map(|&id| !g.is_const(id, 0.0));
+        quote!([#(#e),*])
+    });
+    quote!([#(#rows),*])
+}
+
+/// An all-false pattern of `r` rows and `c` columns (the stubs').
+fn no_pattern(r: usize, c: usize) -> TokenStream {
+    let row = vec![quote!(false); c];
+    let rows = vec![quote!([#(#row),*]); r];
+    quote!([#(#rows),*])
+}
+
+fn kinds(rt: &TokenStream, cs: &[Constraint]) -> TokenStream {
+    let k = cs.iter().map(|c| match c.kind {
+        Kind::Control => quote!(#rt::ConstraintKind::Control),
+        Kind::State => quote!(#rt::ConstraintKind::State),
+        Kind::Mixed => quote!(#rt::ConstraintKind::Mixed),
+    });
+    quote!([#(#k),*])
+}
+
+fn simple(rt: &TokenStream, g: &Graph, cs: &[Constraint]) -> TokenStream {
+    let k = cs.iter().map(|c| match g.node(c.g) {
+        Node::Var(Var::X(i)) => quote!(#rt::SimpleBound::State(#i)),
+        Node::Var(Var::U(i)) => quote!(#rt::SimpleBound::Control(#i)),
+        _ => quote!(#rt::SimpleBound::No),
+    });
+    quote!([#(#k),*])
+}
+
+/// The associated constants of the `Problem` implementation, `(name, type, value)`; `d` is
+/// `None` for stubs.
+pub fn problem_consts(
+    m: &Model,
+    d: Option<&Derived>,
+    rt: &TokenStream,
+) -> Vec<(&'static str, TokenStream, TokenStream)> {
+    let g = &m.graph;
+    let (nx, nu, np) = (m.states.len(), m.controls.len(), m.params.len());
+    let (nc, nt) = (m.constraints.len(), m.terminal_constraints.len());
+    let str_ = quote!(&'static ::core::primitive::str);
+    let bool_ = quote!(::core::primitive::bool);
+    let names = |l: &[String]| quote!([#(#l),*]);
+    let pat = |r: usize, c: usize| quote!([[#bool_; #c]; #r]);
+    let (n, dt) = (m.horizon, super::body::float(m.dt));
+    let mut out = vec![
+        ("N", quote!(::core::primitive::usize), quote!(#n)),
+        ("DT", quote!(::core::primitive::f64), dt),
+        ("STATE_NAMES", quote!([#str_; #nx]), names(&m.states)),
+        ("CONTROL_NAMES", quote!([#str_; #nu]), names(&m.controls)),
+        ("PARAM_NAMES", quote!([#str_; #np]), names(&m.params)),
+        (
+            "CONSTRAINT_KINDS",
+            quote!([#rt::ConstraintKind; #nc]),
+            kinds(rt, &m.constraints),
+        ),
+        (
+            "SIMPLE_BOUNDS",
+            quote!([#rt::SimpleBound; #nc]),
+            simple(rt, g, &m.constraints),
+        ),
+        (
+            "TERMINAL_SIMPLE_BOUNDS",
+            quote!([#rt::SimpleBound; #nt]),
+            simple(rt, g, &m.terminal_constraints),
+        ),
+    ];
+    let Some(d) = d else {
+        out.extend([
+            ("A_PATTERN", pat(nx, nx), no_pattern(nx, nx)),
+            ("B_PATTERN", pat(nx, nu), no_pattern(nx, nu)),
+            ("CX_PATTERN", pat(nc, nx), no_pattern(nc, nx)),
+            ("CU_PATTERN", pat(nc, nu), no_pattern(nc, nu)),
+            ("CONSTANT_COST_HESSIAN", bool_.clone(), quote!(false)),
+        ]);
+        return out;
+    };
+    // Hessian sparsity: of the Lagrangian with `hessian exact;`, else of the cost.
+    let (hq, hs, hr, hn) = match &d.lagrangian {
+        Some(h) => (&h.qxx, &h.qux, &h.quu, &h.nxx),
+        None => (&d.lxx, &d.lux, &d.luu, &d.mxx),
+    };
+    let constant_hessian = d
+        .lxx
+        .iter()
+        .chain(&d.lux)
+        .chain(&d.luu)
+        .chain(&d.mxx)
+        .flatten()
+        .all(|&id| g.as_const(id).is_some());
+    out.extend([
+        ("A_PATTERN", pat(nx, nx), pattern(g, &d.a)),
+        ("B_PATTERN", pat(nx, nu), pattern(g, &d.b)),
+        ("CX_PATTERN", pat(nc, nx), pattern(g, &d.cx)),
+        ("CU_PATTERN", pat(nc, nu), pattern(g, &d.cu)),
+        (
+            "CONSTANT_COST_HESSIAN",
+            bool_.clone(),
+            quote!(#constant_hessian),
+        ),
+        ("Q_PATTERN", pat(nx, nx), pattern(g, hq)),
+        ("S_PATTERN", pat(nu, nx), pattern(g, hs)),
+        ("R_PATTERN", pat(nu, nu), pattern(g, hr)),
+        ("QN_PATTERN", pat(nx, nx), pattern(g, hn)),
+    ]);
+    if d.lagrangian.is_some() {
+        out.push(("EXACT_HESSIAN", bool_, quote!(true)));
+    }
+    out
+}
+
+/// The body of the generated function `name`.
+pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names) -> TokenStream {
+    let g = &m.graph;
+    let nx = m.states.len();
+    let nu = m.controls.len();
+    let f64_ = quote!(::core::primitive::f64);
+    let array = |v: Vec<TokenStream>| quote!([#(#v),*]);
+    let none = |_: Vec<TokenStream>| quote!();
+    let one = |mut v: Vec<TokenStream>| v.pop().unwrap_or_default();
+    let gs: Vec<Id> = m.constraints.iter().map(|c| c.g).collect();
+    let ts: Vec<Id> = m.terminal_constraints.iter().map(|c| c.g).collect();
+    let bounds = |cs: &[Constraint]| {
+        let mut w = values("lo", &cs.iter().map(|c| c.lo).collect::<Vec<_>>());
+        w.extend(values("hi", &cs.iter().map(|c| c.hi).collect::<Vec<_>>()));
+        w
+    };
+    match name {
+        "ode" => body(g, &[], &m.ode, false, array),
+        "discrete_dynamics" => body(g, &[], &d.f, false, array),
+        "discrete_dynamics_jacobian" => {
+            let (wa, wb) = (matrix("a", &d.a, false), matrix("b", &d.b, false));
+            let (a, b) = (&n.a, &n.b);
+            let written = |w: &[Write]| w.iter().any(|w| !g.is_const(w.id, 0.0));
+            let ma = written(&wa).then(|| quote!(mut));
+            let mb = written(&wb).then(|| quote!(mut));
+            let w: Vec<Write> = wa.into_iter().chain(wb).collect();
+            let writes = body(g, &w, &[], true, |_| quote!((#a, #b)));
+            quote! {
+                let #ma #a = [[0.0; #nx]; #nx];
+                let #mb #b = [[0.0; #nu]; #nx];
+                #writes
+            }
+        }
+        "solver" => {
+            let rt = &m.runtime;
+            quote!(#rt::Solver::new(<#rt::SqpOptions as ::core::default::Default>::default()))
+        }
+        "solver_with" => {
+            let (rt, o) = (&m.runtime, &n.options);
+            quote!(#rt::Solver::new(#o))
+        }
+        "dynamics" => {
+            let x = quote!(#f64_);
+            body(g, &[], &d.f, false, |v| {
+                let rt = &m.runtime;
+                quote!(<#rt::nalgebra::SVector<#x, #nx> as ::core::convert::From<[#x; #nx]>>::from([#(#v),*]))
+            })
+        }
+        "dynamics_sens" => {
+            let mut w = values("next", &d.f);
+            w.extend(matrix("A", &d.a, true));
+            w.extend(matrix("B", &d.b, true));
+            body(g, &w, &[], true, none)
+        }
+        "stage_cost" => body(g, &[], &[m.stage_cost], false, one),
+        "stage_cost_grad" => {
+            let mut w = vector("gx", &d.lx);
+            w.extend(vector("gu", &d.lu));
+            body(g, &w, &[m.stage_cost], true, one)
+        }
+        "stage_cost_hess" => {
+            let mut w = matrix("Q", &d.lxx, true);
+            w.extend(matrix("S", &d.lux, true));
+            w.extend(matrix("R", &d.luu, true));
+            body(g, &w, &[], true, none)
+        }
+        "terminal_cost" => body(g, &[], &[m.terminal_cost], false, one),
+        "terminal_cost_grad" => body(g, &vector("gx", &d.mx), &[m.terminal_cost], true, one),
+        "terminal_cost_hess" => body(g, &matrix("Q", &d.mxx, true), &[], true, none),
+        "constraints" => body(g, &values("g", &gs), &[], false, none),
+        "constraints_jac" => {
+            let mut w = values("g", &gs);
+            w.extend(matrix("Cx", &d.cx, true));
+            w.extend(matrix("Cu", &d.cu, true));
+            body(g, &w, &[], true, none)
+        }
+        "constraint_bounds" => body(g, &bounds(&m.constraints), &[], false, none),
+        "terminal_constraints" => body(g, &values("g", &ts), &[], false, none),
+        "terminal_constraints_jac" => {
+            let mut w = values("g", &ts);
+            w.extend(matrix("Cx", &d.tx, true));
+            body(g, &w, &[], true, none)
+        }
+        "terminal_constraint_bounds" => body(g, &bounds(&m.terminal_constraints), &[], false, none),
+        "stage_lagrangian_hess" | "terminal_lagrangian_hess" => {
+            let h = d
+                .lagrangian
+                .as_ref()
+                .expect("declared with `hessian exact;`");
+            if name == "terminal_lagrangian_hess" {
+                return body(g, &matrix("Q", &h.nxx, true), &[], true, none);
+            }
+            let mut w = matrix("Q", &h.qxx, true);
+            w.extend(matrix("S", &h.qux, true));
+            w.extend(matrix("R", &h.quu, true));
+            body(g, &w, &[], true, none)
+        }
+        other => unreachable!("no body for `{other}`"),
+    }
+}

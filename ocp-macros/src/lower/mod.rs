@@ -1,0 +1,340 @@
+//! Lowering: resolves names, unrolls `for` loops, evaluates compile-time constants and builds the
+//! expression graph of the model. Every mistake is recorded in the context with the span of the
+//! offending tokens; lowering goes on after an error so that all of them are reported at once.
+//!
+//! The passes, one file each: `names` (declarations, scopes, loops), `consts` (compile-time
+//! integers and numbers), `expr` (expressions into the graph), `sections` (the statements of
+//! `dynamics`, `minimize`, `subject_to` and `terminal_constraints`). This file holds the model
+//! they produce and the order they run in.
+
+mod consts;
+mod expr;
+mod names;
+mod sections;
+
+use crate::ast::expr::Spans;
+use crate::ast::{Item, ProblemDef};
+use crate::ctxt::Ctxt;
+use crate::graph::{Graph, Id};
+use names::Scope;
+use proc_macro2::TokenStream;
+use syn::{Ident, Visibility};
+
+/// The numerical integrator of the dynamics over one interval.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    Rk4,
+    Euler,
+}
+
+/// Where a path constraint holds (mirrors the runtime's `ConstraintKind`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Control,
+    State,
+    Mixed,
+}
+
+/// One constraint row `lo <= g <= hi`.
+#[derive(Clone, Copy)]
+pub struct Constraint {
+    pub g: Id,
+    pub lo: Id,
+    pub hi: Id,
+    pub kind: Kind,
+    /// The statement, and its bounds (the range, or the side that is the bound).
+    pub spans: Spans,
+    pub bound_spans: Spans,
+}
+
+/// A `const` of the problem, for its associated constant.
+pub struct ConstItem {
+    pub name: Ident,
+    pub value: f64,
+}
+
+/// The lowered problem: everything emission needs.
+pub struct Model {
+    pub docs: Vec<syn::Attribute>,
+    pub vis: Visibility,
+    pub name: Ident,
+    /// The path of the runtime crate, as seen from the generated impls, and from the module
+    /// that holds the problem's type.
+    pub runtime: TokenStream,
+    pub runtime_outer: TokenStream,
+    pub graph: Graph,
+    pub consts: Vec<ConstItem>,
+    pub states: Vec<String>,
+    pub controls: Vec<String>,
+    pub params: Vec<String>,
+    pub horizon: usize,
+    /// The value of `horizon`, for errors about the problem's size.
+    pub horizon_spans: Option<Spans>,
+    pub dt: f64,
+    pub method: Method,
+    pub steps: usize,
+    /// Whether to generate the exact Hessians of the Lagrangian (`hessian exact;`).
+    pub exact_hessian: bool,
+    /// `dx/dt`, one node per state.
+    pub ode: Vec<Id>,
+    pub stage_cost: Id,
+    pub terminal_cost: Id,
+    pub constraints: Vec<Constraint>,
+    pub terminal_constraints: Vec<Constraint>,
+}
+
+/// The state of lowering one problem; the passes add their methods in their own files.
+struct Lower<'a> {
+    cx: &'a Ctxt,
+    g: Graph,
+    scope: Scope,
+    states: Vec<String>,
+    controls: Vec<String>,
+    params: Vec<String>,
+    state_spans: Vec<proc_macro2::Span>,
+    /// Loop iterations unrolled so far, against [`names::MAX_UNROLL`].
+    unrolled: i64,
+    unroll_reported: bool,
+    /// Statements that could not be lowered because of an earlier error (a loop whose range
+    /// failed, an equation whose target failed): what they define is unknown.
+    skipped: usize,
+}
+
+/// Lowers one problem. Errors are recorded in `cx`; the model is then still sized as declared,
+/// so that stubs with the right dimensions can be emitted.
+pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
+    let mut l = Lower {
+        cx,
+        g: Graph::new(),
+        scope: Scope::default(),
+        states: Vec::new(),
+        controls: Vec::new(),
+        params: Vec::new(),
+        state_spans: Vec::new(),
+        unrolled: 0,
+        unroll_reported: false,
+        skipped: 0,
+    };
+    // Declarations first, so that sections may come in any order.
+    let mut consts = Vec::new();
+    for item in &def.items {
+        match item {
+            Item::Const { name, value } => {
+                if let Some(c) = l.declare_const(name, value) {
+                    consts.push(c);
+                }
+            }
+            Item::Vars(decl) => l.declare_vars(decl),
+            _ => {}
+        }
+    }
+    for (list, what) in [(&l.states, "states"), (&l.controls, "controls")] {
+        if list.is_empty() {
+            cx.error(
+                &def.name,
+                format!(
+                    "problem `{}` declares no {what}: add `{what} [ … ];`",
+                    def.name
+                ),
+            );
+        }
+    }
+
+    let mut s = Settings::default();
+    let mut ode: Vec<Option<Id>> = vec![None; l.states.len()];
+    let mut seen_dynamics = false;
+    let mut dynamics_skipped = false;
+    let zero = l.g.constant(0.0);
+    let mut stage_cost = zero;
+    let mut terminal_cost = zero;
+    let mut constraints = Vec::new();
+    let mut terminal_constraints = Vec::new();
+    for item in &def.items {
+        match item {
+            Item::Const { .. } | Item::Vars(_) => {}
+            Item::Horizon { .. } | Item::Dt { .. } | Item::Hessian { .. } => {
+                l.setting(item, &mut s);
+            }
+            Item::Integrator { .. } => l.setting(item, &mut s),
+            Item::Dynamics { kw, body } => {
+                if seen_dynamics {
+                    cx.error_at(
+                        *kw,
+                        "`dynamics` is given twice; put every equation in one block",
+                    );
+                }
+                seen_dynamics = true;
+                let before = l.skipped;
+                l.walk(body, &mut |l, stmt| l.dynamics_stmt(stmt, &mut ode));
+                dynamics_skipped |= l.skipped > before;
+            }
+            Item::Minimize { body, .. } => {
+                l.walk(body, &mut |l, stmt| {
+                    l.cost_stmt(stmt, &mut stage_cost, &mut terminal_cost)
+                });
+            }
+            Item::SubjectTo { body, .. } => {
+                l.walk(body, &mut |l, stmt| {
+                    if let Some(c) = l.constraint_stmt(stmt, false) {
+                        constraints.push(c);
+                    }
+                });
+            }
+            Item::TerminalConstraints { body, .. } => {
+                l.walk(body, &mut |l, stmt| {
+                    if let Some(c) = l.constraint_stmt(stmt, true) {
+                        terminal_constraints.push(c);
+                    }
+                });
+            }
+        }
+    }
+    let given = |f: fn(&Item) -> bool| def.items.iter().any(f);
+    if s.horizon.is_none() && !given(|i| matches!(i, Item::Horizon { .. })) {
+        cx.error(
+            &def.name,
+            format!("problem `{}` has no `horizon N;`", def.name),
+        );
+    }
+    if s.dt.is_none() && !given(|i| matches!(i, Item::Dt { .. })) {
+        cx.error(
+            &def.name,
+            format!("problem `{}` has no `dt seconds;`", def.name),
+        );
+    }
+    if !seen_dynamics {
+        cx.error(
+            &def.name,
+            format!("problem `{}` has no `dynamics {{ … }}` block", def.name),
+        );
+    } else if !dynamics_skipped {
+        for (i, d) in ode.iter().enumerate() {
+            if d.is_none() {
+                let name = &l.states[i];
+                cx.error_at(
+                    l.state_spans[i],
+                    format!("state `{name}` has no dynamics: add `dot({name}) = …;` to `dynamics`"),
+                );
+            }
+        }
+    }
+    let (method, steps) = s.integrator.unwrap_or((Method::Rk4, 1));
+    Model {
+        docs: def.attrs.docs.clone(),
+        vis: def.vis.clone(),
+        name: def.name.clone(),
+        runtime: def.attrs.runtime(2),
+        runtime_outer: def.attrs.runtime(1),
+        consts,
+        ode: ode.into_iter().map(|d| d.unwrap_or(zero)).collect(),
+        graph: l.g,
+        states: l.states,
+        controls: l.controls,
+        params: l.params,
+        horizon: s.horizon.map_or(1, |(n, _)| n),
+        horizon_spans: s.horizon.map(|(_, sp)| sp),
+        dt: s.dt.unwrap_or(1.0),
+        method,
+        steps,
+        exact_hessian: s.hessian.unwrap_or(false),
+        stage_cost,
+        terminal_cost,
+        constraints,
+        terminal_constraints,
+    }
+}
+
+/// The settings of a problem, as they are read.
+#[derive(Default)]
+struct Settings {
+    horizon: Option<(usize, Spans)>,
+    dt: Option<f64>,
+    integrator: Option<(Method, usize)>,
+    hessian: Option<bool>,
+}
+
+/// Largest horizon accepted before the size check (`check.rs`) looks at the solver's memory.
+const MAX_HORIZON: i64 = 1_000_000;
+
+impl Lower<'_> {
+    fn setting(&mut self, item: &Item, s: &mut Settings) {
+        let cx = self.cx;
+        match item {
+            Item::Horizon { kw, value } => {
+                if s.horizon.is_some() {
+                    cx.error_at(*kw, "`horizon` is given twice");
+                }
+                if let Some(n) = self.int(value) {
+                    if n < 1 {
+                        cx.push(value.error(format!("the horizon must be at least 1, found {n}")));
+                    } else if n > MAX_HORIZON {
+                        cx.push(value.error(format!("a horizon of {n} steps is not supported")));
+                    } else {
+                        s.horizon = Some((n as usize, value.spans()));
+                    }
+                }
+            }
+            Item::Dt { kw, value } => {
+                if s.dt.is_some() {
+                    cx.error_at(*kw, "`dt` is given twice");
+                }
+                if let Some(v) = self.constant(value) {
+                    if v > 0.0 && v.is_finite() {
+                        s.dt = Some(v);
+                    } else {
+                        cx.push(value.error(format!("`dt` must be positive, found {v}")));
+                    }
+                }
+            }
+            Item::Hessian { kw, method } => {
+                if s.hessian.is_some() {
+                    cx.error_at(*kw, "`hessian` is given twice");
+                }
+                match method.to_string().as_str() {
+                    "exact" => s.hessian = Some(true),
+                    "gauss_newton" => s.hessian = Some(false),
+                    other => cx.error(
+                        method,
+                        format!("unknown Hessian `{other}`; expected `exact` or `gauss_newton`"),
+                    ),
+                }
+            }
+            Item::Integrator { kw, method, steps } => {
+                if s.integrator.is_some() {
+                    cx.error_at(*kw, "`integrator` is given twice");
+                }
+                let m = match method.to_string().as_str() {
+                    "rk4" => Some(Method::Rk4),
+                    "euler" => Some(Method::Euler),
+                    other => {
+                        cx.error(
+                            method,
+                            format!("unknown integrator `{other}`; expected `rk4` or `euler`"),
+                        );
+                        None
+                    }
+                };
+                let n = match steps {
+                    None => Some(1),
+                    Some(e) => match self.int(e) {
+                        Some(n) if (1..=1000).contains(&n) => Some(n as usize),
+                        Some(n) => {
+                            cx.push(
+                                e.error(format!("`steps` must be between 1 and 1000, found {n}")),
+                            );
+                            None
+                        }
+                        None => None,
+                    },
+                };
+                if let (Some(m), Some(n)) = (m, n) {
+                    s.integrator = Some((m, n));
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

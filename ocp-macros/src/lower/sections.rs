@@ -1,0 +1,201 @@
+//! The statements of each block: `dot(s) = e;` in `dynamics`, `stage += e;` and
+//! `terminal += e;` in `minimize` (where `lsq(…)` terms belong), constraints in `subject_to`
+//! and `terminal_constraints` (where a trailing `, soft(…)` belongs).
+
+use super::expr::{BOUND, FREE, TERMINAL_CONSTRAINT, TERMINAL_COST};
+use super::{Constraint, Kind, Lower};
+use crate::ast::expr::{BinOp, Kind as E};
+use crate::ast::{Expr, Stmt};
+use crate::graph::{Graph, Id, Node, Var};
+
+impl Lower<'_> {
+    pub(super) fn dynamics_stmt(&mut self, stmt: &Stmt, ode: &mut [Option<Id>]) {
+        let Stmt::Assign { lhs, rhs, .. } = stmt else {
+            self.cx
+                .push(stmt.spans().error("expected `dot(state) = expression;`"));
+            return;
+        };
+        let target = match &lhs.top().kind {
+            E::Call {
+                func,
+                args,
+                method: false,
+                ..
+            } if func == "dot" && args.len() == 1 => lhs.at(args[0]),
+            _ => {
+                self.skipped += 1;
+                self.cx
+                    .push(lhs.error("expected `dot(state)` on the left of `=`"));
+                return;
+            }
+        };
+        let rhs = self.expr(rhs, FREE);
+        let slot = match self.try_expr(&target, FREE) {
+            Ok(id) => match self.g.node(id) {
+                Node::Var(Var::X(i)) => i,
+                Node::Var(v) => {
+                    let noun = match v {
+                        Var::U(_) => "control",
+                        _ => "param",
+                    };
+                    self.cx.push(target.error(format!(
+                        "`dot(…)` takes a state, but `{}` is a {noun}",
+                        target.text()
+                    )));
+                    return;
+                }
+                _ => {
+                    self.cx.push(target.error("`dot(…)` takes a state"));
+                    return;
+                }
+            },
+            Err(errors) => {
+                self.skipped += 1;
+                for e in errors {
+                    self.cx.push(e);
+                }
+                return;
+            }
+        };
+        if ode[slot].is_some() {
+            self.cx.push(lhs.error(format!(
+                "state `{}` has two `dot` equations; give each state exactly one",
+                self.states[slot]
+            )));
+            return;
+        }
+        ode[slot] = Some(rhs);
+    }
+
+    pub(super) fn cost_stmt(&mut self, stmt: &Stmt, stage: &mut Id, terminal: &mut Id) {
+        let target = |e: &Expr| match &e.top().kind {
+            E::Name(id) if id == "stage" => Some(0),
+            E::Name(id) if id == "terminal" => Some(1),
+            _ => None,
+        };
+        let (which, rhs) = match stmt {
+            Stmt::Assign { lhs, eq, .. } if target(lhs).is_some() => {
+                let which = ["stage", "terminal"][target(lhs).unwrap_or(0)];
+                self.cx
+                    .error_at(*eq, format!("cost terms are summed: write `{which} += …;`"));
+                return;
+            }
+            Stmt::AddAssign { lhs, rhs, .. } if target(lhs).is_some() => {
+                (target(lhs).unwrap_or(0), rhs)
+            }
+            _ => {
+                self.cx.push(
+                    stmt.spans()
+                        .error("expected `stage += expression;` or `terminal += expression;`"),
+                );
+                return;
+            }
+        };
+        if which == 0 {
+            let e = self.expr(rhs, FREE);
+            *stage = self.g.add(*stage, e);
+        } else {
+            let e = self.expr(rhs, TERMINAL_COST);
+            *terminal = self.g.add(*terminal, e);
+        }
+    }
+
+    pub(super) fn constraint_stmt(&mut self, stmt: &Stmt, terminal: bool) -> Option<Constraint> {
+        let role = if terminal { TERMINAL_CONSTRAINT } else { FREE };
+        let inf = self.g.constant(f64::INFINITY);
+        let ninf = self.g.constant(f64::NEG_INFINITY);
+        let before = self.cx.count();
+        let (g, lo, hi, bound_spans) = match stmt {
+            Stmt::In { expr, range } => {
+                let g = self.expr(expr, role);
+                let r = range.unparen();
+                let E::Range { closed, op, lo, hi } = r.top().kind else {
+                    self.cx
+                        .push(range.error("expected an inclusive range `lo..=hi`"));
+                    return None;
+                };
+                if !closed && hi.is_some() {
+                    self.cx.push(op.error(
+                        "a constraint range must include its upper end: write `lo..=hi` instead of `lo..hi`",
+                    ));
+                    return None;
+                }
+                let lo = lo.map_or(ninf, |e| self.expr(&r.at(e), BOUND));
+                let hi = hi.map_or(inf, |e| self.expr(&r.at(e), BOUND));
+                (g, lo, hi, range.spans())
+            }
+            Stmt::Expr(e) => match e.top().kind {
+                E::Binary {
+                    op: op @ (BinOp::Ge | BinOp::Le | BinOp::Eq),
+                    l,
+                    r,
+                    ..
+                } => {
+                    let (le, re) = (e.at(l), e.at(r));
+                    let l = self.expr(&le, role);
+                    let r = self.expr(&re, role);
+                    // The side that uses no variable of the optimisation is the bound.
+                    let decision = |g: &Graph, id: Id| g.uses(id).decision();
+                    let (g, b, flip, spans) = if !decision(&self.g, r) {
+                        (l, r, false, re.spans())
+                    } else if !decision(&self.g, l) {
+                        (r, l, true, le.spans())
+                    } else {
+                        let zero = self.g.constant(0.0);
+                        (self.g.sub(l, r), zero, false, e.spans())
+                    };
+                    let (lo, hi) = match (op, flip) {
+                        (BinOp::Eq, _) => (b, b),
+                        (BinOp::Ge, false) | (BinOp::Le, true) => (b, inf),
+                        _ => (ninf, b),
+                    };
+                    (g, lo, hi, spans)
+                }
+                E::Binary {
+                    op: BinOp::Gt | BinOp::Lt,
+                    op_span,
+                    ..
+                } => {
+                    self.cx.push(
+                        op_span.error("strict inequalities are not supported; use `>=` or `<=`"),
+                    );
+                    return None;
+                }
+                _ => return self.not_a_constraint(stmt),
+            },
+            _ => return self.not_a_constraint(stmt),
+        };
+        if self.cx.count() > before {
+            // The row is broken; what it depends on is unknown, so say nothing more about it.
+            return None;
+        }
+        let uses = self.g.uses(g);
+        let kind = match (uses.states, uses.controls) {
+            (true, true) => Kind::Mixed,
+            (true, false) => Kind::State,
+            (false, true) => Kind::Control,
+            (false, false) => {
+                self.cx.push(stmt.spans().error(
+                    "this constraint depends on no state and no control, so it constrains nothing",
+                ));
+                return None;
+            }
+        };
+        Some(Constraint {
+            g,
+            lo,
+            hi,
+            kind,
+            spans: stmt.spans(),
+            bound_spans,
+        })
+    }
+
+    fn not_a_constraint(&mut self, stmt: &Stmt) -> Option<Constraint> {
+        self.cx
+            .push(stmt.spans().error(
+                "expected a constraint: `e in lo..=hi;`, `e >= b;`, `e <= b;` or `e == b;`",
+            ));
+        None
+    }
+}

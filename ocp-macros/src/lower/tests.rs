@@ -1,0 +1,148 @@
+//! Unit tests of lowering: names, constants, loops, constraint classification, messages.
+use super::*;
+use crate::ast::Input;
+use crate::ctxt::Ctxt;
+use crate::graph::eval::eval;
+use syn::parse::Parser;
+
+/// Lowers the first problem of `src`; returns the model and the error messages.
+fn lower_src(src: &str) -> (Model, Vec<String>) {
+    let cx = Ctxt::new();
+    let input = (|s: syn::parse::ParseStream| Input::parse(s, &cx))
+        .parse2(src.parse().expect("tokens"))
+        .expect("parses");
+    let model = lower(&input.problems[0], &cx);
+    let errors = match cx.check() {
+        Ok(()) => Vec::new(),
+        Err(e) => e.into_iter().map(|e| e.to_string()).collect(),
+    };
+    (model, errors)
+}
+
+fn problem(items: &str) -> String {
+    format!(
+        "problem P {{ states [s]; controls [c]; horizon 2; dt 1.0; {items} \
+         minimize {{ stage += sq(c); }} }}"
+    )
+}
+
+#[test]
+fn an_integer_division_in_a_const_keeps_its_real_value() {
+    // Inside an expression `3 / 2` is 1.5; a constant with that value must be 1.5 too.
+    let (m, errors) = lower_src(&problem("const H = 3 / 2; dynamics { dot(s) = H * c; }"));
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(eval(&m.graph, m.ode[0], &[0.0], &[2.0], &[]), 3.0);
+    let (_, errors) = lower_src(&problem(
+        "const H = 3 / 2; states [q; H]; dynamics { dot(s) = c; }",
+    ));
+    assert!(
+        errors.iter().any(|e| e.contains("not an integer constant")),
+        "{errors:?}"
+    );
+}
+
+#[test]
+fn integer_constants_size_families_and_index_them() {
+    let (m, errors) = lower_src(&problem(
+        "const K = 7 % 4; states [q; K]; dynamics { dot(s) = c; for i in 0..K { dot(q[i]) = q[K - 1 - i] * (i + 1); } }",
+    ));
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(m.states, ["s", "q[0]", "q[1]", "q[2]"]);
+    // dot(q[0]) = q[2] * 1, dot(q[2]) = q[0] * 3.
+    let x = [0.0, 1.0, 2.0, 4.0];
+    assert_eq!(eval(&m.graph, m.ode[1], &x, &[0.0], &[]), 4.0);
+    assert_eq!(eval(&m.graph, m.ode[3], &x, &[0.0], &[]), 3.0);
+}
+
+#[test]
+fn a_broken_const_adds_no_unknown_name_errors() {
+    let (_, errors) = lower_src(&problem("const K = foo; dynamics { dot(s) = K * c; }"));
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(errors[0].contains("unknown name `foo`"), "{errors:?}");
+}
+
+#[test]
+fn a_rejected_duplicate_gets_no_slot() {
+    let (m, errors) = lower_src(&problem(
+        "states [s, q]; dynamics { dot(s) = c; dot(q) = c; }",
+    ));
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(
+        errors[0].contains("`s` is declared twice: it is already a state"),
+        "{errors:?}"
+    );
+    assert_eq!(m.states, ["s", "q"]);
+}
+
+#[test]
+fn loops_and_exponents_are_bounded() {
+    for (dynamics, want) in [
+        (
+            "for i in 0..=9223372036854775807 { dot(s) = c; }",
+            "integer overflow",
+        ),
+        ("for i in 0..200000 { dot(s) = c; }", "too many to unroll"),
+        (
+            "for i in 0..1000, j in 0..1000 { dot(s) = c; }",
+            "too many to unroll",
+        ),
+        ("dot(s) = powi(c, 2147483647);", "between"),
+        (
+            "dot(s) = c * s[-(0 - 9223372036854775807 - 1)];",
+            "integer overflow",
+        ),
+    ] {
+        let (_, errors) = lower_src(&problem(&format!("dynamics {{ {dynamics} }}")));
+        assert!(
+            errors.iter().any(|e| e.contains(want)),
+            "{dynamics}: {errors:?}"
+        );
+    }
+}
+
+#[test]
+fn constraints_are_classified_by_what_they_use() {
+    let (m, errors) = lower_src(&problem(
+        "params [w]; dynamics { dot(s) = c; } subject_to { c in -w..=w; s >= 1.0; s * c <= w; 2.0 <= s; } \
+         terminal_constraints { s == w; }",
+    ));
+    assert!(errors.is_empty(), "{errors:?}");
+    let kinds: Vec<Kind> = m.constraints.iter().map(|c| c.kind).collect();
+    assert_eq!(
+        kinds,
+        [Kind::Control, Kind::State, Kind::Mixed, Kind::State]
+    );
+    // `2.0 <= s` is flipped to `s >= 2.0`.
+    let flipped = m.constraints[3];
+    assert_eq!(m.graph.as_const(flipped.lo), Some(2.0));
+    assert_eq!(m.graph.as_const(flipped.hi), Some(f64::INFINITY));
+    let t = m.terminal_constraints[0];
+    assert_eq!(t.lo, t.hi, "an equality has one bound node");
+}
+
+#[test]
+fn messages_name_what_was_found() {
+    for (body, want) in [
+        ("dynamics { dot(s) = sin; }", "`sin` is a function; call it"),
+        (
+            "dynamics { dot(s) = c(1.0); }",
+            "`c` is a control, not a function",
+        ),
+        ("dynamics { dot(s) = log(c); }", "did you mean `ln`?"),
+        ("dynamics { dot(s) = powi(c, 1.5); }", "use `powf`"),
+        (
+            "dynamics { dot(s) = c; } minimize { terminal += c; }",
+            "the terminal cost cannot use the control `c`",
+        ),
+        (
+            "params [w]; dynamics { dot(s) = c; } subject_to { c in s..=w; }",
+            "a bound cannot depend on the state `s`",
+        ),
+    ] {
+        let (_, errors) = lower_src(&problem(body));
+        assert!(
+            errors.iter().any(|e| e.contains(want)),
+            "{body}: {errors:?}"
+        );
+    }
+}
