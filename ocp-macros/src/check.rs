@@ -73,7 +73,7 @@ fn rows(g: &Graph, rows: &[Constraint], cx: &Ctxt) -> HashMap<crate::graph::Id, 
 }
 
 fn interval(lo: f64, hi: f64) -> String {
-    format!("{lo} <= value <= {hi}, which no value satisfies")
+    format!("a value of at least {lo} and at most {hi}")
 }
 
 /// The memory the solver's workspaces take, in bytes, for a problem of these dimensions:
@@ -114,7 +114,7 @@ fn memory(m: &Model, cx: &Ctxt) {
     let bytes = solver_memory(nx, nu, n, rows);
     if bytes > MEMORY_LIMIT {
         cx.push(spans.error(format!(
-            "the solver of this problem would need about {:.1} GiB of memory, more than the limit of {:.0} GiB: its condensed QP has {} variables ({n} stages of {nu} controls) and {rows} rows; shorten the horizon",
+            "the solver of this problem would need about {:.1} GiB of memory, more than the limit of {:.0} GiB: its condensed QP has N * NU = {} variables and {rows} rows, and its dense matrices grow as their square; shorten the horizon",
             bytes / GIB,
             MEMORY_LIMIT / GIB,
             n * nu,

@@ -278,4 +278,42 @@ mod tests {
             );
         }
     }
+
+    /// With `#[ocp(crate = …)]` the expansion names the runtime only by that path; a relative
+    /// path gets the `super::` of the modules the items sit in.
+    #[test]
+    fn the_runtime_path_is_the_one_given() {
+        for (attr, want) in [
+            ("#[ocp(crate = ::facade::rt)]", ":: facade :: rt :: Solver"),
+            ("#[ocp(crate = \"self::facade::rt\")]", "super :: super :: facade :: rt :: Problem"),
+            ("#[ocp(crate = super::rt)]", "super :: super :: super :: rt :: Problem"),
+        ] {
+            let out = expand_str(&format!("{attr} {}", frame("")));
+            assert!(!out.contains("ocp_runtime"), "{attr}: {out}");
+            assert!(out.contains(want), "{attr}: {out}");
+        }
+        let out = expand_str(&format!("#[ocp(crate = 1)] {}", frame("")));
+        assert_eq!(out.matches("compile_error").count(), 1, "{out}");
+    }
+
+    /// The inherent functions' names, which the problem's constants cannot take, are those of
+    /// the signature list.
+    #[test]
+    fn constants_named_like_generated_items_stay_internal() {
+        let out = expand_str(&frame("const N = 3; const solver = 1.0; const W = 2.0;"));
+        assert!(!out.contains("compile_error"), "{out}");
+        assert_eq!(out.matches("pub const N :").count(), 1, "{out}");
+        assert!(out.contains("pub const W :"), "{out}");
+        assert!(!out.contains("pub const solver"), "{out}");
+    }
+
+    /// Loops nested too deep are one spanned error.
+    #[test]
+    fn deeply_nested_loops_are_an_error() {
+        let open: String = (0..200).map(|i| format!("for i{i} in 0..1 {{ ")).collect();
+        let body = format!("{open} stage += sq(c); {}", "}".repeat(200));
+        let out = expand_str(&frame("").replace("stage += sq(c);", &body));
+        assert_eq!(out.matches("compile_error").count(), 1, "{out}");
+        assert!(out.contains("nest more than"), "{out}");
+    }
 }

@@ -57,18 +57,25 @@ impl Stmt {
     }
 }
 
+/// Most `for` loops one block may nest (the parser and the unrolling recurse once per level).
+pub const MAX_LOOP_DEPTH: usize = 64;
+
 impl Body {
     /// Parses `{ … }`, collecting statement errors in `cx` and resuming after each.
     pub fn parse_braced(input: ParseStream, cx: &Ctxt) -> syn::Result<Self> {
-        let content;
-        braced!(content in input);
-        Ok(Self::parse_stmts(&content, cx))
+        Self::nested(input, cx, 0)
     }
 
-    fn parse_stmts(input: ParseStream, cx: &Ctxt) -> Self {
+    fn nested(input: ParseStream, cx: &Ctxt, depth: usize) -> syn::Result<Self> {
+        let content;
+        braced!(content in input);
+        Ok(Self::parse_stmts(&content, cx, depth))
+    }
+
+    fn parse_stmts(input: ParseStream, cx: &Ctxt, depth: usize) -> Self {
         let mut stmts = Vec::new();
         while !input.is_empty() {
-            match Stmt::parse(input, cx) {
+            match Stmt::parse(input, cx, depth) {
                 Ok(s) => stmts.push(s),
                 Err(e) => {
                     cx.push(e);
@@ -81,9 +88,15 @@ impl Body {
 }
 
 impl Stmt {
-    fn parse(input: ParseStream, cx: &Ctxt) -> syn::Result<Self> {
+    fn parse(input: ParseStream, cx: &Ctxt, depth: usize) -> syn::Result<Self> {
         if input.peek(Token![for]) {
-            input.parse::<Token![for]>()?;
+            let kw: Token![for] = input.parse()?;
+            if depth >= MAX_LOOP_DEPTH {
+                return Err(syn::Error::new(
+                    kw.span,
+                    format!("`for` loops nest more than {MAX_LOOP_DEPTH} deep here"),
+                ));
+            }
             let mut vars = Vec::new();
             loop {
                 let name: Ident = input.parse()?;
@@ -96,7 +109,7 @@ impl Stmt {
                     break;
                 }
             }
-            let body = Body::parse_braced(input, cx)?;
+            let body = Body::nested(input, cx, depth + 1)?;
             return Ok(Stmt::For { vars, body });
         }
         let lhs = expr::parse(input)?;

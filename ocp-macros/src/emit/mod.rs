@@ -145,7 +145,7 @@ fn wrap(m: &Model, docs: &TokenStream, impls: TokenStream) -> TokenStream {
             #[doc = " The solver type of this problem, as returned by its `solver()`."]
             #inner type #alias = #rt::Solver<#name, #nx, #nu, #np, #nc, #nt>;
 
-            mod imp {
+            mod __impls {
                 #impls
             }
         }

@@ -133,15 +133,6 @@ impl Names {
     }
 }
 
-/// The names of the inherent functions, which the problem's constants cannot take.
-pub const INHERENT_FUNCTIONS: &[&str] = &[
-    "ode",
-    "discrete_dynamics",
-    "discrete_dynamics_jacobian",
-    "solver",
-    "solver_with",
-];
-
 /// The inherent functions of the problem's type, on plain arrays.
 pub fn inherent(t: &Types, n: &Names) -> Vec<Sig> {
     let Types {
@@ -380,11 +371,12 @@ pub fn constants(t: &Types, m: &Model) -> Vec<(String, syn::Ident, TokenStream, 
             quote!(#nt),
         ),
     ];
-    let taken: Vec<String> = out.iter().map(|(_, c, _, _)| c.to_string()).collect();
+    let mut taken: Vec<String> = out.iter().map(|(_, c, _, _)| c.to_string()).collect();
+    taken.extend(inherent(t, &Names::new()).iter().map(|s| s.name.to_string()));
     for c in &m.consts {
         // A constant named like a generated item (`N`, `DT`, `solver`…) stays internal.
         let name = c.name.to_string();
-        if taken.contains(&name) || INHERENT_FUNCTIONS.contains(&name.as_str()) {
+        if taken.contains(&name) {
             continue;
         }
         let v = super::body::float(c.value);

@@ -1,0 +1,25 @@
+// Two one-sided bounds on one expression that leave no value.
+use ocp_runtime::ocp;
+
+ocp! {
+    /// A cart on a rail.
+    problem Cart {
+        states   [p, v];
+        controls [f];
+        horizon  20;
+        dt       0.1;
+        dynamics {
+            dot(p) = v;
+            dot(v) = f;
+        }
+        minimize {
+            stage += sq(p) + sq(f);
+        }
+        subject_to {
+            sq(p) + v >= 2.0;
+            sq(p) + v <= 1.0;
+        }
+    }
+}
+
+fn main() {}
