@@ -96,7 +96,39 @@
 //! compile time. Expressions use `+ - * /`, numbers, names, `a[i]` with compile-time index
 //! arithmetic, and the smooth functions `sin cos tan asin acos atan atan2 sinh cosh tanh exp ln
 //! sqrt sq powi powf hypot` in call or method syntax. Mistakes are compile errors pointing at
-//! the offending tokens.
+//! the offending tokens, and so are problems that are certainly wrong: constant bounds with no
+//! value between them, contradictory constraints on one expression, a division by zero, a
+//! constant outside a function's domain (`sqrt(-1.0)`, `ln(0.0)`), a loop variable reused by a
+//! nested loop, and a problem whose solver would need more than 4 GiB (the condensed QP grows
+//! as `(N * NU)^2`). `minimize` may be left out: the problem is then a feasibility problem.
+//! A problem's constants are associated constants of its type (`Cart::W`, an `f64`), except
+//! those named like a generated item (`N`, `DT`, `NX`, `solver`, …).
+//!
+//! Generated code names this crate `::ocp_runtime`. A crate that re-exports [`ocp!`] from a
+//! macro of its own names the path by which its users reach the runtime with an attribute on
+//! the problem, as serde's `#[serde(crate = "…")]`:
+//!
+//! ```
+//! mod facade {
+//!     pub use ::ocp_runtime as engine;
+//! }
+//!
+//! facade::engine::ocp! {
+//!     #[ocp(crate = crate::facade::engine)]
+//!     problem Point {
+//!         states [p];
+//!         controls [v];
+//!         horizon 10;
+//!         dt 0.1;
+//!         dynamics { dot(p) = v; }
+//!         minimize { stage += sq(p - 1.0) + sq(v); }
+//!     }
+//! }
+//! # let _ = Point::solver();
+//! ```
+//!
+//! The path is written as from the invocation: `$crate::…` in a `macro_rules!`,
+//! `::my_crate::…`, `crate::…`, `self::…` or `super::…` (also as a string).
 
 pub mod error;
 pub mod options;
