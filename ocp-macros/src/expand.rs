@@ -204,6 +204,7 @@ mod tests {
         };
         let small = time(10_000);
         let large = time(100_000);
+        eprintln!("expansion of 10k terms: {small:.2} s, of 100k terms: {large:.2} s");
         // Ten times the terms: well under a hundred times the time.
         assert!(large < 30.0 * small.max(0.01), "{small} s, {large} s");
     }

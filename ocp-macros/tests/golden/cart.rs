@@ -13,7 +13,7 @@ mod __ocp_Cart_3_24 {
     pub struct Cart;
     #[doc = " The solver type of this problem, as returned by its `solver()`."]
     pub type CartSolver = ::ocp_runtime::Solver<Cart, 2usize, 1usize, 1usize, 2usize, 1usize>;
-    mod imp {
+    mod __impls {
         #[allow(
             non_snake_case,
             unused_variables,
