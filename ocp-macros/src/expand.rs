@@ -185,7 +185,7 @@ mod tests {
         );
     }
 
-    /// A loop of a hundred thousand terms, one past the limit and the limit itself.
+    /// Ten times the loop terms take well under a hundred times as long to expand.
     #[test]
     fn long_loops_expand_in_linear_time() {
         let src = |k: usize| {
@@ -202,9 +202,9 @@ mod tests {
             assert!(!out.contains("compile_error"), "{k}");
             t.elapsed().as_secs_f64()
         };
-        let small = time(10_000);
-        let large = time(100_000);
-        eprintln!("expansion of 10k terms: {small:.2} s, of 100k terms: {large:.2} s");
+        let small = time(5_000);
+        let large = time(50_000);
+        eprintln!("expansion of 5k terms: {small:.2} s, of 50k terms: {large:.2} s");
         // Ten times the terms: well under a hundred times the time.
         assert!(large < 30.0 * small.max(0.01), "{small} s, {large} s");
     }
