@@ -286,8 +286,14 @@ mod tests {
     fn the_runtime_path_is_the_one_given() {
         for (attr, want) in [
             ("#[ocp(crate = ::facade::rt)]", ":: facade :: rt :: Solver"),
-            ("#[ocp(crate = \"self::facade::rt\")]", "super :: super :: facade :: rt :: Problem"),
-            ("#[ocp(crate = super::rt)]", "super :: super :: super :: rt :: Problem"),
+            (
+                "#[ocp(crate = \"self::facade::rt\")]",
+                "super :: super :: facade :: rt :: Problem",
+            ),
+            (
+                "#[ocp(crate = super::rt)]",
+                "super :: super :: super :: rt :: Problem",
+            ),
         ] {
             let out = expand_str(&format!("{attr} {}", frame("")));
             assert!(!out.contains("ocp_runtime"), "{attr}: {out}");

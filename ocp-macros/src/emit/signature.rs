@@ -372,7 +372,11 @@ pub fn constants(t: &Types, m: &Model) -> Vec<(String, syn::Ident, TokenStream, 
         ),
     ];
     let mut taken: Vec<String> = out.iter().map(|(_, c, _, _)| c.to_string()).collect();
-    taken.extend(inherent(t, &Names::new()).iter().map(|s| s.name.to_string()));
+    taken.extend(
+        inherent(t, &Names::new())
+            .iter()
+            .map(|s| s.name.to_string()),
+    );
     for c in &m.consts {
         // A constant named like a generated item (`N`, `DT`, `solver`…) stays internal.
         let name = c.name.to_string();
