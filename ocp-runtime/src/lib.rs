@@ -110,7 +110,7 @@
 //!
 //! ```
 //! mod facade {
-//!     pub use ::ocp_runtime as engine;
+//!     pub(crate) use ::ocp_runtime as engine;
 //! }
 //!
 //! facade::engine::ocp! {
@@ -124,7 +124,9 @@
 //!         minimize { stage += sq(p - 1.0) + sq(v); }
 //!     }
 //! }
-//! # let _ = Point::solver();
+//! # fn main() {
+//! #     let _ = Point::solver();
+//! # }
 //! ```
 //!
 //! The path is written as from the invocation: `$crate::…` in a `macro_rules!`,
