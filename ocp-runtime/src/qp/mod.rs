@@ -26,11 +26,15 @@ use faer::Mat;
 
 pub mod clarabel;
 pub mod dense;
+pub mod riccati;
 #[cfg(test)]
 mod tests;
 
 pub use self::clarabel::{ClarabelQpSettings, ClarabelQpSolver, dense_to_sparse};
 pub use self::dense::{ActiveConstraint, ActiveSide, DenseQpSettings, DenseQpSolver};
+pub use self::riccati::{
+    Condenser, OcpQp, OcpQpDims, OcpQpSolution, RiccatiSettings, RiccatiSolver,
+};
 
 /// The condensed dense QP
 ///

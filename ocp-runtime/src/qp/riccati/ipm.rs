@@ -1,0 +1,515 @@
+//! The interior-point iteration (Mehrotra predictor-corrector) around the Riccati recursion.
+
+use super::kernels::*;
+use super::lqr;
+use super::stage::Stage;
+use super::{OcpQp, OcpQpDims, OcpQpSolution};
+use crate::qp::{QpError, QpStats};
+
+/// Settings of [`RiccatiSolver`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RiccatiSettings {
+    /// Maximum number of interior-point iterations (default 50).
+    pub max_iter: usize,
+    /// Tolerance on stationarity and primal feasibility, relative to `1 +` the largest
+    /// gradient / offset / finite bound (default `1e-10`). The mean complementarity must be
+    /// below `1e-2 tol`; it is not driven below `1e-3 tol`, where the barrier terms would
+    /// reach `1e15` and the Newton systems would lose all accuracy.
+    pub tol: f64,
+    /// Fraction of the step to the boundary that is taken (default 0.995).
+    pub tau: f64,
+    /// A multiplier above this (relative to the data scale) while the iterate is still
+    /// infeasible ends the solve with [`QpError::Infeasible`] (default `1e10`).
+    pub infeasible_lam: f64,
+    /// Polish the interior-point solution: the active set read off it (multiplier above slack)
+    /// is solved as an equality-constrained QP by a few augmented-Lagrangian steps on one
+    /// Riccati factorisation, which removes the `O(mu / multiplier)` error of weakly active
+    /// constraints. The polished point is kept only if it is feasible with correctly signed
+    /// multipliers (default on).
+    pub polish: bool,
+    /// Start from the previous solution's primal point (slacks pushed to at least `1e-2` and
+    /// the multipliers re-centred) instead of from zero (default off: see the module docs).
+    pub warm_start: bool,
+}
+
+impl Default for RiccatiSettings {
+    fn default() -> Self {
+        Self {
+            max_iter: 50,
+            tol: 1e-10,
+            tau: 0.995,
+            infeasible_lam: 1e10,
+            polish: true,
+            warm_start: false,
+        }
+    }
+}
+
+/// Primal-dual interior-point solver for [`OcpQp`]s of fixed sizes whose Newton systems are
+/// solved by a Riccati recursion (see the [module docs](super)). All memory is allocated by
+/// [`RiccatiSolver::new`]; [`RiccatiSolver::solve`] allocates nothing.
+#[derive(Clone, Debug)]
+pub struct RiccatiSolver {
+    dims: OcpQpDims,
+    settings: RiccatiSettings,
+    pub(super) st: Vec<Stage>,
+    /// Whether the stored iterate is a solution (for the warm start).
+    solved: bool,
+    flops: f64,
+}
+
+/// Largest step in `(0, 1]` keeping `z + a dz >= 0` on the masked entries.
+fn max_step(alpha: &mut f64, z: &[f64], dz: &[f64], mask: &[f64]) {
+    for ((z, d), m) in z.iter().zip(dz).zip(mask) {
+        if *m != 0.0 && *d < 0.0 {
+            let a = -z / d;
+            if a < *alpha {
+                *alpha = a;
+            }
+        }
+    }
+}
+
+impl RiccatiSolver {
+    /// A solver for QPs of sizes `dims`.
+    pub fn new(dims: &OcpQpDims, settings: RiccatiSettings) -> Self {
+        let n = dims.horizon();
+        let st = (0..=n)
+            .map(|k| {
+                let nx1 = if k < n { dims.nx[k + 1] } else { 0 };
+                Stage::new(dims.nx[k], dims.nu[k], nx1, dims.ng[k], k == 0)
+            })
+            .collect();
+        let flops = (0..=n)
+            .map(|k| {
+                let nx1 = if k < n { dims.nx[k + 1] } else { 0 };
+                lqr::factor_flops(dims.nx[k], dims.nu[k], nx1)
+            })
+            .sum();
+        Self {
+            dims: dims.clone(),
+            settings,
+            st,
+            solved: false,
+            flops,
+        }
+    }
+
+    /// The sizes.
+    pub fn dims(&self) -> &OcpQpDims {
+        &self.dims
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &RiccatiSettings {
+        &self.settings
+    }
+
+    /// The settings, to change.
+    pub fn settings_mut(&mut self) -> &mut RiccatiSettings {
+        &mut self.settings
+    }
+
+    /// Flops of one Riccati factorisation (the dominant cost of an iteration; the two
+    /// substitutions and the residuals add `O(N (nx + nu)^2)`).
+    pub fn factor_flops(&self) -> f64 {
+        self.flops
+    }
+
+    /// Solves `qp` into `sol` (both of this solver's sizes). `QpStats::iterations` counts the
+    /// interior-point iterations.
+    pub fn solve(&mut self, qp: &OcpQp, sol: &mut OcpQpSolution) -> Result<QpStats, QpError> {
+        if qp.dims != self.dims {
+            return Err(QpError::Backend {
+                message: "OcpQp sizes differ from the solver's".into(),
+            });
+        }
+        qp.validate()?;
+        let x0_fixed = qp.initial_state_fixed();
+        let warm = self.settings.warm_start && self.solved;
+        self.solved = false;
+        let scale = self.load(qp, x0_fixed, warm)?;
+        let s = self.settings;
+        let ncomp: f64 = self
+            .st
+            .iter()
+            .map(|s| s.mlo.iter().chain(&s.mhi).sum::<f64>())
+            .sum();
+        let mut it = 0;
+        loop {
+            let (stat, feas, mu, lam_max) = self.residuals(qp, x0_fixed, ncomp);
+            if stat <= s.tol * scale && feas <= s.tol * scale && mu <= 1e-2 * s.tol {
+                break;
+            }
+            if !(stat.is_finite() && feas.is_finite() && mu.is_finite()) {
+                return Err(QpError::Backend {
+                    message: "non-finite interior-point iterate".into(),
+                });
+            }
+            if feas > s.tol * scale && lam_max > s.infeasible_lam * scale {
+                return Err(QpError::Infeasible);
+            }
+            if it == s.max_iter {
+                return Err(QpError::IterationLimit { iterations: it });
+            }
+            it += 1;
+            self.build_hessians(qp, x0_fixed, true);
+            if lqr::factor(&mut self.st, x0_fixed).is_err() {
+                return Err(QpError::NotConvex);
+            }
+            // predictor
+            self.newton_rhs(0.0, false);
+            lqr::solve(&mut self.st, x0_fixed);
+            self.recover();
+            let mut alpha = self.step_length(1.0);
+            let mu_aff = if ncomp > 0.0 {
+                self.complementarity_after(alpha) / ncomp
+            } else {
+                0.0
+            };
+            let sigma = if mu > 0.0 {
+                (mu_aff / mu).clamp(0.0, 1.0).powi(3)
+            } else {
+                0.0
+            };
+            // corrector
+            if ncomp > 0.0 {
+                self.newton_rhs((sigma * mu).max(1e-3 * s.tol), true);
+                lqr::solve(&mut self.st, x0_fixed);
+                self.recover();
+                alpha = self.step_length(s.tau);
+            }
+            self.take_step(alpha);
+        }
+        if s.polish {
+            self.polish(qp, x0_fixed, ncomp, scale);
+        }
+        self.write_solution(qp, x0_fixed, sol);
+        self.solved = true;
+        Ok(QpStats { iterations: it })
+    }
+
+    /// Copies the data into the stages, sets the bounds' masks and the starting point; returns
+    /// the scale of the tolerances.
+    fn load(&mut self, qp: &OcpQp, x0_fixed: bool, warm: bool) -> Result<f64, QpError> {
+        let mut scale: f64 = 1.0;
+        let nst = self.st.len();
+        for k in 0..nst {
+            let s = &mut self.st[k];
+            let (n, m, n1, ng) = (s.nx, s.nu, s.nx1, s.ng);
+            if n1 > 0 {
+                s.a.copy_from_slice(qp.A[k].as_slice());
+                s.bm.copy_from_slice(qp.B[k].as_slice());
+                transpose(n1, n, &s.a, &mut s.at);
+                transpose(n1, m, &s.bm, &mut s.bt);
+                for v in qp.b[k].iter() {
+                    scale = scale.max(v.abs());
+                }
+            }
+            transpose(ng, n, qp.C[k].as_slice(), &mut s.ct);
+            transpose(ng, m, qp.D[k].as_slice(), &mut s.dt);
+            transpose(m, n, qp.S[k].as_slice(), &mut s.st);
+            for v in qp.q[k].iter().chain(qp.r[k].iter()) {
+                scale = scale.max(v.abs());
+            }
+            let lo = [&qp.lbu[k], &qp.lbx[k], &qp.lg[k]];
+            let hi = [&qp.ubu[k], &qp.ubx[k], &qp.ug[k]];
+            let mut i = 0;
+            for (part, (l, h)) in lo.iter().zip(hi).enumerate() {
+                for (l, h) in l.iter().zip(h.iter()) {
+                    if l > h || *l == f64::INFINITY || *h == f64::NEG_INFINITY {
+                        return Err(QpError::Infeasible);
+                    }
+                    let fixed = k == 0 && part == 1 && x0_fixed;
+                    s.lo[i] = *l;
+                    s.hi[i] = *h;
+                    s.mlo[i] = if l.is_finite() && !fixed { 1.0 } else { 0.0 };
+                    s.mhi[i] = if h.is_finite() && !fixed { 1.0 } else { 0.0 };
+                    for b in [l, h] {
+                        if b.is_finite() {
+                            scale = scale.max(b.abs());
+                        }
+                    }
+                    i += 1;
+                }
+            }
+            if !warm {
+                s.u.fill(0.0);
+                s.x.fill(0.0);
+            }
+            s.pi.fill(0.0);
+            if k == 0 && x0_fixed {
+                s.x.copy_from_slice(qp.lbx[0].as_slice());
+            }
+            let mut cv = std::mem::take(&mut s.cv);
+            s.constraint_values(&s.u, &s.x, &mut cv);
+            s.cv = cv;
+            let thr = if warm { 1e-2 } else { 1.0 };
+            for i in 0..s.cv.len() {
+                s.tl[i] = if s.mlo[i] != 0.0 {
+                    (s.cv[i] - s.lo[i]).max(thr)
+                } else {
+                    1.0
+                };
+                s.th[i] = if s.mhi[i] != 0.0 {
+                    (s.hi[i] - s.cv[i]).max(thr)
+                } else {
+                    1.0
+                };
+                s.ll[i] = s.mlo[i] * if warm { 1e-2 / s.tl[i] } else { 1.0 };
+                s.lh[i] = s.mhi[i] * if warm { 1e-2 / s.th[i] } else { 1.0 };
+            }
+        }
+        Ok(scale)
+    }
+
+    /// Residuals at the current iterate, stored in the stages; returns (stationarity,
+    /// feasibility, mean complementarity, largest multiplier).
+    pub(super) fn residuals(
+        &mut self,
+        qp: &OcpQp,
+        x0_fixed: bool,
+        ncomp: f64,
+    ) -> (f64, f64, f64, f64) {
+        let (mut stat, mut feas, mut comp, mut lmax) = (0.0f64, 0.0f64, 0.0, 0.0f64);
+        let nst = self.st.len();
+        for k in 0..nst {
+            let (head, tail) = self.st.split_at_mut(k);
+            let s = &mut tail[0];
+            let (n, m, n1) = (s.nx, s.nu, s.nx1);
+            // stationarity: H z + g + dynamics + G'(lh - ll)
+            s.gu.copy_from_slice(qp.r[k].as_slice());
+            s.gx.copy_from_slice(qp.q[k].as_slice());
+            gemv_n(m, m, 1.0, qp.R[k].as_slice(), &s.u, &mut s.gu);
+            gemv_n(m, n, 1.0, qp.S[k].as_slice(), &s.x, &mut s.gu);
+            gemv_n(n, n, 1.0, qp.Q[k].as_slice(), &s.x, &mut s.gx);
+            gemv_n(n, m, 1.0, &s.st, &s.u, &mut s.gx);
+            if n1 > 0 {
+                gemv_n(m, n1, 1.0, &s.bt, &s.pi, &mut s.gu);
+                gemv_n(n, n1, 1.0, &s.at, &s.pi, &mut s.gx);
+            }
+            if k > 0 {
+                for (g, p) in s.gx.iter_mut().zip(&head[k - 1].pi) {
+                    *g -= p;
+                }
+            }
+            for i in 0..s.v.len() {
+                s.v[i] = s.lh[i] - s.ll[i];
+                lmax = lmax.max(s.ll[i]).max(s.lh[i]);
+            }
+            s.add_gt();
+            s.rsu.copy_from_slice(&s.gu);
+            s.rsx.copy_from_slice(&s.gx);
+            for v in &s.rsu {
+                stat = stat.max(v.abs());
+            }
+            if !(k == 0 && x0_fixed) {
+                for v in &s.rsx {
+                    stat = stat.max(v.abs());
+                }
+            }
+            // inequalities
+            let mut cv = std::mem::take(&mut s.cv);
+            s.constraint_values(&s.u, &s.x, &mut cv);
+            s.cv = cv;
+            for i in 0..s.cv.len() {
+                s.rl[i] = if s.mlo[i] != 0.0 {
+                    s.cv[i] - s.lo[i] - s.tl[i]
+                } else {
+                    0.0
+                };
+                s.rh[i] = if s.mhi[i] != 0.0 {
+                    s.hi[i] - s.cv[i] - s.th[i]
+                } else {
+                    0.0
+                };
+                feas = feas.max(s.rl[i].abs()).max(s.rh[i].abs());
+                comp += s.mlo[i] * s.tl[i] * s.ll[i] + s.mhi[i] * s.th[i] * s.lh[i];
+            }
+        }
+        // dynamics: rd_k = A x_k + B u_k + b_k - x_{k+1}
+        for k in 0..nst.saturating_sub(1) {
+            let (head, tail) = self.st.split_at_mut(k + 1);
+            let s = &mut head[k];
+            let (n, m, n1) = (s.nx, s.nu, s.nx1);
+            s.rd.copy_from_slice(qp.b[k].as_slice());
+            gemv_n(n1, n, 1.0, &s.a, &s.x, &mut s.rd);
+            gemv_n(n1, m, 1.0, &s.bm, &s.u, &mut s.rd);
+            for (r, x) in s.rd.iter_mut().zip(&tail[0].x) {
+                *r -= x;
+                feas = feas.max(r.abs());
+            }
+        }
+        let mu = if ncomp > 0.0 { comp / ncomp } else { 0.0 };
+        (stat, feas, mu, lmax)
+    }
+
+    /// The Newton-system Hessians `H + G' Sigma G`, with `Sigma` from the barrier (or, without
+    /// `barrier`, as given in each stage's `v`).
+    pub(super) fn build_hessians(&mut self, qp: &OcpQp, x0_fixed: bool, barrier: bool) {
+        for (k, s) in self.st.iter_mut().enumerate() {
+            let (n, m, ng) = (s.nx, s.nu, s.ng);
+            s.hq.copy_from_slice(qp.Q[k].as_slice());
+            s.hr.copy_from_slice(qp.R[k].as_slice());
+            s.hst.copy_from_slice(&s.st);
+            if barrier {
+                for i in 0..s.v.len() {
+                    s.v[i] = s.mlo[i] * s.ll[i] / s.tl[i] + s.mhi[i] * s.lh[i] / s.th[i];
+                }
+            }
+            for i in 0..m {
+                s.hr[i * m + i] += s.v[i];
+            }
+            if !(k == 0 && x0_fixed) {
+                for i in 0..n {
+                    s.hq[i * n + i] += s.v[m + i];
+                }
+            }
+            // rows: R += D' Sig D, S' += C' Sig D, Q += C' Sig C, one rank-1 term per row
+            for r in 0..ng {
+                let sig = s.v[m + n + r];
+                if sig == 0.0 {
+                    continue;
+                }
+                let c = &s.ct[r * n..r * n + n];
+                let d = &s.dt[r * m..r * m + m];
+                for j in 0..n {
+                    let f = sig * c[j];
+                    for (h, ci) in s.hq[j * n..j * n + n].iter_mut().zip(c) {
+                        *h += ci * f;
+                    }
+                }
+                for j in 0..m {
+                    let f = sig * d[j];
+                    for (h, ci) in s.hst[j * n..j * n + n].iter_mut().zip(c) {
+                        *h += ci * f;
+                    }
+                    for (h, di) in s.hr[j * m..j * m + m].iter_mut().zip(d) {
+                        *h += di * f;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The LQ right-hand side `gu, gx` (from the stationarity residuals) and `rd` for the
+    /// complementarity target `target`; with `corrector`, the second-order term of the
+    /// predictor step (still in `dtl, dll, ...`) is included.
+    fn newton_rhs(&mut self, target: f64, corrector: bool) {
+        for s in &mut self.st {
+            for i in 0..s.v.len() {
+                let mut cl = s.tl[i] * s.ll[i] - target;
+                let mut ch = s.th[i] * s.lh[i] - target;
+                if corrector {
+                    cl += s.dtl[i] * s.dll[i];
+                    ch += s.dth[i] * s.dlh[i];
+                }
+                // keep the complementarity residuals for recover()
+                s.dll[i] = cl;
+                s.dlh[i] = ch;
+                let vl = s.mlo[i] * (cl + s.ll[i] * s.rl[i]) / s.tl[i];
+                let vh = s.mhi[i] * (ch + s.lh[i] * s.rh[i]) / s.th[i];
+                s.v[i] = vl - vh;
+            }
+            s.gu.copy_from_slice(&s.rsu);
+            s.gx.copy_from_slice(&s.rsx);
+            s.add_gt();
+        }
+    }
+
+    /// Slack and multiplier steps from the primal step (`dll`, `dlh` hold the complementarity
+    /// residuals on entry).
+    fn recover(&mut self) {
+        for s in &mut self.st {
+            let mut cv = std::mem::take(&mut s.v);
+            s.constraint_values(&s.du, &s.dx, &mut cv);
+            s.v = cv;
+            for i in 0..s.v.len() {
+                let dc = s.v[i];
+                s.dtl[i] = s.mlo[i] * (dc + s.rl[i]);
+                s.dth[i] = s.mhi[i] * (s.rh[i] - dc);
+                s.dll[i] = s.mlo[i] * (-s.dll[i] - s.ll[i] * s.dtl[i]) / s.tl[i];
+                s.dlh[i] = s.mhi[i] * (-s.dlh[i] - s.lh[i] * s.dth[i]) / s.th[i];
+            }
+        }
+    }
+
+    /// `tau` times the largest step keeping slacks and multipliers positive, at most 1.
+    fn step_length(&self, tau: f64) -> f64 {
+        let mut a = 1.0f64;
+        for s in &self.st {
+            max_step(&mut a, &s.tl, &s.dtl, &s.mlo);
+            max_step(&mut a, &s.ll, &s.dll, &s.mlo);
+            max_step(&mut a, &s.th, &s.dth, &s.mhi);
+            max_step(&mut a, &s.lh, &s.dlh, &s.mhi);
+        }
+        (tau * a).min(1.0)
+    }
+
+    fn complementarity_after(&self, a: f64) -> f64 {
+        let mut c = 0.0;
+        for s in &self.st {
+            for i in 0..s.tl.len() {
+                c += s.mlo[i] * (s.tl[i] + a * s.dtl[i]) * (s.ll[i] + a * s.dll[i]);
+                c += s.mhi[i] * (s.th[i] + a * s.dth[i]) * (s.lh[i] + a * s.dlh[i]);
+            }
+        }
+        c
+    }
+
+    fn take_step(&mut self, a: f64) {
+        for s in &mut self.st {
+            for (z, d) in s.u.iter_mut().zip(&s.du) {
+                *z += a * d;
+            }
+            for (z, d) in s.x.iter_mut().zip(&s.dx) {
+                *z += a * d;
+            }
+            // the Riccati multipliers are the new multipliers' step (pi + dpi)
+            for (z, d) in s.pi.iter_mut().zip(&s.dpi) {
+                *z += a * d;
+            }
+            for i in 0..s.tl.len() {
+                if s.mlo[i] != 0.0 {
+                    s.tl[i] += a * s.dtl[i];
+                    s.ll[i] += a * s.dll[i];
+                }
+                if s.mhi[i] != 0.0 {
+                    s.th[i] += a * s.dth[i];
+                    s.lh[i] += a * s.dlh[i];
+                }
+            }
+        }
+    }
+
+    fn write_solution(&mut self, qp: &OcpQp, x0_fixed: bool, sol: &mut OcpQpSolution) {
+        let nst = self.st.len();
+        for k in 0..nst {
+            let s = &self.st[k];
+            let (m, n) = (s.nu, s.nx);
+            sol.u[k].copy_from_slice(&s.u);
+            sol.x[k].copy_from_slice(&s.x);
+            if k + 1 < nst {
+                sol.pi[k].copy_from_slice(&s.pi);
+            }
+            let y = |i: usize| s.lh[i] - s.ll[i];
+            for i in 0..m {
+                sol.lam_u[k][i] = y(i);
+            }
+            for i in 0..n {
+                sol.lam_x[k][i] = y(m + i);
+            }
+            for i in 0..s.ng {
+                sol.lam_g[k][i] = y(m + n + i);
+            }
+        }
+        if x0_fixed {
+            // the equality multiplier of x_0: minus the rest of its stationarity residual
+            let s = &self.st[0];
+            for i in 0..s.nx {
+                sol.lam_x[0][i] = -s.rsx[i];
+            }
+        }
+        let _ = qp;
+    }
+}

@@ -1,0 +1,235 @@
+//! Small dense kernels on column-major slices (leading dimension = number of rows).
+//!
+//! Written for the sizes of the stage blocks (tens of rows): no packing, the inner loops run
+//! down contiguous columns (axpy form, so they vectorise without reassociating sums), four
+//! columns of the left factor at a time so each column of the result is loaded and stored once
+//! per four rank-1 updates.
+
+/// `c[m x n] += alpha * a[m x k] * b[k x n]`; with `lower`, only the entries `i >= j` of `c`
+/// (then `m == n`).
+#[allow(clippy::too_many_arguments)]
+pub fn gemm_nn(
+    m: usize,
+    n: usize,
+    k: usize,
+    alpha: f64,
+    a: &[f64],
+    b: &[f64],
+    c: &mut [f64],
+    lower: bool,
+) {
+    debug_assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
+    for j in 0..n {
+        let i0 = if lower { j } else { 0 };
+        let cj = &mut c[j * m + i0..j * m + m];
+        let bj = &b[j * k..j * k + k];
+        let mut p = 0;
+        while p + 4 <= k {
+            let (b0, b1, b2, b3) = (
+                alpha * bj[p],
+                alpha * bj[p + 1],
+                alpha * bj[p + 2],
+                alpha * bj[p + 3],
+            );
+            let a0 = &a[p * m + i0..p * m + m];
+            let a1 = &a[(p + 1) * m + i0..(p + 1) * m + m];
+            let a2 = &a[(p + 2) * m + i0..(p + 2) * m + m];
+            let a3 = &a[(p + 3) * m + i0..(p + 3) * m + m];
+            for ((((c, x0), x1), x2), x3) in cj.iter_mut().zip(a0).zip(a1).zip(a2).zip(a3) {
+                *c += x0 * b0 + x1 * b1 + x2 * b2 + x3 * b3;
+            }
+            p += 4;
+        }
+        while p < k {
+            let b0 = alpha * bj[p];
+            let a0 = &a[p * m + i0..p * m + m];
+            for (c, x0) in cj.iter_mut().zip(a0) {
+                *c += x0 * b0;
+            }
+            p += 1;
+        }
+    }
+}
+
+/// `y[m] += alpha * a[m x n] * x[n]`.
+pub fn gemv_n(m: usize, n: usize, alpha: f64, a: &[f64], x: &[f64], y: &mut [f64]) {
+    gemm_nn(m, 1, n, alpha, a, x, y, false);
+}
+
+/// `y[n] += alpha * a[m x n]' * x[m]` (dot products with four partial sums).
+pub fn gemv_t(m: usize, n: usize, alpha: f64, a: &[f64], x: &[f64], y: &mut [f64]) {
+    for (j, yj) in y.iter_mut().enumerate().take(n) {
+        *yj += alpha * dot(&a[j * m..j * m + m], &x[..m]);
+    }
+}
+
+/// `x . y` with four partial sums.
+pub fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut s = [0.0; 4];
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let (xr, yr) = (xc.remainder(), yc.remainder());
+    for (a, b) in xc.zip(yc) {
+        for i in 0..4 {
+            s[i] += a[i] * b[i];
+        }
+    }
+    let mut t = (s[0] + s[1]) + (s[2] + s[3]);
+    for (a, b) in xr.iter().zip(yr) {
+        t += a * b;
+    }
+    t
+}
+
+/// `t[n x m] = a[m x n]'`.
+pub fn transpose(m: usize, n: usize, a: &[f64], t: &mut [f64]) {
+    for j in 0..n {
+        for i in 0..m {
+            t[i * n + j] = a[j * m + i];
+        }
+    }
+}
+
+/// Copies the strictly lower triangle of the `n x n` matrix `a` to its upper triangle.
+pub fn symmetrize(n: usize, a: &mut [f64]) {
+    for j in 0..n {
+        for i in j + 1..n {
+            a[i * n + j] = a[j * n + i];
+        }
+    }
+}
+
+/// In-place Cholesky factorisation `a = L L'` of the lower triangle of the `n x n` matrix `a`
+/// (the strictly upper triangle is left as it is). `false` if a pivot is not positive.
+pub fn potrf(n: usize, a: &mut [f64]) -> bool {
+    for j in 0..n {
+        // column j: a[j.., j] -= sum_{p<j} L[j.., p] L[j, p]
+        for p in 0..j {
+            let ljp = a[p * n + j];
+            let (left, right) = a.split_at_mut(j * n);
+            let colp = &left[p * n + j..p * n + n];
+            for (c, l) in right[j..n].iter_mut().zip(colp) {
+                *c -= l * ljp;
+            }
+        }
+        let d = a[j * n + j];
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        let inv = 1.0 / d;
+        a[j * n + j] = d;
+        for c in &mut a[j * n + j + 1..j * n + n] {
+            *c *= inv;
+        }
+    }
+    true
+}
+
+/// Solves `L y = b` in place (`L` the lower Cholesky factor of [`potrf`]).
+pub fn trsv_ln(n: usize, l: &[f64], b: &mut [f64]) {
+    for j in 0..n {
+        let v = b[j] / l[j * n + j];
+        b[j] = v;
+        for i in j + 1..n {
+            b[i] -= l[j * n + i] * v;
+        }
+    }
+}
+
+/// Solves `L' y = b` in place.
+pub fn trsv_lt(n: usize, l: &[f64], b: &mut [f64]) {
+    for j in (0..n).rev() {
+        let s = dot(&l[j * n + j + 1..j * n + n], &b[j + 1..n]);
+        b[j] = (b[j] - s) / l[j * n + j];
+    }
+}
+
+/// Solves `X L' = B` in place for `X` (`B`, `X`: `m x n`; `L`: `n x n` lower).
+pub fn trsm_rlt(m: usize, n: usize, l: &[f64], b: &mut [f64]) {
+    for i in 0..n {
+        // X[:, i] = (B[:, i] - sum_{j<i} X[:, j] L[i, j]) / L[i, i]
+        let (done, rest) = b.split_at_mut(i * m);
+        let xi = &mut rest[..m];
+        for j in 0..i {
+            let lij = l[j * n + i];
+            for (x, y) in xi.iter_mut().zip(&done[j * m..j * m + m]) {
+                *x -= y * lij;
+            }
+        }
+        let inv = 1.0 / l[i * n + i];
+        for x in xi.iter_mut() {
+            *x *= inv;
+        }
+    }
+}
+
+/// `c[n x n] -= a[n x k] a'` on the lower triangle of `c` (a symmetric rank-k update).
+pub fn syrk_ln_sub(n: usize, k: usize, a: &[f64], c: &mut [f64]) {
+    for j in 0..n {
+        let cj = &mut c[j * n + j..j * n + n];
+        for p in 0..k {
+            let ajp = a[p * n + j];
+            for (c, x) in cj.iter_mut().zip(&a[p * n + j..p * n + n]) {
+                *c -= x * ajp;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    fn m(r: usize, c: usize, seed: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(r, c, |i, j| ((i * 7 + j * 13 + seed * 5) % 11) as f64 - 5.0)
+    }
+
+    #[test]
+    fn kernels_match_nalgebra() {
+        for &(r, c, k) in &[(5, 3, 7), (1, 1, 1), (9, 6, 4), (4, 4, 0)] {
+            let a = m(r, k, 1);
+            let b = m(k, c, 2);
+            let mut cc = m(r, c, 3);
+            let want = &cc + 0.5 * &a * &b;
+            gemm_nn(
+                r,
+                c,
+                k,
+                0.5,
+                a.as_slice(),
+                b.as_slice(),
+                cc.as_mut_slice(),
+                false,
+            );
+            assert!((cc - want).abs().max() < 1e-12);
+        }
+        let n = 6;
+        let a = m(n, n, 4);
+        let spd = &a * a.transpose() + DMatrix::identity(n, n) * 3.0;
+        let mut l = spd.clone();
+        assert!(potrf(n, l.as_mut_slice()));
+        let lo = l.lower_triangle();
+        assert!((&lo * lo.transpose() - &spd).abs().max() < 1e-9);
+        let b = m(n, 1, 5);
+        let mut y = b.clone();
+        trsv_ln(n, l.as_slice(), y.as_mut_slice());
+        trsv_lt(n, l.as_slice(), y.as_mut_slice());
+        assert!((&spd * &y - &b).abs().max() < 1e-9);
+        let bm = m(3, n, 6);
+        let mut x = bm.clone();
+        trsm_rlt(3, n, l.as_slice(), x.as_mut_slice());
+        assert!((&x * lo.transpose() - &bm).abs().max() < 1e-9);
+        let w = m(n, 2, 7);
+        let mut c = spd.clone();
+        syrk_ln_sub(n, 2, w.as_slice(), c.as_mut_slice());
+        symmetrize(n, c.as_mut_slice());
+        assert!((c - (&spd - &w * w.transpose())).abs().max() < 1e-9);
+        let mut yt = vec![1.0; n];
+        gemv_t(n, n, 2.0, a.as_slice(), b.as_slice(), &mut yt);
+        let want = a.transpose() * &b * 2.0;
+        for i in 0..n {
+            assert!((yt[i] - 1.0 - want[i]).abs() < 1e-9);
+        }
+    }
+}

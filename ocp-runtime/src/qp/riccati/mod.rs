@@ -1,0 +1,337 @@
+//! The structured backend: the uncondensed stage-wise QP solved by an interior-point method
+//! whose Newton systems are solved by a Riccati recursion.
+//!
+//! # The problem
+//!
+//! ```text
+//! minimise    sum_{k=0}^{N} 1/2 [u_k; x_k]' [R_k S_k; S_k' Q_k] [u_k; x_k] + r_k'u_k + q_k'x_k
+//! subject to  x_{k+1} = A_k x_k + B_k u_k + b_k                 k = 0..N-1
+//!             lg_k <= C_k x_k + D_k u_k <= ug_k                 (ng_k general rows)
+//!             lbu_k <= u_k <= ubu_k,  lbx_k <= x_k <= ubx_k     (entries may be +-inf)
+//! ```
+//!
+//! with stage sizes `nx_k`, `nu_k`, `ng_k` ([`OcpQpDims`]; `nu_N` is usually 0). The initial
+//! state is fixed as acados fixes it, by bounds `lbx_0 == ubx_0` (then `x_0` is eliminated from
+//! the Newton systems and its bound multipliers are the equality multipliers), or left out
+//! altogether with `nx_0 = 0` and `A_0 x_0` folded into `b_0`. Other bounds or rows with
+//! `lo == hi` are kept as two-sided inequalities.
+//!
+//! # The method
+//!
+//! A primal-dual interior point (Mehrotra's predictor-corrector) on the slack form of the
+//! inequalities. Eliminating slacks and multipliers from each Newton system leaves an
+//! equality-constrained LQ problem with the stage Hessians `H_k + G_k' Sigma_k G_k`, which the
+//! classical Riccati recursion solves in `O(N (nx + nu)^3)`: backwards
+//!
+//! ```text
+//! Re = R + B'P B,  Se' = S' + A'P B,  Re = L L',  W' = Se' L^-T,
+//! P_k = Q + A'P A - W'W,  p_k = q + A'(p + P b) - W' L^-1 (r + B'(p + P b)),
+//! ```
+//!
+//! and forwards `u_k = -L^-T (W x_k + L^-1 (...))`, `x_{k+1} = A x_k + B u_k + b`,
+//! `pi_k = P_{k+1} x_{k+1} + p_{k+1}`. The classical form (rather than the square-root form of
+//! HPIPM, which factorises `P_k = L L'`) is chosen because it needs only `Re` positive definite:
+//! Gauss-Newton stage Hessians with unweighted states (positive semidefinite `Q`, hence `P_k`)
+//! are common, and the square-root form fails on them without regularisation. It costs about
+//! `3 nx^3 + 5 nx^2 nu + 2 nx nu^2 + nu^3 / 3` flops per stage against the square-root form's
+//! `7/3 nx^3 + ...`. The predictor and the corrector share one factorisation.
+//!
+//! # Multipliers
+//!
+//! Stationarity of the solution ([`OcpQpSolution`]) reads
+//!
+//! ```text
+//! R u + S x + r + B'pi_k + lam_u + D'lam_g = 0
+//! Q x + S'u + q + A'pi_k - pi_{k-1} + lam_x + C'lam_g = 0
+//! ```
+//!
+//! with the signs of the [QP module](super): a bound or row multiplier is `>= 0` when its upper
+//! side is active and `<= 0` when its lower side is.
+#![allow(non_snake_case)]
+
+mod convert;
+mod ipm;
+mod kernels;
+mod lqr;
+mod polish;
+mod stage;
+#[cfg(test)]
+mod tests;
+
+pub use self::convert::Condenser;
+pub use self::ipm::{RiccatiSettings, RiccatiSolver};
+
+use super::QpError;
+use nalgebra::{DMatrix, DVector};
+
+/// Stage sizes of an [`OcpQp`]: `nx`, `nu`, `ng` per stage `0..=N`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OcpQpDims {
+    /// States per stage, length `N + 1`.
+    pub nx: Vec<usize>,
+    /// Controls per stage, length `N + 1` (the last is usually 0).
+    pub nu: Vec<usize>,
+    /// General rows per stage, length `N + 1`.
+    pub ng: Vec<usize>,
+}
+
+impl OcpQpDims {
+    /// Sizes from per-stage lists, which must have one common length `N + 1 >= 1`.
+    pub fn new(nx: Vec<usize>, nu: Vec<usize>, ng: Vec<usize>) -> Result<Self, QpError> {
+        if nx.is_empty() {
+            return Err(QpError::DimensionMismatch {
+                what: "nx (stages)",
+                expected: 1,
+                found: 0,
+            });
+        }
+        for (what, v) in [("nu (stages)", &nu), ("ng (stages)", &ng)] {
+            if v.len() != nx.len() {
+                return Err(QpError::DimensionMismatch {
+                    what,
+                    expected: nx.len(),
+                    found: v.len(),
+                });
+            }
+        }
+        Ok(Self { nx, nu, ng })
+    }
+
+    /// `N` stages of `nx` states and `nu` controls with `ng` rows on stages `0..N` and `ng_n`
+    /// on the terminal stage, which has no controls.
+    pub fn uniform(n: usize, nx: usize, nu: usize, ng: usize, ng_n: usize) -> Self {
+        let mut nus = vec![nu; n + 1];
+        nus[n] = 0;
+        let mut ngs = vec![ng; n + 1];
+        ngs[n] = ng_n;
+        Self {
+            nx: vec![nx; n + 1],
+            nu: nus,
+            ng: ngs,
+        }
+    }
+
+    /// The horizon `N`.
+    pub fn horizon(&self) -> usize {
+        self.nx.len() - 1
+    }
+
+    /// Total number of primal variables.
+    pub fn n_vars(&self) -> usize {
+        self.nx.iter().sum::<usize>() + self.nu.iter().sum::<usize>()
+    }
+}
+
+/// Data of a stage-wise QP (see the [module docs](self)); matrices are `nalgebra` column-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OcpQp {
+    /// Stage sizes.
+    pub dims: OcpQpDims,
+    /// Dynamics `A_k`, `nx_{k+1} x nx_k`, `k < N`.
+    pub A: Vec<DMatrix<f64>>,
+    /// Dynamics `B_k`, `nx_{k+1} x nu_k`, `k < N`.
+    pub B: Vec<DMatrix<f64>>,
+    /// Dynamics offsets `b_k`, `nx_{k+1}`, `k < N`.
+    pub b: Vec<DVector<f64>>,
+    /// State Hessians `Q_k`, `nx_k x nx_k`, symmetric.
+    pub Q: Vec<DMatrix<f64>>,
+    /// Cross terms `S_k`, `nu_k x nx_k`.
+    pub S: Vec<DMatrix<f64>>,
+    /// Control Hessians `R_k`, `nu_k x nu_k`, symmetric.
+    pub R: Vec<DMatrix<f64>>,
+    /// State gradients `q_k`.
+    pub q: Vec<DVector<f64>>,
+    /// Control gradients `r_k`.
+    pub r: Vec<DVector<f64>>,
+    /// Row matrices on the states `C_k`, `ng_k x nx_k`.
+    pub C: Vec<DMatrix<f64>>,
+    /// Row matrices on the controls `D_k`, `ng_k x nu_k`.
+    pub D: Vec<DMatrix<f64>>,
+    /// Lower row bounds `lg_k` (`-inf` for none).
+    pub lg: Vec<DVector<f64>>,
+    /// Upper row bounds `ug_k` (`+inf` for none).
+    pub ug: Vec<DVector<f64>>,
+    /// Lower state bounds `lbx_k` (`-inf` for none).
+    pub lbx: Vec<DVector<f64>>,
+    /// Upper state bounds `ubx_k` (`+inf` for none).
+    pub ubx: Vec<DVector<f64>>,
+    /// Lower control bounds `lbu_k` (`-inf` for none).
+    pub lbu: Vec<DVector<f64>>,
+    /// Upper control bounds `ubu_k` (`+inf` for none).
+    pub ubu: Vec<DVector<f64>>,
+}
+
+impl OcpQp {
+    /// A QP of the given sizes: all data zero, all bounds infinite.
+    pub fn new(dims: &OcpQpDims) -> Self {
+        let n = dims.horizon();
+        let (nx, nu, ng) = (&dims.nx, &dims.nu, &dims.ng);
+        let inf = |len: usize, v: f64| DVector::from_element(len, v);
+        Self {
+            dims: dims.clone(),
+            A: (0..n).map(|k| DMatrix::zeros(nx[k + 1], nx[k])).collect(),
+            B: (0..n).map(|k| DMatrix::zeros(nx[k + 1], nu[k])).collect(),
+            b: (0..n).map(|k| DVector::zeros(nx[k + 1])).collect(),
+            Q: nx.iter().map(|&a| DMatrix::zeros(a, a)).collect(),
+            S: (0..=n).map(|k| DMatrix::zeros(nu[k], nx[k])).collect(),
+            R: nu.iter().map(|&a| DMatrix::zeros(a, a)).collect(),
+            q: nx.iter().map(|&a| DVector::zeros(a)).collect(),
+            r: nu.iter().map(|&a| DVector::zeros(a)).collect(),
+            C: (0..=n).map(|k| DMatrix::zeros(ng[k], nx[k])).collect(),
+            D: (0..=n).map(|k| DMatrix::zeros(ng[k], nu[k])).collect(),
+            lg: ng.iter().map(|&a| inf(a, f64::NEG_INFINITY)).collect(),
+            ug: ng.iter().map(|&a| inf(a, f64::INFINITY)).collect(),
+            lbx: nx.iter().map(|&a| inf(a, f64::NEG_INFINITY)).collect(),
+            ubx: nx.iter().map(|&a| inf(a, f64::INFINITY)).collect(),
+            lbu: nu.iter().map(|&a| inf(a, f64::NEG_INFINITY)).collect(),
+            ubu: nu.iter().map(|&a| inf(a, f64::INFINITY)).collect(),
+        }
+    }
+
+    /// Fixes the initial state: `lbx_0 = ubx_0 = x0`.
+    pub fn fix_initial_state(&mut self, x0: &[f64]) -> Result<(), QpError> {
+        check(self.lbx[0].len(), x0.len(), "x0")?;
+        self.lbx[0].copy_from_slice(x0);
+        self.ubx[0].copy_from_slice(x0);
+        Ok(())
+    }
+
+    /// Whether `x_0` is fixed by its bounds (`lbx_0 == ubx_0`, finite, and `nx_0 > 0`).
+    pub fn initial_state_fixed(&self) -> bool {
+        self.dims.nx[0] > 0
+            && self.lbx[0]
+                .iter()
+                .zip(self.ubx[0].iter())
+                .all(|(l, h)| l == h && l.is_finite())
+    }
+
+    /// The objective at a primal point.
+    pub fn objective(&self, sol: &OcpQpSolution) -> f64 {
+        let mut f = 0.0;
+        for k in 0..=self.dims.horizon() {
+            let (x, u) = (&sol.x[k], &sol.u[k]);
+            f += 0.5 * x.dot(&(&self.Q[k] * x)) + 0.5 * u.dot(&(&self.R[k] * u));
+            f += u.dot(&(&self.S[k] * x)) + self.q[k].dot(x) + self.r[k].dot(u);
+        }
+        f
+    }
+
+    /// Checks every size against `dims` and every value for NaN (bounds may be infinite, all
+    /// other data must be finite).
+    pub fn validate(&self) -> Result<(), QpError> {
+        let d = &self.dims;
+        let n = d.horizon();
+        for (what, len) in [
+            ("A", self.A.len()),
+            ("B", self.B.len()),
+            ("b", self.b.len()),
+        ] {
+            check(n, len, what)?;
+        }
+        for (what, len) in [
+            ("Q", self.Q.len()),
+            ("S", self.S.len()),
+            ("R", self.R.len()),
+            ("q", self.q.len()),
+            ("r", self.r.len()),
+            ("C", self.C.len()),
+            ("D", self.D.len()),
+            ("lg", self.lg.len()),
+            ("ug", self.ug.len()),
+            ("lbx", self.lbx.len()),
+            ("ubx", self.ubx.len()),
+            ("lbu", self.lbu.len()),
+            ("ubu", self.ubu.len()),
+        ] {
+            check(n + 1, len, what)?;
+        }
+        let mat = |what: &'static str, m: &DMatrix<f64>, r: usize, c: usize| {
+            check(r, m.nrows(), what)?;
+            check(c, m.ncols(), what)?;
+            if m.iter().all(|v| v.is_finite()) {
+                Ok(())
+            } else {
+                Err(QpError::NonFinite { what })
+            }
+        };
+        let vec = |what: &'static str, v: &DVector<f64>, len: usize, bound: bool| {
+            check(len, v.len(), what)?;
+            if v.iter()
+                .all(|x| if bound { !x.is_nan() } else { x.is_finite() })
+            {
+                Ok(())
+            } else {
+                Err(QpError::NonFinite { what })
+            }
+        };
+        for k in 0..=n {
+            let (nx, nu, ng) = (d.nx[k], d.nu[k], d.ng[k]);
+            if k < n {
+                let nx1 = d.nx[k + 1];
+                mat("A", &self.A[k], nx1, nx)?;
+                mat("B", &self.B[k], nx1, nu)?;
+                vec("b", &self.b[k], nx1, false)?;
+            }
+            mat("Q", &self.Q[k], nx, nx)?;
+            mat("S", &self.S[k], nu, nx)?;
+            mat("R", &self.R[k], nu, nu)?;
+            mat("C", &self.C[k], ng, nx)?;
+            mat("D", &self.D[k], ng, nu)?;
+            vec("q", &self.q[k], nx, false)?;
+            vec("r", &self.r[k], nu, false)?;
+            vec("lg", &self.lg[k], ng, true)?;
+            vec("ug", &self.ug[k], ng, true)?;
+            vec("lbx", &self.lbx[k], nx, true)?;
+            vec("ubx", &self.ubx[k], nx, true)?;
+            vec("lbu", &self.lbu[k], nu, true)?;
+            vec("ubu", &self.ubu[k], nu, true)?;
+        }
+        Ok(())
+    }
+}
+
+/// Primal-dual solution of an [`OcpQp`], preallocated by [`OcpQpSolution::new`]; the signs are
+/// those of the [module docs](self).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OcpQpSolution {
+    /// States `x_k`, `k = 0..=N`.
+    pub x: Vec<DVector<f64>>,
+    /// Controls `u_k`, `k = 0..=N`.
+    pub u: Vec<DVector<f64>>,
+    /// Multipliers `pi_k` of the dynamics `x_{k+1} = ...`, `k < N`.
+    pub pi: Vec<DVector<f64>>,
+    /// Multipliers of the state bounds.
+    pub lam_x: Vec<DVector<f64>>,
+    /// Multipliers of the control bounds.
+    pub lam_u: Vec<DVector<f64>>,
+    /// Multipliers of the general rows.
+    pub lam_g: Vec<DVector<f64>>,
+}
+
+impl OcpQpSolution {
+    /// A zero solution of the given sizes.
+    pub fn new(dims: &OcpQpDims) -> Self {
+        let n = dims.horizon();
+        let z = |v: &[usize]| v.iter().map(|&a| DVector::zeros(a)).collect::<Vec<_>>();
+        Self {
+            x: z(&dims.nx),
+            u: z(&dims.nu),
+            pi: z(&dims.nx[1..=n]),
+            lam_x: z(&dims.nx),
+            lam_u: z(&dims.nu),
+            lam_g: z(&dims.ng),
+        }
+    }
+}
+
+fn check(expected: usize, found: usize, what: &'static str) -> Result<(), QpError> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(QpError::DimensionMismatch {
+            what,
+            expected,
+            found,
+        })
+    }
+}

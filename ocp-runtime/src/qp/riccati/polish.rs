@@ -1,0 +1,163 @@
+//! Polishing of the interior-point solution on its active set.
+//!
+//! With the active sides `G_A z = b_A` read off the interior-point solution (multiplier above
+//! slack), the method of multipliers
+//!
+//! ```text
+//! z+ = argmin f(z) + y'(G_A z - b_A) + rho/2 |G_A z - b_A|^2  s.t. the dynamics,
+//! y+ = y + rho (G_A z+ - b_A)
+//! ```
+//!
+//! converges in a few steps (the error shrinks by about `|H| / rho` per step) and needs one
+//! Riccati factorisation of `H + rho G_A'G_A` for all of them. Neither linear independence of
+//! the active constraints nor strict complementarity is needed.
+
+use super::OcpQp;
+use super::ipm::RiccatiSolver;
+use super::lqr;
+
+/// Penalty relative to the largest Hessian diagonal entry.
+const RHO: f64 = 1e6;
+/// Method-of-multipliers steps at most.
+const STEPS: usize = 8;
+
+impl RiccatiSolver {
+    /// Polishes the current iterate in place; restores it if the polished point fails the
+    /// acceptance tests. Returns whether the polished point was kept.
+    pub(super) fn polish(&mut self, qp: &OcpQp, x0_fixed: bool, ncomp: f64, scale: f64) -> bool {
+        if ncomp == 0.0 {
+            return false;
+        }
+        let mut hmax: f64 = 1.0;
+        for k in 0..self.st.len() {
+            let (n, m) = (self.st[k].nx, self.st[k].nu);
+            for i in 0..n {
+                hmax = hmax.max(qp.Q[k][(i, i)].abs());
+            }
+            for i in 0..m {
+                hmax = hmax.max(qp.R[k][(i, i)].abs());
+            }
+        }
+        let rho = RHO * hmax;
+        let mut lmax: f64 = 0.0;
+        for s in &mut self.st {
+            s.bu.copy_from_slice(&s.u);
+            s.bx.copy_from_slice(&s.x);
+            s.bpi.copy_from_slice(&s.pi);
+            s.bll.copy_from_slice(&s.ll);
+            s.blh.copy_from_slice(&s.lh);
+            for i in 0..s.act.len() {
+                let lo = s.mlo[i] != 0.0 && s.ll[i] > s.tl[i];
+                let hi = s.mhi[i] != 0.0 && s.lh[i] > s.th[i];
+                s.act[i] = match (lo, hi) {
+                    (true, true) if s.ll[i] >= s.lh[i] => -1.0,
+                    (true, true) | (false, true) => 1.0,
+                    (true, false) => -1.0,
+                    (false, false) => 0.0,
+                };
+                if s.act[i] >= 0.0 {
+                    s.ll[i] = 0.0;
+                }
+                if s.act[i] <= 0.0 {
+                    s.lh[i] = 0.0;
+                }
+                lmax = lmax.max(s.ll[i]).max(s.lh[i]);
+                s.v[i] = rho * s.act[i].abs();
+            }
+        }
+        self.build_hessians(qp, x0_fixed, false);
+        let ok = lqr::factor(&mut self.st, x0_fixed).is_ok() && {
+            for _ in 0..STEPS {
+                let (stat, _, _, _) = self.residuals(qp, x0_fixed, ncomp);
+                let mut viol: f64 = 0.0;
+                for s in &mut self.st {
+                    for i in 0..s.v.len() {
+                        let c = active_violation(s.act[i], s.cv[i], s.lo[i], s.hi[i]);
+                        viol = viol.max(c.abs());
+                        s.v[i] = rho * c;
+                    }
+                    s.gu.copy_from_slice(&s.rsu);
+                    s.gx.copy_from_slice(&s.rsx);
+                    s.add_gt();
+                }
+                if viol <= 1e-14 * scale && stat <= self.settings().tol * scale {
+                    break;
+                }
+                lqr::solve(&mut self.st, x0_fixed);
+                for s in &mut self.st {
+                    for (z, d) in s.u.iter_mut().zip(&s.du) {
+                        *z += d;
+                    }
+                    for (z, d) in s.x.iter_mut().zip(&s.dx) {
+                        *z += d;
+                    }
+                    for (z, d) in s.pi.iter_mut().zip(&s.dpi) {
+                        *z += d;
+                    }
+                    let mut cv = std::mem::take(&mut s.v);
+                    s.constraint_values(&s.u, &s.x, &mut cv);
+                    s.v = cv;
+                    for i in 0..s.v.len() {
+                        let c = active_violation(s.act[i], s.v[i], s.lo[i], s.hi[i]);
+                        if s.act[i] < 0.0 {
+                            s.ll[i] -= rho * c;
+                        } else if s.act[i] > 0.0 {
+                            s.lh[i] += rho * c;
+                        }
+                    }
+                }
+            }
+            self.accept(qp, x0_fixed, ncomp, scale, lmax)
+        };
+        if !ok {
+            for s in &mut self.st {
+                s.u.copy_from_slice(&s.bu);
+                s.x.copy_from_slice(&s.bx);
+                s.pi.copy_from_slice(&s.bpi);
+                s.ll.copy_from_slice(&s.bll);
+                s.lh.copy_from_slice(&s.blh);
+            }
+            self.residuals(qp, x0_fixed, ncomp);
+        }
+        ok
+    }
+
+    /// Whether the polished point is a solution: stationary, feasible, multipliers of the
+    /// right sign. Leaves the residuals of the point in the stages.
+    fn accept(&mut self, qp: &OcpQp, x0_fixed: bool, ncomp: f64, scale: f64, lmax: f64) -> bool {
+        let (stat, _, _, _) = self.residuals(qp, x0_fixed, ncomp);
+        let tol = self.settings().tol;
+        if stat.is_nan() || stat > tol * scale {
+            return false;
+        }
+        let sign_tol = 1e-9 * (1.0 + lmax);
+        for s in &self.st {
+            if s.rd.iter().any(|r| r.is_nan() || r.abs() > tol * scale) {
+                return false;
+            }
+            for i in 0..s.cv.len() {
+                let (c, lo, hi) = (s.cv[i], s.lo[i], s.hi[i]);
+                let fl = 1e-9 * (1.0 + lo.abs());
+                let fh = 1e-9 * (1.0 + hi.abs());
+                if (s.mlo[i] != 0.0 && c < lo - fl) || (s.mhi[i] != 0.0 && c > hi + fh) {
+                    return false;
+                }
+                if s.ll[i] < -sign_tol || s.lh[i] < -sign_tol {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+}
+
+/// `G_i z - b_i` of an active side (0 for an inactive one).
+fn active_violation(act: f64, c: f64, lo: f64, hi: f64) -> f64 {
+    if act < 0.0 {
+        c - lo
+    } else if act > 0.0 {
+        c - hi
+    } else {
+        0.0
+    }
+}
