@@ -108,3 +108,60 @@ fn solve_allocates_nothing() {
     assert!(r.is_err());
     assert_eq!(n, 0, "a failed solve allocated {n} times");
 }
+
+/// A stage-wise QP with 33 states and 3 inputs (the large kernels' path), input bounds active.
+fn large(n: usize) -> OcpQp {
+    let (nx, nu) = (33, 3);
+    let dims = OcpQpDims::uniform(n, nx, nu, 0, 0);
+    let mut qp = OcpQp::new(&dims);
+    let a = DMatrix::from_fn(nx, nx, |i, j| {
+        let v = ((i * 31 + j * 17) % 13) as f64 / 13.0 - 0.5;
+        if i == j { 0.9 + 0.1 * v } else { 0.05 * v }
+    });
+    let b = DMatrix::from_fn(nx, nu, |i, j| ((i + 3 * j) % 7) as f64 / 7.0 - 0.4);
+    for k in 0..=n {
+        qp.Q[k] = DMatrix::identity(nx, nx);
+        if k < n {
+            qp.A[k] = a.clone();
+            qp.B[k] = b.clone();
+            qp.R[k] = DMatrix::identity(nu, nu) * 0.1;
+            for i in 0..nu {
+                qp.lbu[k][i] = -0.1;
+                qp.ubu[k][i] = 0.1;
+            }
+        }
+    }
+    let x0: Vec<f64> = (0..nx).map(|i| ((i % 5) as f64 - 2.0) * 0.8).collect();
+    qp.fix_initial_state(&x0).unwrap();
+    qp
+}
+
+#[test]
+fn large_stages_allocate_nothing_and_agree_with_clarabel() {
+    use ocp_runtime::qp::{ClarabelQpSettings, ClarabelQpSolver, SparseQpSolution};
+    let qp = large(20);
+    let mut s = RiccatiSolver::new(&qp.dims, RiccatiSettings::default());
+    let mut sol = OcpQpSolution::new(&qp.dims);
+    let (r, n) = count(|| s.solve(&qp, &mut sol));
+    r.unwrap();
+    assert_eq!(n, 0, "solve allocated {n} times");
+    let active = sol
+        .u
+        .iter()
+        .flat_map(|u| u.iter())
+        .filter(|v| (v.abs() - 0.1).abs() < 1e-9);
+    assert!(active.count() > 3, "input bounds active");
+    let sp = qp.to_sparse();
+    let mut z = SparseQpSolution::default();
+    ClarabelQpSolver::new(ClarabelQpSettings::default())
+        .solve(&sp, &mut z)
+        .unwrap();
+    let mut c = OcpQpSolution::new(&qp.dims);
+    qp.from_sparse(&z, &mut c);
+    for k in 0..=20 {
+        assert!((&sol.x[k] - &c.x[k]).abs().max() < 1e-8, "x_{k}");
+        assert!((&sol.u[k] - &c.u[k]).abs().max() < 1e-8, "u_{k}");
+    }
+    let (fr, fc) = (qp.objective(&sol), qp.objective(&c));
+    assert!((fr - fc).abs() < 1e-8 * fc.abs());
+}

@@ -47,7 +47,8 @@ impl Default for RiccatiSettings {
 
 /// Primal-dual interior-point solver for [`OcpQp`]s of fixed sizes whose Newton systems are
 /// solved by a Riccati recursion (see the [module docs](super)). All memory is allocated by
-/// [`RiccatiSolver::new`]; [`RiccatiSolver::solve`] allocates nothing.
+/// [`RiccatiSolver::new`]; [`RiccatiSolver::solve`] allocates nothing (on another thread than
+/// the constructing one, after [`RiccatiSolver::warm_up_thread`] there).
 #[derive(Clone, Debug)]
 pub struct RiccatiSolver {
     dims: OcpQpDims,
@@ -86,6 +87,7 @@ impl RiccatiSolver {
                 lqr::factor_flops(dims.nx[k], dims.nu[k], nx1)
             })
             .sum();
+        super::kernels::warm_up_thread();
         Self {
             dims: dims.clone(),
             settings,
@@ -93,6 +95,12 @@ impl RiccatiSolver {
             solved: false,
             flops,
         }
+    }
+
+    /// Creates faer's per-thread matrix-multiply buffers on the calling thread (done by
+    /// [`RiccatiSolver::new`] on its thread), so that solves on this thread allocate nothing.
+    pub fn warm_up_thread(&self) {
+        super::kernels::warm_up_thread();
     }
 
     /// The sizes.

@@ -3,7 +3,28 @@
 //! Written for the sizes of the stage blocks (tens of rows): no packing, the inner loops run
 //! down contiguous columns (axpy form, so they vectorise without reassociating sums), four
 //! columns of the left factor at a time so each column of the result is loaded and stored once
-//! per four rank-1 updates.
+//! per four rank-1 updates. Matrix products from about `8 x 8 x 8` on go to faer, whose
+//! runtime-dispatched SIMD kernels (AVX2 + FMA here) measure 2-6x faster at these sizes
+//! (`12^3`: 3.1 against 18.8 GFLOP/s, `33^3`: 10.9 against 30.8, `33 x 3 x 33`: 10.9
+//! against 23.9).
+
+use faer::linalg::matmul::matmul;
+use faer::linalg::matmul::triangular::{self, BlockStructure};
+use faer::{Accum, MatMut, MatRef, Par};
+
+/// Products of at least this many multiply-adds go to faer.
+const FAER_MIN: usize = 512;
+/// From this size on a product of which only the lower triangle is needed computes only that
+/// (at `33^3` 1.2x faster than the whole product; below about 20 slower).
+const TRIANGULAR_MIN: usize = 24;
+
+/// Makes faer's matrix-multiply backend create its per-thread packing buffers now.
+pub fn warm_up_thread() {
+    let a = vec![0.0; 32 * 32];
+    let mut c = vec![0.0; 32 * 32];
+    gemm_nn(32, 32, 32, 1.0, &a, &a, &mut c, false);
+    gemm_nn(32, 32, 32, 1.0, &a, &a, &mut c, true);
+}
 
 /// `c[m x n] += alpha * a[m x k] * b[k x n]`; with `lower`, only the entries `i >= j` of `c`
 /// (then `m == n`).
@@ -19,6 +40,20 @@ pub fn gemm_nn(
     lower: bool,
 ) {
     debug_assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
+    if m * n * k >= FAER_MIN && n > 1 {
+        // faer's kernels (runtime-dispatched SIMD with FMA) are 2-4x faster from about
+        // 12 x 12 x 12 on; they compute the whole product, of which `lower` reads the lower half
+        let av = MatRef::from_column_major_slice(&a[..m * k], m, k);
+        let bv = MatRef::from_column_major_slice(&b[..k * n], k, n);
+        let cv = MatMut::from_column_major_slice_mut(&mut c[..m * n], m, n);
+        if lower && m >= TRIANGULAR_MIN {
+            let (r, l) = (BlockStructure::Rectangular, BlockStructure::TriangularLower);
+            triangular::matmul(cv, l, Accum::Add, av, r, bv, r, alpha, Par::Seq);
+        } else {
+            matmul(cv, Accum::Add, av, bv, alpha, Par::Seq);
+        }
+        return;
+    }
     for j in 0..n {
         let i0 = if lower { j } else { 0 };
         let cj = &mut c[j * m + i0..j * m + m];
@@ -165,6 +200,14 @@ pub fn trsm_rlt(m: usize, n: usize, l: &[f64], b: &mut [f64]) {
 
 /// `c[n x n] -= a[n x k] a'` on the lower triangle of `c` (a symmetric rank-k update).
 pub fn syrk_ln_sub(n: usize, k: usize, a: &[f64], c: &mut [f64]) {
+    if n * n * k >= 2 * FAER_MIN {
+        let av = MatRef::from_column_major_slice(&a[..n * k], n, k);
+        let cv = MatMut::from_column_major_slice_mut(&mut c[..n * n], n, n);
+        let (r, l) = (BlockStructure::Rectangular, BlockStructure::TriangularLower);
+        let l = if n >= TRIANGULAR_MIN { l } else { r };
+        triangular::matmul(cv, l, Accum::Add, av, r, av.transpose(), r, -1.0, Par::Seq);
+        return;
+    }
     for j in 0..n {
         let cj = &mut c[j * n + j..j * n + n];
         for p in 0..k {
