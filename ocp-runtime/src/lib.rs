@@ -136,11 +136,10 @@ pub mod error;
 pub mod options;
 pub mod problem;
 pub mod qp;
-pub mod solver;
+mod sqp;
 
 mod condense;
 mod pattern;
-mod sparse;
 mod stage;
 
 pub use error::Error;
@@ -149,4 +148,4 @@ pub use nalgebra;
 pub use ocp_macros::ocp;
 pub use options::{HessianApprox, QpBackend, SqpOptions};
 pub use problem::{ConstraintKind, Problem, SimpleBound};
-pub use solver::{Kkt, SolveReport, SolveStatus, Solver};
+pub use sqp::{Kkt, SolveReport, SolveStatus, Solver};

@@ -1,11 +1,14 @@
-//! The reference path: the uncondensed multiple-shooting QP in the variables
+//! The reference backend: the uncondensed multiple-shooting QP in the variables
 //! `(dx_1..dx_N, du_0..du_{N-1})`, with the linearised dynamics as equality rows, solved by
-//! clarabel. It sees exactly the data that the condensed QP is built from.
+//! clarabel. It sees exactly the data that the condensed QP is built from; its elastic QP is
+//! the condensed one with every row.
 #![allow(non_snake_case)]
 
+use super::{Backend, Condensed, StageQp, Step};
+use crate::condense::Patterns;
+use crate::options::SqpOptions;
 use crate::qp::{ClarabelQpSettings, ClarabelQpSolver, QpError, SparseQp, SparseQpSolution};
-use crate::stage::{Layout, Linearization};
-use nalgebra::SVector;
+use crate::stage::Layout;
 
 /// What one inequality row of the sparse QP stands for.
 #[derive(Clone, Copy)]
@@ -15,19 +18,24 @@ enum RowOf {
 }
 
 /// Work memory of the reference backend.
-pub(crate) struct SparseBackend<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
-{
+pub(crate) struct Sparse<const NX: usize, const NU: usize, const NC: usize, const NT: usize> {
     n: usize,
     qp: SparseQp,
     sol: SparseQpSolution,
     solver: ClarabelQpSolver,
     rows: Vec<RowOf>,
+    /// The elastic QP's condensing, with every row.
+    fallback: Option<Condensed<NX, NU, NC, NT>>,
 }
 
-impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
-    SparseBackend<NX, NU, NC, NT>
-{
-    pub fn new(n: usize, layout: &Layout) -> Self {
+impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Sparse<NX, NU, NC, NT> {
+    /// The backend, with the condensed elastic fallback if `patterns` are given.
+    pub fn new(
+        n: usize,
+        layout: &Layout,
+        patterns: Option<&Patterns>,
+        options: &SqpOptions,
+    ) -> Self {
         let bounds = layout.control_bound.iter().filter(|b| b.is_some()).count();
         let n_ineq = layout.m + n * bounds;
         let nv = n * (NX + NU);
@@ -42,39 +50,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             sol: SparseQpSolution::new(nv, n * NX, n_ineq),
             solver: ClarabelQpSolver::new(ClarabelQpSettings::default()),
             rows: Vec::with_capacity(n_ineq),
+            fallback: patterns.map(|p| Condensed::new(n, layout, p, options, true)),
         }
-    }
-
-    /// Builds and solves the QP; writes the control steps and the multipliers.
-    #[allow(clippy::too_many_arguments)]
-    pub fn solve(
-        &mut self,
-        lin: &Linearization<NX, NU, NC, NT>,
-        layout: &Layout,
-        u: &[SVector<f64, NU>],
-        dx0: &SVector<f64, NX>,
-        du: &mut [SVector<f64, NU>],
-        mu: &mut [SVector<f64, NC>],
-        mu_t: &mut SVector<f64, NT>,
-    ) -> Result<usize, QpError> {
-        let n = self.n;
-        let iu = |k: usize| n * NX + k * NU;
-        self.build(lin, layout, u, dx0);
-        let stats = self.solver.solve(&self.qp, &mut self.sol)?;
-        for k in 0..n {
-            for c in 0..NU {
-                du[k][c] = self.sol.z[iu(k) + c];
-            }
-        }
-        mu.iter_mut().for_each(|m| m.fill(0.0));
-        mu_t.fill(0.0);
-        for (i, row) in self.rows.iter().enumerate() {
-            match *row {
-                RowOf::Path(k, r) => mu[k][r] = self.sol.y_ineq[i],
-                RowOf::Terminal(r) => mu_t[r] = self.sol.y_ineq[i],
-            }
-        }
-        Ok(stats.iterations)
     }
 
     /// The QP of the last `build`.
@@ -83,13 +60,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     }
 
     /// Builds the sparse QP of a linearisation for the initial state step `dx0`.
-    pub fn build(
-        &mut self,
-        lin: &Linearization<NX, NU, NC, NT>,
-        layout: &Layout,
-        u: &[SVector<f64, NU>],
-        dx0: &SVector<f64, NX>,
-    ) {
+    pub fn build(&mut self, qp: &StageQp<'_, NX, NU, NC, NT>) {
+        let (lin, layout, dx0) = (qp.lin, qp.layout, qp.dx0);
         let n = self.n;
         let ix = |k: usize| (k - 1) * NX;
         let iu = |k: usize| n * NX + k * NU;
@@ -186,8 +158,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                     if let Some(r) = layout.control_bound[c] {
                         let row = self.rows.len();
                         G.push((row, iu(k) + c, 1.0));
-                        lo.push(lin.lo[k][r] - u[k][c]);
-                        hi.push(lin.hi[k][r] - u[k][c]);
+                        let (l, h) = qp.control_bounds(k, c);
+                        lo.push(l);
+                        hi.push(h);
                         self.rows.push(RowOf::Path(k, r));
                     }
                 }
@@ -198,8 +171,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             for j in 0..NX {
                 G.push((row, ix(n) + j, lin.Ct[(r, j)]));
             }
-            lo.push(lin.lot[r] - lin.gt[r]);
-            hi.push(lin.hit[r] - lin.gt[r]);
+            let (l, h) = qp.terminal_bounds(r);
+            lo.push(l);
+            hi.push(h);
             self.rows.push(RowOf::Terminal(r));
         }
         self.qp.P = P;
@@ -210,5 +184,60 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         self.qp.lo = lo;
         self.qp.hi = hi;
         self.qp.n_ineq = self.rows.len();
+    }
+}
+
+impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Backend<NX, NU, NC, NT>
+    for Sparse<NX, NU, NC, NT>
+{
+    fn prepare(&mut self, _qp: &StageQp<'_, NX, NU, NC, NT>) {}
+
+    /// Builds and solves the QP; writes the step and the multipliers.
+    fn solve(
+        &mut self,
+        qp: &StageQp<'_, NX, NU, NC, NT>,
+        _prepared: bool,
+        step: &mut Step<NX, NU, NC, NT>,
+    ) -> Result<usize, QpError> {
+        let n = self.n;
+        let iu = |k: usize| n * NX + k * NU;
+        self.build(qp);
+        let stats = self.solver.solve(&self.qp, &mut self.sol)?;
+        for k in 0..n {
+            for c in 0..NU {
+                step.du[k][c] = self.sol.z[iu(k) + c];
+            }
+        }
+        step.mu.iter_mut().for_each(|m| m.fill(0.0));
+        step.mu_t.fill(0.0);
+        for (i, row) in self.rows.iter().enumerate() {
+            match *row {
+                RowOf::Path(k, r) => step.mu[k][r] = self.sol.y_ineq[i],
+                RowOf::Terminal(r) => step.mu_t[r] = self.sol.y_ineq[i],
+            }
+        }
+        step.expand_states(qp);
+        Ok(stats.iterations)
+    }
+
+    fn solve_elastic(
+        &mut self,
+        qp: &StageQp<'_, NX, NU, NC, NT>,
+        step: &mut Step<NX, NU, NC, NT>,
+    ) -> Result<usize, QpError> {
+        match &mut self.fallback {
+            Some(f) => f.solve_elastic(qp, step),
+            None => Err(QpError::Infeasible),
+        }
+    }
+
+    fn shift(&mut self, layout: &Layout) {
+        if let Some(f) = &mut self.fallback {
+            f.shift(layout);
+        }
+    }
+
+    fn blocks(&self) -> &[usize] {
+        self.fallback.as_ref().map_or(&[], |f| f.blocks())
     }
 }

@@ -1,0 +1,107 @@
+//! The elastic QP: the condensed QP with every general row relaxed by one penalised slack
+//! `tau >= 0`, `lbA - tau <= A z <= ubA + tau`, with the cost `rho tau + tau^2 / 2`. Solved when
+//! the linearised constraints are inconsistent, it minimises their largest violation. Simple
+//! bounds stay hard.
+#![allow(non_snake_case)]
+
+use crate::qp::{DenseQp, DenseQpSettings, DenseQpSolver, QpError, QpSolution};
+
+/// Penalty on the slack of the elastic QP: the elastic multipliers are bounded by it, so the
+/// merit penalty that follows them cannot grow without bound.
+const ELASTIC_PENALTY: f64 = 1e4;
+
+/// Work memory of the elastic QP, allocated once.
+pub(super) struct Elastic {
+    qp: DenseQp,
+    sol: QpSolution,
+    solver: DenseQpSolver,
+    /// Row of the condensed QP and slack sign of each row of the elastic QP.
+    rows: Vec<(usize, f64)>,
+}
+
+impl Elastic {
+    /// For condensed QPs of `nv` variables, at most `m` rows, and a Hessian of the diagonal
+    /// blocks `blocks`.
+    pub fn new(nv: usize, m: usize, settings: DenseQpSettings, blocks: &[usize]) -> Self {
+        let mut solver = DenseQpSolver::new(nv + 1, 2 * m, settings);
+        let mut elastic_blocks = blocks.to_vec();
+        elastic_blocks.push(1);
+        // The block sizes sum to `nv + 1` by construction, so declaring them cannot fail.
+        let declared = solver.set_diagonal_blocks(&elastic_blocks).is_ok();
+        debug_assert!(declared);
+        Self {
+            qp: DenseQp::new(nv + 1, 2 * m),
+            sol: QpSolution::new(nv + 1, 2 * m),
+            solver,
+            rows: Vec::with_capacity(2 * m),
+        }
+    }
+
+    /// The elastic QP of the condensed QP `qp`, solved into `sol` (in the variables and rows of
+    /// `qp`, the row multipliers summed over the two sides), from the last elastic active set
+    /// if `warm`. Returns the QP iterations.
+    pub fn solve(
+        &mut self,
+        qp: &DenseQp,
+        sol: &mut QpSolution,
+        warm: bool,
+    ) -> Result<usize, QpError> {
+        let (nv, m) = (qp.H.nrows(), qp.A.nrows());
+        // One elastic row per finite side: `a'z + tau >= lo`, `a'z - tau <= hi`.
+        self.rows.clear();
+        for i in 0..m {
+            if qp.lbA[i].is_finite() {
+                self.rows.push((i, 1.0));
+            }
+            if qp.ubA[i].is_finite() {
+                self.rows.push((i, -1.0));
+            }
+        }
+        let me = self.rows.len();
+        let e = &mut self.qp;
+        e.A.resize_with(me, nv + 1, |_, _| 0.0);
+        e.lbA.resize(me, f64::NEG_INFINITY);
+        e.ubA.resize(me, f64::INFINITY);
+        self.sol.y_constraints.resize(me, 0.0);
+        let rho = ELASTIC_PENALTY;
+        for j in 0..nv {
+            e.H.col_as_slice_mut(j)[..nv].copy_from_slice(qp.H.col_as_slice(j));
+        }
+        e.g[..nv].copy_from_slice(&qp.g);
+        e.lb[..nv].copy_from_slice(&qp.lb);
+        e.ub[..nv].copy_from_slice(&qp.ub);
+        e.H[(nv, nv)] = 1.0;
+        e.g[nv] = rho;
+        e.lb[nv] = 0.0;
+        e.ub[nv] = f64::INFINITY;
+        for j in 0..nv {
+            let (src, dst) = (qp.A.col_as_slice(j), e.A.col_as_slice_mut(j));
+            for (d, &(i, _)) in dst.iter_mut().zip(&self.rows) {
+                *d = src[i];
+            }
+        }
+        let slack = e.A.col_as_slice_mut(nv);
+        for (l, &(i, sign)) in self.rows.iter().enumerate() {
+            slack[l] = sign;
+            if sign > 0.0 {
+                e.lbA[l] = qp.lbA[i];
+                e.ubA[l] = f64::INFINITY;
+            } else {
+                e.lbA[l] = f64::NEG_INFINITY;
+                e.ubA[l] = qp.ubA[i];
+            }
+        }
+        let stats = if warm {
+            self.solver.solve_warm(&self.qp, &mut self.sol)?
+        } else {
+            self.solver.solve(&self.qp, &mut self.sol)?
+        };
+        sol.z[..nv].copy_from_slice(&self.sol.z[..nv]);
+        sol.y_bounds[..nv].copy_from_slice(&self.sol.y_bounds[..nv]);
+        sol.y_constraints.fill(0.0);
+        for (l, &(i, _)) in self.rows.iter().enumerate() {
+            sol.y_constraints[i] += self.sol.y_constraints[l];
+        }
+        Ok(stats.iterations)
+    }
+}

@@ -1,0 +1,69 @@
+//! The KKT residual of the current point with its multipliers: stationarity, primal
+//! feasibility and complementarity, each an infinity norm.
+
+use super::{Kkt, Solver};
+use crate::problem::Problem;
+
+impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
+    Solver<P, NX, NU, NP, NC, NT>
+where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
+    /// The KKT residual at the current linearisation; leaves the dynamics multipliers of the
+    /// backward recursion in `lam`.
+    pub(super) fn kkt_residual(&mut self) -> Kkt {
+        let n = P::N;
+        let lin = &self.lin;
+        let pt = &self.pt;
+        let mut kkt = Kkt::default();
+        // Dynamics multipliers by the backward recursion that makes the state rows stationary.
+        let mut lam = lin.q[n] + lin.Cx[n].tr_mul(&pt.mu[n]) + lin.Ct.tr_mul(&pt.mu_t);
+        for k in (0..n).rev() {
+            let gu = lin.r[k] + lin.B[k].tr_mul(&lam) + lin.Cu[k].tr_mul(&pt.mu[k]);
+            kkt.stationarity = kkt.stationarity.max(gu.amax());
+            self.lam[k + 1] = lam;
+            lam = lin.q[k] + lin.A[k].tr_mul(&lam) + lin.Cx[k].tr_mul(&pt.mu[k]);
+        }
+        for k in 0..n {
+            kkt.feasibility = kkt.feasibility.max(lin.c[k].amax());
+        }
+        for k in 0..=n {
+            for r in 0..NC {
+                if !P::CONSTRAINT_KINDS[r].holds_at(k, n) {
+                    continue;
+                }
+                let (viol, comp) =
+                    row_residual(lin.g[k][r], lin.lo[k][r], lin.hi[k][r], pt.mu[k][r]);
+                kkt.feasibility = kkt.feasibility.max(viol);
+                kkt.complementarity = kkt.complementarity.max(comp);
+            }
+        }
+        for r in 0..NT {
+            let (viol, comp) = row_residual(lin.gt[r], lin.lot[r], lin.hit[r], pt.mu_t[r]);
+            kkt.feasibility = kkt.feasibility.max(viol);
+            kkt.complementarity = kkt.complementarity.max(comp);
+        }
+        kkt
+    }
+}
+
+/// Violation of `lo <= g <= hi` and the complementarity residual of its multiplier.
+fn row_residual(g: f64, lo: f64, hi: f64, mu: f64) -> (f64, f64) {
+    let viol = (lo - g).max(g - hi).max(0.0);
+    let comp = if mu > 0.0 {
+        if hi.is_finite() {
+            (mu * (hi - g)).abs()
+        } else {
+            mu
+        }
+    } else if mu < 0.0 {
+        if lo.is_finite() {
+            (mu * (g - lo)).abs()
+        } else {
+            -mu
+        }
+    } else {
+        0.0
+    };
+    (viol, comp)
+}

@@ -1,0 +1,137 @@
+//! Globalisation of full SQP: a backtracking line search on the l1 merit function
+//! `f + penalty * infeasibility`, with Powell's penalty update and a watchdog against the
+//! Maratos effect.
+
+use super::Solver;
+use crate::problem::Problem;
+
+/// State of the globalisation across iterations.
+pub(super) struct Merit {
+    /// Penalty of the l1 merit function.
+    pub penalty: f64,
+    /// Whether the last QP was the elastic one.
+    pub elastic_step: bool,
+    /// Infeasibility before the last elastic step, to detect that they stall.
+    pub elastic_theta: Option<f64>,
+}
+
+impl Merit {
+    pub fn new() -> Self {
+        Self {
+            penalty: 1.0,
+            elastic_step: false,
+            elastic_theta: None,
+        }
+    }
+}
+
+impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
+    Solver<P, NX, NU, NP, NC, NT>
+where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
+    /// Penalty above the largest multiplier of the QP, allowed to come down again (Powell's
+    /// rule), so that it does not stay inflated by early iterates.
+    pub(super) fn update_penalty(&mut self) {
+        let n = P::N;
+        let mut dual = self.step.mu_t.amax();
+        for k in 0..=n {
+            dual = dual.max(self.step.mu[k].amax());
+        }
+        self.qp_dynamics_multipliers();
+        for k in 1..=n {
+            dual = dual.max(self.lam[k].amax());
+        }
+        let floor = 1.1 * dual + 1e-3;
+        self.merit.penalty = floor.max(0.5 * (self.merit.penalty + floor));
+    }
+
+    /// Backtracks from the full step (half of it after an elastic step) until the merit
+    /// function decreases enough, given the infeasibility `theta0` of the iterate and its KKT
+    /// residual `kkt`. Returns the step length; 0 when the watchdog took the full step and
+    /// left the trial point linearised as the iterate.
+    pub(super) fn line_search(&mut self, theta0: f64, kkt: f64) -> f64 {
+        let n = P::N;
+        // Directional derivative of the l1 merit along the step.
+        let mut slope = 0.0;
+        for k in 0..n {
+            slope += self.lin.q[k].dot(&self.step.dx[k]) + self.lin.r[k].dot(&self.step.du[k]);
+        }
+        slope += self.lin.q[n].dot(&self.step.dx[n]);
+        let penalty = self.merit.penalty;
+        let phi0 = self.lin.cost + penalty * theta0;
+        let dphi = slope - penalty * theta0;
+        let elastic = self.merit.elastic_step;
+
+        // An inconsistent linearisation (elastic step) is trusted only half-way, which keeps
+        // the information of a dynamically inconsistent guess for the next linearisation.
+        let mut alpha = if elastic { 0.5 } else { 1.0 };
+        loop {
+            self.trial_point(alpha);
+            let f = self.objective_of(&self.trial);
+            let phi = f + penalty * self.infeasibility(&self.trial);
+            let accept = phi.is_finite()
+                && (phi <= phi0 + self.options.armijo * alpha * dphi.min(0.0)
+                    || alpha <= self.options.min_step);
+            if accept {
+                return alpha;
+            }
+            if alpha == 1.0 && !elastic && self.kkt_watchdog(kkt) {
+                // The full step was taken on the strength of the KKT residual and the trial
+                // point is linearised already.
+                return 0.0;
+            }
+            alpha *= self.options.backtrack;
+        }
+    }
+
+    /// The merit function can reject full steps that are good near a solution (the Maratos
+    /// effect). Accept the full step anyway when it halves the KKT residual; then the trial
+    /// point becomes the iterate, linearised. Otherwise restore the iterate's linearisation.
+    fn kkt_watchdog(&mut self, kkt: f64) -> bool {
+        core::mem::swap(&mut self.pt, &mut self.trial);
+        self.session.prepared = false;
+        if self.linearize().is_ok() && self.kkt_residual().max() <= 0.5 * kkt {
+            return true;
+        }
+        core::mem::swap(&mut self.pt, &mut self.trial);
+        // The iterate was linearised successfully before, so this cannot fail.
+        let restored = self.linearize();
+        debug_assert!(restored.is_ok());
+        false
+    }
+
+    /// `trial = pt + alpha * step`, multipliers included.
+    fn trial_point(&mut self, alpha: f64) {
+        let n = P::N;
+        let step = &self.step;
+        self.trial.assign(&self.pt);
+        for k in 0..=n {
+            self.trial.x[k] += alpha * step.dx[k];
+            self.trial.mu[k] += alpha * (step.mu[k] - self.pt.mu[k]);
+        }
+        for k in 0..n {
+            self.trial.u[k] += alpha * step.du[k];
+        }
+        self.trial.mu_t += alpha * (step.mu_t - self.pt.mu_t);
+    }
+
+    /// Multipliers of the linearised dynamics at the QP solution, into `lam`.
+    fn qp_dynamics_multipliers(&mut self) {
+        let n = P::N;
+        let (lin, step) = (&self.lin, &self.step);
+        let mut lam = lin.Q[n] * step.dx[n]
+            + lin.q[n]
+            + lin.Cx[n].tr_mul(&step.mu[n])
+            + lin.Ct.tr_mul(&step.mu_t);
+        for k in (1..n).rev() {
+            self.lam[k + 1] = lam;
+            lam = lin.Q[k] * step.dx[k]
+                + lin.S[k].tr_mul(&step.du[k])
+                + lin.q[k]
+                + lin.A[k].tr_mul(&lam)
+                + lin.Cx[k].tr_mul(&step.mu[k]);
+        }
+        self.lam[1] = lam;
+    }
+}

@@ -1,0 +1,143 @@
+//! Evaluation of the model at a point: the linearisation (values and exact derivatives), the
+//! objective and the l1 infeasibility.
+#![allow(non_snake_case)]
+
+use super::Solver;
+use crate::error::Error;
+use crate::problem::Problem;
+use crate::stage::Point;
+use nalgebra::SVector;
+
+impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
+    Solver<P, NX, NU, NP, NC, NT>
+where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
+    /// Evaluates the model and its derivatives at the current point.
+    pub(super) fn linearize(&mut self) -> Result<(), Error> {
+        let n = P::N;
+        let pt = &self.pt;
+        let lin = &mut self.lin;
+        let mut cost = 0.0;
+        let mut next = SVector::<f64, NX>::zeros();
+        for k in 0..n {
+            P::dynamics_sens(
+                &pt.x[k],
+                &pt.u[k],
+                &pt.p[k],
+                &mut next,
+                &mut lin.A[k],
+                &mut lin.B[k],
+            );
+            lin.c[k] = next - pt.x[k + 1];
+            cost += P::stage_cost_grad(&pt.x[k], &pt.u[k], &pt.p[k], &mut lin.q[k], &mut lin.r[k]);
+            P::constraints_jac(
+                &pt.x[k],
+                &pt.u[k],
+                &pt.p[k],
+                &mut lin.g[k],
+                &mut lin.Cx[k],
+                &mut lin.Cu[k],
+            );
+            P::constraint_bounds(&pt.p[k], &mut lin.lo[k], &mut lin.hi[k]);
+            if !(lin.c[k].iter().all(|v| v.is_finite())) {
+                return Err(Error::ModelNonFinite {
+                    what: "dynamics",
+                    stage: k,
+                });
+            }
+            if !(lin.q[k]
+                .iter()
+                .chain(lin.r[k].iter())
+                .all(|v| v.is_finite()))
+            {
+                return Err(Error::ModelNonFinite {
+                    what: "stage cost gradient",
+                    stage: k,
+                });
+            }
+            if !(lin.g[k].iter().all(|v| v.is_finite())) {
+                return Err(Error::ModelNonFinite {
+                    what: "constraints",
+                    stage: k,
+                });
+            }
+        }
+        let zero_u = SVector::<f64, NU>::zeros();
+        cost += P::terminal_cost_grad(&pt.x[n], &pt.p[n], &mut lin.q[n]);
+        P::constraints_jac(
+            &pt.x[n],
+            &zero_u,
+            &pt.p[n],
+            &mut lin.g[n],
+            &mut lin.Cx[n],
+            &mut lin.Cu[n],
+        );
+        P::constraint_bounds(&pt.p[n], &mut lin.lo[n], &mut lin.hi[n]);
+        P::terminal_constraints_jac(&pt.x[n], &pt.p[n], &mut lin.gt, &mut lin.Ct);
+        P::terminal_constraint_bounds(&pt.p[n], &mut lin.lot, &mut lin.hit);
+        if !(lin.q[n]
+            .iter()
+            .chain(lin.gt.iter())
+            .chain(lin.g[n].iter())
+            .all(|v| v.is_finite()))
+        {
+            return Err(Error::ModelNonFinite {
+                what: "terminal functions",
+                stage: n,
+            });
+        }
+        if !cost.is_finite() {
+            return Err(Error::ModelNonFinite {
+                what: "objective",
+                stage: n,
+            });
+        }
+        lin.cost = cost;
+        self.hessian()
+    }
+
+    pub(super) fn objective_of(&self, pt: &Point<NX, NU, NP, NC, NT>) -> f64 {
+        let n = P::N;
+        let mut f = P::terminal_cost(&pt.x[n], &pt.p[n]);
+        for k in 0..n {
+            f += P::stage_cost(&pt.x[k], &pt.u[k], &pt.p[k]);
+        }
+        f
+    }
+
+    /// l1 infeasibility of a point: defects and constraint violations.
+    pub(super) fn infeasibility(&self, pt: &Point<NX, NU, NP, NC, NT>) -> f64 {
+        let n = P::N;
+        let mut theta = 0.0;
+        let mut g = SVector::<f64, NC>::zeros();
+        let mut lo = SVector::<f64, NC>::zeros();
+        let mut hi = SVector::<f64, NC>::zeros();
+        let zero_u = SVector::<f64, NU>::zeros();
+        for k in 0..=n {
+            if k < n {
+                let next = P::dynamics(&pt.x[k], &pt.u[k], &pt.p[k]);
+                theta += (next - pt.x[k + 1]).lp_norm(1);
+            }
+            let u = if k < n { &pt.u[k] } else { &zero_u };
+            P::constraints(&pt.x[k], u, &pt.p[k], &mut g);
+            P::constraint_bounds(&pt.p[k], &mut lo, &mut hi);
+            for r in 0..NC {
+                if P::CONSTRAINT_KINDS[r].holds_at(k, n) {
+                    theta += (lo[r] - g[r]).max(0.0) + (g[r] - hi[r]).max(0.0);
+                }
+            }
+        }
+        if NT > 0 {
+            let mut gt = SVector::<f64, NT>::zeros();
+            let mut lot = SVector::<f64, NT>::zeros();
+            let mut hit = SVector::<f64, NT>::zeros();
+            P::terminal_constraints(&pt.x[n], &pt.p[n], &mut gt);
+            P::terminal_constraint_bounds(&pt.p[n], &mut lot, &mut hit);
+            for r in 0..NT {
+                theta += (lot[r] - gt[r]).max(0.0) + (gt[r] - hit[r]).max(0.0);
+            }
+        }
+        theta
+    }
+}

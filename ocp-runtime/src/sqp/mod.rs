@@ -1,0 +1,305 @@
+//! The multiple-shooting SQP solver: full SQP with a line search, and the real-time iteration.
+//!
+//! The solver's memory is grouped by the file that owns it: the primal-dual point and its
+//! linearisation (here and `linearize`), the cost Hessian (`hessian`), the exact Lagrangian
+//! Hessian (`exact_hessian`), the globalisation (`line_search`), and the QP backend
+//! (`backend`), which receives the QP stage by stage.
+#![allow(non_snake_case)]
+
+mod backend;
+mod exact_hessian;
+mod hessian;
+mod kkt;
+mod line_search;
+mod linearize;
+mod report;
+mod rti;
+mod solve;
+
+pub use report::{Kkt, SolveReport, SolveStatus};
+
+use backend::{Backend, Condensed, Sparse, StageQp, Step};
+use exact_hessian::ExactHessian;
+use hessian::CostHessian;
+use line_search::Merit;
+
+use crate::error::Error;
+use crate::options::{HessianApprox, SqpOptions};
+use crate::problem::Problem;
+use crate::qp::{DenseQp, SparseQp};
+use crate::stage::{Layout, Linearization, Point};
+use core::marker::PhantomData;
+use nalgebra::SVector;
+
+/// What the caller has given and what the solver holds between calls.
+struct Session<const NX: usize> {
+    /// The measured initial state.
+    x0: Option<SVector<f64, NX>>,
+    /// Whether the user has given any state guess (else `x_0` is held over the horizon).
+    guessed: bool,
+    /// Whether the backend's QP is prepared for the current linearisation.
+    prepared: bool,
+    /// The error of the last `rti_prepare`, reported by `rti_feedback`.
+    prepare_error: Option<Error>,
+}
+
+/// Multiple-shooting SQP solver for problem `P`, made by `P::solver()`.
+///
+/// All work memory is allocated here; `solve`, `rti_prepare`, `rti_feedback` and `shift`
+/// allocate nothing (with the default dense QP backend).
+pub struct Solver<
+    P,
+    const NX: usize,
+    const NU: usize,
+    const NP: usize,
+    const NC: usize,
+    const NT: usize,
+> {
+    options: SqpOptions,
+    invalid: Option<Error>,
+    layout: Layout,
+    pt: Point<NX, NU, NP, NC, NT>,
+    trial: Point<NX, NU, NP, NC, NT>,
+    lin: Linearization<NX, NU, NC, NT>,
+    backend: Box<dyn Backend<NX, NU, NC, NT>>,
+    /// The QP's step and multipliers.
+    step: Step<NX, NU, NC, NT>,
+    /// Multipliers of the dynamics (of the point after a KKT evaluation, of the QP after the
+    /// penalty update).
+    lam: Vec<SVector<f64, NX>>,
+    cost_hess: CostHessian<NX, NU>,
+    exact: ExactHessian<NX, NU>,
+    merit: Merit,
+    session: Session<NX>,
+    _problem: PhantomData<P>,
+}
+
+fn finite(what: &'static str, v: &[f64]) -> Result<(), Error> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(index) => Err(Error::NonFinite { what, index }),
+        None => Ok(()),
+    }
+}
+
+fn length(what: &'static str, v: &[f64], expected: usize) -> Result<(), Error> {
+    if v.len() == expected {
+        Ok(())
+    } else {
+        Err(Error::WrongLength {
+            what,
+            expected,
+            found: v.len(),
+        })
+    }
+}
+
+impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
+    Solver<P, NX, NU, NP, NC, NT>
+where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
+    /// A solver with the given options. Invalid options are reported by the first call that can
+    /// fail.
+    pub fn new(options: SqpOptions) -> Self {
+        let n = P::N;
+        let layout = Layout::new::<P, NX, NU, NP, NC, NT>();
+        let patterns = Self::patterns(&options);
+        Self {
+            invalid: options.validate().err().or_else(|| {
+                (options.hessian == HessianApprox::Exact && !P::EXACT_HESSIAN).then_some(
+                    Error::InvalidOption {
+                        field: "hessian",
+                        reason: "the exact Hessian needs a problem that declares `hessian exact;`",
+                    },
+                )
+            }),
+            backend: backend::new_backend(n, &layout, &patterns, &options),
+            options,
+            pt: Point::new(n),
+            trial: Point::new(n),
+            lin: Linearization::new(n),
+            step: Step::new(n),
+            lam: vec![SVector::zeros(); n + 1],
+            cost_hess: CostHessian::new(),
+            exact: ExactHessian::new(),
+            merit: Merit::new(),
+            session: Session {
+                x0: None,
+                guessed: false,
+                prepared: false,
+                prepare_error: None,
+            },
+            layout,
+            _problem: PhantomData,
+        }
+    }
+
+    /// The options the solver was made with.
+    pub fn options(&self) -> &SqpOptions {
+        &self.options
+    }
+
+    fn usable(&self) -> Result<(), Error> {
+        match &self.invalid {
+            Some(e) => Err(e.clone()),
+            None => Ok(()),
+        }
+    }
+
+    /// Sets the initial state `x_0` (the measured state). Until a state guess is given, the
+    /// guess of every stage is `x_0` (a cold start).
+    pub fn set_initial_state(&mut self, x0: &[f64]) -> Result<(), Error> {
+        self.usable()?;
+        length("initial state", x0, NX)?;
+        finite("initial state", x0)?;
+        let x0 = SVector::from_column_slice(x0);
+        self.session.x0 = Some(x0);
+        if self.session.guessed {
+            self.pt.x[0] = x0;
+        } else {
+            self.pt.x.iter_mut().for_each(|x| *x = x0);
+        }
+        Ok(())
+    }
+
+    /// Sets the params of every stage `0..=N`.
+    pub fn set_params(&mut self, p: &[f64]) -> Result<(), Error> {
+        self.usable()?;
+        length("params", p, NP)?;
+        finite("params", p)?;
+        let p = SVector::from_column_slice(p);
+        self.pt.p.iter_mut().for_each(|pk| *pk = p);
+        self.session.prepared = false;
+        Ok(())
+    }
+
+    /// Sets the params of stage `k` (`0..=N`).
+    pub fn set_stage_params(&mut self, k: usize, p: &[f64]) -> Result<(), Error> {
+        self.usable()?;
+        self.stage("params", k, P::N)?;
+        length("params", p, NP)?;
+        finite("params", p)?;
+        self.pt.p[k] = SVector::from_column_slice(p);
+        self.session.prepared = false;
+        Ok(())
+    }
+
+    fn stage(&self, what: &'static str, k: usize, last: usize) -> Result<(), Error> {
+        if k > last {
+            Err(Error::StageOutOfRange {
+                what,
+                stage: k,
+                last,
+            })
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Sets the state guess at stage `k` (`0..=N`).
+    pub fn set_state_guess(&mut self, k: usize, x: &[f64]) -> Result<(), Error> {
+        self.usable()?;
+        self.stage("state guess", k, P::N)?;
+        length("state guess", x, NX)?;
+        finite("state guess", x)?;
+        self.pt.x[k] = SVector::from_column_slice(x);
+        self.session.guessed = true;
+        self.session.prepared = false;
+        Ok(())
+    }
+
+    /// Sets the control guess at stage `k` (`0..N`).
+    pub fn set_control_guess(&mut self, k: usize, u: &[f64]) -> Result<(), Error> {
+        self.usable()?;
+        self.stage("control guess", k, P::N - 1)?;
+        length("control guess", u, NU)?;
+        finite("control guess", u)?;
+        self.pt.u[k] = SVector::from_column_slice(u);
+        self.session.prepared = false;
+        Ok(())
+    }
+
+    /// The control at stage `k` of the current solution.
+    ///
+    /// # Panics
+    /// If `k >= N`.
+    pub fn control(&self, k: usize) -> &[f64] {
+        self.pt.u[k].as_slice()
+    }
+
+    /// The state at stage `k` of the current solution.
+    ///
+    /// # Panics
+    /// If `k > N`.
+    pub fn state(&self, k: usize) -> &[f64] {
+        self.pt.x[k].as_slice()
+    }
+
+    /// The params of stage `k`.
+    ///
+    /// # Panics
+    /// If `k > N`.
+    pub fn params(&self, k: usize) -> &[f64] {
+        self.pt.p[k].as_slice()
+    }
+
+    /// Multipliers of the path constraint rows at stage `k` (`>= 0` at an active upper bound,
+    /// `<= 0` at an active lower bound).
+    ///
+    /// # Panics
+    /// If `k > N`.
+    pub fn constraint_multipliers(&self, k: usize) -> &[f64] {
+        self.pt.mu[k].as_slice()
+    }
+
+    /// Multipliers of the terminal constraint rows.
+    pub fn terminal_multipliers(&self) -> &[f64] {
+        self.pt.mu_t.as_slice()
+    }
+
+    /// Objective of the current point.
+    pub fn objective(&self) -> f64 {
+        self.objective_of(&self.pt)
+    }
+
+    /// KKT residual of the current point with its multipliers.
+    pub fn kkt(&mut self) -> Result<Kkt, Error> {
+        self.usable()?;
+        self.linearize()?;
+        Ok(self.kkt_residual())
+    }
+
+    /// The QP of the next SQP iteration at the current point, both as the condensed dense QP
+    /// (what the native backend solves, in the control steps) and as the uncondensed sparse QP
+    /// (what clarabel solves, in the state and control steps). For inspection and benchmarks:
+    /// this allocates.
+    pub fn export_qp(&mut self) -> Result<(DenseQp, SparseQp), Error> {
+        self.usable()?;
+        let Some(x0) = self.session.x0 else {
+            return Err(Error::MissingInitialState);
+        };
+        self.pt.x[0] = x0;
+        self.linearize()?;
+        self.session.prepared = false;
+        let n = P::N;
+        let zero = SVector::<f64, NX>::zeros();
+        let qp = StageQp {
+            lin: &self.lin,
+            layout: &self.layout,
+            u: &self.pt.u,
+            dx0: &zero,
+        };
+        let patterns = Self::patterns(&self.options);
+        let mut dense = Condensed::new(n, &self.layout, &patterns, &self.options, true);
+        let mut sparse = Sparse::<NX, NU, NC, NT>::new(n, &self.layout, None, &self.options);
+        sparse.build(&qp);
+        Ok((dense.condensed_qp(&qp).clone(), sparse.qp().clone()))
+    }
+
+    /// Sizes of the diagonal blocks of the condensed Hessian in the variable order of
+    /// [`export_qp`](Self::export_qp): one block per group of controls that the model does not
+    /// couple (one per robot for independent robots).
+    pub fn qp_blocks(&self) -> &[usize] {
+        self.backend.blocks()
+    }
+}

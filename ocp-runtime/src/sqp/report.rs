@@ -1,0 +1,54 @@
+//! What a solve hands back: its status, its KKT residual and its statistics.
+
+use std::time::Duration;
+
+/// How a solve ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolveStatus {
+    /// The KKT conditions hold to the tolerance.
+    Converged,
+    /// `max_iter` iterations were taken without meeting the tolerance.
+    IterationLimit,
+    /// One real-time iteration was taken (no convergence test).
+    RealTimeIteration,
+    /// The linearised constraints are inconsistent and the elastic step that minimises their
+    /// violation vanished: the constraints cannot be met from here (locally infeasible).
+    Infeasible,
+}
+
+/// What a solve did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveReport {
+    /// How it ended.
+    pub status: SolveStatus,
+    /// SQP iterations taken (QPs solved).
+    pub iterations: usize,
+    /// KKT residual at the returned point (for RTI: before the step).
+    pub kkt: Kkt,
+    /// Objective at the returned point.
+    pub objective: f64,
+    /// Active-set changes (dense) or interior-point iterations (clarabel), summed over the QPs.
+    pub qp_iterations: usize,
+    /// Wall-clock time of the call.
+    pub time: Duration,
+}
+
+/// The parts of the KKT residual, each an infinity norm.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Kkt {
+    /// Gradient of the Lagrangian.
+    pub stationarity: f64,
+    /// Defects and constraint violations.
+    pub feasibility: f64,
+    /// Multiplier times slack, and wrong-signed multipliers.
+    pub complementarity: f64,
+}
+
+impl Kkt {
+    /// The largest of the three parts.
+    pub fn max(&self) -> f64 {
+        self.stationarity
+            .max(self.feasibility)
+            .max(self.complementarity)
+    }
+}

@@ -1,0 +1,91 @@
+//! The real-time iteration, split as in ACADO: `rti_prepare` linearises and condenses before
+//! the next state is known, `rti_feedback` solves one QP for it; and `shift`, the MPC warm
+//! start.
+
+use super::backend::StageQp;
+use super::{SolveReport, SolveStatus, Solver, finite, length};
+use crate::error::Error;
+use crate::problem::Problem;
+use nalgebra::SVector;
+use std::time::Instant;
+
+impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
+    Solver<P, NX, NU, NP, NC, NT>
+where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
+    /// First half of a real-time iteration: linearises and condenses at the current guess,
+    /// before the next state is known. Errors are reported by `rti_feedback`.
+    pub fn rti_prepare(&mut self) {
+        self.session.prepare_error = None;
+        self.session.prepared = false;
+        if let Err(e) = self.usable().and_then(|()| self.linearize()) {
+            self.session.prepare_error = Some(e);
+            return;
+        }
+        let zero = SVector::<f64, NX>::zeros();
+        self.backend.prepare(&StageQp {
+            lin: &self.lin,
+            layout: &self.layout,
+            u: &self.pt.u,
+            dx0: &zero,
+        });
+        self.session.prepared = true;
+    }
+
+    /// Second half of a real-time iteration: one QP for the measured state `x0` and the full
+    /// step. The report's KKT residual is the one of the point before the step.
+    pub fn rti_feedback(&mut self, x0: &[f64]) -> Result<SolveReport, Error> {
+        let start = Instant::now();
+        self.usable()?;
+        length("initial state", x0, NX)?;
+        finite("initial state", x0)?;
+        if let Some(e) = self.session.prepare_error.take() {
+            return Err(e);
+        }
+        if !self.session.prepared {
+            return Err(Error::NotPrepared);
+        }
+        let n = P::N;
+        let x0 = SVector::<f64, NX>::from_column_slice(x0);
+        let dx0 = x0 - self.pt.x[0];
+        let kkt = self.kkt_residual();
+        let qp_iterations = self.solve_qp(&dx0, 0)?;
+        for k in 0..=n {
+            self.pt.x[k] += self.step.dx[k];
+        }
+        self.pt.x[0] = x0;
+        for k in 0..n {
+            self.pt.u[k] += self.step.du[k];
+        }
+        self.pt.mu.copy_from_slice(&self.step.mu);
+        self.pt.mu_t = self.step.mu_t;
+        self.session.x0 = Some(x0);
+        self.session.prepared = false;
+        Ok(SolveReport {
+            status: SolveStatus::RealTimeIteration,
+            iterations: 1,
+            kkt,
+            objective: self.objective_of(&self.pt),
+            qp_iterations,
+            time: start.elapsed(),
+        })
+    }
+
+    /// Moves the guess one stage on for the next MPC update: stage `k` takes stage `k + 1`'s
+    /// states, controls and multipliers, the last stage is repeated. Params stay.
+    pub fn shift(&mut self) {
+        let n = P::N;
+        self.pt.x.copy_within(1..=n, 0);
+        self.pt.u.copy_within(1..n, 0);
+        self.pt.mu.copy_within(1..=n, 0);
+        // The state rows do not hold at stage 0.
+        for r in 0..NC {
+            if !P::CONSTRAINT_KINDS[r].holds_at(0, n) {
+                self.pt.mu[0][r] = 0.0;
+            }
+        }
+        self.backend.shift(&self.layout);
+        self.session.prepared = false;
+    }
+}

@@ -1,0 +1,158 @@
+//! Full SQP: linearise, solve the QP, search along the step, until the KKT conditions hold.
+
+use super::backend::StageQp;
+use super::exact_hessian::RHO_MAX;
+use super::{SolveReport, SolveStatus, Solver};
+use crate::error::Error;
+use crate::options::HessianApprox;
+use crate::problem::Problem;
+use crate::qp::QpError;
+use nalgebra::SVector;
+use std::time::Instant;
+
+impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
+    Solver<P, NX, NU, NP, NC, NT>
+where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
+    /// Full SQP from the current guess until the KKT conditions hold to `tol`.
+    pub fn solve(&mut self) -> Result<SolveReport, Error> {
+        let start = Instant::now();
+        self.usable()?;
+        let Some(x0) = self.session.x0 else {
+            return Err(Error::MissingInitialState);
+        };
+        self.pt.x[0] = x0;
+        self.session.prepared = false;
+        self.merit.elastic_theta = None;
+        self.exact.on = false;
+        let mut qp_iterations = 0;
+        let mut iterations = 0;
+        self.linearize()?;
+        loop {
+            let kkt = self.kkt_residual();
+            let report = |status, iterations, qp_iterations, objective| SolveReport {
+                status,
+                iterations,
+                kkt,
+                objective,
+                qp_iterations,
+                time: start.elapsed(),
+            };
+            if kkt.max() <= self.options.tol || iterations == self.options.max_iter {
+                let status = if kkt.max() <= self.options.tol {
+                    SolveStatus::Converged
+                } else {
+                    SolveStatus::IterationLimit
+                };
+                return Ok(report(status, iterations, qp_iterations, self.lin.cost));
+            }
+            let qp_it = self.sqp_qp(iterations)?;
+            qp_iterations += qp_it;
+            self.maybe_switch_to_exact(qp_it, iterations);
+            iterations += 1;
+            // Locally infeasible: the linearisation stays inconsistent and the elastic steps no
+            // longer reduce the violation.
+            let theta = self.infeasibility(&self.pt);
+            if self.elastic_stalled(theta) {
+                let objective = self.lin.cost;
+                return Ok(report(
+                    SolveStatus::Infeasible,
+                    iterations,
+                    qp_iterations,
+                    objective,
+                ));
+            }
+            self.update_penalty();
+            let alpha = self.line_search(theta, kkt.max());
+            if alpha > 0.0 {
+                core::mem::swap(&mut self.pt, &mut self.trial);
+                self.session.prepared = false;
+                self.linearize()?;
+            }
+        }
+    }
+
+    /// The QP of one SQP iteration; with the exact Hessian, one that is not positive definite
+    /// on the active rows' normals gets more weight on them, or falls back to Gauss-Newton.
+    fn sqp_qp(&mut self, iteration: usize) -> Result<usize, Error> {
+        if self.exact.on {
+            self.exact_hessian();
+        }
+        let zero = SVector::<f64, NX>::zeros();
+        loop {
+            match self.solve_qp(&zero, iteration) {
+                Err(Error::Qp {
+                    source: QpError::NotConvex,
+                    ..
+                }) if self.exact.on => {
+                    self.exact.rho *= 10.0;
+                    if self.exact.rho > RHO_MAX {
+                        self.exact.on = false;
+                        self.cost_hess.ready = false;
+                        self.hessian()?;
+                        self.session.prepared = false;
+                    } else {
+                        self.exact_hessian();
+                    }
+                }
+                other => return other,
+            }
+        }
+    }
+
+    /// The active set has settled when the QP keeps the last one: switch to the exact Hessian
+    /// from the next iteration on.
+    fn maybe_switch_to_exact(&mut self, qp_iterations: usize, iterations: usize) {
+        if self.options.hessian == HessianApprox::Exact
+            && !self.exact.on
+            && qp_iterations == 0
+            && !self.merit.elastic_step
+            && iterations > 0
+        {
+            self.exact.on = true;
+            let mu = self.pt.mu.iter().map(|m| m.amax()).fold(0.0, f64::max);
+            self.exact.rho = 1.0 + mu;
+        }
+    }
+
+    /// Whether the elastic steps show the problem locally infeasible, given the infeasibility
+    /// `theta` of the iterate: the step vanished, or the violation stopped going down.
+    fn elastic_stalled(&mut self, theta: f64) -> bool {
+        let elastic = self.merit.elastic_step;
+        let stalled = elastic
+            && self
+                .merit
+                .elastic_theta
+                .is_some_and(|before| before - theta <= 1e-9 * before.max(1.0));
+        self.merit.elastic_theta = elastic.then_some(theta);
+        elastic && (self.step.norm() <= self.options.tol || stalled)
+    }
+
+    /// Solves the QP of the current linearisation for the initial state step `dx0` into
+    /// `step`; an infeasible QP is replaced by the elastic one. Returns the QP iterations.
+    pub(super) fn solve_qp(
+        &mut self,
+        dx0: &SVector<f64, NX>,
+        iteration: usize,
+    ) -> Result<usize, Error> {
+        let qp_err = |source: QpError| Error::Qp { iteration, source };
+        let qp = StageQp {
+            lin: &self.lin,
+            layout: &self.layout,
+            u: &self.pt.u,
+            dx0,
+        };
+        let result = self
+            .backend
+            .solve(&qp, self.session.prepared, &mut self.step);
+        self.merit.elastic_step = matches!(result, Err(QpError::Infeasible));
+        match result {
+            Err(QpError::Infeasible) => self
+                .backend
+                .solve_elastic(&qp, &mut self.step)
+                .map_err(qp_err),
+            other => other.map_err(qp_err),
+        }
+    }
+}
