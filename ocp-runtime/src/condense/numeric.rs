@@ -1,185 +1,47 @@
-//! Condensing: the state steps are eliminated with the linearised dynamics, defects included,
-//!
-//! ```text
-//! dx_0 given,   dx_{k+1} = A_k dx_k + B_k du_k + c_k
-//! dx_k = sum_{j<k} G_{k,j} du_j + xi_k,   G_{k+1,j} = A_k G_{k,j},  G_{k+1,k} = B_k,
-//!                                          xi_{k+1} = A_k xi_k + c_k,  xi_0 = dx_0
-//! ```
-//!
-//! leaving a dense QP in the control steps only. The Hessian blocks come from a backward
-//! recursion, `O(N^2)` block products: with `P_{N,j} = Q_N G_{N,j}` and
-//! `P_{k,j} = Q_k G_{k,j} + A_k' P_{k+1,j}`,
-//! `H_{k,j} = B_k' P_{k+1,j} + S_k G_{k,j}` for `k > j` and `H_{j,j} = R_j + B_j' P_{j+1,j}`.
-//! Everything that depends on `dx_0` (gradient and constraint bounds) is split off, so the
-//! real-time iteration prepares the matrices before the state is known. Only the constraint rows
-//! the solver selects are condensed, in its order; rows it adds later are appended.
+//! The numeric part of the condensing: the sensitivities, the condensed Hessian, the
+//! constraint rows and the `dx_0`-dependent gradient and bounds, at every linearisation.
 #![allow(non_snake_case)]
 
-use crate::pattern::{Pattern, Product};
+use super::symbolic::{Patterns, Symbolic};
 use crate::qp::DenseQp;
 use crate::stage::{Layout, Linearization, Row};
 use nalgebra::{SMatrix, SVector};
 
-/// The structural sparsity the condensing exploits.
-pub(crate) struct Patterns {
-    pub A: Pattern,
-    pub B: Pattern,
-    pub Q: Pattern,
-    pub S: Pattern,
-    pub R: Pattern,
-    pub QN: Pattern,
-    pub Cx: Pattern,
-}
-
 /// Work memory of the condensing, allocated once.
 pub(crate) struct Condenser<const NX: usize, const NU: usize, const NC: usize, const NT: usize> {
     n: usize,
+    sym: Symbolic,
     /// `G_{k,j}` for `1 <= k <= N`, `j < k`, at `k (k - 1) / 2 + j`.
     G: Vec<SMatrix<f64, NX, NU>>,
     /// Free response `xi_k` of the states to `dx_0` and the defects.
     pub xi: Vec<SVector<f64, NX>>,
     pi: Vec<SVector<f64, NX>>,
-    AG: Product,
-    QNG: Product,
-    QG: Product,
-    AtP: Product,
-    BtP: Product,
-    SG: Product,
-    /// Entries `(a, b)` of a Hessian block that can be nonzero.
-    H_nz: Vec<(usize, usize)>,
-    /// Flat indices of the entries of `P` that can be nonzero.
-    P_nz: Vec<usize>,
-    /// Per path row, the `(control column, state)` pairs of `Cx G` that can be nonzero, by column.
-    row_terms: Vec<Vec<(usize, usize)>>,
-    /// Control columns of each path row's `Cx G`.
-    row_cols: Vec<Vec<usize>>,
     /// Scratch: one row's coefficients.
     coef: Vec<(u32, u32, f64)>,
-    /// QP variable of control `c` at stage `k`, at `k * NU + c`: the controls are ordered by
-    /// groups that the Hessian does not couple (one robot each, say), stage by stage within a
-    /// group, so the condensed Hessian is block diagonal.
-    col: Vec<usize>,
-    /// Sizes of the diagonal blocks of the condensed Hessian, in QP order.
-    blocks: Vec<usize>,
 }
 
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condenser<NX, NU, NC, NT> {
+    /// The condensing of a horizon of `n` stages with the sparsity `p`.
     pub fn new(n: usize, p: &Patterns) -> Self {
-        // Patterns of the sensitivities G and of the backward recursion's P, by fixed point.
-        let mut Gp = p.B.clone();
-        loop {
-            let next = Gp.union(&p.A.times(&Gp));
-            if next == Gp {
-                break;
-            }
-            Gp = next;
-        }
-        let At = p.A.transpose();
-        let mut Pp = p.QN.times(&Gp).union(&p.Q.times(&Gp));
-        loop {
-            let next = Pp.union(&At.times(&Pp));
-            if next == Pp {
-                break;
-            }
-            Pp = next;
-        }
-        let Hp =
-            p.B.transpose()
-                .times(&Pp)
-                .union(&p.S.times(&Gp))
-                .union(&p.R);
-        let Hp = Hp.union(&Hp.transpose());
-        let P_nz = (0..NX * NU).filter(|&f| Pp.get(f % NX, f / NX)).collect();
-        let H_nz = (0..NU)
-            .flat_map(|a| (0..NU).map(move |b| (a, b)))
-            .filter(|&(a, b)| Hp.get(a, b))
-            .collect();
-        let (col, blocks) = Self::ordering(n, &Hp);
-        let mut row_terms = Vec::with_capacity(NC);
-        let mut row_cols = Vec::with_capacity(NC);
-        for r in 0..NC {
-            let mut terms = Vec::new();
-            let mut cols = Vec::new();
-            for c in 0..NU {
-                let before = terms.len();
-                for i in 0..NX {
-                    if p.Cx.get(r, i) && Gp.get(i, c) {
-                        terms.push((c, i));
-                    }
-                }
-                if terms.len() > before {
-                    cols.push(c);
-                }
-            }
-            row_terms.push(terms);
-            row_cols.push(cols);
-        }
         Self {
             n,
+            sym: Symbolic::new::<NX, NU, NC>(n, p),
             G: vec![SMatrix::zeros(); n * (n + 1) / 2],
             xi: vec![SVector::zeros(); n + 1],
             pi: vec![SVector::zeros(); n + 1],
-            AG: Product::new(&p.A, false, &Gp),
-            QNG: Product::new(&p.QN, false, &Gp),
-            QG: Product::new(&p.Q, false, &Gp),
-            AtP: Product::new(&p.A, true, &Pp),
-            BtP: Product::new(&p.B, true, &Pp),
-            SG: Product::new(&p.S, false, &Gp),
-            H_nz,
-            P_nz,
             coef: Vec::with_capacity(NX * NU),
-            col,
-            blocks,
-            row_terms,
-            row_cols,
         }
-    }
-
-    /// Groups of controls that the Hessian pattern `Hp` couples (connected components), and
-    /// the QP ordering that makes the condensed Hessian block diagonal over them.
-    fn ordering(n: usize, Hp: &Pattern) -> (Vec<usize>, Vec<usize>) {
-        let mut group: Vec<usize> = (0..NU).collect();
-        fn root(g: &mut [usize], mut a: usize) -> usize {
-            while g[a] != a {
-                g[a] = g[g[a]];
-                a = g[a];
-            }
-            a
-        }
-        for a in 0..NU {
-            for b in 0..NU {
-                if Hp.get(a, b) {
-                    let (ra, rb) = (root(&mut group, a), root(&mut group, b));
-                    group[ra.max(rb)] = ra.min(rb);
-                }
-            }
-        }
-        let roots: Vec<usize> = (0..NU).map(|a| root(&mut group, a)).collect();
-        let mut col = vec![0; n * NU];
-        let mut blocks = Vec::new();
-        let mut offset = 0;
-        for g in (0..NU).filter(|&a| roots[a] == a) {
-            let members: Vec<usize> = (0..NU).filter(|&a| roots[a] == g).collect();
-            for k in 0..n {
-                for (pos, &c) in members.iter().enumerate() {
-                    col[k * NU + c] = offset + k * members.len() + pos;
-                }
-            }
-            blocks.push(n * members.len());
-            offset += n * members.len();
-        }
-        (col, blocks)
     }
 
     /// The QP variable of control `c` at stage `k`.
     #[inline]
     pub fn col(&self, k: usize, c: usize) -> usize {
-        self.col[k * NU + c]
+        self.sym.col[k * NU + c]
     }
 
     /// Sizes of the diagonal blocks of the condensed Hessian, in QP order.
     pub fn blocks(&self) -> &[usize] {
-        &self.blocks
+        &self.sym.blocks
     }
 
     #[inline]
@@ -201,7 +63,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         for k in 1..=n {
             for j in 0..k - 1 {
                 let (done, rest) = self.G.split_at_mut(Self::gi(k, 0));
-                self.AG.assign(
+                self.sym.AG.assign(
                     rest[j].as_mut_slice(),
                     lin.A[k - 1].as_slice(),
                     done[Self::gi(k - 1, j)].as_slice(),
@@ -215,10 +77,10 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         let mut Hij = SMatrix::<f64, NU, NU>::zeros();
         for j in 0..n {
             let p = P.as_mut_slice();
-            for &f in &self.P_nz {
+            for &f in &self.sym.P_nz {
                 p[f] = 0.0;
             }
-            self.QNG.add(
+            self.sym.QNG.add(
                 P.as_mut_slice(),
                 lin.Q[n].as_slice(),
                 self.G[Self::gi(n, j)].as_slice(),
@@ -226,24 +88,31 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
             for i in (j..n).rev() {
                 if i > j {
                     let G_ij = self.G[Self::gi(i, j)].as_slice();
-                    for &(a, b) in &self.H_nz {
+                    for &(a, b) in &self.sym.H_nz {
                         Hij[(a, b)] = 0.0;
                     }
-                    self.BtP
+                    self.sym
+                        .BtP
                         .add(Hij.as_mut_slice(), lin.B[i].as_slice(), P.as_slice());
-                    self.SG.add(Hij.as_mut_slice(), lin.S[i].as_slice(), G_ij);
+                    self.sym
+                        .SG
+                        .add(Hij.as_mut_slice(), lin.S[i].as_slice(), G_ij);
                     self.put_block(qp, i, j, &Hij);
                     let p2 = P2.as_mut_slice();
-                    for &f in &self.P_nz {
+                    for &f in &self.sym.P_nz {
                         p2[f] = 0.0;
                     }
-                    self.QG.add(P2.as_mut_slice(), lin.Q[i].as_slice(), G_ij);
-                    self.AtP
+                    self.sym
+                        .QG
+                        .add(P2.as_mut_slice(), lin.Q[i].as_slice(), G_ij);
+                    self.sym
+                        .AtP
                         .add(P2.as_mut_slice(), lin.A[i].as_slice(), P.as_slice());
                     core::mem::swap(&mut P, &mut P2);
                 } else {
                     Hij.copy_from(&lin.R[j]);
-                    self.BtP
+                    self.sym
+                        .BtP
                         .add(Hij.as_mut_slice(), lin.B[j].as_slice(), P.as_slice());
                     let Hjj = (Hij + Hij.transpose()) * 0.5;
                     self.put_block(qp, j, j, &Hjj);
@@ -295,7 +164,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
             Row::Path { k, r } => {
                 // The row's coefficients, once for all blocks: (flat index into G, column, w).
                 self.coef.clear();
-                for &(c, x) in &self.row_terms[r] {
+                for &(c, x) in &self.sym.row_terms[r] {
                     self.coef
                         .push(((x + c * NX) as u32, c as u32, lin.Cx[k][(r, x)]));
                 }
@@ -305,13 +174,13 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                     for &(gf, c, w) in &self.coef {
                         acc[c as usize] += w * G[gf as usize];
                     }
-                    for &c in &self.row_cols[r] {
-                        qp.A[(i, self.col[j * NU + c])] = acc[c];
+                    for &c in &self.sym.row_cols[r] {
+                        qp.A[(i, self.sym.col[j * NU + c])] = acc[c];
                     }
                 }
                 if k < n {
                     for &c in &layout.cu_cols[r] {
-                        qp.A[(i, self.col[k * NU + c])] = lin.Cu[k][(r, c)];
+                        qp.A[(i, self.sym.col[k * NU + c])] = lin.Cu[k][(r, c)];
                     }
                 }
             }
@@ -323,7 +192,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                         for x in 0..NX {
                             s += lin.Ct[(r, x)] * G[(x, c)];
                         }
-                        qp.A[(i, self.col[j * NU + c])] = s;
+                        qp.A[(i, self.sym.col[j * NU + c])] = s;
                     }
                 }
             }
@@ -358,9 +227,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
     }
 
     fn put_block(&self, qp: &mut DenseQp, i: usize, j: usize, block: &SMatrix<f64, NU, NU>) {
-        for &(a, b) in &self.H_nz {
+        for &(a, b) in &self.sym.H_nz {
             let v = block[(a, b)];
-            let (ia, jb) = (self.col[i * NU + a], self.col[j * NU + b]);
+            let (ia, jb) = (self.sym.col[i * NU + a], self.sym.col[j * NU + b]);
             qp.H.col_as_slice_mut(jb)[ia] = v;
             qp.H.col_as_slice_mut(ia)[jb] = v;
         }
@@ -387,7 +256,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
             let gk: SVector<f64, NU> =
                 lin.r[k] + lin.S[k] * self.xi[k] + lin.B[k].tr_mul(&self.pi[k + 1]);
             for c in 0..NU {
-                qp.g[self.col[k * NU + c]] = gk[c];
+                qp.g[self.sym.col[k * NU + c]] = gk[c];
             }
             self.pi[k] = lin.Q[k] * self.xi[k] + lin.q[k] + lin.A[k].tr_mul(&self.pi[k + 1]);
         }
@@ -397,8 +266,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                     Some(r) => (lin.lo[k][r] - u[k][c], lin.hi[k][r] - u[k][c]),
                     None => (f64::NEG_INFINITY, f64::INFINITY),
                 };
-                qp.lb[self.col[k * NU + c]] = lb;
-                qp.ub[self.col[k * NU + c]] = ub;
+                qp.lb[self.sym.col[k * NU + c]] = lb;
+                qp.ub[self.sym.col[k * NU + c]] = ub;
             }
         }
         for (i, &row) in rows.iter().enumerate() {

@@ -1,0 +1,148 @@
+//! The symbolic part of the condensing, computed once from the problem's sparsity: the
+//! patterns of the sensitivities `G` and of the backward recursion, the entries of each
+//! product that can be nonzero, and the ordering of the controls that makes the condensed
+//! Hessian block diagonal.
+#![allow(non_snake_case)]
+
+use crate::pattern::{Pattern, Product};
+
+/// The structural sparsity the condensing exploits.
+pub(crate) struct Patterns {
+    pub A: Pattern,
+    pub B: Pattern,
+    pub Q: Pattern,
+    pub S: Pattern,
+    pub R: Pattern,
+    pub QN: Pattern,
+    pub Cx: Pattern,
+}
+
+/// What the numeric condensing needs to know of the structure, computed once.
+pub(crate) struct Symbolic {
+    pub AG: Product,
+    pub QNG: Product,
+    pub QG: Product,
+    pub AtP: Product,
+    pub BtP: Product,
+    pub SG: Product,
+    /// Entries `(a, b)` of a Hessian block that can be nonzero.
+    pub H_nz: Vec<(usize, usize)>,
+    /// Flat indices of the entries of `P` that can be nonzero.
+    pub P_nz: Vec<usize>,
+    /// Per path row, the `(control column, state)` pairs of `Cx G` that can be nonzero, by column.
+    pub row_terms: Vec<Vec<(usize, usize)>>,
+    /// Control columns of each path row's `Cx G`.
+    pub row_cols: Vec<Vec<usize>>,
+    /// QP variable of control `c` at stage `k`, at `k * NU + c`: the controls are ordered by
+    /// groups that the Hessian does not couple (one robot each, say), stage by stage within a
+    /// group, so the condensed Hessian is block diagonal.
+    pub col: Vec<usize>,
+    /// Sizes of the diagonal blocks of the condensed Hessian, in QP order.
+    pub blocks: Vec<usize>,
+}
+
+impl Symbolic {
+    /// The analysis for a horizon of `n` stages of a model with `NX` states, `NU` controls and
+    /// `NC` path rows.
+    pub fn new<const NX: usize, const NU: usize, const NC: usize>(n: usize, p: &Patterns) -> Self {
+        // Patterns of the sensitivities G and of the backward recursion's P, by fixed point.
+        let mut Gp = p.B.clone();
+        loop {
+            let next = Gp.union(&p.A.times(&Gp));
+            if next == Gp {
+                break;
+            }
+            Gp = next;
+        }
+        let At = p.A.transpose();
+        let mut Pp = p.QN.times(&Gp).union(&p.Q.times(&Gp));
+        loop {
+            let next = Pp.union(&At.times(&Pp));
+            if next == Pp {
+                break;
+            }
+            Pp = next;
+        }
+        let Hp =
+            p.B.transpose()
+                .times(&Pp)
+                .union(&p.S.times(&Gp))
+                .union(&p.R);
+        let Hp = Hp.union(&Hp.transpose());
+        let P_nz = (0..NX * NU).filter(|&f| Pp.get(f % NX, f / NX)).collect();
+        let H_nz = (0..NU)
+            .flat_map(|a| (0..NU).map(move |b| (a, b)))
+            .filter(|&(a, b)| Hp.get(a, b))
+            .collect();
+        let (col, blocks) = Self::ordering::<NU>(n, &Hp);
+        let mut row_terms = Vec::with_capacity(NC);
+        let mut row_cols = Vec::with_capacity(NC);
+        for r in 0..NC {
+            let mut terms = Vec::new();
+            let mut cols = Vec::new();
+            for c in 0..NU {
+                let before = terms.len();
+                for i in 0..NX {
+                    if p.Cx.get(r, i) && Gp.get(i, c) {
+                        terms.push((c, i));
+                    }
+                }
+                if terms.len() > before {
+                    cols.push(c);
+                }
+            }
+            row_terms.push(terms);
+            row_cols.push(cols);
+        }
+        Self {
+            AG: Product::new(&p.A, false, &Gp),
+            QNG: Product::new(&p.QN, false, &Gp),
+            QG: Product::new(&p.Q, false, &Gp),
+            AtP: Product::new(&p.A, true, &Pp),
+            BtP: Product::new(&p.B, true, &Pp),
+            SG: Product::new(&p.S, false, &Gp),
+            H_nz,
+            P_nz,
+            col,
+            blocks,
+            row_terms,
+            row_cols,
+        }
+    }
+
+    /// Groups of controls that the Hessian pattern `Hp` couples (connected components), and
+    /// the QP ordering that makes the condensed Hessian block diagonal over them.
+    fn ordering<const NU: usize>(n: usize, Hp: &Pattern) -> (Vec<usize>, Vec<usize>) {
+        let mut group: Vec<usize> = (0..NU).collect();
+        fn root(g: &mut [usize], mut a: usize) -> usize {
+            while g[a] != a {
+                g[a] = g[g[a]];
+                a = g[a];
+            }
+            a
+        }
+        for a in 0..NU {
+            for b in 0..NU {
+                if Hp.get(a, b) {
+                    let (ra, rb) = (root(&mut group, a), root(&mut group, b));
+                    group[ra.max(rb)] = ra.min(rb);
+                }
+            }
+        }
+        let roots: Vec<usize> = (0..NU).map(|a| root(&mut group, a)).collect();
+        let mut col = vec![0; n * NU];
+        let mut blocks = Vec::new();
+        let mut offset = 0;
+        for g in (0..NU).filter(|&a| roots[a] == a) {
+            let members: Vec<usize> = (0..NU).filter(|&a| roots[a] == g).collect();
+            for k in 0..n {
+                for (pos, &c) in members.iter().enumerate() {
+                    col[k * NU + c] = offset + k * members.len() + pos;
+                }
+            }
+            blocks.push(n * members.len());
+            offset += n * members.len();
+        }
+        (col, blocks)
+    }
+}
