@@ -51,12 +51,14 @@ pub enum Error {
         /// Where.
         stage: usize,
     },
-    /// The QP subproblem failed.
-    #[error("QP subproblem failed at SQP iteration {iteration}: {source}")]
+    /// The QP subproblem failed. The QP solver's error is the [`source`](std::error::Error::source)
+    /// (so a chained report prints it once).
+    #[error("QP subproblem failed at SQP iteration {iteration}")]
     Qp {
         /// SQP iteration.
         iteration: usize,
         /// The QP solver's error.
+        #[source]
         source: QpError,
     },
     /// `solve` was called before `set_initial_state`.

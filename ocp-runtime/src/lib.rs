@@ -132,9 +132,9 @@
 //! The path is written as from the invocation: `$crate::…` in a `macro_rules!`,
 //! `::my_crate::…`, `crate::…`, `self::…` or `super::…` (also as a string).
 
-pub mod error;
-pub mod options;
-pub mod problem;
+mod error;
+mod options;
+mod problem;
 pub mod qp;
 mod sqp;
 

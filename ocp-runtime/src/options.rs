@@ -28,7 +28,12 @@ pub enum HessianApprox {
     Exact,
 }
 
-/// Options of the SQP solver: a plain struct, checked when the solver is made.
+/// Options of the SQP solver: a plain struct with public fields.
+///
+/// The solver checks them with [`validate`](Self::validate) when it is made
+/// (`P::solver_with`, which cannot fail): an invalid option is then the `Err` of every call
+/// that can fail (`set_*`, `solve`, `rti_feedback`, `kkt`), and `rti_prepare` leaves it to
+/// `rti_feedback`.
 ///
 /// ```
 /// use ocp_runtime::SqpOptions;
@@ -51,7 +56,8 @@ pub struct SqpOptions {
     pub backtrack: f64,
     /// Smallest step length before the line search gives up and takes it (default 1e-8).
     pub min_step: f64,
-    /// Maximum number of active-set changes of one dense QP (default 0: ten times the size).
+    /// Maximum number of active-set changes of one dense QP (default 0: `10 (n + m) + 100`,
+    /// with `n = N * NU` QP variables and `m` general rows).
     pub qp_max_iter: usize,
     /// Constraint screening of the dense QP: a row whose value at the linearisation point lies
     /// farther than this from both of its bounds is left out of the condensed QP and only
@@ -80,7 +86,7 @@ impl Default for SqpOptions {
 }
 
 impl SqpOptions {
-    /// Checks every field; the solver calls this when it is made.
+    /// Checks every field (see the [type's docs](Self) for when the solver calls it).
     pub fn validate(&self) -> Result<(), Error> {
         let bad =
             |field: &'static str, reason: &'static str| Err(Error::InvalidOption { field, reason });

@@ -95,9 +95,9 @@ pub trait Problem<
     const CONSTANT_COST_HESSIAN: bool;
     /// Whether [`stage_lagrangian_hess`](Self::stage_lagrangian_hess) and
     /// [`terminal_lagrangian_hess`](Self::terminal_lagrangian_hess) are the exact Hessians of
-    /// the Lagrangian (declared with `hessian exact;`) rather than the cost Hessians. The SQP
-    /// solver uses the Gauss-Newton Hessian either way; the Lagrangian Hessians are there for
-    /// exact-Hessian methods and sensitivity analysis.
+    /// the Lagrangian (declared with `hessian exact;`) rather than the cost Hessians. Full SQP
+    /// uses them with [`HessianApprox::Exact`](crate::HessianApprox::Exact); with the default
+    /// Gauss-Newton Hessian (and in the real-time iteration) it uses the cost Hessian only.
     const EXACT_HESSIAN: bool = false;
     /// Structural sparsity of the stage cost Hessian block `Q` (with `EXACT_HESSIAN`, of the
     /// Lagrangian Hessian, a superset).

@@ -24,8 +24,8 @@
 
 use faer::Mat;
 
-pub mod clarabel;
-pub mod dense;
+mod clarabel;
+mod dense;
 #[cfg(test)]
 mod tests;
 

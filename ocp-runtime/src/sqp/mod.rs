@@ -98,8 +98,7 @@ impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, cons
 where
     P: Problem<NX, NU, NP, NC, NT>,
 {
-    /// A solver with the given options. Invalid options are reported by the first call that can
-    /// fail.
+    /// A solver with the given options, checked as [`SqpOptions`] says.
     pub fn new(options: SqpOptions) -> Self {
         let n = P::N;
         let layout = Layout::new::<P, NX, NU, NP, NC, NT>();
@@ -273,6 +272,7 @@ where
     /// (what the native backend solves, in the control steps) and as the uncondensed sparse QP
     /// (what clarabel solves, in the state and control steps). For inspection and benchmarks:
     /// this allocates.
+    #[doc(hidden)]
     pub fn export_qp(&mut self) -> Result<(DenseQp, SparseQp), Error> {
         self.usable()?;
         let Some(x0) = self.session.x0 else {
@@ -298,7 +298,8 @@ where
 
     /// Sizes of the diagonal blocks of the condensed Hessian in the variable order of
     /// [`export_qp`](Self::export_qp): one block per group of controls that the model does not
-    /// couple (one per robot for independent robots).
+    /// couple (one per robot for independent robots). For benchmarks.
+    #[doc(hidden)]
     pub fn qp_blocks(&self) -> &[usize] {
         self.backend.blocks()
     }
