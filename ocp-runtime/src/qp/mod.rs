@@ -24,9 +24,9 @@
 
 use faer::Mat;
 
-pub mod clarabel;
-pub mod dense;
-pub mod riccati;
+mod clarabel;
+mod dense;
+mod riccati;
 #[cfg(test)]
 mod tests;
 
