@@ -55,11 +55,39 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
 
     let lx = jacobian(g, &[m.stage_cost], &xs).concat();
     let lu = jacobian(g, &[m.stage_cost], &us).concat();
-    let lxx = symmetric(g, &lx, &xs);
-    let lux = jacobian(g, &lu, &xs);
-    let luu = symmetric(g, &lu, &us);
+    // Hessians: exact for the terms as written, Gauss-Newton (`J'J`) for the `lsq` residuals,
+    // so the gradients they are taken of leave the residuals out. Without residuals no node is
+    // added (the expansion stays as it was).
+    let (lx_h, lu_h, gn_xx, gn_ux, gn_uu) = if m.stage.lsq.is_empty() {
+        (lx.clone(), lu.clone(), vec![], vec![], vec![])
+    } else {
+        let plain = [m.stage.plain];
+        let (rx, ru) = (
+            jacobian(g, &m.stage.lsq, &xs),
+            jacobian(g, &m.stage.lsq, &us),
+        );
+        (
+            jacobian(g, &plain, &xs).concat(),
+            jacobian(g, &plain, &us).concat(),
+            gauss_newton(g, &rx, &rx),
+            gauss_newton(g, &ru, &rx),
+            gauss_newton(g, &ru, &ru),
+        )
+    };
+    let lxx = plus(symmetric(g, &lx_h, &xs), &gn_xx, g);
+    let lux = plus(jacobian(g, &lu_h, &xs), &gn_ux, g);
+    let luu = plus(symmetric(g, &lu_h, &us), &gn_uu, g);
     let mx: Vec<Id> = jacobian(g, &[m.terminal_cost], &xs).concat();
-    let mxx = symmetric(g, &mx, &xs);
+    let (mx_h, gn_nxx) = if m.terminal.lsq.is_empty() {
+        (mx.clone(), vec![])
+    } else {
+        let rt = jacobian(g, &m.terminal.lsq, &xs);
+        (
+            jacobian(g, &[m.terminal.plain], &xs).concat(),
+            gauss_newton(g, &rt, &rt),
+        )
+    };
+    let mxx = plus(symmetric(g, &mx_h, &xs), &gn_nxx, g);
 
     let gs: Vec<Id> = m.constraints.iter().map(|c: &Constraint| c.g).collect();
     let cx = jacobian(g, &gs, &xs);
@@ -92,8 +120,8 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
         };
         let sx = by_multiplier(&a, &cx);
         let su = by_multiplier(&b, &cu);
-        let gx = weighted(g, &lx, &sx);
-        let gu = weighted(g, &lu, &su);
+        let gx = weighted(g, &lx_h, &sx);
+        let gu = weighted(g, &lu_h, &su);
         let mut tn: Vec<(Var, Vec<Id>)> = cx
             .iter()
             .enumerate()
@@ -105,12 +133,12 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
                 .enumerate()
                 .map(|(r, row)| (Var::MuT(r), row.clone())),
         );
-        let gn = weighted(g, &mx, &tn);
+        let gt = weighted(g, &mx_h, &tn);
         Lagrangian {
-            qxx: symmetric(g, &gx, &xs),
-            qux: jacobian(g, &gu, &xs),
-            quu: symmetric(g, &gu, &us),
-            nxx: symmetric(g, &gn, &xs),
+            qxx: plus(symmetric(g, &gx, &xs), &gn_xx, g),
+            qux: plus(jacobian(g, &gu, &xs), &gn_ux, g),
+            quu: plus(symmetric(g, &gu, &us), &gn_uu, g),
+            nxx: plus(symmetric(g, &gt, &xs), &gn_nxx, g),
         }
     });
     Derived {
@@ -129,6 +157,38 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
         tx,
         lagrangian,
     }
+}
+
+/// `Ja' Jb` for residual Jacobians `Ja` (`r x n`) and `Jb` (`r x m`), as `n x m` rows; empty
+/// when there are no residuals.
+fn gauss_newton(g: &mut Graph, ja: &[Vec<Id>], jb: &[Vec<Id>]) -> Vec<Vec<Id>> {
+    let (Some(a0), Some(b0)) = (ja.first(), jb.first()) else {
+        return Vec::new();
+    };
+    let (n, m) = (a0.len(), b0.len());
+    let zero = g.constant(0.0);
+    (0..n)
+        .map(|i| {
+            (0..m)
+                .map(|j| {
+                    ja.iter().zip(jb).fold(zero, |acc, (ra, rb)| {
+                        let t = g.mul(ra[i], rb[j]);
+                        g.add(acc, t)
+                    })
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// `h + gn` entry-wise; `h` unchanged when `gn` is empty.
+fn plus(mut h: Vec<Vec<Id>>, gn: &[Vec<Id>], g: &mut Graph) -> Vec<Vec<Id>> {
+    for (row, add) in h.iter_mut().zip(gn) {
+        for (e, &a) in row.iter_mut().zip(add) {
+            *e = g.add(*e, a);
+        }
+    }
+    h
 }
 
 /// The Jacobian of a gradient, computed on the lower triangle and mirrored, so it is exactly

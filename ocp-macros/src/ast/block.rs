@@ -34,6 +34,14 @@ pub enum Stmt {
     Expr(Expr),
     /// `expr in lo..=hi;`.
     In { expr: Expr, range: Expr },
+    /// `let name = value;`, or `let name[i] = value;` (a member of a family) inside
+    /// `for i in …`.
+    Let {
+        kw: Span,
+        name: Ident,
+        index: Option<Expr>,
+        value: Expr,
+    },
 }
 
 impl Stmt {
@@ -53,6 +61,10 @@ impl Stmt {
                 hi: rhs.spans().hi,
             },
             Stmt::Expr(e) => e.spans(),
+            Stmt::Let { kw, value, .. } => Spans {
+                lo: *kw,
+                hi: value.spans().hi,
+            },
         }
     }
 }
@@ -88,7 +100,37 @@ impl Body {
 }
 
 impl Stmt {
-    fn parse(input: ParseStream, cx: &Ctxt, depth: usize) -> syn::Result<Self> {
+    /// Parses one statement (a `for` loop with its body, or a statement up to its `;`).
+    pub(crate) fn parse(input: ParseStream, cx: &Ctxt, depth: usize) -> syn::Result<Self> {
+        if input.peek(Token![let]) {
+            let kw: Token![let] = input.parse()?;
+            let name: Ident = input.parse()?;
+            let index = if input.peek(syn::token::Bracket) {
+                let content;
+                syn::bracketed!(content in input);
+                let ix = expr::parse(&content)?;
+                if !content.is_empty() {
+                    return Err(content.error("expected `]` after the index"));
+                }
+                Some(ix)
+            } else {
+                None
+            };
+            if !input.peek(Token![=]) || input.peek(Token![==]) {
+                return Err(input.error(
+                    "expected `=`: a `let` names an expression, as in `let name = expression;`",
+                ));
+            }
+            input.parse::<Token![=]>()?;
+            let value = expr::parse(input)?;
+            semi(input, cx, |_| true)?;
+            return Ok(Stmt::Let {
+                kw: kw.span,
+                name,
+                index,
+                value,
+            });
+        }
         if input.peek(Token![for]) {
             let kw: Token![for] = input.parse()?;
             if depth >= MAX_LOOP_DEPTH {
@@ -134,6 +176,17 @@ impl Stmt {
         } else {
             Stmt::Expr(lhs)
         };
+        if input.peek(Token![,]) && input.peek2(crate::kw::soft) {
+            input.parse::<Token![,]>()?;
+            let soft: crate::kw::soft = input.parse()?;
+            cx.error_at(
+                soft.span,
+                "soft constraints (`, soft(…)`) are not supported yet; write the constraint without it",
+            );
+            if input.peek(syn::token::Paren) {
+                let _args: proc_macro2::TokenTree = input.parse()?;
+            }
+        }
         semi(input, cx, |_| true)?;
         Ok(stmt)
     }

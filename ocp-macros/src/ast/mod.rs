@@ -68,6 +68,8 @@ pub enum Item {
     TerminalConstraints {
         body: Body,
     },
+    /// A problem-level `let name = e;`, or a `for` loop of them (defining families).
+    Let(Stmt),
 }
 
 impl Input {
@@ -131,6 +133,9 @@ pub(crate) fn skip_item(input: ParseStream) {
 
 impl Item {
     fn parse(input: ParseStream, cx: &Ctxt) -> syn::Result<Self> {
+        if input.peek(Token![let]) || input.peek(Token![for]) {
+            return Ok(Item::Let(Stmt::parse(input, cx, 0)?));
+        }
         let kw = input.span();
         let section = section_keyword(input, cx)?;
         let item = match section {

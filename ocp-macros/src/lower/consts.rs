@@ -77,6 +77,10 @@ impl Lower<'_> {
                     let name = id.to_string();
                     if let Some(x) = self.scope.loop_var(&name) {
                         x
+                    } else if self.scope.lets.get(&name).is_some() {
+                        return other(format!(
+                            "`{name}` is a `let` binding, not a compile-time integer; use a `const`"
+                        ));
                     } else {
                         match self.scope.syms.get(&name) {
                             Some(Sym::Const { broken: true, .. }) => {

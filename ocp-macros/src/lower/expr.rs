@@ -255,6 +255,11 @@ impl Lower<'_> {
                 "`{name}` is not smooth, and the solver needs exact derivatives; {hint}"
             ))));
         }
+        if name == "lsq" {
+            return Err(Some(at_func().error(
+                "`lsq(…)` is a whole cost term: write `stage += lsq(r1, r2, …);` or `terminal += lsq(…);`",
+            )));
+        }
         let Some(f) = builtins::function(&name) else {
             return Err(Some(at_func().error(self.scope.unknown_function(&name))));
         };
@@ -327,6 +332,9 @@ impl Lower<'_> {
                 ));
             }
             return Ok(self.g.constant(v as f64));
+        }
+        if self.scope.lets.get(name).is_some() {
+            return self.let_use(name, at, index, role, whole);
         }
         let sym = match self.scope.syms.get(name) {
             Some(s) => *s,

@@ -9,6 +9,7 @@
 
 mod consts;
 mod expr;
+mod lets;
 mod names;
 mod sections;
 
@@ -47,6 +48,31 @@ pub struct Constraint {
     pub bound_spans: Spans,
 }
 
+/// A cost, `plain + 1/2 sum lsq_i^2`: the terms as written and the residuals of the
+/// `lsq(…)` terms, whose Hessian is Gauss-Newton's.
+#[derive(Clone)]
+pub struct Cost {
+    pub plain: Id,
+    pub lsq: Vec<Id>,
+}
+
+impl Cost {
+    /// The cost's value: `plain` alone when there are no residuals (no node is added).
+    fn total(&self, g: &mut Graph) -> Id {
+        if self.lsq.is_empty() {
+            return self.plain;
+        }
+        let mut sum = g.constant(0.0);
+        for &r in &self.lsq {
+            let sq = g.powi(r, 2);
+            sum = g.add(sum, sq);
+        }
+        let half = g.constant(0.5);
+        let ls = g.mul(half, sum);
+        g.add(self.plain, ls)
+    }
+}
+
 /// A `const` of the problem, for its associated constant.
 pub struct ConstItem {
     pub name: Ident,
@@ -77,8 +103,11 @@ pub struct Model {
     pub exact_hessian: bool,
     /// `dx/dt`, one node per state.
     pub ode: Vec<Id>,
+    /// The costs' values (with the least-squares terms), and their parts.
     pub stage_cost: Id,
     pub terminal_cost: Id,
+    pub stage: Cost,
+    pub terminal: Cost,
     pub constraints: Vec<Constraint>,
     pub terminal_constraints: Vec<Constraint>,
 }
@@ -106,7 +135,10 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
     let mut l = Lower {
         cx,
         g: Graph::new(),
-        scope: Scope::default(),
+        scope: Scope {
+            lets: lets::names_of(&def.items),
+            ..Scope::default()
+        },
         states: Vec::new(),
         controls: Vec::new(),
         params: Vec::new(),
@@ -125,6 +157,7 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
                 }
             }
             Item::Vars(decl) => l.declare_vars(decl),
+            Item::Let(stmt) => l.problem_let(stmt),
             _ => {}
         }
     }
@@ -145,13 +178,16 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
     let mut seen_dynamics = false;
     let mut dynamics_skipped = false;
     let zero = l.g.constant(0.0);
-    let mut stage_cost = zero;
-    let mut terminal_cost = zero;
+    let mut stage = Cost {
+        plain: zero,
+        lsq: Vec::new(),
+    };
+    let mut terminal = stage.clone();
     let mut constraints = Vec::new();
     let mut terminal_constraints = Vec::new();
     for item in &def.items {
         match item {
-            Item::Const { .. } | Item::Vars(_) => {}
+            Item::Const { .. } | Item::Vars(_) | Item::Let(_) => {}
             Item::Horizon { .. } | Item::Dt { .. } | Item::Hessian { .. } => {
                 l.setting(item, &mut s);
             }
@@ -170,7 +206,7 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
             }
             Item::Minimize { body, .. } => {
                 l.walk(body, &mut |l, stmt| {
-                    l.cost_stmt(stmt, &mut stage_cost, &mut terminal_cost)
+                    l.cost_stmt(stmt, &mut stage, &mut terminal)
                 });
             }
             Item::SubjectTo { body, .. } => {
@@ -219,6 +255,8 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         }
     }
     let (method, steps) = s.integrator.unwrap_or((Method::Rk4, 1));
+    let stage_cost = stage.total(&mut l.g);
+    let terminal_cost = terminal.total(&mut l.g);
     Model {
         docs: def.attrs.docs.clone(),
         vis: def.vis.clone(),
@@ -239,6 +277,8 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         exact_hessian: s.hessian.unwrap_or(false),
         stage_cost,
         terminal_cost,
+        stage,
+        terminal,
         constraints,
         terminal_constraints,
     }

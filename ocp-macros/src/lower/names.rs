@@ -2,6 +2,7 @@
 //! and `for` loops, unrolled here. Problem-level and block-level `let` bindings belong in
 //! [`Scope`] beside the loop variables: a name is looked up innermost first.
 
+use super::lets::Lets;
 use super::{ConstItem, Lower};
 use crate::ast::{Body, Expr, ForVar, Stmt, VarDecl, VarKind};
 use crate::builtins;
@@ -36,6 +37,10 @@ pub struct Scope {
     pub syms: HashMap<String, Sym>,
     /// Loop variables with their current value, innermost last.
     pub loops: Vec<(String, i64)>,
+    /// Beside each loop variable: the `let` frame its loop sits in, and its range.
+    pub loop_info: Vec<(usize, i64, i64)>,
+    /// The `let` bindings in scope.
+    pub lets: Lets,
 }
 
 impl Scope {
@@ -48,8 +53,17 @@ impl Scope {
             .map(|(_, v)| *v)
     }
 
+    /// `(frame, value, lo, hi)` of loop variable `name`, if one is in scope.
+    pub fn loop_index(&self, name: &str) -> Option<(usize, i64, i64, i64)> {
+        let k = self.loops.iter().rposition(|(n, _)| n == name)?;
+        let (frame, lo, hi) = self.loop_info[k];
+        Some((frame, self.loops[k].1, lo, hi))
+    }
+
     fn known(&self, name: &str) -> bool {
-        self.syms.contains_key(name) || self.loop_var(name).is_some()
+        self.syms.contains_key(name)
+            || self.loop_var(name).is_some()
+            || self.lets.get(name).is_some()
     }
 
     /// "unknown name `x`", with a suggestion when a known name is spelt alike.
@@ -57,11 +71,16 @@ impl Scope {
         if builtins::function(name).is_some() {
             return format!("`{name}` is a function; call it, as in `{name}(x)`");
         }
+        if let Some(why) = self.lets.not_here(name) {
+            return why;
+        }
+        let lets = self.lets.frames.iter().flat_map(|f| f.names());
         let candidates = self
             .syms
             .keys()
             .map(|k| ((), k.as_str()))
-            .chain(self.loops.iter().map(|(n, _)| ((), n.as_str())));
+            .chain(self.loops.iter().map(|(n, _)| ((), n.as_str())))
+            .chain(lets.map(|n| ((), n)));
         match crate::ast::closest(name, candidates) {
             Some((_, c)) => format!("unknown name `{name}`; did you mean `{c}`?"),
             None => format!("unknown name `{name}`"),
@@ -96,6 +115,7 @@ impl Lower<'_> {
         let what = match self.scope.syms.get(key) {
             Some(Sym::Var { kind, .. }) => kind.noun(),
             Some(Sym::Const { .. }) => "constant",
+            None if self.scope.lets.get(key).is_some() => "`let` binding",
             None => noun,
         };
         format!("`{key}` is declared twice: it is already a {what}")
@@ -201,23 +221,32 @@ impl Lower<'_> {
         }
     }
 
-    /// Unrolls `for` loops and hands every other statement to `f`.
+    /// Unrolls `for` loops, defines the `let`s (visible in the rest of `body`) and hands every
+    /// other statement to `f`.
     pub(super) fn walk(&mut self, body: &Body, f: &mut dyn FnMut(&mut Self, &Stmt)) {
+        self.scope.lets.frames.push(Default::default());
         for stmt in &body.stmts {
             match stmt {
                 Stmt::For { vars, body } => self.unroll(vars, body, f),
+                Stmt::Let { .. } => self.define_let(stmt),
                 _ => f(self, stmt),
             }
         }
+        self.scope.lets.frames.pop();
     }
 
-    fn unroll(&mut self, vars: &[ForVar], body: &Body, f: &mut dyn FnMut(&mut Self, &Stmt)) {
+    pub(super) fn unroll(
+        &mut self,
+        vars: &[ForVar],
+        body: &Body,
+        f: &mut dyn FnMut(&mut Self, &Stmt),
+    ) {
         let Some((first, rest)) = vars.split_first() else {
             self.walk(body, f);
             return;
         };
         let key = first.name.to_string();
-        if self.scope.syms.contains_key(&key) {
+        if self.scope.syms.contains_key(&key) || self.scope.lets.get(&key).is_some() {
             self.skipped += 1;
             self.cx.error(
                 &first.name,
@@ -251,9 +280,12 @@ impl Lower<'_> {
                 return;
             }
             self.unrolled += 1;
+            let frame = self.scope.lets.frames.len().saturating_sub(1);
             self.scope.loops.push((key.clone(), i));
+            self.scope.loop_info.push((frame, lo, hi));
             self.unroll(rest, body, f);
             self.scope.loops.pop();
+            self.scope.loop_info.pop();
         }
     }
 

@@ -1,9 +1,9 @@
 //! The statements of each block: `dot(s) = e;` in `dynamics`, `stage += e;` and
-//! `terminal += e;` in `minimize` (where `lsq(…)` terms belong), constraints in `subject_to`
+//! `terminal += e;` in `minimize` (a whole term may be `lsq(r1, r2, …)`), constraints in `subject_to`
 //! and `terminal_constraints` (where a trailing `, soft(…)` belongs).
 
 use super::expr::{BOUND, FREE, TERMINAL_CONSTRAINT, TERMINAL_COST};
-use super::{Constraint, Kind, Lower};
+use super::{Constraint, Cost, Kind, Lower};
 use crate::ast::expr::{BinOp, Kind as E};
 use crate::ast::{Expr, Stmt};
 use crate::graph::{Graph, Id, Node, Var};
@@ -67,7 +67,7 @@ impl Lower<'_> {
         ode[slot] = Some(rhs);
     }
 
-    pub(super) fn cost_stmt(&mut self, stmt: &Stmt, stage: &mut Id, terminal: &mut Id) {
+    pub(super) fn cost_stmt(&mut self, stmt: &Stmt, stage: &mut Cost, terminal: &mut Cost) {
         let target = |e: &Expr| match &e.top().kind {
             E::Name(id) if id == "stage" => Some(0),
             E::Name(id) if id == "terminal" => Some(1),
@@ -91,13 +91,33 @@ impl Lower<'_> {
                 return;
             }
         };
-        if which == 0 {
-            let e = self.expr(rhs, FREE);
-            *stage = self.g.add(*stage, e);
-        } else {
-            let e = self.expr(rhs, TERMINAL_COST);
-            *terminal = self.g.add(*terminal, e);
+        let (role, cost) = match which {
+            0 => (FREE, stage),
+            _ => (TERMINAL_COST, terminal),
+        };
+        let term = rhs.unparen();
+        if let E::Call {
+            func,
+            args,
+            method: false,
+            paren,
+        } = &term.top().kind
+            && func == "lsq"
+        {
+            if args.is_empty() {
+                self.cx.error_at(
+                    *paren,
+                    "`lsq` needs at least one residual, as in `lsq(w1 * r1, w2 * r2)`",
+                );
+            }
+            for &a in args {
+                let r = self.expr(&term.at(a), role);
+                cost.lsq.push(r);
+            }
+            return;
         }
+        let e = self.expr(rhs, role);
+        cost.plain = self.g.add(cost.plain, e);
     }
 
     pub(super) fn constraint_stmt(&mut self, stmt: &Stmt, terminal: bool) -> Option<Constraint> {

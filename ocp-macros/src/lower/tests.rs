@@ -146,3 +146,164 @@ fn messages_name_what_was_found() {
         );
     }
 }
+
+#[test]
+fn lets_are_substituted_at_every_level() {
+    let (m, errors) = lower_src(&problem(
+        "states [q; 3]; let two = 2.0 * c; for i in 0..3 { let r[i] = q[i] * two; } \
+         dynamics { let f = s + r[2]; dot(s) = f * f; for i in 0..3 { let g = r[i] + i; dot(q[i]) = g; } }",
+    ));
+    assert!(errors.is_empty(), "{errors:?}");
+    let (x, u) = ([1.0, 2.0, 3.0, 4.0], [0.5]);
+    // f = s + q[2] * 2c = 1 + 4 = 5.
+    assert_eq!(eval(&m.graph, m.ode[0], &x, &u, &[]), 25.0);
+    for i in 0..3 {
+        assert_eq!(
+            eval(&m.graph, m.ode[1 + i], &x, &u, &[]),
+            x[1 + i] + i as f64
+        );
+    }
+    // The same expressions spelt out: the same values, and no node more with the `let`s.
+    let (n, _) = lower_src(&problem(
+        "states [q; 3]; dynamics { dot(s) = (s + q[2] * (2.0 * c)) * (s + q[2] * (2.0 * c)); \
+         for i in 0..3 { dot(q[i]) = q[i] * (2.0 * c) + i; } }",
+    ));
+    for i in 0..4 {
+        assert_eq!(
+            eval(&n.graph, n.ode[i], &x, &u, &[]),
+            eval(&m.graph, m.ode[i], &x, &u, &[])
+        );
+    }
+    assert!(
+        m.graph.len() <= n.graph.len(),
+        "{} > {}",
+        m.graph.len(),
+        n.graph.len()
+    );
+}
+
+#[test]
+fn let_mistakes_are_reported_at_the_use() {
+    for (body, want) in [
+        (
+            "dynamics { dot(s) = f; let f = c; }",
+            "`f` is used before its definition",
+        ),
+        (
+            "dynamics { let f = c; dot(s) = f; } minimize { stage += f; }",
+            "`f` is used before its definition",
+        ),
+        (
+            "let g = x; states [x]; dynamics { dot(s) = c; dot(x) = c; }",
+            "declared after this `let`",
+        ),
+        (
+            "let s = c; dynamics { dot(s) = c; }",
+            "`s` is already a state",
+        ),
+        (
+            "const K = 1.0; let K = c; dynamics { dot(s) = c; }",
+            "`K` is already a constant",
+        ),
+        (
+            "let f = c; dynamics { let f = s; dot(s) = f; }",
+            "already defined by a `let`",
+        ),
+        (
+            "dynamics { for i in 0..2 { let i = s; } dot(s) = c; }",
+            "already a loop variable",
+        ),
+        (
+            "let f = c; dynamics { dot(s) = c; } minimize { terminal += sq(f); }",
+            "the terminal cost cannot use `f`, which depends on the control `c`",
+        ),
+        (
+            "let f = s; params [w]; dynamics { dot(s) = c; } subject_to { c <= f + 0.0 * s; c in f..=w; }",
+            "a bound cannot depend on `f`, which depends on the state `s`",
+        ),
+        (
+            "for i in 0..2 { let r[i] = s * i; } dynamics { dot(s) = r[2]; }",
+            "index 2 is out of range for `r`, a family defined for indices 0..2",
+        ),
+        (
+            "for i in 0..2 { let r[i] = s * i; } dynamics { dot(s) = r; }",
+            "index it, as in `r[i]`",
+        ),
+        (
+            "let f = s; dynamics { dot(s) = f[0]; }",
+            "not a family; it cannot be indexed",
+        ),
+        (
+            "for i in 0..2 { let r[i] = s * r[1]; } dynamics { dot(s) = c; }",
+            "`r[1]` is used before its definition",
+        ),
+        (
+            "for i in 0..2 { let r[i + 1] = s; } dynamics { dot(s) = c; }",
+            "variable of an enclosing `for` loop",
+        ),
+        (
+            "for i in 0..2 { let r[i] = s; } for j in 0..2 { let r[j] = c; } dynamics { dot(s) = c; }",
+            "already defined by a `let`",
+        ),
+        (
+            "let k = 1.0; states [q; 2]; dynamics { dot(s) = q[k]; dot(q[0]) = c; dot(q[1]) = c; }",
+            "is a `let` binding, not a compile-time integer",
+        ),
+        (
+            "for i in 0..2 { dot(s) = c; } dynamics { dot(s) = c; }",
+            "only `let` bindings may stand outside the blocks",
+        ),
+        (
+            "let stage = c; dynamics { dot(s) = c; }",
+            "keyword of `ocp!`",
+        ),
+    ] {
+        let (_, errors) = lower_src(&problem(body));
+        assert!(
+            errors.iter().any(|e| e.contains(want)),
+            "{body}: {errors:?}"
+        );
+    }
+}
+
+#[test]
+fn a_broken_let_adds_no_errors_at_its_uses() {
+    let (_, errors) = lower_src(&problem("let f = foo(c); dynamics { dot(s) = f + f; }"));
+    assert_eq!(errors.len(), 1, "{errors:?}");
+}
+
+#[test]
+fn lsq_terms_add_half_their_squares() {
+    let (m, errors) = lower_src(&problem(
+        "dynamics { dot(s) = c; } minimize { stage += lsq(s - 1.0, 2.0 * c); terminal += lsq(3.0 * s); }",
+    ));
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(m.stage.lsq.len(), 2);
+    // 0.5 c^2 from the frame's `sq(c)`, then 0.5 ((s - 1)^2 + 4 c^2).
+    let (x, u) = ([3.0], [0.5]);
+    assert_eq!(
+        eval(&m.graph, m.stage_cost, &x, &u, &[]),
+        0.25 + 0.5 * (4.0 + 1.0)
+    );
+    assert_eq!(eval(&m.graph, m.terminal_cost, &x, &u, &[]), 0.5 * 81.0);
+    for (body, want) in [
+        (
+            "dynamics { dot(s) = c; } minimize { stage += 2.0 * lsq(s); }",
+            "`lsq(…)` is a whole cost term",
+        ),
+        (
+            "dynamics { dot(s) = c; } minimize { stage += lsq(); }",
+            "at least one residual",
+        ),
+        (
+            "dynamics { dot(s) = c; } minimize { terminal += lsq(c); }",
+            "the terminal cost cannot use the control `c`",
+        ),
+    ] {
+        let (_, errors) = lower_src(&problem(body));
+        assert!(
+            errors.iter().any(|e| e.contains(want)),
+            "{body}: {errors:?}"
+        );
+    }
+}
