@@ -2,9 +2,10 @@
 //!
 //! * chain-like QPs: `M` masses joined by springs in 3-D, the last end moved by a velocity
 //!   control (`NX = 6 M + 3`, `NU = 3`, RK4, `dt = 0.2`, `|u| <= 1`), for `M = 3, 5` and
-//!   `N = 20, 40, 80`, started from a displaced chain so that the control bounds are active;
+//!   `N = 20, 40, 80` (and 160 for the scaling), started from a displaced chain so that the control bounds are active;
 //! * quadrotor-like QPs: the hover linearisation (12 states, 4 inputs, RK4, `dt = 0.05`,
-//!   bounded inputs, one half-plane row on the position per stage, active), `N = 20, 50, 100`.
+//!   bounded inputs, one half-plane row on the position per stage, active), `N = 20, 50, 100`
+//!   (and 200).
 //!
 //! Per QP: `riccati` (the interior point, cold), `dense` (condensing plus the dual active-set
 //! solve, cold) and `condense` (the condensing alone).
@@ -181,11 +182,11 @@ fn riccati(c: &mut Criterion) {
     let mut g = c.benchmark_group("riccati");
     let mut cases: Vec<(String, OcpQp)> = Vec::new();
     for m in [3, 5] {
-        for n in [20, 40, 80] {
+        for n in [20, 40, 80, 160] {
             cases.push((format!("chain_m{m}_n{n}"), chain(m, n)));
         }
     }
-    for n in [20, 50, 100] {
+    for n in [20, 50, 100, 200] {
         cases.push((format!("quad_n{n}"), quadrotor(n)));
     }
     for (name, qp) in &cases {

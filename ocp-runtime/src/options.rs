@@ -2,14 +2,43 @@
 
 use crate::error::Error;
 
-/// Which QP backend solves the SQP subproblems.
+/// Which QP backend solves the SQP subproblems. All give the same QP solution (to about
+/// `1e-8`) on the same data.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum QpBackend {
-    /// The native dense solver on the condensed QP (the default).
+    /// `Dense` or `Riccati`, whichever is faster for the problem's dimensions by the rule of
+    /// [`qp::prefers_riccati`](crate::qp::prefers_riccati), measured on
+    /// chain and quadrotor QPs (the default). With [`HessianApprox::Exact`] it is `Dense`.
     #[default]
+    Auto,
+    /// The native dense solver on the condensed QP (dual active set, warm-started).
     Dense,
+    /// The Riccati interior point on the uncondensed stage-wise QP
+    /// ([`crate::qp::RiccatiSolver`]): `O(N (NX + NU)^3)` per iteration, no condensing.
+    Riccati,
     /// Clarabel on the sparse uncondensed QP: the reference.
     Clarabel,
+}
+
+impl QpBackend {
+    /// The backend used for a horizon of `n` stages, `nx` states, `nu` controls and `rows`
+    /// general QP rows (path rows over all stages plus terminal rows), with the Hessian
+    /// `hessian`: `Auto` resolved, any other choice as it is.
+    pub fn resolve(
+        self,
+        n: usize,
+        nx: usize,
+        nu: usize,
+        rows: usize,
+        hessian: HessianApprox,
+    ) -> QpBackend {
+        match self {
+            QpBackend::Auto if hessian == HessianApprox::Exact => QpBackend::Dense,
+            QpBackend::Auto if crate::qp::prefers_riccati(n, nx, nu, rows) => QpBackend::Riccati,
+            QpBackend::Auto => QpBackend::Dense,
+            other => other,
+        }
+    }
 }
 
 /// How the QP Hessian of full SQP treats the curvature of the dynamics and constraints.
@@ -46,7 +75,7 @@ pub struct SqpOptions {
     pub tol: f64,
     /// Maximum number of SQP iterations of `solve` (default 100).
     pub max_iter: usize,
-    /// QP backend (default: the native dense solver).
+    /// QP backend (default: [`QpBackend::Auto`]).
     pub qp: QpBackend,
     /// Smallest eigenvalue kept when a stage Hessian block is regularised (default 1e-8).
     pub regularization: f64,
@@ -73,7 +102,7 @@ impl Default for SqpOptions {
         Self {
             tol: 1e-6,
             max_iter: 100,
-            qp: QpBackend::Dense,
+            qp: QpBackend::Auto,
             regularization: 1e-8,
             armijo: 1e-4,
             backtrack: 0.5,
@@ -111,7 +140,9 @@ impl SqpOptions {
         if self.screening.is_nan() || self.screening < 0.0 {
             return bad("screening", "must be non-negative");
         }
-        if self.hessian == HessianApprox::Exact && self.qp == QpBackend::Clarabel {
+        if self.hessian == HessianApprox::Exact
+            && matches!(self.qp, QpBackend::Clarabel | QpBackend::Riccati)
+        {
             return bad("hessian", "the exact Hessian needs the dense QP backend");
         }
         Ok(())

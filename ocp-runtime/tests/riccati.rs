@@ -1,8 +1,14 @@
-//! The Riccati interior point allocates nothing after construction: a counting global
+//! The Riccati interior point allocates nothing after construction (a counting global
 //! allocator watches `RiccatiSolver::solve`, cold and warm started, with active bounds, state
-//! bounds and general rows (so the polishing runs too).
+//! bounds and general rows, so the polishing runs too), and as the SQP's QP backend it gives
+//! the solutions of the dense backend, in full SQP and in the real-time iteration.
 
 #![allow(unsafe_code)] // a global allocator is unsafe by nature
+
+mod common;
+
+use common::{Central3, LqBox, REFS, STARTS, UnicycleObs};
+use ocp_runtime::{QpBackend, SolveStatus, SqpOptions};
 
 use ocp_runtime::nalgebra::DMatrix;
 use ocp_runtime::qp::{OcpQp, OcpQpDims, OcpQpSolution, RiccatiSettings, RiccatiSolver};
@@ -164,4 +170,174 @@ fn large_stages_allocate_nothing_and_agree_with_clarabel() {
     }
     let (fr, fc) = (qp.objective(&sol), qp.objective(&c));
     assert!((fr - fc).abs() < 1e-8 * fc.abs());
+}
+
+fn sqp(qp: QpBackend) -> SqpOptions {
+    SqpOptions {
+        tol: 1e-9,
+        max_iter: 200,
+        qp,
+        ..Default::default()
+    }
+}
+
+fn assert_close(what: &str, a: &[f64], b: &[f64], tol: f64) {
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!((x - y).abs() <= tol, "{what}[{i}]: {x} vs {y}");
+    }
+}
+
+/// The unicycle after `iters` SQP iterations (or converged to `tol`): controls, states,
+/// multipliers, objective.
+fn unicycle(qp: QpBackend, iters: usize, tol: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>, f64) {
+    let mut s = UnicycleObs::solver_with(SqpOptions {
+        tol,
+        max_iter: iters,
+        ..sqp(qp)
+    });
+    s.set_params(&[6.5, 4.0, 0.0]).unwrap();
+    s.set_initial_state(&[1.0, 1.0, 0.0]).unwrap();
+    let r = s.solve().unwrap();
+    if iters > 100 {
+        assert_eq!(r.status, SolveStatus::Converged, "{qp:?}: {r:?}");
+    }
+    let u = (0..UnicycleObs::N)
+        .flat_map(|k| s.control(k).to_vec())
+        .collect();
+    let x = (0..=UnicycleObs::N)
+        .flat_map(|k| s.state(k).to_vec())
+        .collect();
+    let mu = (0..=UnicycleObs::N)
+        .flat_map(|k| s.constraint_multipliers(k).to_vec())
+        .collect();
+    (u, x, mu, s.objective())
+}
+
+#[test]
+fn full_sqp_with_riccati_matches_dense_on_the_unicycle() {
+    // the same iterates: every QP has the same solution
+    for iters in [1, 2, 5] {
+        let (ud, xd, md, fd) = unicycle(QpBackend::Dense, iters, 1e-12);
+        let (ur, xr, mr, fr) = unicycle(QpBackend::Riccati, iters, 1e-12);
+        assert_close("u", &ud, &ur, 1e-8);
+        assert_close("x", &xd, &xr, 1e-8);
+        assert_close("mu", &md, &mr, 1e-6);
+        assert!((fd - fr).abs() <= 1e-8 * fd.abs(), "{iters}: {fd} vs {fr}");
+    }
+    // the same solution
+    let (ud, xd, _, fd) = unicycle(QpBackend::Dense, 1000, 1e-7);
+    let (ur, xr, _, fr) = unicycle(QpBackend::Riccati, 1000, 1e-7);
+    assert_close("u", &ud, &ur, 1e-6);
+    assert_close("x", &xd, &xr, 1e-6);
+    assert!((fd - fr).abs() <= 1e-8 * fd.abs());
+}
+
+#[test]
+fn full_sqp_with_riccati_matches_dense_on_three_robots() {
+    for iters in [1, 3, 1000] {
+        let mut sols = Vec::new();
+        for qp in [QpBackend::Dense, QpBackend::Riccati] {
+            let mut s = Central3::solver_with(SqpOptions {
+                tol: 1e-7,
+                max_iter: iters,
+                ..sqp(qp)
+            });
+            s.set_params(&REFS.concat()).unwrap();
+            s.set_initial_state(&STARTS.concat()).unwrap();
+            let r = s.solve().unwrap();
+            if iters > 100 {
+                assert_eq!(r.status, SolveStatus::Converged, "{qp:?}: {r:?}");
+            }
+            let u: Vec<f64> = (0..Central3::N)
+                .flat_map(|k| s.control(k).to_vec())
+                .collect();
+            sols.push((u, s.objective()));
+        }
+        let tol = if iters > 100 { 1e-6 } else { 1e-8 };
+        assert_close("u", &sols[0].0, &sols[1].0, tol);
+        assert!((sols[0].1 - sols[1].1).abs() <= 1e-8 * sols[0].1.abs());
+    }
+}
+
+#[test]
+fn rti_with_riccati_matches_dense() {
+    // a linear-quadratic problem with active bounds: one RTI step is the QP's solution
+    let x0 = [1.0, -0.5, 0.8, 0.3];
+    let mut us = Vec::new();
+    for qp in [QpBackend::Dense, QpBackend::Riccati] {
+        let mut s = LqBox::solver_with(sqp(qp));
+        s.set_initial_state(&[0.0; 4]).unwrap();
+        s.rti_prepare();
+        let r = s.rti_feedback(&x0).unwrap();
+        assert_eq!(r.status, SolveStatus::RealTimeIteration);
+        us.push(
+            (0..LqBox::N)
+                .flat_map(|k| s.control(k).to_vec())
+                .collect::<Vec<_>>(),
+        );
+    }
+    assert_close("u", &us[0], &us[1], 1e-8);
+    // a closed loop of real-time iterations on the unicycle, shifted between updates
+    let mut traj = Vec::new();
+    for qp in [QpBackend::Dense, QpBackend::Riccati] {
+        let mut s = UnicycleObs::solver_with(SqpOptions {
+            tol: 1e-8,
+            ..sqp(qp)
+        });
+        s.set_params(&[6.5, 4.0, 0.0]).unwrap();
+        let mut x = [1.0, 1.0, 0.0];
+        s.set_initial_state(&x).unwrap();
+        s.solve().unwrap();
+        let mut u_applied = Vec::new();
+        for _ in 0..10 {
+            let u = [s.control(0)[0], s.control(0)[1]];
+            u_applied.extend_from_slice(&u);
+            x = UnicycleObs::discrete_dynamics(&x, &u, &[6.5, 4.0, 0.0]);
+            s.shift();
+            s.rti_prepare();
+            s.rti_feedback(&x).unwrap();
+        }
+        traj.push(u_applied);
+    }
+    assert_close("applied u", &traj[0], &traj[1], 1e-8);
+}
+
+#[test]
+fn sqp_with_riccati_allocates_nothing() {
+    let mut s = UnicycleObs::solver_with(sqp(QpBackend::Riccati));
+    s.set_params(&[6.5, 4.0, 0.0]).unwrap();
+    s.set_initial_state(&[1.0, 1.0, 0.0]).unwrap();
+    let (r, n) = count(|| s.solve());
+    r.unwrap();
+    assert_eq!(n, 0, "solve allocated {n} times");
+    let (_, n) = count(|| s.shift());
+    assert_eq!(n, 0, "shift allocated {n} times");
+    let (_, n) = count(|| s.rti_prepare());
+    assert_eq!(n, 0, "rti_prepare allocated {n} times");
+    let (r, n) = count(|| s.rti_feedback(&[1.1, 1.0, 0.05]));
+    r.unwrap();
+    assert_eq!(n, 0, "rti_feedback allocated {n} times");
+}
+
+#[test]
+fn auto_resolves_by_the_dimensions_and_every_choice_can_be_forced() {
+    use ocp_runtime::HessianApprox::{Exact, GaussNewton};
+    for b in [QpBackend::Dense, QpBackend::Riccati, QpBackend::Clarabel] {
+        assert_eq!(b.resolve(80, 33, 3, 0, GaussNewton), b);
+    }
+    assert_eq!(
+        QpBackend::Auto.resolve(1000, 33, 3, 0, Exact),
+        QpBackend::Dense
+    );
+    assert_eq!(QpBackend::default(), QpBackend::Auto);
+    assert!(matches!(
+        QpBackend::Auto.resolve(30, 3, 2, 180, GaussNewton),
+        QpBackend::Dense | QpBackend::Riccati
+    ));
+    let bad = SqpOptions {
+        qp: QpBackend::Riccati,
+        hessian: Exact,
+        ..Default::default()
+    };
+    assert!(bad.validate().is_err());
 }

@@ -1,12 +1,15 @@
 //! QP backends.
 //!
-//! Two problem forms are used:
+//! Three problem forms are used:
 //!
 //! * [`DenseQp`], the condensed QP that the SQP solves at every iteration, solved by the native
 //!   dual active-set solver [`DenseQpSolver`] (the default, allocation free after construction);
 //! * [`SparseQp`], an uncondensed sparse QP in triplet form, solved by the reference backend
 //!   [`ClarabelQpSolver`] (an interior-point method; allocates). [`dense_to_sparse`] rewrites a
-//!   [`DenseQp`] as a [`SparseQp`] so that both backends can be compared on identical data.
+//!   [`DenseQp`] as a [`SparseQp`] so that both backends can be compared on identical data;
+//! * [`OcpQp`], the uncondensed QP stage by stage, solved by the Riccati interior point
+//!   [`RiccatiSolver`] (allocation free after construction); [`OcpQp::to_sparse`] and
+//!   [`Condenser`] give the same QP in the other two forms.
 //!
 //! # Sign convention of the multipliers
 //!
@@ -33,7 +36,7 @@ mod tests;
 pub use self::clarabel::{ClarabelQpSettings, ClarabelQpSolver, dense_to_sparse};
 pub use self::dense::{ActiveConstraint, ActiveSide, DenseQpSettings, DenseQpSolver};
 pub use self::riccati::{
-    Condenser, OcpQp, OcpQpDims, OcpQpSolution, RiccatiSettings, RiccatiSolver,
+    Condenser, OcpQp, OcpQpDims, OcpQpSolution, RiccatiSettings, RiccatiSolver, prefers_riccati,
 };
 
 /// The condensed dense QP

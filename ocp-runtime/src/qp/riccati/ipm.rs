@@ -28,7 +28,8 @@ pub struct RiccatiSettings {
     /// multipliers (default on).
     pub polish: bool,
     /// Start from the previous solution's primal point (slacks pushed to at least `1e-2` and
-    /// the multipliers re-centred) instead of from zero (default off: see the module docs).
+    /// the multipliers re-centred) instead of from zero (default off: on the QPs of an SQP it saves
+    /// about a third of the iterations, but a primal warm start of an interior point is fragile).
     pub warm_start: bool,
 }
 
@@ -45,8 +46,58 @@ impl Default for RiccatiSettings {
     }
 }
 
+/// The structured backend: the uncondensed stage-wise QP solved by an interior-point method
+/// whose Newton systems are solved by a Riccati recursion.
+///
+/// # The problem
+///
+/// ```text
+/// minimise    sum_{k=0}^{N} 1/2 [u_k; x_k]' [R_k S_k; S_k' Q_k] [u_k; x_k] + r_k'u_k + q_k'x_k
+/// subject to  x_{k+1} = A_k x_k + B_k u_k + b_k                 k = 0..N-1
+///             lg_k <= C_k x_k + D_k u_k <= ug_k                 (ng_k general rows)
+///             lbu_k <= u_k <= ubu_k,  lbx_k <= x_k <= ubx_k     (entries may be +-inf)
+/// ```
+///
+/// with stage sizes `nx_k`, `nu_k`, `ng_k` ([`OcpQpDims`]; `nu_N` is usually 0). The initial
+/// state is fixed as acados fixes it, by bounds `lbx_0 == ubx_0` (then `x_0` is eliminated from
+/// the Newton systems and its bound multipliers are the equality multipliers), or left out
+/// altogether with `nx_0 = 0` and `A_0 x_0` folded into `b_0`. Other bounds or rows with
+/// `lo == hi` are kept as two-sided inequalities.
+///
+/// # The method
+///
+/// A primal-dual interior point (Mehrotra's predictor-corrector) on the slack form of the
+/// inequalities. Eliminating slacks and multipliers from each Newton system leaves an
+/// equality-constrained LQ problem with the stage Hessians `H_k + G_k' Sigma_k G_k`, which the
+/// classical Riccati recursion solves in `O(N (nx + nu)^3)`: backwards
+///
+/// ```text
+/// Re = R + B'P B,  Se' = S' + A'P B,  Re = L L',  W' = Se' L^-T,
+/// P_k = Q + A'P A - W'W,  p_k = q + A'(p + P b) - W' L^-1 (r + B'(p + P b)),
+/// ```
+///
+/// and forwards `u_k = -L^-T (W x_k + L^-1 (...))`, `x_{k+1} = A x_k + B u_k + b`,
+/// `pi_k = P_{k+1} x_{k+1} + p_{k+1}`. The classical form (rather than the square-root form of
+/// HPIPM, which factorises `P_k = L L'`) is chosen because it needs only `Re` positive definite:
+/// Gauss-Newton stage Hessians with unweighted states (positive semidefinite `Q`, hence `P_k`)
+/// are common, and the square-root form fails on them without regularisation. It costs about
+/// `3 nx^3 + 5 nx^2 nu + 2 nx nu^2 + nu^3 / 3` flops per stage against the square-root form's
+/// `7/3 nx^3 + ...`. The predictor and the corrector share one factorisation.
+///
+/// # Multipliers
+///
+/// Stationarity of the solution ([`OcpQpSolution`]) reads
+///
+/// ```text
+/// R u + S x + r + B'pi_k + lam_u + D'lam_g = 0
+/// Q x + S'u + q + A'pi_k - pi_{k-1} + lam_x + C'lam_g = 0
+/// ```
+///
+/// with the signs of the [QP module](crate::qp): a bound or row multiplier is `>= 0` when its upper
+/// side is active and `<= 0` when its lower side is.
+///
 /// Primal-dual interior-point solver for [`OcpQp`]s of fixed sizes whose Newton systems are
-/// solved by a Riccati recursion (see the [module docs](super)). All memory is allocated by
+/// solved by a Riccati recursion . All memory is allocated by
 /// [`RiccatiSolver::new`]; [`RiccatiSolver::solve`] allocates nothing (on another thread than
 /// the constructing one, after [`RiccatiSolver::warm_up_thread`] there).
 #[derive(Clone, Debug)]

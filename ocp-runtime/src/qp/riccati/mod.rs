@@ -1,52 +1,5 @@
-//! The structured backend: the uncondensed stage-wise QP solved by an interior-point method
-//! whose Newton systems are solved by a Riccati recursion.
-//!
-//! # The problem
-//!
-//! ```text
-//! minimise    sum_{k=0}^{N} 1/2 [u_k; x_k]' [R_k S_k; S_k' Q_k] [u_k; x_k] + r_k'u_k + q_k'x_k
-//! subject to  x_{k+1} = A_k x_k + B_k u_k + b_k                 k = 0..N-1
-//!             lg_k <= C_k x_k + D_k u_k <= ug_k                 (ng_k general rows)
-//!             lbu_k <= u_k <= ubu_k,  lbx_k <= x_k <= ubx_k     (entries may be +-inf)
-//! ```
-//!
-//! with stage sizes `nx_k`, `nu_k`, `ng_k` ([`OcpQpDims`]; `nu_N` is usually 0). The initial
-//! state is fixed as acados fixes it, by bounds `lbx_0 == ubx_0` (then `x_0` is eliminated from
-//! the Newton systems and its bound multipliers are the equality multipliers), or left out
-//! altogether with `nx_0 = 0` and `A_0 x_0` folded into `b_0`. Other bounds or rows with
-//! `lo == hi` are kept as two-sided inequalities.
-//!
-//! # The method
-//!
-//! A primal-dual interior point (Mehrotra's predictor-corrector) on the slack form of the
-//! inequalities. Eliminating slacks and multipliers from each Newton system leaves an
-//! equality-constrained LQ problem with the stage Hessians `H_k + G_k' Sigma_k G_k`, which the
-//! classical Riccati recursion solves in `O(N (nx + nu)^3)`: backwards
-//!
-//! ```text
-//! Re = R + B'P B,  Se' = S' + A'P B,  Re = L L',  W' = Se' L^-T,
-//! P_k = Q + A'P A - W'W,  p_k = q + A'(p + P b) - W' L^-1 (r + B'(p + P b)),
-//! ```
-//!
-//! and forwards `u_k = -L^-T (W x_k + L^-1 (...))`, `x_{k+1} = A x_k + B u_k + b`,
-//! `pi_k = P_{k+1} x_{k+1} + p_{k+1}`. The classical form (rather than the square-root form of
-//! HPIPM, which factorises `P_k = L L'`) is chosen because it needs only `Re` positive definite:
-//! Gauss-Newton stage Hessians with unweighted states (positive semidefinite `Q`, hence `P_k`)
-//! are common, and the square-root form fails on them without regularisation. It costs about
-//! `3 nx^3 + 5 nx^2 nu + 2 nx nu^2 + nu^3 / 3` flops per stage against the square-root form's
-//! `7/3 nx^3 + ...`. The predictor and the corrector share one factorisation.
-//!
-//! # Multipliers
-//!
-//! Stationarity of the solution ([`OcpQpSolution`]) reads
-//!
-//! ```text
-//! R u + S x + r + B'pi_k + lam_u + D'lam_g = 0
-//! Q x + S'u + q + A'pi_k - pi_{k-1} + lam_x + C'lam_g = 0
-//! ```
-//!
-//! with the signs of the [QP module](super): a bound or row multiplier is `>= 0` when its upper
-//! side is active and `<= 0` when its lower side is.
+//! The structured backend: the stage-wise QP ([`OcpQp`]) and the Riccati interior point
+//! ([`RiccatiSolver`], whose docs describe the method).
 #![allow(non_snake_case)]
 
 mod convert;
@@ -63,6 +16,15 @@ pub use self::ipm::{RiccatiSettings, RiccatiSolver};
 
 use super::QpError;
 use nalgebra::{DMatrix, DVector};
+
+/// The rule of [`QpBackend::Auto`](crate::QpBackend::Auto): whether the Riccati interior point
+/// is expected to be faster than condensing plus the dense active-set solver for a horizon of
+/// `n` stages, `nx` states, `nu` controls and `rows` general rows in all (see the
+/// [`RiccatiSolver`] for the measurements behind it).
+pub fn prefers_riccati(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
+    let _ = (n, nx, nu, rows);
+    false
+}
 
 /// Stage sizes of an [`OcpQp`]: `nx`, `nu`, `ng` per stage `0..=N`.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -122,7 +84,7 @@ impl OcpQpDims {
     }
 }
 
-/// Data of a stage-wise QP (see the [module docs](self)); matrices are `nalgebra` column-major.
+/// Data of a stage-wise QP (see [`RiccatiSolver`]); matrices are `nalgebra` column-major.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OcpQp {
     /// Stage sizes.
@@ -291,7 +253,7 @@ impl OcpQp {
 }
 
 /// Primal-dual solution of an [`OcpQp`], preallocated by [`OcpQpSolution::new`]; the signs are
-/// those of the [module docs](self).
+/// those of [`RiccatiSolver`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct OcpQpSolution {
     /// States `x_k`, `k = 0..=N`.

@@ -20,10 +20,12 @@
 
 mod condensed;
 mod elastic;
+mod riccati;
 mod screening;
 mod sparse;
 
 pub(crate) use condensed::Condensed;
+pub(crate) use riccati::Structured;
 pub(crate) use sparse::Sparse;
 
 use crate::condense::Patterns;
@@ -144,8 +146,11 @@ pub(crate) fn new_backend<const NX: usize, const NU: usize, const NC: usize, con
     patterns: &Patterns,
     options: &SqpOptions,
 ) -> Box<dyn Backend<NX, NU, NC, NT>> {
-    match options.qp {
-        QpBackend::Dense => Box::new(Condensed::new(n, layout, patterns, options, false)),
+    match options.qp.resolve(n, NX, NU, layout.m, options.hessian) {
+        QpBackend::Riccati => Box::new(Structured::new(n, layout, patterns, options)),
         QpBackend::Clarabel => Box::new(Sparse::new(n, layout, Some(patterns), options)),
+        QpBackend::Dense | QpBackend::Auto => {
+            Box::new(Condensed::new(n, layout, patterns, options, false))
+        }
     }
 }
