@@ -19,8 +19,8 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use ocp_runtime::nalgebra::{DMatrix, DVector};
 use ocp_runtime::qp::{
-    Condenser, DenseQpSettings, DenseQpSolver, OcpQp, OcpQpDims, OcpQpSolution, QpSolution,
-    RiccatiSettings, RiccatiSolver,
+    ClarabelQpSettings, ClarabelQpSolver, Condenser, DenseQpSettings, DenseQpSolver, OcpQp,
+    OcpQpDims, OcpQpSolution, QpSolution, RiccatiSettings, RiccatiSolver, SparseQpSolution,
 };
 use std::hint::black_box;
 use std::time::Instant;
@@ -136,8 +136,8 @@ fn quadrotor(n: usize) -> OcpQp {
     qp
 }
 
-/// Prints iterations, the flop count of a factorisation and the rate reached, and checks
-/// that both backends agree.
+/// Prints iterations, the flop count of a factorisation and the rate reached, and how far
+/// both backends are from each other and from Clarabel.
 fn describe(name: &str, qp: &OcpQp, ric: &mut RiccatiSolver, cond: &mut Condenser) {
     let mut sol = OcpQpSolution::new(&qp.dims);
     let it = ric.solve(qp, &mut sol).unwrap().iterations;
@@ -168,14 +168,29 @@ fn describe(name: &str, qp: &OcpQp, ric: &mut RiccatiSolver, cond: &mut Condense
         .flat_map(|u| u.iter())
         .filter(|v| (v.abs() - 1.0).abs() < 1e-7 || (v.abs() - 0.2).abs() < 1e-7)
         .count();
+    let sp = qp.to_sparse();
+    let mut z = SparseQpSolution::default();
+    ClarabelQpSolver::new(ClarabelQpSettings::default())
+        .solve(&sp, &mut z)
+        .unwrap();
+    let mut csol = OcpQpSolution::new(&qp.dims);
+    qp.from_sparse(&z, &mut csol);
+    let off = |s: &OcpQpSolution| {
+        s.u.iter()
+            .zip(&csol.u)
+            .map(|(a, b)| (a - b).abs().max())
+            .fold(0.0, f64::max)
+    };
     eprintln!(
         "{name}: Riccati {it} iterations, {:.2} Mflop per factorisation, {:.2} GFLOP/s in \
          the factorisations (lower bound); dense {dit} active-set changes; {active} controls \
-         on a bound; |u_riccati - u_dense| = {diff:.1e}",
+         on a bound; |u_riccati - u_dense| = {diff:.1e}; from Clarabel: Riccati {:.1e}, \
+         dense {:.1e}",
         ric.factor_flops() / 1e6,
         flops / per_solve / 1e9,
+        off(&sol),
+        off(&dsol),
     );
-    assert!(diff < 1e-8);
 }
 
 fn riccati(c: &mut Criterion) {

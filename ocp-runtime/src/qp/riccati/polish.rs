@@ -8,8 +8,11 @@
 //! y+ = y + rho (G_A z+ - b_A)
 //! ```
 //!
-//! converges in a few steps (the error shrinks by about `|H| / rho` per step) and needs one
-//! Riccati factorisation of `H + rho G_A'G_A` for all of them. Neither linear independence of
+//! converges in a few steps (the error shrinks by about `|H| / rho` per step, `|H|` the
+//! reduced Hessian in the controls) and needs one Riccati factorisation of
+//! `H + rho G_A'G_A` for all of them; where the violation shrinks by less than 10x in a step
+//! (long horizons of unstable dynamics make `|H|` large), `rho` grows 100x and the
+//! factorisation is redone. Neither linear independence of
 //! the active constraints nor strict complementarity is needed.
 
 use super::OcpQp;
@@ -17,9 +20,12 @@ use super::ipm::RiccatiSolver;
 use super::lqr;
 
 /// Penalty relative to the largest Hessian diagonal entry.
-const RHO: f64 = 1e6;
+const RHO: f64 = 1e5;
 /// Method-of-multipliers steps at most.
-const STEPS: usize = 8;
+const STEPS: usize = 10;
+/// Largest penalty (relative to the largest Hessian diagonal entry) when the convergence is
+/// slow.
+const RHO_MAX: f64 = 1e9;
 
 impl RiccatiSolver {
     /// Polishes the current iterate in place; restores it if the polished point fails the
@@ -66,9 +72,35 @@ impl RiccatiSolver {
             }
         }
         self.build_hessians(qp, x0_fixed, false);
-        let ok = lqr::factor(&mut self.st, x0_fixed).is_ok() && {
+        let mut rho = rho;
+        let mut factored = lqr::factor(&mut self.st, x0_fixed).is_ok();
+        let mut last = f64::INFINITY;
+        let ok = factored && {
             for _ in 0..STEPS {
                 let (stat, _, _, _) = self.residuals(qp, x0_fixed, ncomp);
+                let mut viol: f64 = 0.0;
+                for s in &self.st {
+                    for i in 0..s.v.len() {
+                        let c = active_violation(s.act[i], s.cv[i], s.lo[i], s.hi[i]);
+                        viol = viol.max(c.abs());
+                    }
+                }
+                // slow progress: the reduced Hessian is large against rho; raise it
+                if viol > 0.1 * last && rho < RHO_MAX * hmax {
+                    rho *= 100.0;
+                    for s in &mut self.st {
+                        for i in 0..s.v.len() {
+                            s.v[i] = rho * s.act[i].abs();
+                        }
+                    }
+                    self.build_hessians(qp, x0_fixed, false);
+                    factored = lqr::factor(&mut self.st, x0_fixed).is_ok();
+                    if !factored {
+                        break;
+                    }
+                    self.residuals(qp, x0_fixed, ncomp);
+                }
+                last = viol;
                 let mut viol: f64 = 0.0;
                 for s in &mut self.st {
                     for i in 0..s.v.len() {
@@ -80,7 +112,7 @@ impl RiccatiSolver {
                     s.gx.copy_from_slice(&s.rsx);
                     s.add_gt();
                 }
-                if viol <= 1e-14 * scale && stat <= self.settings().tol * scale {
+                if viol <= 1e-14 * scale && stat <= 10.0 * self.settings().tol * scale {
                     break;
                 }
                 lqr::solve(&mut self.st, x0_fixed);
@@ -107,7 +139,7 @@ impl RiccatiSolver {
                     }
                 }
             }
-            self.accept(qp, x0_fixed, ncomp, scale, lmax)
+            factored && self.accept(qp, x0_fixed, ncomp, scale, lmax)
         };
         if !ok {
             for s in &mut self.st {
@@ -127,7 +159,8 @@ impl RiccatiSolver {
     fn accept(&mut self, qp: &OcpQp, x0_fixed: bool, ncomp: f64, scale: f64, lmax: f64) -> bool {
         let (stat, _, _, _) = self.residuals(qp, x0_fixed, ncomp);
         let tol = self.settings().tol;
-        if stat.is_nan() || stat > tol * scale {
+        // the penalty leaves rounding of about `rho * eps * |z|` in the stationarity
+        if stat.is_nan() || stat > 10.0 * tol * scale {
             return false;
         }
         let sign_tol = 1e-9 * (1.0 + lmax);
