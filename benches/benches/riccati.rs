@@ -8,7 +8,8 @@
 //!   (and 200).
 //!
 //! Per QP: `riccati` (the interior point, cold), `dense` (condensing plus the dual active-set
-//! solve, cold) and `condense` (the condensing alone).
+//! solve, cold) and `condense` (the condensing alone). Then the first update of the paper's
+//! centralized three-robot problem by full SQP with either backend.
 //!
 //! ```sh
 //! cargo bench -p ocp-benches --bench riccati -- --warm-up-time 1 --measurement-time 3
@@ -228,5 +229,31 @@ fn riccati(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, riccati);
+/// The paper's centralized three-robot problem (N = 30, NX = 9, NU = 6, many rows): the first
+/// update by full SQP with either backend.
+fn central(c: &mut Criterion) {
+    use criterion::BatchSize;
+    use ocp_benches::central::first_update;
+    use ocp_runtime::{QpBackend, SqpOptions};
+    let mut g = c.benchmark_group("riccati");
+    for (name, qp) in [("dense", QpBackend::Dense), ("riccati", QpBackend::Riccati)] {
+        g.bench_function(format!("central3_first_update_{name}"), |b| {
+            b.iter_batched(
+                || {
+                    first_update(SqpOptions {
+                        tol: 1e-6,
+                        max_iter: 1000,
+                        qp,
+                        ..Default::default()
+                    })
+                },
+                |mut s| black_box(s.solve().unwrap()),
+                BatchSize::SmallInput,
+            )
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, riccati, central);
 criterion_main!(benches);

@@ -330,10 +330,16 @@ fn auto_resolves_by_the_dimensions_and_every_choice_can_be_forced() {
         QpBackend::Dense
     );
     assert_eq!(QpBackend::default(), QpBackend::Auto);
-    assert!(matches!(
-        QpBackend::Auto.resolve(30, 3, 2, 180, GaussNewton),
-        QpBackend::Dense | QpBackend::Riccati
-    ));
+    // the measured sides of the crossovers
+    let auto = |n, nx, nu, rows| QpBackend::Auto.resolve(n, nx, nu, rows, GaussNewton);
+    assert_eq!(auto(80, 21, 3, 0), QpBackend::Dense);
+    assert_eq!(auto(160, 21, 3, 0), QpBackend::Riccati);
+    assert_eq!(auto(80, 33, 3, 0), QpBackend::Dense);
+    assert_eq!(auto(160, 33, 3, 0), QpBackend::Riccati);
+    assert_eq!(auto(20, 12, 4, 21), QpBackend::Dense);
+    assert_eq!(auto(50, 12, 4, 51), QpBackend::Riccati);
+    // the paper's problem stays dense
+    assert_eq!(auto(30, 9, 6, 450), QpBackend::Dense);
     let bad = SqpOptions {
         qp: QpBackend::Riccati,
         hessian: Exact,

@@ -19,11 +19,34 @@ use nalgebra::{DMatrix, DVector};
 
 /// The rule of [`QpBackend::Auto`](crate::QpBackend::Auto): whether the Riccati interior point
 /// is expected to be faster than condensing plus the dense active-set solver for a horizon of
-/// `n` stages, `nx` states, `nu` controls and `rows` general rows in all (see the
-/// [`RiccatiSolver`] for the measurements behind it).
+/// `n` stages, `nx` states, `nu` controls and `rows` general QP rows in all:
+///
+/// ```text
+/// Riccati  iff  N NU >= 3.3 (3 NX + 5 NU)  and  rows <= N + 1   (about one row per stage)
+/// ```
+///
+/// Per interior-point iteration the Riccati recursion costs about `N (3 NX^3 + 5 NX^2 NU)`
+/// flops; condensing costs about `2 N^2 NX^2 NU` once. The ratio of the two, times the about
+/// 11 iterations, crosses 1 at `N NU = kappa (3 NX + 5 NU)`; `kappa` is fitted to the measured
+/// crossovers (criterion medians, one run, bench `riccati`; cold QPs, Riccati / dense =
+/// interior point / condensing + dual active set):
+///
+/// | QP | N = 20 | 40 / 50 | 80 / 100 | 160 / 200 | crossover | rule's |
+/// |---|---|---|---|---|---|---|
+/// | chain M = 3 (NX 21, NU 3) | 4.4 / 1.1 ms | 9.4 / 4.2 | 22.2 / 18.1 | 44.6 / 73.2 | N = 98 | 86 |
+/// | chain M = 5 (NX 33, NU 3) | 8.7 / 1.9 | 20.6 / 7.4 | 39.7 / 29.6 | 86.2 / 110 | N = 117 | 125 |
+/// | quadrotor (NX 12, NU 4, 1 row per stage) | 2.3 / 1.2 | 9.7 / 11.4 | 21.8 / 49.9 | 50.9 / 280 | N = 42 | 46 |
+///
+/// (`kappa` = 3.8, 3.1, 3.0 from the three crossovers; with 3.3 every one of the twelve
+/// cases falls on the faster side, and near a crossover the two differ by less than 25%.)
+/// The Riccati time grows like `N^1.1`, the dense one like `N^1.9` (chain) to `N^2.3`
+/// (quadrotor). Many rows favour the dense backend, which screens distant rows out and
+/// warm-starts its active set from one SQP iteration to the next: on the paper's centralized
+/// three-robot problem (`N = 30`, `NX = 9`, `NU = 6`, 450 rows) the first full-SQP update
+/// takes 44 ms with `Dense` and 503 ms with `Riccati`; hence the bound on the rows.
 pub fn prefers_riccati(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
-    let _ = (n, nx, nu, rows);
-    false
+    let (nf, nxf, nuf) = (n as f64, nx as f64, nu as f64);
+    nu > 0 && rows <= n + 1 && nf * nuf >= 3.3 * (3.0 * nxf + 5.0 * nuf)
 }
 
 /// Stage sizes of an [`OcpQp`]: `nx`, `nu`, `ng` per stage `0..=N`.
