@@ -11,6 +11,7 @@ mod centralized;
 mod chain;
 mod constants;
 mod design_example;
+mod fleet;
 mod integrators;
 mod lints;
 mod param_bounds;

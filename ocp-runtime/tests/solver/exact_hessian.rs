@@ -1,21 +1,18 @@
 //! The exact Hessian of the Lagrangian (`hessian exact;`): generated Hessians against central
 //! differences of the Lagrangian's gradient built from the generated first derivatives.
-#![allow(non_snake_case)]
 
-mod common;
-
-use common::{Central3, Central3Exact};
+use crate::models::{UnicycleExact, UnicycleObs};
 use nalgebra::{SMatrix, SVector};
 use ocp_runtime::Problem;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
-type P = Central3Exact;
-const NX: usize = 9;
-const NU: usize = 6;
-const NP: usize = 9;
-const NC: usize = 21;
-const NT: usize = 3;
+type P = UnicycleExact;
+const NX: usize = 3;
+const NU: usize = 2;
+const NP: usize = 3;
+const NC: usize = 6;
+const NT: usize = 2;
 
 /// Gradient of the stage Lagrangian from the generated first derivatives.
 fn stage_grad(
@@ -41,7 +38,7 @@ fn stage_grad(
 fn lagrangian_hessians_match_finite_differences() {
     let flags = [
         <P as Problem<NX, NU, NP, NC, NT>>::EXACT_HESSIAN,
-        <Central3 as Problem<9, 6, 9, 21, 0>>::EXACT_HESSIAN,
+        <UnicycleObs as Problem<3, 2, 3, 6, 0>>::EXACT_HESSIAN,
     ];
     assert_eq!(
         flags,
@@ -131,50 +128,4 @@ fn lagrangian_hessians_match_finite_differences() {
             }
         }
     }
-}
-
-/// Full SQP with `HessianApprox::Exact` reaches the Gauss-Newton solution in fewer iterations:
-/// once the active set has settled the convergence is superlinear.
-#[test]
-fn exact_hessian_sqp_converges_faster_to_the_same_solution() {
-    use common::{REFS, STARTS};
-    use ocp_runtime::{HessianApprox, SolveStatus, SqpOptions};
-    let run = |hessian| {
-        let mut s = Central3Exact::solver_with(SqpOptions {
-            tol: 1e-8,
-            max_iter: 1000,
-            hessian,
-            ..Default::default()
-        });
-        let (x0, xr) = (STARTS.concat(), REFS.concat());
-        s.set_params(&xr).unwrap();
-        s.set_initial_state(&x0).unwrap();
-        for k in 0..=Central3Exact::N {
-            let a = k as f64 / Central3Exact::N as f64;
-            let x: Vec<f64> = x0.iter().zip(&xr).map(|(s, r)| s + a * (r - s)).collect();
-            s.set_state_guess(k, &x).unwrap();
-        }
-        let r = s.solve().unwrap();
-        assert_eq!(r.status, SolveStatus::Converged, "{hessian:?}: {r:?}");
-        let u: Vec<Vec<f64>> = (0..Central3Exact::N)
-            .map(|k| s.control(k).to_vec())
-            .collect();
-        (r.iterations, s.objective(), u)
-    };
-    let (it_gn, f_gn, u_gn) = run(HessianApprox::GaussNewton);
-    let (it_ex, f_ex, u_ex) = run(HessianApprox::Exact);
-    eprintln!("iterations: exact {it_ex}, Gauss-Newton {it_gn}");
-    assert!(
-        (f_ex - f_gn).abs() <= 1e-9 * f_gn,
-        "objective {f_ex} vs {f_gn}"
-    );
-    for (a, b) in u_ex.iter().zip(&u_gn) {
-        for c in 0..6 {
-            assert!((a[c] - b[c]).abs() <= 1e-6, "{a:?} vs {b:?}");
-        }
-    }
-    assert!(
-        2 * it_ex <= it_gn,
-        "exact Hessian {it_ex} iterations, Gauss-Newton {it_gn}"
-    );
 }

@@ -1,9 +1,7 @@
 //! Every error path: wrong lengths, non-finite input, invalid options, the iteration limit, an
 //! infeasible constraint set. Never a panic, never a NaN control.
 
-mod common;
-
-use common::{LqBox, UnicycleObs};
+use crate::models::{LqBox, UnicycleObs};
 use ocp_runtime::qp::QpError;
 use ocp_runtime::{Error, HessianApprox, QpBackend, SolveStatus, SqpOptions, ocp};
 

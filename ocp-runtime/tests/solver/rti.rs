@@ -1,9 +1,7 @@
 //! The real-time iteration: exact on linear-quadratic problems, and a closed loop that reaches
 //! its target while keeping the constraints.
 
-mod common;
-
-use common::{LqBox, UnicycleObs};
+use crate::models::{LqBox, UnicycleObs};
 use ocp_runtime::{SolveStatus, SqpOptions};
 
 #[test]

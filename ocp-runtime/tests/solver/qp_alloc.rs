@@ -1,67 +1,10 @@
 //! `DenseQpSolver::solve` / `solve_warm` must not allocate once the solver is constructed.
-//!
-//! A counting global allocator needs `unsafe impl GlobalAlloc`; this test crate is the only place
-//! that allows `unsafe_code`, and the impl only forwards to the system allocator.
-#![allow(unsafe_code, non_snake_case)]
+#![allow(non_snake_case)]
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
+use crate::counting::allocations;
 use ocp_runtime::qp::{DenseQp, DenseQpSettings, DenseQpSolver, QpError, QpSolution};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-static TRACE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-/// Counts allocations made by the current thread while it is armed.
-struct Counting;
-
-fn count() {
-    let armed = ARMED.try_with(|a| a.get()).unwrap_or(false);
-    if armed {
-        let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        if TRACE.load(std::sync::atomic::Ordering::Relaxed) {
-            ARMED.with(|a| a.set(false));
-            eprintln!("{}", std::backtrace::Backtrace::force_capture());
-            ARMED.with(|a| a.set(true));
-        }
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Allocations made by `f` on this thread.
-fn allocations<R>(f: impl FnOnce() -> R) -> (usize, R) {
-    COUNT.with(|c| c.set(0));
-    ARMED.with(|a| a.set(true));
-    let r = f();
-    ARMED.with(|a| a.set(false));
-    (COUNT.with(|c| c.get()), r)
-}
 
 /// Random strictly convex QP with a feasible point, some equalities, duplicated rows and rows
 /// equal to bounds.
@@ -115,7 +58,7 @@ fn random_qp(rng: &mut StdRng, n: usize, m: usize, g_scale: f64) -> DenseQp {
 fn dense_solves_do_not_allocate() {
     let mut rng = StdRng::seed_from_u64(42);
     if std::env::var_os("QP_ALLOC_TRACE").is_some() {
-        TRACE.store(true, std::sync::atomic::Ordering::Relaxed);
+        crate::counting::TRACE.store(true, std::sync::atomic::Ordering::Relaxed);
     }
     for &(n, m) in &[(12, 30), (40, 90), (180, 450)] {
         // all data prepared before counting

@@ -1,10 +1,7 @@
 //! Linear-quadratic problems: the SQP against the discrete Riccati recursion, and the two QP
 //! backends against each other on constrained problems.
-#![allow(non_snake_case)]
 
-mod common;
-
-use common::{Lq, LqBox};
+use crate::models::{Lq, LqBox};
 use nalgebra::{SMatrix, SVector};
 use ocp_runtime::{Problem, QpBackend, SolveStatus, SqpOptions};
 

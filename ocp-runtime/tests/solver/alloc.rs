@@ -1,0 +1,53 @@
+//! The solver allocates nothing after construction: the counting allocator watches `solve`,
+//! `rti_prepare`, `rti_feedback` and `shift`.
+
+use crate::counting::allocations;
+use crate::models::{UnicycleExact, UnicycleObs};
+use ocp_runtime::{HessianApprox, SqpOptions};
+
+#[test]
+fn solve_rti_and_shift_allocate_nothing() {
+    let mut s = UnicycleObs::solver_with(SqpOptions {
+        tol: 1e-6,
+        max_iter: 1000,
+        ..Default::default()
+    });
+    let (x0, xr) = ([1.0, 1.0, 0.0], [6.5, 4.0, 0.0]);
+    s.set_params(&xr).unwrap();
+    s.set_initial_state(&x0).unwrap();
+    for k in 0..=UnicycleObs::N {
+        let a = k as f64 / UnicycleObs::N as f64;
+        let x: Vec<f64> = x0.iter().zip(&xr).map(|(s, r)| s + a * (r - s)).collect();
+        s.set_state_guess(k, &x).unwrap();
+    }
+    let (n, r) = allocations(|| s.solve());
+    assert!(r.unwrap().iterations > 1);
+    assert_eq!(n, 0, "solve allocated {n} times");
+    let (n, ()) = allocations(|| s.shift());
+    assert_eq!(n, 0, "shift allocated {n} times");
+    let (n, r) = allocations(|| s.solve());
+    r.unwrap();
+    assert_eq!(n, 0, "warm solve allocated {n} times");
+    let x1 = s.state(1).to_vec();
+    s.shift();
+    let (n, ()) = allocations(|| s.rti_prepare());
+    assert_eq!(n, 0, "rti_prepare allocated {n} times");
+    let (n, r) = allocations(|| s.rti_feedback(&x1));
+    r.unwrap();
+    assert_eq!(n, 0, "rti_feedback allocated {n} times");
+}
+
+#[test]
+fn exact_hessian_solve_allocates_nothing() {
+    let mut s = UnicycleExact::solver_with(SqpOptions {
+        tol: 1e-6,
+        max_iter: 1000,
+        hessian: HessianApprox::Exact,
+        ..Default::default()
+    });
+    s.set_params(&[6.5, 4.0, 0.0]).unwrap();
+    s.set_initial_state(&[1.0, 1.0, 0.0]).unwrap();
+    let (n, r) = allocations(|| s.solve());
+    assert!(r.unwrap().iterations > 1);
+    assert_eq!(n, 0, "solve allocated {n} times");
+}
