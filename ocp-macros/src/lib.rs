@@ -54,6 +54,12 @@ mod lower;
 
 /// Declares one or more optimal control problems; see the `ocp-runtime` crate for the language.
 ///
+/// `let name = e;` names an expression (at problem level, visible in every block, or in a
+/// block or loop body, visible in the rest of it; `let name[i] = e;` inside `for i in a..b`
+/// defines the family `name[a..b]`): names are substituted, never variables of the
+/// optimisation. `stage += lsq(r1, r2, …);` (and `terminal +=`) adds `1/2 sum r_i^2` with the
+/// Gauss-Newton Hessian `J'J`, also under `hessian exact;`.
+///
 /// A problem's `const`s become associated constants of its type (`Name::RC`, as `f64`), except
 /// those named like a generated item (`N`, `DT`, `NX`, `solver`, …). A problem without
 /// `minimize` (or with an empty one) is a feasibility problem: the solver looks for any

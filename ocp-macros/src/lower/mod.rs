@@ -2,9 +2,10 @@
 //! expression graph of the model. Every mistake is recorded in the context with the span of the
 //! offending tokens; lowering goes on after an error so that all of them are reported at once.
 //!
-//! The passes, one file each: `names` (declarations, scopes, loops), `consts` (compile-time
-//! integers and numbers), `expr` (expressions into the graph), `sections` (the statements of
-//! `dynamics`, `minimize`, `subject_to` and `terminal_constraints`). This file holds the model
+//! The passes, one file each: `names` (declarations, scopes, loops), `lets` (`let` bindings),
+//! `consts` (compile-time integers and numbers), `expr` (expressions into the graph),
+//! `sections` (the statements of `dynamics`, `minimize`, `subject_to` and
+//! `terminal_constraints`). This file holds the model
 //! they produce and the order they run in.
 
 mod consts;
