@@ -43,8 +43,15 @@ pub enum Error {
         /// Where.
         index: usize,
     },
-    /// The model produced a non-finite value at the current iterate.
-    #[error("the model evaluated to a non-finite value in `{what}` at stage {stage}")]
+    /// The model or one of its derivatives (Jacobians, gradients, Hessians) is not finite at
+    /// the current iterate. The usual cause is a function whose derivative is infinite where its
+    /// value is not: `sqrt`, `hypot` and `powf` at 0 (a speed limit `hypot(vx, vy) <= 1.0` from
+    /// rest, say).
+    #[error(
+        "the model evaluated to a non-finite value in `{what}` at stage {stage}; the derivative \
+         of sqrt/hypot/powf is infinite at 0: start away from 0, or write \
+         `sq(vx) + sq(vy) <= 1.0` for `hypot(vx, vy) <= 1.0`"
+    )]
     ModelNonFinite {
         /// Which function.
         what: &'static str,

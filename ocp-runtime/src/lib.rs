@@ -78,8 +78,23 @@
 //! s.set_initial_state(&[1.0, 0.0])?;
 //! let report = s.solve()?;
 //! assert_eq!(report.status, SolveStatus::Converged);
-//! assert!(s.control(0)[0] >= -1.0 - 1e-9); // full braking, within the bound
-//! s.shift(); // warm start for the next update
+//! assert!(s.control(0)[0] >= -1.0); // full braking, within the bound
+//!
+//! // The MPC loop: apply u_0, measure, move the solution one stage on, replace x_0, solve.
+//! for _ in 0..5 {
+//!     let x: [f64; 2] = s.state(1).try_into().unwrap(); // the plant: here the model itself
+//!     s.shift();
+//!     s.set_initial_state(&x)?; // x_0 only: the shifted trajectory is the warm start
+//!     let r = s.solve()?;
+//!     assert!(r.status == SolveStatus::Converged && r.iterations <= 3);
+//! }
+//!
+//! // The real-time iteration: prepare before the state is measured, then one QP for it.
+//! let x: [f64; 2] = s.state(1).try_into().unwrap();
+//! s.shift();
+//! s.rti_prepare();
+//! s.rti_feedback(&x)?;
+//! assert_eq!(s.state(0), &x);
 //! # Ok::<(), ocp_runtime::Error>(())
 //! ```
 //!

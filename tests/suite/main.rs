@@ -14,6 +14,8 @@ mod design_example;
 mod fleet;
 mod integrators;
 mod lints;
+mod non_finite;
 mod param_bounds;
 mod repeated;
 mod unicycle;
+mod warm_start;

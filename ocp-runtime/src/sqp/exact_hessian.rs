@@ -4,6 +4,7 @@
 #![allow(non_snake_case)]
 
 use super::Solver;
+use crate::error::Error;
 use crate::problem::Problem;
 use nalgebra::SMatrix;
 
@@ -40,7 +41,7 @@ where
 {
     /// The exact Lagrangian Hessian at the current point, with the multipliers of the last KKT
     /// evaluation (`lam`) and of the point (`mu`), plus `rho c c'` for every active row.
-    pub(super) fn exact_hessian(&mut self) {
+    pub(super) fn exact_hessian(&mut self) -> Result<(), Error> {
         let n = P::N;
         let rho = self.exact.rho;
         let pt = &self.pt;
@@ -70,6 +71,12 @@ where
             lin.Q[k] = (self.exact.Lq + self.exact.Lq.transpose()) * 0.5;
             lin.S[k] = self.exact.Ls;
             lin.R[k] = (self.exact.Lr + self.exact.Lr.transpose()) * 0.5;
+            if !(lin.Q[k].sum() + lin.S[k].sum() + lin.R[k].sum()).is_finite() {
+                return Err(Error::ModelNonFinite {
+                    what: "Lagrangian Hessian",
+                    stage: k,
+                });
+            }
         }
         self.exact.Lq.fill(0.0);
         P::terminal_lagrangian_hess(&pt.x[n], &pt.p[n], &pt.mu[n], &pt.mu_t, &mut self.exact.Lq);
@@ -89,5 +96,12 @@ where
         // The next linearisation recomputes the Gauss-Newton blocks.
         self.cost_hess.ready = false;
         self.session.prepared = false;
+        if !lin.Q[n].sum().is_finite() {
+            return Err(Error::ModelNonFinite {
+                what: "terminal Lagrangian Hessian",
+                stage: n,
+            });
+        }
+        Ok(())
     }
 }

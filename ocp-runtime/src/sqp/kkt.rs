@@ -20,12 +20,12 @@ where
         let mut lam = lin.q[n] + lin.Cx[n].tr_mul(&pt.mu[n]) + lin.Ct.tr_mul(&pt.mu_t);
         for k in (0..n).rev() {
             let gu = lin.r[k] + lin.B[k].tr_mul(&lam) + lin.Cu[k].tr_mul(&pt.mu[k]);
-            kkt.stationarity = kkt.stationarity.max(gu.amax());
+            kkt.stationarity = worse(kkt.stationarity, amax(gu.as_slice()));
             self.lam[k + 1] = lam;
             lam = lin.q[k] + lin.A[k].tr_mul(&lam) + lin.Cx[k].tr_mul(&pt.mu[k]);
         }
         for k in 0..n {
-            kkt.feasibility = kkt.feasibility.max(lin.c[k].amax());
+            kkt.feasibility = worse(kkt.feasibility, amax(lin.c[k].as_slice()));
         }
         for k in 0..=n {
             for r in 0..NC {
@@ -34,21 +34,39 @@ where
                 }
                 let (viol, comp) =
                     row_residual(lin.g[k][r], lin.lo[k][r], lin.hi[k][r], pt.mu[k][r]);
-                kkt.feasibility = kkt.feasibility.max(viol);
-                kkt.complementarity = kkt.complementarity.max(comp);
+                kkt.feasibility = worse(kkt.feasibility, viol);
+                kkt.complementarity = worse(kkt.complementarity, comp);
             }
         }
         for r in 0..NT {
             let (viol, comp) = row_residual(lin.gt[r], lin.lot[r], lin.hit[r], pt.mu_t[r]);
-            kkt.feasibility = kkt.feasibility.max(viol);
-            kkt.complementarity = kkt.complementarity.max(comp);
+            kkt.feasibility = worse(kkt.feasibility, viol);
+            kkt.complementarity = worse(kkt.complementarity, comp);
         }
         kkt
     }
 }
 
-/// Violation of `lo <= g <= hi` and the complementarity residual of its multiplier.
+/// The larger of two residuals, NaN if either is (`f64::max` would drop a NaN).
+pub(crate) fn worse(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
+/// Infinity norm, NaN if any entry is.
+fn amax(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| worse(m, x.abs()))
+}
+
+/// Violation of `lo <= g <= hi` and the complementarity residual of its multiplier (NaN if
+/// `g` or `mu` is).
 fn row_residual(g: f64, lo: f64, hi: f64, mu: f64) -> (f64, f64) {
+    if g.is_nan() || mu.is_nan() {
+        return (f64::NAN, f64::NAN);
+    }
     let viol = (lo - g).max(g - hi).max(0.0);
     let comp = if mu > 0.0 {
         if hi.is_finite() {

@@ -3,6 +3,7 @@
 //! Maratos effect.
 
 use super::Solver;
+use super::linearize::project_controls;
 use crate::problem::Problem;
 
 /// State of the globalisation across iterations.
@@ -113,6 +114,8 @@ where
         for k in 0..n {
             self.trial.u[k] += alpha * step.du[k];
         }
+        // The QP's bounds hold to its tolerance: exactly, after the projection.
+        project_controls(&mut self.trial.u, &self.lin.lo, &self.lin.hi, &self.layout);
         self.trial.mu_t += alpha * (step.mu_t - self.pt.mu_t);
     }
 

@@ -5,7 +5,7 @@
 use super::Solver;
 use crate::error::Error;
 use crate::problem::Problem;
-use crate::stage::Point;
+use crate::stage::{Linearization, Point};
 use nalgebra::SVector;
 
 impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
@@ -40,27 +40,20 @@ where
                 &mut lin.Cu[k],
             );
             P::constraint_bounds(&pt.p[k], &mut lin.lo[k], &mut lin.hi[k]);
-            if !(lin.c[k].iter().all(|v| v.is_finite())) {
-                return Err(Error::ModelNonFinite {
-                    what: "dynamics",
-                    stage: k,
-                });
+            if k == 0 {
+                clear_rows_not_held::<P, NX, NU, NP, NC, NT>(lin, 0);
             }
-            if !(lin.q[k]
-                .iter()
-                .chain(lin.r[k].iter())
-                .all(|v| v.is_finite()))
-            {
-                return Err(Error::ModelNonFinite {
-                    what: "stage cost gradient",
-                    stage: k,
-                });
-            }
-            if !(lin.g[k].iter().all(|v| v.is_finite())) {
-                return Err(Error::ModelNonFinite {
-                    what: "constraints",
-                    stage: k,
-                });
+            // Values first, then one sum per block for the derivatives: a sum of finite
+            // entries is finite (short of overflow), and NaN or inf anywhere makes it not.
+            let checks = [
+                (lin.c[k].sum(), "dynamics"),
+                (lin.q[k].sum() + lin.r[k].sum(), "stage cost gradient"),
+                (lin.g[k].sum(), "constraints"),
+                (lin.A[k].sum() + lin.B[k].sum(), "dynamics Jacobian"),
+                (lin.Cx[k].sum() + lin.Cu[k].sum(), "constraint Jacobian"),
+            ];
+            if let Some(&(_, what)) = checks.iter().find(|(v, _)| !v.is_finite()) {
+                return Err(Error::ModelNonFinite { what, stage: k });
             }
         }
         let zero_u = SVector::<f64, NU>::zeros();
@@ -74,16 +67,18 @@ where
             &mut lin.Cu[n],
         );
         P::constraint_bounds(&pt.p[n], &mut lin.lo[n], &mut lin.hi[n]);
+        clear_rows_not_held::<P, NX, NU, NP, NC, NT>(lin, n);
         P::terminal_constraints_jac(&pt.x[n], &pt.p[n], &mut lin.gt, &mut lin.Ct);
         P::terminal_constraint_bounds(&pt.p[n], &mut lin.lot, &mut lin.hit);
-        if !(lin.q[n]
-            .iter()
-            .chain(lin.gt.iter())
-            .chain(lin.g[n].iter())
-            .all(|v| v.is_finite()))
-        {
+        if !(lin.q[n].sum() + lin.gt.sum() + lin.g[n].sum()).is_finite() {
             return Err(Error::ModelNonFinite {
                 what: "terminal functions",
+                stage: n,
+            });
+        }
+        if !(lin.Ct.sum() + lin.Cx[n].sum() + lin.Cu[n].sum()).is_finite() {
+            return Err(Error::ModelNonFinite {
+                what: "terminal constraint Jacobian",
                 stage: n,
             });
         }
@@ -139,5 +134,52 @@ where
             }
         }
         theta
+    }
+}
+
+/// Projects the controls `u` onto their simple bounds (`lo`, `hi` of the path rows that are
+/// simple control bounds, per stage): no control outside its bounds is ever handed back.
+/// Returns whether any moved.
+pub(super) fn project_controls<const NU: usize, const NC: usize>(
+    u: &mut [SVector<f64, NU>],
+    lo: &[SVector<f64, NC>],
+    hi: &[SVector<f64, NC>],
+    layout: &crate::stage::Layout,
+) -> bool {
+    let mut moved = false;
+    for (k, uk) in u.iter_mut().enumerate() {
+        for c in 0..NU {
+            if let Some(r) = layout.control_bound[c] {
+                let v = uk[c].max(lo[k][r]).min(hi[k][r]);
+                moved |= v != uk[c];
+                uk[c] = v;
+            }
+        }
+    }
+    moved
+}
+
+/// Zeroes the value and the Jacobian rows of the path rows that do not hold at stage `k` (the
+/// state rows at stage 0, where `x_0` is fixed; the control rows at stage `N`): they are not
+/// part of the problem there, so a derivative that is not finite there is no fault.
+fn clear_rows_not_held<
+    P,
+    const NX: usize,
+    const NU: usize,
+    const NP: usize,
+    const NC: usize,
+    const NT: usize,
+>(
+    lin: &mut Linearization<NX, NU, NC, NT>,
+    k: usize,
+) where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
+    for r in 0..NC {
+        if !P::CONSTRAINT_KINDS[r].holds_at(k, P::N) {
+            lin.g[k][r] = 0.0;
+            lin.Cx[k].row_mut(r).fill(0.0);
+            lin.Cu[k].row_mut(r).fill(0.0);
+        }
     }
 }

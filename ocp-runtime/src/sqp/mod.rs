@@ -35,8 +35,11 @@ use nalgebra::SVector;
 struct Session<const NX: usize> {
     /// The measured initial state.
     x0: Option<SVector<f64, NX>>,
-    /// Whether the user has given any state guess (else `x_0` is held over the horizon).
-    guessed: bool,
+    /// Whether the solver has a state trajectory: after a state guess, a solve, a real-time
+    /// feedback or a shift (else `x_0` is held over the horizon).
+    has_trajectory: bool,
+    /// `x_0` of the point that `rti_prepare` linearised at.
+    x_lin0: SVector<f64, NX>,
     /// Whether the backend's QP is prepared for the current linearisation.
     prepared: bool,
     /// The error of the last `rti_prepare`, reported by `rti_feedback`.
@@ -124,7 +127,8 @@ where
             merit: Merit::new(),
             session: Session {
                 x0: None,
-                guessed: false,
+                has_trajectory: false,
+                x_lin0: SVector::zeros(),
                 prepared: false,
                 prepare_error: None,
             },
@@ -145,18 +149,21 @@ where
         }
     }
 
-    /// Sets the initial state `x_0` (the measured state). Until a state guess is given, the
-    /// guess of every stage is `x_0` (a cold start).
+    /// Sets the initial state `x_0` (the measured state). Once the solver has a trajectory
+    /// (after a state guess, a solve, a real-time feedback or a shift) this replaces `x_0` only
+    /// and keeps the warm start; a fresh solver holds `x_0` over the horizon (a cold start).
     pub fn set_initial_state(&mut self, x0: &[f64]) -> Result<(), Error> {
         self.usable()?;
         length("initial state", x0, NX)?;
         finite("initial state", x0)?;
         let x0 = SVector::from_column_slice(x0);
         self.session.x0 = Some(x0);
-        if self.session.guessed {
+        if self.session.has_trajectory {
             self.pt.x[0] = x0;
         } else {
             self.pt.x.iter_mut().for_each(|x| *x = x0);
+            // The states a prepared QP was linearised at are gone.
+            self.session.prepared = false;
         }
         Ok(())
     }
@@ -202,7 +209,7 @@ where
         length("state guess", x, NX)?;
         finite("state guess", x)?;
         self.pt.x[k] = SVector::from_column_slice(x);
-        self.session.guessed = true;
+        self.session.has_trajectory = true;
         self.session.prepared = false;
         Ok(())
     }

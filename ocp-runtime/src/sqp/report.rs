@@ -45,10 +45,12 @@ pub struct Kkt {
 }
 
 impl Kkt {
-    /// The largest of the three parts.
+    /// The largest of the three parts; NaN if any part is NaN.
     pub fn max(&self) -> f64 {
-        self.stationarity
-            .max(self.feasibility)
-            .max(self.complementarity)
+        use super::kkt::worse;
+        worse(
+            worse(self.stationarity, self.feasibility),
+            self.complementarity,
+        )
     }
 }

@@ -3,6 +3,7 @@
 //! start.
 
 use super::backend::StageQp;
+use super::linearize::project_controls;
 use super::{SolveReport, SolveStatus, Solver, finite, length};
 use crate::error::Error;
 use crate::problem::Problem;
@@ -24,6 +25,7 @@ where
             return;
         }
         let zero = SVector::<f64, NX>::zeros();
+        self.session.x_lin0 = self.pt.x[0];
         self.backend.prepare(&StageQp {
             lin: &self.lin,
             layout: &self.layout,
@@ -33,8 +35,10 @@ where
         self.session.prepared = true;
     }
 
-    /// Second half of a real-time iteration: one QP for the measured state `x0` and the full
-    /// step. The report's KKT residual is the one of the point before the step.
+    /// Second half of a real-time iteration: one QP for the measured state `x0` (as a step from
+    /// the `x_0` that `rti_prepare` linearised at, whatever `set_initial_state` did in between)
+    /// and the full step. `Err(NotPrepared)` if the guess or the params changed since
+    /// `rti_prepare`. The report's KKT residual is the one of the point before the step.
     pub fn rti_feedback(&mut self, x0: &[f64]) -> Result<SolveReport, Error> {
         let start = Instant::now();
         self.usable()?;
@@ -48,7 +52,10 @@ where
         }
         let n = P::N;
         let x0 = SVector::<f64, NX>::from_column_slice(x0);
-        let dx0 = x0 - self.pt.x[0];
+        // The step of x_0 from the point the QP was prepared at: `set_initial_state` in between
+        // moves `x_0` of the guess, not the linearisation.
+        let dx0 = x0 - self.session.x_lin0;
+        self.pt.x[0] = self.session.x_lin0;
         let kkt = self.kkt_residual();
         let qp_iterations = self.solve_qp(&dx0, 0)?;
         for k in 0..=n {
@@ -58,10 +65,12 @@ where
         for k in 0..n {
             self.pt.u[k] += self.step.du[k];
         }
+        project_controls(&mut self.pt.u, &self.lin.lo, &self.lin.hi, &self.layout);
         self.pt.mu.copy_from_slice(&self.step.mu);
         self.pt.mu_t = self.step.mu_t;
         self.session.x0 = Some(x0);
         self.session.prepared = false;
+        self.session.has_trajectory = true;
         Ok(SolveReport {
             status: SolveStatus::RealTimeIteration,
             iterations: 1,
@@ -87,5 +96,6 @@ where
         }
         self.backend.shift(&self.layout);
         self.session.prepared = false;
+        self.session.has_trajectory = true;
     }
 }

@@ -2,6 +2,7 @@
 
 use super::backend::StageQp;
 use super::exact_hessian::RHO_MAX;
+use super::linearize::project_controls;
 use super::{SolveReport, SolveStatus, Solver};
 use crate::error::Error;
 use crate::options::HessianApprox;
@@ -24,11 +25,16 @@ where
         };
         self.pt.x[0] = x0;
         self.session.prepared = false;
+        self.session.has_trajectory = true;
         self.merit.elastic_theta = None;
         self.exact.on = false;
         let mut qp_iterations = 0;
         let mut iterations = 0;
         self.linearize()?;
+        // A control guess outside its bounds is moved onto them, so every iterate keeps them.
+        if project_controls(&mut self.pt.u, &self.lin.lo, &self.lin.hi, &self.layout) {
+            self.linearize()?;
+        }
         loop {
             let kkt = self.kkt_residual();
             let report = |status, iterations, qp_iterations, objective| SolveReport {
@@ -77,7 +83,7 @@ where
     /// on the active rows' normals gets more weight on them, or falls back to Gauss-Newton.
     fn sqp_qp(&mut self, iteration: usize) -> Result<usize, Error> {
         if self.exact.on {
-            self.exact_hessian();
+            self.exact_hessian()?;
         }
         let zero = SVector::<f64, NX>::zeros();
         loop {
@@ -93,7 +99,7 @@ where
                         self.hessian()?;
                         self.session.prepared = false;
                     } else {
-                        self.exact_hessian();
+                        self.exact_hessian()?;
                     }
                 }
                 other => return other,
@@ -147,12 +153,17 @@ where
             .backend
             .solve(&qp, self.session.prepared, &mut self.step);
         self.merit.elastic_step = matches!(result, Err(QpError::Infeasible));
-        match result {
+        let it = match result {
             Err(QpError::Infeasible) => self
                 .backend
                 .solve_elastic(&qp, &mut self.step)
-                .map_err(qp_err),
-            other => other.map_err(qp_err),
+                .map_err(qp_err)?,
+            other => other.map_err(qp_err)?,
+        };
+        // A backend that returns a step it could not compute is a failed QP, never a NaN control.
+        if !self.step.is_finite() {
+            return Err(qp_err(QpError::NonFinite { what: "solution" }));
         }
+        Ok(it)
     }
 }

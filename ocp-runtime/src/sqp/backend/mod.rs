@@ -100,6 +100,15 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Step<NX
         }
     }
 
+    /// Whether every entry of the step and the multipliers is finite.
+    pub fn is_finite(&self) -> bool {
+        let s = self.dx.iter().map(|d| d.sum()).sum::<f64>()
+            + self.du.iter().map(|d| d.sum()).sum::<f64>()
+            + self.mu.iter().map(|m| m.sum()).sum::<f64>()
+            + self.mu_t.sum();
+        s.is_finite()
+    }
+
     /// Infinity norm of the primal step.
     pub fn norm(&self) -> f64 {
         let x = self.dx.iter().map(|d| d.amax()).fold(0.0, f64::max);

@@ -47,7 +47,8 @@ impl Screening {
 
     /// Chooses the rows of the next condensed QP: all of them (in their global order) when
     /// `all`, else the rows of the warm-start active set and those within `margin` of a bound
-    /// at the linearisation point. Leaves the warm start in QP rows in `warm`.
+    /// at the linearisation point (a row whose value is NaN is kept). Leaves the warm start in
+    /// QP rows in `warm`.
     pub fn select<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
         &mut self,
         qp: &StageQp<'_, NX, NU, NC, NT>,
@@ -121,7 +122,12 @@ impl Screening {
                 }
             }
             let (lo, hi) = (lin.lo[k][r], lin.hi[k][r]);
-            if all || v < lo - tol * (1.0 + lo.abs()) || v > hi + tol * (1.0 + hi.abs()) {
+            // A row whose value is not a number is never left out: the QP reports it.
+            if all
+                || v.is_nan()
+                || v < lo - tol * (1.0 + lo.abs())
+                || v > hi + tol * (1.0 + hi.abs())
+            {
                 self.added.push(g);
             }
         }
