@@ -16,6 +16,8 @@ mod integrators;
 mod lets;
 mod lints;
 mod lsq;
+mod non_finite;
 mod param_bounds;
 mod repeated;
 mod unicycle;
+mod warm_start;
