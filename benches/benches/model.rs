@@ -9,7 +9,8 @@
 #![allow(missing_docs, non_snake_case)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ocp_benches::central::Centralized3;
+use formation::sim::straight_line;
+use ocp_benches::central::{Centralized3, poses};
 use ocp_runtime::Problem;
 use ocp_runtime::nalgebra::{SMatrix, SVector};
 use std::hint::black_box;
@@ -26,13 +27,12 @@ type Pv = SVector<f64, NP>;
 /// The scenario's straight-line initial guess (docs/scenario.md) with small nonzero controls, so
 /// that every stage is a different point.
 fn horizon() -> (Vec<X>, Vec<U>, Pv) {
-    let x0 = [1.0, 1.0, 0.0, 1.0, 2.0, 0.0, 1.0, 3.0, 0.0];
-    let r = [6.5, 4.0, 0.0, 6.0, 6.0, 0.0, 6.0, 2.0, 0.0];
+    let (x0, r) = poses();
     let n = <P as Problem<NX, NU, NP, NC, 0>>::N;
     let xs = (0..n)
         .map(|k| {
-            let t = k as f64 / n as f64;
-            X::from_fn(|i, _| x0[i] + t * (r[i] - x0[i]) + 0.01 * (i as f64))
+            let line = straight_line(&x0, &r, k);
+            X::from_fn(|i, _| line[i] + 0.01 * (i as f64))
         })
         .collect();
     let us = (0..n)

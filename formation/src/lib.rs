@@ -11,6 +11,7 @@
 //! - [`metrics`]: Table I (final pose errors, control energies), the constraint margins at the
 //!   nodes and along the plant arcs between them, timings, and `summary.json`;
 //! - [`plot`]: figures like the paper's Fig. 2-7;
+//! - [`net`]: the distributed controller with one process per robot over zenoh;
 //! - [`scaling`]: beyond the paper, the scenario family for 3, 6 and 10 robots and the time per
 //!   update of both controllers against the number of robots.
 //!
@@ -36,11 +37,17 @@
 //! ```
 
 pub mod metrics;
+pub mod net;
 pub mod plot;
 pub mod problems;
 pub mod scaling;
 pub mod scenario;
 pub mod sim;
+
+/// The workspace README, whose example is compiled and run as a doctest of this crate.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct Readme;
 
 use metrics::Summary;
 use scaling::Study;
@@ -86,6 +93,15 @@ fn write_file(
 /// per run, the figures of [`plot::figures`], and `summary.json`. Returns the summary and the
 /// files written.
 pub fn write_outputs(dir: &Path, runs: &[History]) -> Result<(Summary, Vec<PathBuf>), OutputError> {
+    write_outputs_with(dir, runs, None)
+}
+
+/// [`write_outputs`] of a run over zenoh: `summary.json` has its message statistics too.
+pub fn write_outputs_with(
+    dir: &Path,
+    runs: &[History],
+    messages: Option<net::MessageStats>,
+) -> Result<(Summary, Vec<PathBuf>), OutputError> {
     fs::create_dir_all(dir).map_err(io_err(dir))?;
     let mut files = Vec::new();
     for h in runs {
@@ -94,7 +110,8 @@ pub fn write_outputs(dir: &Path, runs: &[History]) -> Result<(Summary, Vec<PathB
         files.push(csv);
         files.extend(plot::figures(h, dir)?);
     }
-    let summary = Summary::of(runs);
+    let mut summary = Summary::of(runs);
+    summary.messages = messages;
     let json = dir.join("summary.json");
     write_file(&json, |w| writeln!(w, "{}", summary.to_json()))?;
     files.push(json);

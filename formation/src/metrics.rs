@@ -273,6 +273,9 @@ pub struct Summary {
     /// The QP Hessian of full SQP: `"gauss-newton"` or `"exact"`.
     #[serde(default)]
     pub hessian: String,
+    /// Message statistics of a distributed run over zenoh.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub messages: Option<crate::net::MessageStats>,
 }
 
 /// `", exact Hessian"` when the run used it (the default, Gauss-Newton, goes unsaid).
@@ -453,6 +456,21 @@ impl Summary {
                 t,
                 "  QP failures {}, unconverged solves {}, largest constraint violation at the nodes {:.2e}",
                 m.qp_failures, m.unconverged, m.max_violation
+            );
+        }
+        if let Some(n) = &self.messages {
+            let _ = writeln!(
+                t,
+                "\nmessages over zenoh: sent {}, received {}, dropped {}, rejected {}, late {}, \
+                 restarts {}; latency mean {:.3} ms, max {:.3} ms",
+                n.sent,
+                n.received,
+                n.dropped,
+                n.rejected,
+                n.late,
+                n.restarts,
+                n.latency_mean_ms,
+                n.latency_max_ms
             );
         }
         t

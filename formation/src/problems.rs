@@ -9,102 +9,13 @@
 use crate::scenario::Scenario;
 use ocp_runtime::ocp;
 
-ocp! {
-    /// The centralized problem (paper, eq. 4-11): the augmented model of three unicycles, their
-    /// reference poses as params, all pairwise distance constraints, both ellipses, map and input
-    /// bounds. Explicit RK4, one step per interval (docs/scenario.md). With the Lagrangian
-    /// Hessian, for `HessianApprox::Exact`.
-    pub problem Centralized3 {
-        const K = 3;
-        const RC = 0.25;
-        states   [x, y, theta; K];
-        controls [v, omega; K];
-        params   [xr, yr, thr; K];
-        horizon  30;
-        dt       0.3;
-        integrator rk4;
-        hessian exact;
-
-        dynamics {
-            for i in 0..K {
-                dot(x[i])     = v[i] * cos(theta[i]);
-                dot(y[i])     = v[i] * sin(theta[i]);
-                dot(theta[i]) = omega[i];
-            }
-        }
-
-        minimize {
-            for i in 0..K {
-                stage += 0.5 * sq(x[i] - xr[i]) + 2.0 * sq(y[i] - yr[i])
-                       + 0.5 * sq(theta[i] - thr[i])
-                       + 20.0 * sq(v[i]) + 60.0 * sq(omega[i]);
-                terminal += 0.5 * (0.5 * sq(x[i] - xr[i]) + 2.0 * sq(y[i] - yr[i])
-                                 + 0.5 * sq(theta[i] - thr[i]));
-            }
-        }
-
-        subject_to {
-            for i in 0..K {
-                v[i] in -0.25..=0.6;
-                omega[i] in -0.7..=0.7;
-                x[i] in 0.0..=8.0;
-                y[i] in 0.0..=8.0;
-                sq(x[i] - 3.0) / sq(1.5) + sq(y[i] - 1.5) / sq(0.5) >= 1.0;
-                sq(x[i] - 3.5) / sq(1.5) + sq(y[i] - 6.5) / sq(0.5) >= 1.0;
-            }
-            for i in 0..K, j in (i + 1)..K {
-                sq(x[i] - x[j]) + sq(y[i] - y[j]) >= sq(2.0 * RC);
-            }
-        }
-    }
-}
-
-ocp! {
-    /// One robot of the distributed scheme (paper, Sec. III-B): its own pose and reference
-    /// (`xr, yr, thr`), and the predicted positions of the two other robots as per-stage params
-    /// (`ox[j], oy[j]` at stage `k` is robot `j`'s predicted position at time `k dt`), with the
-    /// same weights, bounds and obstacles as [`Centralized3`].
-    pub problem Robot {
-        const RC = 0.25;
-        states   [x, y, theta];
-        controls [v, omega];
-        params   [xr, yr, thr];
-        params   [ox, oy; 2];
-        horizon  30;
-        dt       0.3;
-        integrator rk4;
-        hessian exact;
-
-        dynamics {
-            dot(x)     = v * cos(theta);
-            dot(y)     = v * sin(theta);
-            dot(theta) = omega;
-        }
-
-        minimize {
-            stage += 0.5 * sq(x - xr) + 2.0 * sq(y - yr) + 0.5 * sq(theta - thr)
-                   + 20.0 * sq(v) + 60.0 * sq(omega);
-            terminal += 0.5 * (0.5 * sq(x - xr) + 2.0 * sq(y - yr) + 0.5 * sq(theta - thr));
-        }
-
-        subject_to {
-            v in -0.25..=0.6;
-            omega in -0.7..=0.7;
-            x in 0.0..=8.0;
-            y in 0.0..=8.0;
-            sq(x - 3.0) / sq(1.5) + sq(y - 1.5) / sq(0.5) >= 1.0;
-            sq(x - 3.5) / sq(1.5) + sq(y - 6.5) / sq(0.5) >= 1.0;
-            for j in 0..2 {
-                sq(x - ox[j]) + sq(y - oy[j]) >= sq(2.0 * RC);
-            }
-        }
-    }
-}
-
-/// Declares the centralized problem of a scenario family member ([`Scenario::family`]):
-/// [`Centralized3`] for `$k` robots, with the map's `y` range `0..=$ymax`.
+/// Declares the centralized problem of a scenario family member ([`Scenario::family`]) for `$k`
+/// robots, with the map's `y` range `0..=$ymax` and optionally a `hessian` setting: the one
+/// declaration of the model (paper, eq. 4-11) behind [`Centralized3`], [`Centralized6`] and
+/// [`Centralized10`].
 macro_rules! centralized {
-    ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt) => {
+    ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt
+     $(, hessian = $hessian:ident)?) => {
         ocp! {
             $(#[doc = $doc])*
             pub problem $name {
@@ -117,6 +28,7 @@ macro_rules! centralized {
                 horizon  30;
                 dt       0.3;
                 integrator rk4;
+                $(hessian $hessian;)?
 
                 dynamics {
                     for i in 0..K {
@@ -154,10 +66,12 @@ macro_rules! centralized {
     };
 }
 
-/// Declares one robot's problem of the distributed scheme for a scenario family member:
-/// [`Robot`] with `$k - 1` neighbours as per-stage params and the map's `y` range `0..=$ymax`.
+/// Declares one robot's problem of the distributed scheme for a scenario family member, with
+/// `$k - 1` neighbours as per-stage params, the map's `y` range `0..=$ymax` and optionally a
+/// `hessian` setting: the one declaration behind [`Robot`], [`Robot6`] and [`Robot10`].
 macro_rules! robot {
-    ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt) => {
+    ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt
+     $(, hessian = $hessian:ident)?) => {
         ocp! {
             $(#[doc = $doc])*
             pub problem $name {
@@ -171,6 +85,7 @@ macro_rules! robot {
                 horizon  30;
                 dt       0.3;
                 integrator rk4;
+                $(hessian $hessian;)?
 
                 dynamics {
                     dot(x)     = v * cos(theta);
@@ -198,6 +113,23 @@ macro_rules! robot {
             }
         }
     };
+}
+
+centralized! {
+    /// The centralized problem (paper, eq. 4-11): the augmented model of three unicycles, their
+    /// reference poses as params, all pairwise distance constraints, both ellipses, map and input
+    /// bounds. Explicit RK4, one step per interval (docs/scenario.md). With the Lagrangian
+    /// Hessian, for `HessianApprox::Exact`.
+    Centralized3, robots = 3, map_y_max = 8.0, hessian = exact
+}
+
+robot! {
+    /// One robot of the distributed scheme (paper, Sec. III-B): its own pose and reference
+    /// (`xr, yr, thr`), and the predicted positions of the two other robots as per-stage params
+    /// (`ox[j], oy[j]` at stage `k` is robot `j`'s predicted position at time `k dt`), with the
+    /// same weights, bounds and obstacles as [`Centralized3`](crate::problems::Centralized3).
+    /// With the Lagrangian Hessian, for `HessianApprox::Exact`.
+    Robot, robots = 3, map_y_max = 8.0, hessian = exact
 }
 
 centralized! {
@@ -233,13 +165,13 @@ robot! {
 pub enum Robots {
     /// The paper's three robots ([`Centralized3`], [`Robot`]).
     #[default]
-    #[value(name = "3")]
+    #[value(name = "3", help = "The paper's three robots")]
     Three,
     /// Six robots ([`Centralized6`], [`Robot6`]).
-    #[value(name = "6")]
+    #[value(name = "6", help = "Six robots")]
     Six,
     /// Ten robots ([`Centralized10`], [`Robot10`]).
-    #[value(name = "10")]
+    #[value(name = "10", help = "Ten robots")]
     Ten,
 }
 
@@ -456,7 +388,22 @@ mod tests {
         check_robot::<Robot, 7, NCR>(3);
         check_robot::<Robot6, 13, { Robot6::NC }>(6);
         check_robot::<Robot10, 21, { Robot10::NC }>(10);
-        assert_eq!(Robots::ALL.map(Robots::count), [3, 6, 10]);
+    }
+
+    /// `--robots K` selects the size of `K` robots, whose scenario has `K` robots.
+    #[test]
+    fn each_size_parses_from_its_count_and_has_its_scenario() {
+        use clap::ValueEnum;
+        for r in Robots::ALL {
+            let k = r.count();
+            assert_eq!(
+                Robots::from_str(&k.to_string(), false),
+                Ok(r),
+                "--robots {k}"
+            );
+            assert_eq!(r.scenario().robots(), k);
+        }
+        assert!(Robots::from_str("4", false).is_err());
     }
 
     /// The constraint rows of `Robot`, in declaration order, against the scenario's numbers.

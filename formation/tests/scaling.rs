@@ -4,7 +4,7 @@
 
 use formation::problems::Robots;
 use formation::scaling::Study;
-use formation::scenario::{MAP, OBSTACLES, OMEGA_BOUNDS, RC, REFS, STARTS, Scenario, V_BOUNDS};
+use formation::scenario::{MAP, OBSTACLES, OMEGA_BOUNDS, RC, Scenario, V_BOUNDS};
 use formation::sim::{ControllerKind, History, Mode, Pose, SimOptions, controller, simulate};
 use ocp_runtime::Error;
 
@@ -37,9 +37,8 @@ fn min_distance(poses: &[Pose]) -> f64 {
 fn the_three_robot_member_is_the_papers_scenario() {
     let s = Robots::Three.scenario();
     assert_eq!(s, Scenario::paper());
-    assert_eq!(s.starts, STARTS.to_vec());
-    assert_eq!(s.refs, REFS.to_vec());
-    assert_eq!((s.map_x, s.map_y), (MAP, MAP));
+    // docs/scenario.md's numbers, written out: the scenario module must agree with them.
+    assert_eq!((s.map_x, s.map_y), ((0.0, 8.0), (0.0, 8.0)));
     assert_eq!(
         s.starts,
         vec![[1.0, 1.0, 0.0], [1.0, 2.0, 0.0], [1.0, 3.0, 0.0]]

@@ -237,48 +237,5 @@ ocp! {
     }
 }
 
-ocp! {
-    /// The paper's centralized problem (docs/scenario.md): three unicycles with the weights
-    /// Q = P = diag(0.5, 2, 0.5) and R = diag(20, 60), terminal cost 1/2 e' P e, input and map
-    /// bounds, every pair kept 2 Rc apart and both ellipses avoided by every robot.
-    pub problem Centralized3 {
-        const K = 3;
-        const RC = 0.25;
-        states   [x, y, theta; K];
-        controls [v, omega; K];
-        params   [xr, yr, thr; K];
-        horizon  30;
-        dt       0.3;
-        integrator rk4;
-        dynamics {
-            for i in 0..K {
-                dot(x[i])     = v[i] * cos(theta[i]);
-                dot(y[i])     = v[i] * sin(theta[i]);
-                dot(theta[i]) = omega[i];
-            }
-        }
-        minimize {
-            for i in 0..K {
-                stage += 0.5 * sq(x[i] - xr[i]) + 2.0 * sq(y[i] - yr[i]) + 0.5 * sq(theta[i] - thr[i])
-                       + 20.0 * sq(v[i]) + 60.0 * sq(omega[i]);
-                terminal += 0.5 * (0.5 * sq(x[i] - xr[i]) + 2.0 * sq(y[i] - yr[i])
-                                   + 0.5 * sq(theta[i] - thr[i]));
-            }
-        }
-        subject_to {
-            for i in 0..K {
-                v[i] in -0.25..=0.6;
-                omega[i] in -0.7..=0.7;
-                x[i] in 0.0..=8.0;
-                y[i] in 0.0..=8.0;
-            }
-            for i in 0..K, j in (i + 1)..K {
-                sq(x[i] - x[j]) + sq(y[i] - y[j]) >= sq(2.0 * RC);
-            }
-            for i in 0..K {
-                sq(x[i] - 3.0) / sq(1.5) + sq(y[i] - 1.5) / sq(0.5) >= 1.0;
-                sq(x[i] - 3.5) / sq(1.5) + sq(y[i] - 6.5) / sq(0.5) >= 1.0;
-            }
-        }
-    }
-}
+/// The paper's centralized problem (docs/scenario.md), declared once, in `formation`.
+pub use formation::problems::Centralized3;

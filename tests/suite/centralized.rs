@@ -1,6 +1,7 @@
-//! `Centralized3`: the paper's centralized problem with three robots (docs/scenario.md). Its values
-//! against the scenario written by hand and against three `Unicycle`s side by side, its
-//! derivatives against finite differences, and its sparsity: the robots' dynamics do not couple.
+//! `Centralized3`: the paper's centralized problem with three robots (docs/scenario.md), as the
+//! `formation` crate declares it. Its values against the scenario written by hand and against
+//! three `Unicycle`s side by side, its derivatives against finite differences, and its sparsity:
+//! the robots' dynamics do not couple.
 
 use crate::oracle::{self, Hand, Method, Point};
 use ocp_runtime::nalgebra::SVector;
@@ -66,24 +67,21 @@ fn terminal(x: &[f64; 9], p: &[f64; 9]) -> f64 {
     0.5 * (0..K).map(|i| weighted_error(x, p, i)).sum::<f64>()
 }
 
-/// Rows: per robot v, omega, x, y; then the pairs (0, 1), (0, 2), (1, 2); then per robot both
-/// ellipses.
+/// Rows: per robot v, omega, x, y and both ellipses; then the pairs (0, 1), (0, 2), (1, 2).
 fn constraints(x: &[f64; 9], u: &[f64; 6], _p: &[f64; 9]) -> [f64; NC] {
     let mut g = Vec::new();
     for i in 0..K {
         g.extend([u[2 * i], u[2 * i + 1], x[3 * i], x[3 * i + 1]]);
-    }
-    for i in 0..K {
-        for j in (i + 1)..K {
-            g.push((x[3 * i] - x[3 * j]).powi(2) + (x[3 * i + 1] - x[3 * j + 1]).powi(2));
-        }
-    }
-    for i in 0..K {
         for (xo, yo) in OBSTACLES {
             g.push(
                 (x[3 * i] - xo).powi(2) / 1.5f64.powi(2)
                     + (x[3 * i + 1] - yo).powi(2) / 0.5f64.powi(2),
             );
+        }
+    }
+    for i in 0..K {
+        for j in (i + 1)..K {
+            g.push((x[3 * i] - x[3 * j]).powi(2) + (x[3 * i + 1] - x[3 * j + 1]).powi(2));
         }
     }
     g.try_into().expect("21 rows")
@@ -93,13 +91,11 @@ fn bounds(_p: &[f64; 9]) -> ([f64; NC], [f64; NC]) {
     let mut lo = Vec::new();
     let mut hi = Vec::new();
     for _ in 0..K {
-        lo.extend([-0.25, -0.7, 0.0, 0.0]);
-        hi.extend([0.6, 0.7, 8.0, 8.0]);
+        lo.extend([-0.25, -0.7, 0.0, 0.0, 1.0, 1.0]);
+        hi.extend([0.6, 0.7, 8.0, 8.0, INF, INF]);
     }
     lo.extend([(2.0 * RC).powi(2); 3]);
     hi.extend([INF; 3]);
-    lo.extend([1.0; 6]);
-    hi.extend([INF; 6]);
     (lo.try_into().expect("21"), hi.try_into().expect("21"))
 }
 
@@ -160,16 +156,18 @@ fn constraint_kinds_follow_the_rules() {
     let mut kinds = Vec::new();
     let mut simple = Vec::new();
     for i in 0..K {
-        kinds.extend([Control, Control, State, State]);
+        kinds.extend([Control, Control, State, State, State, State]);
         simple.extend([
             SimpleBound::Control(2 * i),
             SimpleBound::Control(2 * i + 1),
             SimpleBound::State(3 * i),
             SimpleBound::State(3 * i + 1),
+            SimpleBound::No,
+            SimpleBound::No,
         ]);
     }
-    kinds.extend([State; 9]);
-    simple.extend([SimpleBound::No; 9]);
+    kinds.extend([State; 3]);
+    simple.extend([SimpleBound::No; 3]);
     oracle::check_kinds::<P3, 9, 6, 9, NC, 0>(
         "Centralized3",
         kinds.try_into().expect("21"),
@@ -229,7 +227,7 @@ fn the_constraint_jacobian_touches_only_the_robots_involved() {
     let cu = <P3 as Problem<9, 6, 9, NC, 0>>::CU_PATTERN;
     let pairs = [(0, 1), (0, 2), (1, 2)];
     for (row, (i, j)) in pairs.iter().enumerate() {
-        let r = 12 + row;
+        let r = 6 * K + row;
         for s in 0..9 {
             let involved = (s / 3 == *i || s / 3 == *j) && s % 3 != 2;
             assert_eq!(

@@ -3,6 +3,7 @@
 //! member of the scenario family, with `--scaling` the scaling study over 3, 6 and 10 robots.
 
 use clap::Parser;
+use formation::net::{self, Kill, NetOptions, RobotArgs, Share, Timing};
 use formation::problems::Robots;
 use formation::scenario::UPDATES;
 use formation::sim::{self, ControllerKind, Guess, Hessian, History, Mode, SimOptions};
@@ -58,6 +59,81 @@ struct Cli {
     /// No progress bar and no table.
     #[arg(long)]
     quiet: bool,
+    /// How the distributed robots talk: in one process, or one process per robot and a world
+    /// process over zenoh.
+    #[arg(long, value_enum, default_value_t = Transport::InProcess)]
+    transport: Transport,
+    /// What the distributed robots share over zenoh: pose and last control (the paper's), or
+    /// the predicted trajectory of their last solve.
+    #[arg(long, value_enum, default_value_t = Share::Pose)]
+    share: Share,
+    /// Over zenoh, every update waits for every message due: deterministic (the default).
+    #[arg(long, conflicts_with = "realtime")]
+    lockstep: bool,
+    /// Over zenoh, updates every 0.3 s of wall-clock time with the messages that have arrived.
+    #[arg(long)]
+    realtime: bool,
+    /// Over zenoh, the probability that a message between robots is lost.
+    #[arg(long = "drop", value_name = "P", default_value_t = 0.0)]
+    drop_p: f64,
+    /// Seed of the message losses.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Over zenoh, latency added to every message, in milliseconds.
+    #[arg(long, value_name = "MS", default_value_t = 0)]
+    delay: u64,
+    /// Over zenoh, kill robot ROBOT's process at SECONDS and start it again (e.g. 2@5).
+    #[arg(long, value_name = "ROBOT@SECONDS")]
+    kill: Option<Kill>,
+    /// Over zenoh, publish malformed and foreign messages on the run's keys (a test of their
+    /// rejection).
+    #[arg(long)]
+    foreign: bool,
+    /// Over zenoh, the endpoint the world listens on (default: a free port on loopback); robots
+    /// on other machines connect to it.
+    #[arg(long, value_name = "ENDPOINT")]
+    listen: Option<String>,
+    /// Over zenoh, do not start the robot processes: print their command lines, to be run by
+    /// hand on this machine or others.
+    #[arg(long)]
+    external_robots: bool,
+    /// Run as robot process I of a zenoh run (started by the world).
+    #[arg(long, value_name = "I", hide = true)]
+    robot_process: Option<usize>,
+    /// The world's endpoint, for a robot process.
+    #[arg(long, hide = true, default_value = "")]
+    connect: String,
+    /// The endpoint a robot process listens on.
+    #[arg(long, hide = true, default_value = "tcp/127.0.0.1:0")]
+    robot_listen: String,
+    /// The run's key prefix, for a robot process.
+    #[arg(long, hide = true, default_value = "")]
+    prefix: String,
+    /// The run's id, for a robot process.
+    #[arg(long, hide = true, default_value_t = 0)]
+    run_id: u64,
+    /// The robot process replaces a killed one.
+    #[arg(long, hide = true)]
+    fresh: bool,
+}
+
+/// How the distributed robots talk.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Transport {
+    /// All robots in this process.
+    InProcess,
+    /// One process per robot and a world process, over zenoh.
+    Zenoh,
+}
+
+impl Cli {
+    fn timing(&self) -> Timing {
+        if self.realtime {
+            Timing::Realtime
+        } else {
+            Timing::Lockstep
+        }
+    }
 }
 
 fn run(
@@ -94,6 +170,65 @@ fn run(
     let h = sim::simulate(&opts, |j| bar.set_position(j as u64));
     bar.finish_and_clear();
     h
+}
+
+/// The distributed controller over zenoh.
+fn run_zenoh(cli: &Cli) -> Result<(History, net::MessageStats), net::NetError> {
+    let bar = if cli.quiet {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::new(cli.updates as u64);
+        bar.set_prefix(format!("distributed, zenoh {}", cli.timing().name()));
+        bar
+    };
+    let opts = NetOptions {
+        robots: cli.robots,
+        mode: cli.mode,
+        guess: cli.guess,
+        hessian: cli.hessian,
+        updates: cli.updates,
+        share: cli.share,
+        timing: cli.timing(),
+        drop: cli.drop_p,
+        seed: cli.seed,
+        delay: std::time::Duration::from_millis(cli.delay),
+        kill: cli.kill,
+        foreign: cli.foreign,
+        listen: cli.listen.clone(),
+        external: cli.external_robots,
+        ..Default::default()
+    };
+    let h = net::run(&opts, |j| bar.set_position(j as u64));
+    bar.finish_and_clear();
+    h
+}
+
+/// A robot process of a zenoh run.
+fn robot_process(cli: &Cli, index: usize) -> ExitCode {
+    let args = RobotArgs {
+        index,
+        robots: cli.robots,
+        connect: cli.connect.clone(),
+        listen: cli.robot_listen.clone(),
+        prefix: cli.prefix.clone(),
+        run: cli.run_id,
+        share: cli.share,
+        timing: cli.timing(),
+        mode: cli.mode,
+        guess: cli.guess,
+        hessian: cli.hessian,
+        drop: cli.drop_p,
+        seed: cli.seed,
+        delay: std::time::Duration::from_millis(cli.delay),
+        fresh: cli.fresh,
+    };
+    match net::robot(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: robot {}: {e}", index + 1);
+            ExitCode::FAILURE
+        }
+    }
 }
 
 /// Prints the solver reports of the runs, at most ten per run.
@@ -134,6 +269,16 @@ fn print_files(cli: &Cli, files: &[PathBuf], what: &str) {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(i) = cli.robot_process {
+        return robot_process(&cli, i);
+    }
+    if cli.transport == Transport::Zenoh {
+        return zenoh_main(&cli);
+    }
+    if cli.share == Share::Plan {
+        eprintln!("error: --share plan needs --transport zenoh");
+        return ExitCode::FAILURE;
+    }
     let controllers = match cli.controller {
         Which::Centralized => vec![ControllerKind::Centralized],
         Which::Distributed => vec![ControllerKind::Distributed],
@@ -204,6 +349,41 @@ fn main() -> ExitCode {
             &cli,
             &files,
             "CSV histories, summary.json, figures as SVG and PNG",
+        );
+    }
+    ExitCode::SUCCESS
+}
+
+/// `--transport zenoh`: the distributed controller, one process per robot.
+fn zenoh_main(cli: &Cli) -> ExitCode {
+    if cli.controller != Which::Distributed || cli.scaling {
+        eprintln!(
+            "error: --transport zenoh runs the distributed controller only: add --controller distributed"
+        );
+        return ExitCode::FAILURE;
+    }
+    let (h, stats) = match run_zenoh(cli) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let runs = [h];
+    let (summary, files) = match formation::write_outputs_with(&cli.out, &runs, Some(stats)) {
+        Ok(written) => written,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    if !cli.quiet {
+        println!("{}", summary.table());
+        print_reports(&runs);
+        print_files(
+            cli,
+            &files,
+            "CSV history, summary.json with message statistics, figures",
         );
     }
     ExitCode::SUCCESS

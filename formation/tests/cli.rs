@@ -1,0 +1,47 @@
+//! The command line: help written for a terminal, and options that do not fit together
+//! refused with a message.
+
+use std::process::Command;
+
+fn formation(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_formation"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+#[test]
+fn help_is_plain_text() {
+    let out = formation(&["--help"]);
+    assert!(out.status.success());
+    let help = String::from_utf8(out.stdout).unwrap();
+    for option in [
+        "--controller",
+        "--robots",
+        "--transport",
+        "--share",
+        "--kill",
+    ] {
+        assert!(help.contains(option), "{option} missing:\n{help}");
+    }
+    // No rustdoc link syntax, and the robot processes' own arguments stay hidden.
+    assert!(!help.contains("[`") && !help.contains("`]"), "{help}");
+    assert!(!help.contains("--robot-process"), "{help}");
+}
+
+#[test]
+fn zenoh_runs_the_distributed_controller_only() {
+    let out = formation(&[
+        "--transport",
+        "zenoh",
+        "--controller",
+        "both",
+        "--updates",
+        "1",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("--controller distributed"), "{err}");
+    let out = formation(&["--share", "plan", "--updates", "1"]);
+    assert!(!out.status.success());
+}
