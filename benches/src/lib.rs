@@ -1,3 +1,4 @@
 //! Problems and set-ups shared by the benchmarks.
 
 pub mod central;
+pub mod chain;

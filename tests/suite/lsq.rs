@@ -175,7 +175,7 @@ fn the_hessian_is_j_transpose_j_in_both_paths() {
             "point {k}: J'J is positive semidefinite"
         );
     }
-    assert!(!<Wobble as Problem<1, 1, 0, 1, 0>>::CONSTANT_COST_HESSIAN);
+    const { assert!(!<Wobble as Problem<1, 1, 0, 1, 0>>::CONSTANT_COST_HESSIAN) };
 }
 
 #[test]
