@@ -307,3 +307,29 @@ fn lsq_terms_add_half_their_squares() {
         );
     }
 }
+
+#[test]
+fn a_family_of_a_block_is_visible_after_its_loop_in_that_block() {
+    let (m, errors) = lower_src(&problem(
+        "states [q; 2]; dynamics { for i in 0..2 { let w[i] = q[i] * (i + 1); } \
+         dot(s) = w[0] + w[1]; for i in 0..2 { dot(q[i]) = w[i] * c; } }",
+    ));
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(eval(&m.graph, m.ode[0], &[0.0, 1.0, 2.0], &[1.0], &[]), 5.0);
+    let (_, errors) = lower_src(&problem(
+        "dynamics { for i in 0..2, j in 0..2 { let d[j] = s * i; } dot(s) = c; }",
+    ));
+    assert!(
+        errors.iter().any(|e| e.contains("`d[0]` is defined twice")),
+        "{errors:?}"
+    );
+    let (_, errors) = lower_src(&problem(
+        "dynamics { for i in 0..2 { let w[i] = s; } dot(s) = c; } minimize { stage += w[0]; }",
+    ));
+    assert!(
+        errors
+            .iter()
+            .any(|e| e.contains("used before its definition")),
+        "{errors:?}"
+    );
+}
