@@ -51,8 +51,8 @@ pub struct RobotArgs {
 struct Neighbour {
     /// The sample of the last pose information, the pose and the control applied before it.
     pose: (usize, Pose, Input),
-    /// The update of the last plan received, and the plan's poses.
-    plan: Option<(usize, Vec<Pose>)>,
+    /// The last plans received (a few), with the update that made each.
+    plans: VecDeque<(usize, Vec<Pose>)>,
     /// The newest update whose plan arrived (lost or not).
     seen: Option<usize>,
 }
@@ -125,7 +125,10 @@ impl Robot<'_> {
                     if wire::lost(self.a.seed, self.a.drop, m, self.a.index, seq) {
                         self.stats.dropped += 1;
                     } else {
-                        n.plan = Some((seq, plan));
+                        n.plans.push_back((seq, plan));
+                        if n.plans.len() > 3 {
+                            n.plans.pop_front();
+                        }
                     }
                 }
             }
@@ -135,9 +138,12 @@ impl Robot<'_> {
     /// Robot `m`'s predicted position at stage `k` of update `j`.
     fn predicted(&self, j: usize, k: usize, m: usize) -> [f64; 2] {
         let n = &self.neighbours[m];
-        match (&n.plan, self.a.share) {
+        // The newest plan made before this update (a neighbour may already have answered it:
+        // all robots solve from the same information, as in the Jacobi scheme).
+        let plan = n.plans.iter().rev().find(|(s, _)| *s < j);
+        match (plan, self.a.share) {
             (Some((s, plan)), Share::Plan) => {
-                let p = plan[(j.saturating_sub(*s) + k).min(N)];
+                let p = plan[(j - s + k).min(N)];
                 [p[0], p[1]]
             }
             _ => {
