@@ -3,10 +3,12 @@
 //! [`run`] is the world: it starts one robot process per robot (the `formation` binary again,
 //! with hidden arguments that [`robot`] reads), runs the exact plant, publishes every robot's
 //! pose and the controls applied at each sample, applies the controls the robots publish, and
-//! records the run as a [`History`] like the in-process one, with message statistics
-//! ([`MessageStats`]). Every robot subscribes to the world's samples (and, with
-//! [`Share::Plan`], to the other robots' plans), solves its own problem ([`crate::problems::Robot`]
-//! and the larger ones) and publishes its control, its plan and its solve.
+//! records the run as a [`History`](crate::sim::History) like the in-process one, with message
+//! statistics ([`MessageStats`]). Every robot subscribes to the world's samples (and, with
+//! [`Share::Plan`], to the other robots' plans), solves its own problem
+//! ([`crate::problems::Robot`] and the larger ones) and publishes its control, its plan and its
+//! solve. With [`Share::Plan`] a robot predicts each neighbour from the newest plan made before
+//! the current update, shifted by its age (the last stage held beyond its horizon).
 //!
 //! Key space, under a prefix unique to the run: `<prefix>/world` (the world's samples) and
 //! `<prefix>/robot/<i>` (robot `i`'s hello, updates and goodbye). Sessions are zenoh peers; the
