@@ -48,7 +48,8 @@ pub struct SqpOptions {
     pub max_iter: usize,
     /// QP backend (default: the native dense solver).
     pub qp: QpBackend,
-    /// Smallest eigenvalue kept when a stage Hessian block is regularised (default 1e-8).
+    /// Smallest eigenvalue kept when a stage Hessian block is regularised (default 1e-8; at
+    /// most 1).
     pub regularization: f64,
     /// Armijo constant of the line search (default 1e-4).
     pub armijo: f64,
@@ -96,8 +97,8 @@ impl SqpOptions {
         if self.max_iter == 0 {
             return bad("max_iter", "must be at least 1");
         }
-        if !(self.regularization.is_finite() && self.regularization > 0.0) {
-            return bad("regularization", "must be positive and finite");
+        if !(self.regularization > 0.0 && self.regularization <= 1.0) {
+            return bad("regularization", "must lie in (0, 1]");
         }
         if !(self.armijo > 0.0 && self.armijo < 0.5) {
             return bad("armijo", "must lie in (0, 0.5)");

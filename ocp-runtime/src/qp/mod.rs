@@ -134,6 +134,16 @@ pub enum QpError {
     /// The Hessian is not (numerically) positive definite: its Cholesky factorisation failed.
     #[error("the QP Hessian is not positive definite")]
     NotConvex,
+    /// The solution violates its active constraints by more than the feasibility tolerance
+    /// (relative to the row's scale), even after refinement: the active rows are nearly
+    /// linearly dependent.
+    #[error(
+        "the QP solution violates its active rows by {residual:e} (relative): they are nearly dependent"
+    )]
+    Inaccurate {
+        /// The largest relative violation.
+        residual: f64,
+    },
     /// Some problem data is NaN (or infinite where only finite values are allowed).
     #[error("non-finite QP data in {what}")]
     NonFinite {

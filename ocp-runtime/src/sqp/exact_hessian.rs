@@ -4,6 +4,7 @@
 #![allow(non_snake_case)]
 
 use super::Solver;
+use super::linearize::finite;
 use crate::error::Error;
 use crate::problem::Problem;
 use nalgebra::SMatrix;
@@ -71,7 +72,10 @@ where
             lin.Q[k] = (self.exact.Lq + self.exact.Lq.transpose()) * 0.5;
             lin.S[k] = self.exact.Ls;
             lin.R[k] = (self.exact.Lr + self.exact.Lr.transpose()) * 0.5;
-            if !(lin.Q[k].sum() + lin.S[k].sum() + lin.R[k].sum()).is_finite() {
+            if !(finite(lin.Q[k].as_slice())
+                & finite(lin.S[k].as_slice())
+                & finite(lin.R[k].as_slice()))
+            {
                 return Err(Error::ModelNonFinite {
                     what: "Lagrangian Hessian",
                     stage: k,
@@ -96,7 +100,7 @@ where
         // The next linearisation recomputes the Gauss-Newton blocks.
         self.cost_hess.ready = false;
         self.session.prepared = false;
-        if !lin.Q[n].sum().is_finite() {
+        if !finite(lin.Q[n].as_slice()) {
             return Err(Error::ModelNonFinite {
                 what: "terminal Lagrangian Hessian",
                 stage: n,

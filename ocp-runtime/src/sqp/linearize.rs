@@ -43,16 +43,24 @@ where
             if k == 0 {
                 clear_rows_not_held::<P, NX, NU, NP, NC, NT>(lin, 0);
             }
-            // Values first, then one sum per block for the derivatives: a sum of finite
-            // entries is finite (short of overflow), and NaN or inf anywhere makes it not.
+            // Values first, then the derivatives, one branch-free pass per block.
             let checks = [
-                (lin.c[k].sum(), "dynamics"),
-                (lin.q[k].sum() + lin.r[k].sum(), "stage cost gradient"),
-                (lin.g[k].sum(), "constraints"),
-                (lin.A[k].sum() + lin.B[k].sum(), "dynamics Jacobian"),
-                (lin.Cx[k].sum() + lin.Cu[k].sum(), "constraint Jacobian"),
+                (finite(lin.c[k].as_slice()), "dynamics"),
+                (
+                    finite(lin.q[k].as_slice()) & finite(lin.r[k].as_slice()),
+                    "stage cost gradient",
+                ),
+                (finite(lin.g[k].as_slice()), "constraints"),
+                (
+                    finite(lin.A[k].as_slice()) & finite(lin.B[k].as_slice()),
+                    "dynamics Jacobian",
+                ),
+                (
+                    finite(lin.Cx[k].as_slice()) & finite(lin.Cu[k].as_slice()),
+                    "constraint Jacobian",
+                ),
             ];
-            if let Some(&(_, what)) = checks.iter().find(|(v, _)| !v.is_finite()) {
+            if let Some(&(_, what)) = checks.iter().find(|(ok, _)| !ok) {
                 return Err(Error::ModelNonFinite { what, stage: k });
             }
         }
@@ -70,13 +78,17 @@ where
         clear_rows_not_held::<P, NX, NU, NP, NC, NT>(lin, n);
         P::terminal_constraints_jac(&pt.x[n], &pt.p[n], &mut lin.gt, &mut lin.Ct);
         P::terminal_constraint_bounds(&pt.p[n], &mut lin.lot, &mut lin.hit);
-        if !(lin.q[n].sum() + lin.gt.sum() + lin.g[n].sum()).is_finite() {
+        if !(finite(lin.q[n].as_slice()) & finite(lin.gt.as_slice()) & finite(lin.g[n].as_slice()))
+        {
             return Err(Error::ModelNonFinite {
                 what: "terminal functions",
                 stage: n,
             });
         }
-        if !(lin.Ct.sum() + lin.Cx[n].sum() + lin.Cu[n].sum()).is_finite() {
+        if !(finite(lin.Ct.as_slice())
+            & finite(lin.Cx[n].as_slice())
+            & finite(lin.Cu[n].as_slice()))
+        {
             return Err(Error::ModelNonFinite {
                 what: "terminal constraint Jacobian",
                 stage: n,
@@ -182,4 +194,10 @@ fn clear_rows_not_held<
             lin.Cu[k].row_mut(r).fill(0.0);
         }
     }
+}
+
+/// Whether every entry is finite: a fold without early exit, which the compiler vectorises.
+#[inline]
+pub(super) fn finite(v: &[f64]) -> bool {
+    v.iter().fold(true, |ok, x| ok & x.is_finite())
 }

@@ -228,7 +228,7 @@ where
     /// The control at stage `k` of the current solution.
     ///
     /// # Panics
-    /// If `k >= N`.
+    /// If `k >= N` (see [`try_control`](Self::try_control)).
     pub fn control(&self, k: usize) -> &[f64] {
         self.pt.u[k].as_slice()
     }
@@ -236,9 +236,19 @@ where
     /// The state at stage `k` of the current solution.
     ///
     /// # Panics
-    /// If `k > N`.
+    /// If `k > N` (see [`try_state`](Self::try_state)).
     pub fn state(&self, k: usize) -> &[f64] {
         self.pt.x[k].as_slice()
+    }
+
+    /// The control at stage `k`, or `None` if `k >= N`.
+    pub fn try_control(&self, k: usize) -> Option<&[f64]> {
+        self.pt.u.get(k).map(|u| u.as_slice())
+    }
+
+    /// The state at stage `k`, or `None` if `k > N`.
+    pub fn try_state(&self, k: usize) -> Option<&[f64]> {
+        self.pt.x.get(k).map(|x| x.as_slice())
     }
 
     /// The params of stage `k`.

@@ -84,6 +84,19 @@ fn non_finite_inputs_are_errors() {
 }
 
 #[test]
+fn accessors_past_the_horizon_are_none() {
+    let mut s = UnicycleObs::solver();
+    s.set_initial_state(&[1.0, 1.0, 0.0]).unwrap();
+    assert_eq!(s.try_control(UnicycleObs::N), None);
+    assert_eq!(s.try_state(UnicycleObs::N + 1), None);
+    assert_eq!(
+        s.try_control(UnicycleObs::N - 1),
+        Some(s.control(UnicycleObs::N - 1))
+    );
+    assert_eq!(s.try_state(UnicycleObs::N), Some(&[1.0, 1.0, 0.0][..]));
+}
+
+#[test]
 fn solve_needs_an_initial_state_and_feedback_needs_prepare() {
     let mut s = UnicycleObs::solver();
     assert_eq!(s.solve(), Err(Error::MissingInitialState));
@@ -114,6 +127,20 @@ fn invalid_options_are_reported_by_the_first_fallible_call() {
                 ..Default::default()
             },
             "max_iter",
+        ),
+        (
+            SqpOptions {
+                regularization: 1e300,
+                ..Default::default()
+            },
+            "regularization",
+        ),
+        (
+            SqpOptions {
+                regularization: 0.0,
+                ..Default::default()
+            },
+            "regularization",
         ),
         (
             SqpOptions {

@@ -41,6 +41,15 @@ impl DenseQpSolver {
                         what: "solution (overflow)",
                     });
                 }
+                // Nearly dependent active rows leave the active set's factorisation
+                // ill-conditioned: one step of refinement, then the rows hold or it is an error.
+                if self.active_residual(qp) > 0.0 {
+                    self.refine_active(qp);
+                    let residual = self.active_residual(qp);
+                    if residual > 0.0 {
+                        return Err(QpError::Inaccurate { residual });
+                    }
+                }
                 return Ok(iter);
             };
             self.add_constraint(qp, p, s, max_iter, &mut iter)?;

@@ -2,7 +2,7 @@
 //! set by Cholesky QR, and the equality-constrained minimiser over the active set.
 #![allow(non_snake_case)]
 
-use super::{ActiveSide, DenseQpSolver, bounds_of, chol_params, col, col_mut, solve_blocks};
+use super::{ActiveSide, DenseQpSolver, bounds_of, chol_params, col, col_mut, dot, solve_blocks};
 use crate::qp::{DenseQp, QpError};
 use faer::dyn_stack::MemStack;
 use faer::linalg::cholesky::llt::factor::{LltRegularization, cholesky_in_place};
@@ -269,6 +269,71 @@ impl DenseQpSolver {
             );
             self.x_fresh = true;
         }
+    }
+
+    /// Residual `e_j = b_j - n_j'x` of active constraint `j` (`n`, `b` as in the module docs).
+    fn active_gap(&mut self, qp: &DenseQp, j: usize) -> (f64, f64) {
+        let n = self.n;
+        let c = self.act[j];
+        let (lo, hi) = bounds_of(qp, n, c.index);
+        let (v, rn) = if c.index < n {
+            (self.x[c.index], 1.0)
+        } else {
+            self.ensure_at(qp);
+            let r = c.index - n;
+            (dot(self.At.col_as_slice(r), &self.x), self.rnorm[r])
+        };
+        match c.side {
+            ActiveSide::Lower | ActiveSide::Equality => (lo - v, rn + lo.abs()),
+            ActiveSide::Upper => (v - hi, rn + hi.abs()),
+        }
+    }
+
+    /// Largest violation of an active constraint beyond the feasibility tolerance, relative
+    /// to the row's scale `|a| + |b|` (0 if they all hold).
+    pub(super) fn active_residual(&mut self, qp: &DenseQp) -> f64 {
+        self.update_x();
+        let tol = self.settings.feas_tol;
+        let mut worst = 0.0f64;
+        for j in 0..self.q {
+            let (e, scale) = self.active_gap(qp, j);
+            let rel = e.abs() / scale;
+            if rel > tol {
+                worst = worst.max(rel);
+            }
+        }
+        worst
+    }
+
+    /// One step of iterative refinement of the minimiser over the active set: with the
+    /// residuals `e` of the active constraints, `y += Q1 R^{-T} e` and `mult += R^{-1} R^{-T} e`,
+    /// which keeps stationarity and removes `e` to first order.
+    pub(super) fn refine_active(&mut self, qp: &DenseQp) {
+        let q = self.q;
+        self.update_x();
+        for j in 0..q {
+            self.tmp[j] = self.active_gap(qp, j).0;
+        }
+        let Rq = self.R.as_ref().submatrix(0, 0, q, q);
+        solve_lower_triangular_in_place(
+            Rq.transpose(),
+            col_mut(&mut self.tmp[..q]).as_mat_mut(),
+            Par::Seq,
+        );
+        matmul(
+            col_mut(&mut self.y),
+            Accum::Add,
+            self.Q.as_ref().subcols(0, q),
+            col(&self.tmp[..q]),
+            1.0,
+            Par::Seq,
+        );
+        solve_upper_triangular_in_place(Rq, col_mut(&mut self.tmp[..q]).as_mat_mut(), Par::Seq);
+        for j in 0..q {
+            self.mult[j] += self.tmp[j];
+        }
+        self.x_fresh = false;
+        self.update_x();
     }
 
     /// `y`, `x` and `mult` of the equality-constrained minimiser over the current active set:

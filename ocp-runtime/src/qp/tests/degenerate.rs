@@ -100,3 +100,44 @@ fn dependent_consistent_equalities() {
     assert_vec_close("z", &d.z, &[0.5, 0.5, 0.5], 1e-12);
     assert_kkt(&qp, &d);
 }
+
+/// Nearly parallel rows, all active at the solution: every row holds to the feasibility
+/// tolerance relative to its scale, or the solve says it could not; never a quiet violation.
+#[test]
+fn nearly_parallel_active_rows_hold_to_tolerance() {
+    let mut solved = 0;
+    for (n, eps) in [(12, 1e-3), (30, 1e-5), (60, 1e-7), (60, 1e-9)] {
+        let m = n - 1;
+        let mut qp = identity_qp(n, m);
+        for k in 0..m {
+            qp.A[(k, 0)] = 1.0;
+            qp.A[(k, k + 1)] = eps;
+            qp.ubA[k] = 1.0 - 0.5 * eps * (k as f64 + 1.0) / m as f64;
+        }
+        qp.g = vec![-5.0; n];
+        for warm in [false, true] {
+            let mut s = DenseQpSolver::new(n, m, DenseQpSettings::default());
+            let mut sol = QpSolution::new(n, m);
+            if warm {
+                s.solve(&qp, &mut sol).ok();
+            }
+            match s.solve_warm(&qp, &mut sol) {
+                Ok(_) => {
+                    solved += 1;
+                    for k in 0..m {
+                        let v: f64 = (0..n).map(|j| qp.A[(k, j)] * sol.z[j]).sum();
+                        let scale = (1.0 + eps * eps).sqrt() + qp.ubA[k].abs();
+                        assert!(
+                            v - qp.ubA[k] <= 1e-9 * scale,
+                            "n {n}, eps {eps:e}, warm {warm}: row {k} violated by {:e}",
+                            (v - qp.ubA[k]) / scale
+                        );
+                    }
+                }
+                Err(QpError::Inaccurate { residual }) => assert!(residual > 1e-9),
+                Err(e) => panic!("n {n}, eps {eps:e}: {e}"),
+            }
+        }
+    }
+    assert!(solved >= 4, "only {solved} of 8 solved");
+}

@@ -102,11 +102,11 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Step<NX
 
     /// Whether every entry of the step and the multipliers is finite.
     pub fn is_finite(&self) -> bool {
-        let s = self.dx.iter().map(|d| d.sum()).sum::<f64>()
-            + self.du.iter().map(|d| d.sum()).sum::<f64>()
-            + self.mu.iter().map(|m| m.sum()).sum::<f64>()
-            + self.mu_t.sum();
-        s.is_finite()
+        let ok = |v: &[f64]| v.iter().fold(true, |ok, x| ok & x.is_finite());
+        self.dx.iter().all(|d| ok(d.as_slice()))
+            && self.du.iter().all(|d| ok(d.as_slice()))
+            && self.mu.iter().all(|m| ok(m.as_slice()))
+            && ok(self.mu_t.as_slice())
     }
 
     /// Infinity norm of the primal step.

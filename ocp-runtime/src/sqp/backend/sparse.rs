@@ -202,7 +202,20 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Backend
         let n = self.n;
         let iu = |k: usize| n * NX + k * NU;
         self.build(qp);
-        let stats = self.solver.solve(&self.qp, &mut self.sol)?;
+        let stats = match self.solver.solve(&self.qp, &mut self.sol) {
+            Ok(stats) => stats,
+            // The interior point stalled (or hit its limit) on a QP that may well be solvable:
+            // the condensed QP of the same data, solved by the active-set method, gives the
+            // same solution when it exists.
+            Err(QpError::Backend { .. } | QpError::IterationLimit { .. })
+                if self.fallback.is_some() =>
+            {
+                let f = self.fallback.as_mut().expect("checked");
+                f.prepare(qp);
+                return f.solve(qp, true, step);
+            }
+            Err(e) => return Err(e),
+        };
         for k in 0..n {
             for c in 0..NU {
                 step.du[k][c] = self.sol.z[iu(k) + c];
