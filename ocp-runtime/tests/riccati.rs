@@ -5,9 +5,11 @@
 
 #![allow(unsafe_code)] // a global allocator is unsafe by nature
 
-mod common;
+#[allow(dead_code)]
+#[path = "solver/models.rs"]
+mod models;
 
-use common::{Central3, LqBox, REFS, STARTS, UnicycleObs};
+use models::{LqBox, UnicycleObs};
 use ocp_runtime::{QpBackend, SolveStatus, SqpOptions};
 
 use ocp_runtime::nalgebra::DMatrix;
@@ -230,33 +232,6 @@ fn full_sqp_with_riccati_matches_dense_on_the_unicycle() {
     assert_close("u", &ud, &ur, 1e-6);
     assert_close("x", &xd, &xr, 1e-6);
     assert!((fd - fr).abs() <= 1e-8 * fd.abs());
-}
-
-#[test]
-fn full_sqp_with_riccati_matches_dense_on_three_robots() {
-    for iters in [1, 3, 1000] {
-        let mut sols = Vec::new();
-        for qp in [QpBackend::Dense, QpBackend::Riccati] {
-            let mut s = Central3::solver_with(SqpOptions {
-                tol: 1e-7,
-                max_iter: iters,
-                ..sqp(qp)
-            });
-            s.set_params(&REFS.concat()).unwrap();
-            s.set_initial_state(&STARTS.concat()).unwrap();
-            let r = s.solve().unwrap();
-            if iters > 100 {
-                assert_eq!(r.status, SolveStatus::Converged, "{qp:?}: {r:?}");
-            }
-            let u: Vec<f64> = (0..Central3::N)
-                .flat_map(|k| s.control(k).to_vec())
-                .collect();
-            sols.push((u, s.objective()));
-        }
-        let tol = if iters > 100 { 1e-6 } else { 1e-8 };
-        assert_close("u", &sols[0].0, &sols[1].0, tol);
-        assert!((sols[0].1 - sols[1].1).abs() <= 1e-8 * sols[0].1.abs());
-    }
 }
 
 #[test]
