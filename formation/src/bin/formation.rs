@@ -335,7 +335,13 @@ fn main() -> ExitCode {
         }
         return ExitCode::SUCCESS;
     }
-    let (summary, files) = match formation::write_outputs(&cli.out, &runs) {
+    write_and_print(&cli, &runs, None)
+}
+
+/// Writes the outputs of the runs (with the message statistics of a run over zenoh) and, unless
+/// quiet, prints the table, the solver reports and where the files went.
+fn write_and_print(cli: &Cli, runs: &[History], messages: Option<net::MessageStats>) -> ExitCode {
+    let (summary, files) = match formation::write_outputs_with(&cli.out, runs, messages) {
         Ok(written) => written,
         Err(e) => {
             eprintln!("error: {e}");
@@ -344,9 +350,9 @@ fn main() -> ExitCode {
     };
     if !cli.quiet {
         println!("{}", summary.table());
-        print_reports(&runs);
+        print_reports(runs);
         print_files(
-            &cli,
+            cli,
             &files,
             "CSV histories, summary.json, figures as SVG and PNG",
         );
@@ -369,22 +375,5 @@ fn zenoh_main(cli: &Cli) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let runs = [h];
-    let (summary, files) = match formation::write_outputs_with(&cli.out, &runs, Some(stats)) {
-        Ok(written) => written,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    if !cli.quiet {
-        println!("{}", summary.table());
-        print_reports(&runs);
-        print_files(
-            cli,
-            &files,
-            "CSV history, summary.json with message statistics, figures",
-        );
-    }
-    ExitCode::SUCCESS
+    write_and_print(cli, &[h], Some(stats))
 }
