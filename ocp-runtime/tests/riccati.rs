@@ -3,8 +3,6 @@
 //! bounds and general rows, so the polishing runs too), and as the SQP's QP backend it gives
 //! the solutions of the dense backend, in full SQP and in the real-time iteration.
 
-#![allow(unsafe_code)] // a global allocator is unsafe by nature
-
 #[allow(dead_code)]
 #[path = "solver/models.rs"]
 mod models;
@@ -14,47 +12,14 @@ use ocp_runtime::{QpBackend, SolveStatus, SqpOptions};
 
 use ocp_runtime::nalgebra::DMatrix;
 use ocp_runtime::qp::{OcpQp, OcpQpDims, OcpQpSolution, RiccatiSettings, RiccatiSolver};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
+#[allow(dead_code)]
+#[path = "solver/counting.rs"]
+mod counting;
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-fn note_allocation() {
-    if COUNTING.try_with(Cell::get).unwrap_or(false) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note_allocation();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note_allocation();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
+/// Allocations made by `f` on this thread, after its result.
 fn count<R>(f: impl FnOnce() -> R) -> (R, usize) {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    COUNTING.with(|c| c.set(true));
-    let r = f();
-    COUNTING.with(|c| c.set(false));
-    (r, ALLOCATIONS.load(Ordering::SeqCst) - before)
+    let (n, r) = counting::allocations(f);
+    (r, n)
 }
 
 /// Two double integrators coupled by a row, with force limits, a speed limit and a row bound.
