@@ -227,56 +227,10 @@ fn exact_hessian_sqp_converges_faster_to_the_same_solution() {
     );
 }
 
-/// A counting global allocator for this test binary: allocations of the current thread while
-/// it is armed. The one `unsafe` of the suite; it only forwards to the system allocator.
-#[allow(unsafe_code)]
-mod counting {
-    use std::alloc::{GlobalAlloc, Layout, System};
-    use std::cell::Cell;
-
-    thread_local! {
-        static ARMED: Cell<bool> = const { Cell::new(false) };
-        static COUNT: Cell<usize> = const { Cell::new(0) };
-    }
-
-    struct Counting;
-
-    fn note() {
-        if ARMED.try_with(Cell::get).unwrap_or(false) {
-            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-        }
-    }
-
-    unsafe impl GlobalAlloc for Counting {
-        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-            note();
-            unsafe { System.alloc(layout) }
-        }
-        unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-            note();
-            unsafe { System.alloc_zeroed(layout) }
-        }
-        unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-            note();
-            unsafe { System.realloc(ptr, layout, new_size) }
-        }
-        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-            unsafe { System.dealloc(ptr, layout) }
-        }
-    }
-
-    #[global_allocator]
-    static GLOBAL: Counting = Counting;
-
-    /// Allocations made by `f` on this thread, and its result.
-    pub fn allocations<R>(f: impl FnOnce() -> R) -> (usize, R) {
-        COUNT.with(|c| c.set(0));
-        ARMED.with(|a| a.set(true));
-        let r = f();
-        ARMED.with(|a| a.set(false));
-        (COUNT.with(Cell::get), r)
-    }
-}
+/// The runtime tests' counting global allocator, shared by this test binary.
+#[allow(dead_code)]
+#[path = "../../ocp-runtime/tests/solver/counting.rs"]
+mod counting;
 
 #[test]
 fn counter_sees_allocations() {
