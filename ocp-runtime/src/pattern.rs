@@ -30,13 +30,6 @@ impl Pattern {
         }
     }
 
-    /// The diagonal of an `n x n` matrix.
-    pub fn identity(n: usize) -> Self {
-        let mut p = Self::empty(n, n);
-        (0..n).for_each(|i| p.set(i, i, true));
-        p
-    }
-
     /// From row-major rows of flags, as the generated constants give them.
     pub fn from_rows<const C: usize>(rows: &[[bool; C]]) -> Self {
         let mut p = Self::empty(rows.len(), C);

@@ -10,6 +10,7 @@ mod all_functions;
 mod centralized;
 mod chain;
 mod constants;
+mod convex_qp;
 mod design_example;
 mod fleet;
 mod integrators;

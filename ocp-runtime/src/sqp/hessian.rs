@@ -10,6 +10,10 @@ use crate::pattern::Pattern;
 use crate::problem::Problem;
 use nalgebra::{SMatrix, SVector};
 
+mod convexify;
+
+pub(crate) use convexify::Clipper;
+
 /// Raw Hessian blocks: generated code writes only structural nonzeros, so these stay zero
 /// elsewhere; the regularised copies live in the linearisation.
 pub(super) struct CostHessian<const NX: usize, const NU: usize> {
@@ -17,6 +21,9 @@ pub(super) struct CostHessian<const NX: usize, const NU: usize> {
     S: SMatrix<f64, NU, NX>,
     R: SMatrix<f64, NU, NU>,
     QN: SMatrix<f64, NX, NX>,
+    /// Eigenvalue clipping of the stage blocks and of the terminal block.
+    stage: Clipper<NX, NU>,
+    terminal: Clipper<NX, NU>,
     /// Whether the linearisation holds the (constant) cost Hessian already.
     pub ready: bool,
 }
@@ -28,6 +35,8 @@ impl<const NX: usize, const NU: usize> CostHessian<NX, NU> {
             S: SMatrix::zeros(),
             R: SMatrix::zeros(),
             QN: SMatrix::zeros(),
+            stage: Clipper::new(),
+            terminal: Clipper::new(),
             ready: false,
         }
     }
@@ -42,13 +51,11 @@ where
     /// (regularised) constant cost Hessian when it is constant.
     pub(super) fn patterns(options: &SqpOptions) -> Patterns {
         let (Q, S, R, QN) = if !P::CONSTANT_COST_HESSIAN {
-            // The convexification may add to the diagonals.
-            (
-                Pattern::from_rows(&P::Q_PATTERN).union(&Pattern::identity(NX)),
-                Pattern::from_rows(&P::S_PATTERN),
-                Pattern::from_rows(&P::R_PATTERN).union(&Pattern::identity(NU)),
-                Pattern::from_rows(&P::QN_PATTERN).union(&Pattern::identity(NX)),
-            )
+            // The clipping may fill each group of coupled variables and its diagonal.
+            let (Q, S, R) = convexify::closure(&P::Q_PATTERN, &P::S_PATTERN, &P::R_PATTERN);
+            let (QN, _, _) =
+                convexify::closure(&P::QN_PATTERN, &[[false; NX]; NU], &[[true; NU]; NU]);
+            (Q, S, R, QN)
         } else {
             let (x, u, p) = (SVector::zeros(), SVector::zeros(), SVector::zeros());
             let (mut Q, mut S, mut R, mut QN) = (
@@ -60,15 +67,22 @@ where
             P::stage_cost_hess(&x, &u, &p, &mut Q, &mut S, &mut R);
             P::terminal_cost_hess(&x, &p, &mut QN);
             let reg = options.regularization.max(1e-300);
-            let stage = convexify(&Q, &S, &R, reg);
-            let terminal = convexify(
-                &QN,
-                &SMatrix::<f64, NU, NX>::zeros(),
-                &SMatrix::<f64, NU, NU>::identity(),
+            let stage = Clipper::<NX, NU>::new().convexify(
+                (&P::Q_PATTERN, &P::S_PATTERN, &P::R_PATTERN),
+                &mut Q,
+                &mut S,
+                &mut R,
+                reg,
+            );
+            let terminal = Clipper::<NX, NU>::new().convexify(
+                (&P::QN_PATTERN, &[[false; NX]; NU], &[[true; NU]; NU]),
+                &mut QN,
+                &mut SMatrix::<f64, NU, NX>::zeros(),
+                &mut SMatrix::<f64, NU, NU>::identity(),
                 reg,
             );
             match (stage, terminal) {
-                (Some((Q, S, R)), Some((QN, _, _))) => (
+                (true, true) => (
                     Pattern::from_values(NX, NX, Q.as_slice()),
                     Pattern::from_values(NU, NX, S.as_slice()),
                     Pattern::from_values(NU, NU, R.as_slice()),
@@ -130,94 +144,39 @@ where
                 continue;
             }
             let pt = &self.pt;
-            P::stage_cost_hess(
-                &pt.x[k],
-                &pt.u[k],
-                &pt.p[k],
-                &mut self.cost_hess.Q,
-                &mut self.cost_hess.S,
-                &mut self.cost_hess.R,
-            );
-            let (Q, S, R) = convexify(&self.cost_hess.Q, &self.cost_hess.S, &self.cost_hess.R, reg)
-                .ok_or(Error::ModelNonFinite {
+            let h = &mut self.cost_hess;
+            P::stage_cost_hess(&pt.x[k], &pt.u[k], &pt.p[k], &mut h.Q, &mut h.S, &mut h.R);
+            let patterns = (&P::Q_PATTERN, &P::S_PATTERN, &P::R_PATTERN);
+            if !h
+                .stage
+                .convexify(patterns, &mut h.Q, &mut h.S, &mut h.R, reg)
+            {
+                return Err(Error::ModelNonFinite {
                     what: "stage cost Hessian",
                     stage: k,
-                })?;
-            self.lin.Q[k] = Q;
-            self.lin.S[k] = S;
-            self.lin.R[k] = R;
+                });
+            }
+            self.lin.Q[k] = h.Q;
+            self.lin.S[k] = h.S;
+            self.lin.R[k] = h.R;
         }
         let pt = &self.pt;
-        P::terminal_cost_hess(&pt.x[n], &pt.p[n], &mut self.cost_hess.QN);
-        let zs = SMatrix::<f64, NU, NX>::zeros();
-        let big = SMatrix::<f64, NU, NU>::identity();
-        let (Q, _, _) =
-            convexify(&self.cost_hess.QN, &zs, &big, reg).ok_or(Error::ModelNonFinite {
+        let h = &mut self.cost_hess;
+        P::terminal_cost_hess(&pt.x[n], &pt.p[n], &mut h.QN);
+        let mut zs = SMatrix::<f64, NU, NX>::zeros();
+        let mut big = SMatrix::<f64, NU, NU>::identity();
+        let patterns = (&P::QN_PATTERN, &[[false; NX]; NU], &[[true; NU]; NU]);
+        if !h
+            .terminal
+            .convexify(patterns, &mut h.QN, &mut zs, &mut big, reg)
+        {
+            return Err(Error::ModelNonFinite {
                 what: "terminal cost Hessian",
                 stage: n,
-            })?;
-        self.lin.Q[n] = Q;
+            });
+        }
+        self.lin.Q[n] = h.QN;
         self.cost_hess.ready = true;
         Ok(())
-    }
-}
-
-/// The stage Hessian `[Q S'; S R]` made convex by the smallest multiple of the identity (found
-/// by trial Cholesky factorisations, growing tenfold) that makes `R >= reg I` and the Schur
-/// complement `Q - S' R^-1 S` positive semidefinite; a convex Hessian is left untouched. `None`
-/// if the Hessian is not finite.
-fn convexify<const NX: usize, const NU: usize>(
-    Q: &SMatrix<f64, NX, NX>,
-    S: &SMatrix<f64, NU, NX>,
-    R: &SMatrix<f64, NU, NU>,
-    reg: f64,
-) -> Option<(
-    SMatrix<f64, NX, NX>,
-    SMatrix<f64, NU, NX>,
-    SMatrix<f64, NU, NU>,
-)> {
-    if !(Q
-        .iter()
-        .chain(S.iter())
-        .chain(R.iter())
-        .all(|v| v.is_finite()))
-    {
-        return None;
-    }
-    let mut Q = (Q + Q.transpose()) * 0.5;
-    let mut R = (R + R.transpose()) * 0.5;
-    let scale = 1.0 + R.amax() + Q.amax() + S.amax();
-    let mut tau = 0.0;
-    let chol = loop {
-        let shifted = R - SMatrix::<f64, NU, NU>::identity() * (reg - tau);
-        if shifted.cholesky().is_some() {
-            R += SMatrix::<f64, NU, NU>::identity() * tau;
-            break R.cholesky()?;
-        }
-        tau = if tau == 0.0 {
-            reg.max(1e-10 * scale)
-        } else {
-            tau * 10.0
-        };
-        if tau > 1e12 * scale {
-            return None;
-        }
-    };
-    let schur = Q - S.transpose() * chol.solve(S);
-    let mut tau = 0.0;
-    loop {
-        let shifted = schur + SMatrix::<f64, NX, NX>::identity() * (reg + tau);
-        if shifted.cholesky().is_some() {
-            Q += SMatrix::<f64, NX, NX>::identity() * tau;
-            return Some((Q, *S, R));
-        }
-        tau = if tau == 0.0 {
-            reg.max(1e-10 * scale)
-        } else {
-            tau * 10.0
-        };
-        if tau > 1e12 * scale {
-            return None;
-        }
     }
 }
