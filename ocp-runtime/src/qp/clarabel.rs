@@ -2,9 +2,13 @@
 //!
 //! The sparse QP is mapped to Clarabel's form `min 1/2 x'Px + q'x, Ax + s = b, s in K` as
 //!
-//! * rows of `E`, and rows of `G` with `lo == hi`: zero-cone rows `(E_i, e_i)`;
+//! * rows of `E`, and hard rows of `G` with `lo == hi`: zero-cone rows `(E_i, e_i)`;
 //! * every finite upper side of `G`: a non-negative-cone row `(G_i, hi_i)`;
 //! * every finite lower side of `G`: a non-negative-cone row `(-G_i, -lo_i)`;
+//! * a soft row's slack `s_j` is a variable after `z`, with cost `l1 s_j + l2/2 s_j^2`, the
+//!   entry `-1` in its row's sides (`G_i z - s_j <= hi_i`, `-G_i z - s_j <= -lo_i`, also when
+//!   `lo == hi`) and a non-negative-cone row `(-e_j, 0)` (not where `l1 = 0`: stationarity
+//!   gives `s_j = (z_upper + z_lower) / l2 >= 0`);
 //!
 //! and sides at `+-inf` are dropped. Clarabel's stationarity `P x + q + A'z = 0` then gives the
 //! multipliers of this module's convention directly: `y_eq = z_eq`, and for an inequality row
@@ -118,13 +122,16 @@ impl ClarabelQpSolver {
                 return Err(QpError::Infeasible);
             }
         }
+        let slack_of = soft_columns(qp)?;
+        let ns = qp.soft.len();
+        let nv = n + ns;
 
         // ---- rows of Clarabel's A ------------------------------------------------------------
         let mut map = vec![RowMap::default(); qp.n_ineq];
         let mut b = Vec::with_capacity(qp.n_eq + 2 * qp.n_ineq);
         b.extend_from_slice(&qp.e);
         for (i, rm) in map.iter_mut().enumerate() {
-            if qp.lo[i] == qp.hi[i] {
+            if qp.lo[i] == qp.hi[i] && slack_of[i] == usize::MAX {
                 rm.eq = Some(b.len());
                 b.push(qp.hi[i]);
             }
@@ -142,8 +149,7 @@ impl ClarabelQpSolver {
                 b.push(-qp.lo[i]);
             }
         }
-        let n_rows = b.len();
-        let mut trip = Vec::with_capacity(qp.E.len() + 2 * qp.G.len());
+        let mut trip = Vec::with_capacity(qp.E.len() + 2 * qp.G.len() + 3 * ns);
         trip.extend_from_slice(&qp.E);
         for &(i, j, v) in &qp.G {
             let rm = map[i];
@@ -157,9 +163,26 @@ impl ClarabelQpSolver {
                 trip.push((r, j, -v));
             }
         }
-        let A = csc_from_triplets(n_rows, n, &mut trip);
+        let mut q = qp.q.clone();
         let mut ptrip = qp.P.clone();
-        let P = csc_from_triplets(n, n, &mut ptrip);
+        for (j, &(i, l1, l2)) in qp.soft.iter().enumerate() {
+            let c = n + j;
+            for r in [map[i].upper, map[i].lower].into_iter().flatten() {
+                trip.push((r, c, -1.0));
+            }
+            if l1 > 0.0 {
+                // with l1 = 0 the bound is implied (s = multipliers / l2) and degenerate
+                trip.push((b.len(), c, -1.0));
+                b.push(0.0);
+            }
+            q.push(l1);
+            if l2 != 0.0 {
+                ptrip.push((c, c, l2));
+            }
+        }
+        let n_rows = b.len();
+        let A = csc_from_triplets(n_rows, nv, &mut trip);
+        let P = csc_from_triplets(nv, nv, &mut ptrip);
         let mut cones = Vec::with_capacity(2);
         if n_zero > 0 {
             cones.push(SupportedConeT::ZeroConeT(n_zero));
@@ -169,7 +192,7 @@ impl ClarabelQpSolver {
         }
 
         let s = &self.settings;
-        let mut solver = DefaultSolver::new(&P, &qp.q, &A, &b, &cones, self.clarabel_settings())
+        let mut solver = DefaultSolver::new(&P, &q, &A, &b, &cones, self.clarabel_settings())
             .map_err(|e| QpError::Backend {
                 message: e.to_string(),
             })?;
@@ -197,7 +220,7 @@ impl ClarabelQpSolver {
         let mut x = res.x.clone();
         let mut zd = res.z.clone();
         if s.polish {
-            let polished = self.polish(&P, &qp.q, &trip, &b, n_zero, &res.z, &res.s);
+            let polished = self.polish(&P, &q, &trip, &b, n_zero, &res.z, &res.s);
             if let Some((xp, zp, it)) = polished {
                 x = xp;
                 zd = zp;
@@ -205,7 +228,13 @@ impl ClarabelQpSolver {
             }
         }
         sol.z.clear();
-        sol.z.extend_from_slice(&x);
+        sol.z.extend_from_slice(&x[..n]);
+        sol.slack.clear();
+        sol.slack.extend(
+            slack_of
+                .iter()
+                .map(|&j| if j == usize::MAX { 0.0 } else { x[n + j] }),
+        );
         sol.y_eq.clear();
         sol.y_eq.extend_from_slice(&zd[..qp.n_eq]);
         sol.y_ineq.clear();
@@ -303,6 +332,36 @@ impl ClarabelQpSolver {
         }
         Some((x, zfull, res.iterations as usize))
     }
+}
+
+/// The slack column (after `z`) of each row of `G`, `usize::MAX` for a hard row; checks the
+/// soft rows' data.
+fn soft_columns(qp: &SparseQp) -> Result<Vec<usize>, QpError> {
+    let mut slack_of = vec![usize::MAX; qp.n_ineq];
+    for (j, &(i, l1, l2)) in qp.soft.iter().enumerate() {
+        if i >= qp.n_ineq || slack_of[i] != usize::MAX {
+            return Err(QpError::Backend {
+                message: format!("soft row {i}: outside the {} rows or repeated", qp.n_ineq),
+            });
+        }
+        if !(l1.is_finite() && l2.is_finite()) {
+            return Err(QpError::NonFinite { what: "soft" });
+        }
+        if l1 < 0.0 || l2 < 0.0 || l1 + l2 <= 0.0 {
+            return Err(QpError::Backend {
+                message: format!(
+                    "soft row {i}: weights l1 = {l1}, l2 = {l2} must be non-negative, not both zero"
+                ),
+            });
+        }
+        if !(qp.lo[i].is_finite() || qp.hi[i].is_finite()) {
+            return Err(QpError::Backend {
+                message: format!("soft row {i} has no finite side"),
+            });
+        }
+        slack_of[i] = j;
+    }
+    Ok(slack_of)
 }
 
 fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), QpError> {
@@ -406,5 +465,6 @@ pub fn dense_to_sparse(qp: &DenseQp) -> SparseQp {
         G,
         lo,
         hi,
+        soft: Vec::new(),
     }
 }

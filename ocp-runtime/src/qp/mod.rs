@@ -186,6 +186,10 @@ pub enum QpError {
 /// Triplets are `(row, col, value)`; duplicates are summed. `P` is given by its **upper
 /// triangle only** (`row <= col`); a strictly lower entry is rejected as invalid data. A row of
 /// `G` with `lo == hi` is treated as an equality.
+///
+/// A row of `G` listed in `soft` is soft: `lo_i - s_i <= G_i z <= hi_i + s_i` with a slack
+/// `s_i >= 0` of its own, which adds `l1 s_i + l2/2 s_i^2` to the cost (with `lo == hi`:
+/// `|G_i z - lo_i| <= s_i`).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SparseQp {
     /// Number of variables.
@@ -208,6 +212,9 @@ pub struct SparseQp {
     pub lo: Vec<f64>,
     /// Upper bounds of `G z`, length `n_ineq` (`+inf` for none).
     pub hi: Vec<f64>,
+    /// Soft rows of `G` as `(row, l1, l2)`, each row at most once, `l1, l2 >= 0` not both
+    /// zero, at least one side finite (empty: every row hard).
+    pub soft: Vec<(usize, f64, f64)>,
 }
 
 /// Primal-dual solution of a [`SparseQp`].
@@ -220,8 +227,11 @@ pub struct SparseQpSolution {
     pub z: Vec<f64>,
     /// Multipliers of the equality rows, length `n_eq`.
     pub y_eq: Vec<f64>,
-    /// Multipliers of the inequality rows, length `n_ineq`.
+    /// Multipliers of the inequality rows, length `n_ineq`; a soft row's satisfies
+    /// `|y| <= l1 + l2 s`.
     pub y_ineq: Vec<f64>,
+    /// Slacks of the inequality rows, length `n_ineq` (zero for the hard ones).
+    pub slack: Vec<f64>,
 }
 
 impl SparseQpSolution {
@@ -231,6 +241,7 @@ impl SparseQpSolution {
             z: vec![0.0; n],
             y_eq: vec![0.0; n_eq],
             y_ineq: vec![0.0; n_ineq],
+            slack: vec![0.0; n_ineq],
         }
     }
 }

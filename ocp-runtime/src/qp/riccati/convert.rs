@@ -19,7 +19,8 @@ impl OcpQp {
 
     /// The same QP as a [`SparseQp`] on `z = [x_0, u_0, x_1, u_1, ..., x_N, u_N]`: one equality
     /// row per dynamics equation (`A x_k + B u_k - x_{k+1} = -b_k`, so `y_eq` are the `pi`),
-    /// then inequality rows for every bound with a finite side and every general row.
+    /// then inequality rows for every bound with a finite side and every general row (soft
+    /// rows soft in the sparse QP too).
     pub fn to_sparse(&self) -> SparseQp {
         let d = &self.dims;
         let n = d.horizon();
@@ -89,6 +90,9 @@ impl OcpQp {
                 }
                 sp.lo.push(self.lg[k][i]);
                 sp.hi.push(self.ug[k][i]);
+                if self.soft[k][i] {
+                    sp.soft.push((sp.n_ineq, self.l1[k][i], self.l2[k][i]));
+                }
                 sp.n_ineq += 1;
             }
         }
@@ -126,6 +130,7 @@ impl OcpQp {
             }
             for i in 0..d.ng[k] {
                 sol.lam_g[k][i] = z.y_ineq[ineq];
+                sol.s[k][i] = z.slack.get(ineq).copied().unwrap_or(0.0);
                 ineq += 1;
             }
         }
@@ -140,7 +145,8 @@ fn push(t: &mut Vec<(usize, usize, f64)>, i: usize, j: usize, v: f64) {
 
 /// Condensing of an [`OcpQp`] with a fixed initial state and no terminal controls into a
 /// [`DenseQp`] in the controls `w = [u_0, ..., u_{N-1}]`: the state bounds of stages `1..=N`
-/// with a finite side and the general rows become rows of the dense QP. Work memory is
+/// with a finite side and the general rows become rows of the dense QP (soft rows are not
+/// condensed: [`Condenser::new`] refuses them). Work memory is
 /// allocated once for the bound pattern of the QP given to [`Condenser::new`]; `O(N^2)` block
 /// products per condensing.
 #[derive(Clone, Debug)]
@@ -159,13 +165,18 @@ pub struct Condenser {
 
 impl Condenser {
     /// Work memory for QPs of `qp`'s sizes and bound pattern; `Err` unless `x_0` is fixed (or
-    /// absent) and the terminal stage has no controls.
+    /// absent), the terminal stage has no controls and no row is soft.
     pub fn new(qp: &OcpQp) -> Result<Self, QpError> {
         let d = &qp.dims;
         let n = d.horizon();
         if !(qp.initial_state_fixed() || d.nx[0] == 0) || d.nu[n] != 0 {
             return Err(QpError::Backend {
                 message: "condensing needs a fixed x_0 and no terminal controls".into(),
+            });
+        }
+        if qp.has_soft_rows() {
+            return Err(QpError::Backend {
+                message: "soft rows are not condensed".into(),
             });
         }
         let mut col = vec![0; n + 1];

@@ -58,6 +58,9 @@ impl Default for RiccatiSettings {
 ///             lbu_k <= u_k <= ubu_k,  lbx_k <= x_k <= ubx_k     (entries may be +-inf)
 /// ```
 ///
+/// where a soft row ([`OcpQp::soft`]) is `lg - s <= C x + D u <= ug + s` with a slack
+/// `s >= 0` of its own and `l1 s + l2/2 s^2` added to the cost.
+///
 /// with stage sizes `nx_k`, `nu_k`, `ng_k` ([`OcpQpDims`]; `nu_N` is usually 0). The initial
 /// state is fixed as acados fixes it, by bounds `lbx_0 == ubx_0` (then `x_0` is eliminated from
 /// the Newton systems and its bound multipliers are the equality multipliers), or left out
@@ -69,7 +72,9 @@ impl Default for RiccatiSettings {
 /// A primal-dual interior point (Mehrotra's predictor-corrector) on the slack form of the
 /// inequalities. Eliminating slacks and multipliers from each Newton system leaves an
 /// equality-constrained LQ problem with the stage Hessians `H_k + G_k' Sigma_k G_k`, which the
-/// classical Riccati recursion solves in `O(N (nx + nu)^3)`: backwards
+/// classical Riccati recursion solves in `O(N (nx + nu)^3)` (a soft row's slack is eliminated
+/// from its row's entry, a diagonal change of the row's weight and right-hand side, so the
+/// factorisation keeps its size and soft rows cost `O(1)` each per iteration): backwards
 ///
 /// ```text
 /// Re = R + B'P B,  Se' = S' + A'P B,  Re = L L',  W' = Se' L^-T,
@@ -94,7 +99,8 @@ impl Default for RiccatiSettings {
 /// ```
 ///
 /// with the signs of the [QP module](crate::qp): a bound or row multiplier is `>= 0` when its upper
-/// side is active and `<= 0` when its lower side is.
+/// side is active and `<= 0` when its lower side is. A soft row's multiplier satisfies
+/// `|lam_g| <= l1 + l2 s`, with equality where `s > 0` ([`OcpQpSolution::s`]).
 ///
 /// Primal-dual interior-point solver for [`OcpQp`]s of fixed sizes whose Newton systems are
 /// solved by a Riccati recursion . All memory is allocated by
@@ -192,7 +198,7 @@ impl RiccatiSolver {
         let ncomp: f64 = self
             .st
             .iter()
-            .map(|s| s.mlo.iter().chain(&s.mhi).sum::<f64>())
+            .map(|s| s.mlo.iter().chain(&s.mhi).chain(&s.mb).sum::<f64>())
             .sum();
         let mut it = 0;
         loop {
@@ -243,83 +249,9 @@ impl RiccatiSolver {
         if s.polish {
             self.polish(qp, x0_fixed, ncomp, scale);
         }
-        self.write_solution(qp, x0_fixed, sol);
+        self.write_solution(x0_fixed, sol);
         self.solved = true;
         Ok(QpStats { iterations: it })
-    }
-
-    /// Copies the data into the stages, sets the bounds' masks and the starting point; returns
-    /// the scale of the tolerances.
-    fn load(&mut self, qp: &OcpQp, x0_fixed: bool, warm: bool) -> Result<f64, QpError> {
-        let mut scale: f64 = 1.0;
-        let nst = self.st.len();
-        for k in 0..nst {
-            let s = &mut self.st[k];
-            let (n, m, n1, ng) = (s.nx, s.nu, s.nx1, s.ng);
-            if n1 > 0 {
-                s.a.copy_from_slice(qp.A[k].as_slice());
-                s.bm.copy_from_slice(qp.B[k].as_slice());
-                transpose(n1, n, &s.a, &mut s.at);
-                transpose(n1, m, &s.bm, &mut s.bt);
-                for v in qp.b[k].iter() {
-                    scale = scale.max(v.abs());
-                }
-            }
-            transpose(ng, n, qp.C[k].as_slice(), &mut s.ct);
-            transpose(ng, m, qp.D[k].as_slice(), &mut s.dt);
-            transpose(m, n, qp.S[k].as_slice(), &mut s.st);
-            for v in qp.q[k].iter().chain(qp.r[k].iter()) {
-                scale = scale.max(v.abs());
-            }
-            let lo = [&qp.lbu[k], &qp.lbx[k], &qp.lg[k]];
-            let hi = [&qp.ubu[k], &qp.ubx[k], &qp.ug[k]];
-            let mut i = 0;
-            for (part, (l, h)) in lo.iter().zip(hi).enumerate() {
-                for (l, h) in l.iter().zip(h.iter()) {
-                    if l > h || *l == f64::INFINITY || *h == f64::NEG_INFINITY {
-                        return Err(QpError::Infeasible);
-                    }
-                    let fixed = k == 0 && part == 1 && x0_fixed;
-                    s.lo[i] = *l;
-                    s.hi[i] = *h;
-                    s.mlo[i] = if l.is_finite() && !fixed { 1.0 } else { 0.0 };
-                    s.mhi[i] = if h.is_finite() && !fixed { 1.0 } else { 0.0 };
-                    for b in [l, h] {
-                        if b.is_finite() {
-                            scale = scale.max(b.abs());
-                        }
-                    }
-                    i += 1;
-                }
-            }
-            if !warm {
-                s.u.fill(0.0);
-                s.x.fill(0.0);
-            }
-            s.pi.fill(0.0);
-            if k == 0 && x0_fixed {
-                s.x.copy_from_slice(qp.lbx[0].as_slice());
-            }
-            let mut cv = std::mem::take(&mut s.cv);
-            s.constraint_values(&s.u, &s.x, &mut cv);
-            s.cv = cv;
-            let thr = if warm { 1e-2 } else { 1.0 };
-            for i in 0..s.cv.len() {
-                s.tl[i] = if s.mlo[i] != 0.0 {
-                    (s.cv[i] - s.lo[i]).max(thr)
-                } else {
-                    1.0
-                };
-                s.th[i] = if s.mhi[i] != 0.0 {
-                    (s.hi[i] - s.cv[i]).max(thr)
-                } else {
-                    1.0
-                };
-                s.ll[i] = s.mlo[i] * if warm { 1e-2 / s.tl[i] } else { 1.0 };
-                s.lh[i] = s.mhi[i] * if warm { 1e-2 / s.th[i] } else { 1.0 };
-            }
-        }
-        Ok(scale)
     }
 
     /// Residuals at the current iterate, stored in the stages; returns (stationarity,
@@ -356,6 +288,7 @@ impl RiccatiSolver {
                 s.v[i] = s.lh[i] - s.ll[i];
                 lmax = lmax.max(s.ll[i]).max(s.lh[i]);
             }
+            stat = stat.max(s.soft_stationarity());
             s.add_gt();
             s.rsu.copy_from_slice(&s.gu);
             s.rsx.copy_from_slice(&s.gx);
@@ -372,18 +305,21 @@ impl RiccatiSolver {
             s.constraint_values(&s.u, &s.x, &mut cv);
             s.cv = cv;
             for i in 0..s.cv.len() {
+                // a soft entry's slack widens both sides
+                let ss = s.ss[i];
                 s.rl[i] = if s.mlo[i] != 0.0 {
-                    s.cv[i] - s.lo[i] - s.tl[i]
+                    s.cv[i] - s.lo[i] + ss - s.tl[i]
                 } else {
                     0.0
                 };
                 s.rh[i] = if s.mhi[i] != 0.0 {
-                    s.hi[i] - s.cv[i] - s.th[i]
+                    s.hi[i] - s.cv[i] + ss - s.th[i]
                 } else {
                     0.0
                 };
                 feas = feas.max(s.rl[i].abs()).max(s.rh[i].abs());
                 comp += s.mlo[i] * s.tl[i] * s.ll[i] + s.mhi[i] * s.th[i] * s.lh[i];
+                comp += s.mb[i] * ss * s.ls[i];
             }
         }
         // dynamics: rd_k = A x_k + B u_k + b_k - x_{k+1}
@@ -415,6 +351,7 @@ impl RiccatiSolver {
                 for i in 0..s.v.len() {
                     s.v[i] = s.mlo[i] * s.ll[i] / s.tl[i] + s.mhi[i] * s.lh[i] / s.th[i];
                 }
+                s.soft_weights();
             }
             for i in 0..m {
                 s.hr[i * m + i] += s.v[i];
@@ -469,6 +406,9 @@ impl RiccatiSolver {
                 let vl = s.mlo[i] * (cl + s.ll[i] * s.rl[i]) / s.tl[i];
                 let vh = s.mhi[i] * (ch + s.lh[i] * s.rh[i]) / s.th[i];
                 s.v[i] = vl - vh;
+                if s.ms[i] != 0.0 {
+                    s.soft_rhs(i, vl, vh, target, corrector);
+                }
             }
             s.gu.copy_from_slice(&s.rsu);
             s.gx.copy_from_slice(&s.rsx);
@@ -485,8 +425,13 @@ impl RiccatiSolver {
             s.v = cv;
             for i in 0..s.v.len() {
                 let dc = s.v[i];
-                s.dtl[i] = s.mlo[i] * (dc + s.rl[i]);
-                s.dth[i] = s.mhi[i] * (s.rh[i] - dc);
+                let ds = if s.ms[i] != 0.0 {
+                    s.soft_step(i, dc)
+                } else {
+                    0.0
+                };
+                s.dtl[i] = s.mlo[i] * (dc + ds + s.rl[i]);
+                s.dth[i] = s.mhi[i] * (s.rh[i] - dc + ds);
                 s.dll[i] = s.mlo[i] * (-s.dll[i] - s.ll[i] * s.dtl[i]) / s.tl[i];
                 s.dlh[i] = s.mhi[i] * (-s.dlh[i] - s.lh[i] * s.dth[i]) / s.th[i];
             }
@@ -501,6 +446,8 @@ impl RiccatiSolver {
             max_step(&mut a, &s.ll, &s.dll, &s.mlo);
             max_step(&mut a, &s.th, &s.dth, &s.mhi);
             max_step(&mut a, &s.lh, &s.dlh, &s.mhi);
+            max_step(&mut a, &s.ss, &s.dss, &s.mb);
+            max_step(&mut a, &s.ls, &s.dls, &s.mb);
         }
         (tau * a).min(1.0)
     }
@@ -511,6 +458,7 @@ impl RiccatiSolver {
             for i in 0..s.tl.len() {
                 c += s.mlo[i] * (s.tl[i] + a * s.dtl[i]) * (s.ll[i] + a * s.dll[i]);
                 c += s.mhi[i] * (s.th[i] + a * s.dth[i]) * (s.lh[i] + a * s.dlh[i]);
+                c += s.mb[i] * (s.ss[i] + a * s.dss[i]) * (s.ls[i] + a * s.dls[i]);
             }
         }
         c
@@ -537,38 +485,13 @@ impl RiccatiSolver {
                     s.th[i] += a * s.dth[i];
                     s.lh[i] += a * s.dlh[i];
                 }
+                if s.ms[i] != 0.0 {
+                    s.ss[i] += a * s.dss[i];
+                }
+                if s.mb[i] != 0.0 {
+                    s.ls[i] += a * s.dls[i];
+                }
             }
         }
-    }
-
-    fn write_solution(&mut self, qp: &OcpQp, x0_fixed: bool, sol: &mut OcpQpSolution) {
-        let nst = self.st.len();
-        for k in 0..nst {
-            let s = &self.st[k];
-            let (m, n) = (s.nu, s.nx);
-            sol.u[k].copy_from_slice(&s.u);
-            sol.x[k].copy_from_slice(&s.x);
-            if k + 1 < nst {
-                sol.pi[k].copy_from_slice(&s.pi);
-            }
-            let y = |i: usize| s.lh[i] - s.ll[i];
-            for i in 0..m {
-                sol.lam_u[k][i] = y(i);
-            }
-            for i in 0..n {
-                sol.lam_x[k][i] = y(m + i);
-            }
-            for i in 0..s.ng {
-                sol.lam_g[k][i] = y(m + n + i);
-            }
-        }
-        if x0_fixed {
-            // the equality multiplier of x_0: minus the rest of its stationarity residual
-            let s = &self.st[0];
-            for i in 0..s.nx {
-                sol.lam_x[0][i] = -s.rsx[i];
-            }
-        }
-        let _ = qp;
     }
 }

@@ -7,6 +7,10 @@ mod ipm;
 mod kernels;
 mod lqr;
 mod polish;
+mod setup;
+mod soft;
+#[cfg(test)]
+mod soft_tests;
 mod stage;
 #[cfg(test)]
 mod tests;
@@ -144,6 +148,16 @@ pub struct OcpQp {
     pub lbu: Vec<DVector<f64>>,
     /// Upper control bounds `ubu_k` (`+inf` for none).
     pub ubu: Vec<DVector<f64>>,
+    /// Which general rows are soft, per stage (`ng_k` flags): a soft row `i` of stage `k` is
+    /// `lg - s <= (C x + D u)_i <= ug + s` with a slack `s >= 0` of its own, which adds
+    /// `l1 s + l2/2 s^2` to the cost (with `lg == ug`: `|row - lg| <= s`). A soft row needs a
+    /// finite side.
+    pub soft: Vec<Vec<bool>>,
+    /// Linear slack weights `l1 >= 0` of the rows, per stage (read where `soft`).
+    pub l1: Vec<DVector<f64>>,
+    /// Quadratic slack weights `l2 >= 0` of the rows, per stage (read where `soft`; `l1 + l2`
+    /// must be positive).
+    pub l2: Vec<DVector<f64>>,
 }
 
 impl OcpQp {
@@ -170,7 +184,22 @@ impl OcpQp {
             ubx: nx.iter().map(|&a| inf(a, f64::INFINITY)).collect(),
             lbu: nu.iter().map(|&a| inf(a, f64::NEG_INFINITY)).collect(),
             ubu: nu.iter().map(|&a| inf(a, f64::INFINITY)).collect(),
+            soft: ng.iter().map(|&a| vec![false; a]).collect(),
+            l1: ng.iter().map(|&a| DVector::zeros(a)).collect(),
+            l2: ng.iter().map(|&a| DVector::zeros(a)).collect(),
         }
+    }
+
+    /// Makes row `i` of stage `k` soft with the weights `l1`, `l2` (see [`OcpQp::soft`]).
+    pub fn soften(&mut self, k: usize, i: usize, l1: f64, l2: f64) {
+        self.soft[k][i] = true;
+        self.l1[k][i] = l1;
+        self.l2[k][i] = l2;
+    }
+
+    /// Whether any row is soft.
+    pub fn has_soft_rows(&self) -> bool {
+        self.soft.iter().any(|s| s.iter().any(|&b| b))
     }
 
     /// Fixes the initial state: `lbx_0 = ubx_0 = x0`.
@@ -190,13 +219,19 @@ impl OcpQp {
                 .all(|(l, h)| l == h && l.is_finite())
     }
 
-    /// The objective at a primal point.
+    /// The objective at a primal point, slack penalties included.
     pub fn objective(&self, sol: &OcpQpSolution) -> f64 {
         let mut f = 0.0;
         for k in 0..=self.dims.horizon() {
             let (x, u) = (&sol.x[k], &sol.u[k]);
             f += 0.5 * x.dot(&(&self.Q[k] * x)) + 0.5 * u.dot(&(&self.R[k] * u));
             f += u.dot(&(&self.S[k] * x)) + self.q[k].dot(x) + self.r[k].dot(u);
+            for (i, &soft) in self.soft[k].iter().enumerate() {
+                if soft {
+                    let s = sol.s[k][i];
+                    f += self.l1[k][i] * s + 0.5 * self.l2[k][i] * s * s;
+                }
+            }
         }
         f
     }
@@ -227,6 +262,9 @@ impl OcpQp {
             ("ubx", self.ubx.len()),
             ("lbu", self.lbu.len()),
             ("ubu", self.ubu.len()),
+            ("soft", self.soft.len()),
+            ("l1", self.l1.len()),
+            ("l2", self.l2.len()),
         ] {
             check(n + 1, len, what)?;
         }
@@ -270,6 +308,28 @@ impl OcpQp {
             vec("ubx", &self.ubx[k], nx, true)?;
             vec("lbu", &self.lbu[k], nu, true)?;
             vec("ubu", &self.ubu[k], nu, true)?;
+            check(ng, self.soft[k].len(), "soft")?;
+            vec("l1", &self.l1[k], ng, false)?;
+            vec("l2", &self.l2[k], ng, false)?;
+            for i in 0..ng {
+                if !self.soft[k][i] {
+                    continue;
+                }
+                let (l1, l2) = (self.l1[k][i], self.l2[k][i]);
+                if l1 < 0.0 || l2 < 0.0 || l1 + l2 <= 0.0 {
+                    return Err(QpError::Backend {
+                        message: format!(
+                            "soft row {i} of stage {k}: weights l1 = {l1}, l2 = {l2} must be \
+                             non-negative, not both zero"
+                        ),
+                    });
+                }
+                if !(self.lg[k][i].is_finite() || self.ug[k][i].is_finite()) {
+                    return Err(QpError::Backend {
+                        message: format!("soft row {i} of stage {k} has no finite side"),
+                    });
+                }
+            }
         }
         Ok(())
     }
@@ -289,8 +349,10 @@ pub struct OcpQpSolution {
     pub lam_x: Vec<DVector<f64>>,
     /// Multipliers of the control bounds.
     pub lam_u: Vec<DVector<f64>>,
-    /// Multipliers of the general rows.
+    /// Multipliers of the general rows; a soft row's satisfies `|lam_g| <= l1 + l2 s`.
     pub lam_g: Vec<DVector<f64>>,
+    /// Slacks of the general rows (zero for the hard ones).
+    pub s: Vec<DVector<f64>>,
 }
 
 impl OcpQpSolution {
@@ -305,6 +367,7 @@ impl OcpQpSolution {
             lam_x: z(&dims.nx),
             lam_u: z(&dims.nu),
             lam_g: z(&dims.ng),
+            s: z(&dims.ng),
         }
     }
 }

@@ -52,6 +52,8 @@ impl RiccatiSolver {
             s.bpi.copy_from_slice(&s.pi);
             s.bll.copy_from_slice(&s.ll);
             s.blh.copy_from_slice(&s.lh);
+            s.bss.copy_from_slice(&s.ss);
+            s.bls.copy_from_slice(&s.ls);
             for i in 0..s.act.len() {
                 let lo = s.mlo[i] != 0.0 && s.ll[i] > s.tl[i];
                 let hi = s.mhi[i] != 0.0 && s.lh[i] > s.th[i];
@@ -61,14 +63,21 @@ impl RiccatiSolver {
                     (true, false) => -1.0,
                     (false, false) => 0.0,
                 };
+                if s.ms[i] != 0.0 && s.act[i] != 0.0 && s.ss[i] > s.ls[i] {
+                    // a positive slack: the entry is a penalty on the violated side
+                    s.act[i] = if s.ll[i] >= s.lh[i] { -2.0 } else { 2.0 };
+                }
                 if s.act[i] >= 0.0 {
                     s.ll[i] = 0.0;
                 }
                 if s.act[i] <= 0.0 {
                     s.lh[i] = 0.0;
                 }
+                if s.ms[i] != 0.0 {
+                    s.soft_sync(i, s.cv[i]);
+                }
                 lmax = lmax.max(s.ll[i]).max(s.lh[i]);
-                s.v[i] = rho * s.act[i].abs();
+                s.v[i] = weight(s.act[i], rho, s.w2[i]);
             }
         }
         self.build_hessians(qp, x0_fixed, false);
@@ -90,7 +99,7 @@ impl RiccatiSolver {
                     rho *= 100.0;
                     for s in &mut self.st {
                         for i in 0..s.v.len() {
-                            s.v[i] = rho * s.act[i].abs();
+                            s.v[i] = weight(s.act[i], rho, s.w2[i]);
                         }
                     }
                     self.build_hessians(qp, x0_fixed, false);
@@ -136,6 +145,9 @@ impl RiccatiSolver {
                         } else if s.act[i] > 0.0 {
                             s.lh[i] += rho * c;
                         }
+                        if s.ms[i] != 0.0 {
+                            s.soft_sync(i, s.v[i]);
+                        }
                     }
                 }
             }
@@ -148,6 +160,8 @@ impl RiccatiSolver {
                 s.pi.copy_from_slice(&s.bpi);
                 s.ll.copy_from_slice(&s.bll);
                 s.lh.copy_from_slice(&s.blh);
+                s.ss.copy_from_slice(&s.bss);
+                s.ls.copy_from_slice(&s.bls);
             }
             self.residuals(qp, x0_fixed, ncomp);
         }
@@ -169,13 +183,16 @@ impl RiccatiSolver {
                 return false;
             }
             for i in 0..s.cv.len() {
-                let (c, lo, hi) = (s.cv[i], s.lo[i], s.hi[i]);
+                let (c, lo, hi, ss) = (s.cv[i], s.lo[i], s.hi[i], s.ss[i]);
                 let fl = 1e-9 * (1.0 + lo.abs());
                 let fh = 1e-9 * (1.0 + hi.abs());
-                if (s.mlo[i] != 0.0 && c < lo - fl) || (s.mhi[i] != 0.0 && c > hi + fh) {
+                if (s.mlo[i] != 0.0 && c + ss < lo - fl) || (s.mhi[i] != 0.0 && c - ss > hi + fh) {
                     return false;
                 }
                 if s.ll[i] < -sign_tol || s.lh[i] < -sign_tol {
+                    return false;
+                }
+                if s.ms[i] != 0.0 && (s.ls[i] < -sign_tol || ss < -fl.min(fh)) {
                     return false;
                 }
             }
@@ -184,13 +201,22 @@ impl RiccatiSolver {
     }
 }
 
-/// `G_i z - b_i` of an active side (0 for an inactive one).
+/// `G_i z - b_i` of an active side (0 for an inactive one or a penalty).
 fn active_violation(act: f64, c: f64, lo: f64, hi: f64) -> f64 {
-    if act < 0.0 {
+    if act == -1.0 {
         c - lo
-    } else if act > 0.0 {
+    } else if act == 1.0 {
         c - hi
     } else {
         0.0
+    }
+}
+
+/// The Hessian weight of an entry: `rho` on an active side, `l2` on a penalty.
+fn weight(act: f64, rho: f64, l2: f64) -> f64 {
+    if act.abs() == 2.0 {
+        l2
+    } else {
+        rho * act.abs()
     }
 }

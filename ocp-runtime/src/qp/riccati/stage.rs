@@ -62,6 +62,20 @@ pub struct Stage {
     pub v: Vec<f64>,
     pub rsu: Vec<f64>,
     pub rsx: Vec<f64>,
+    // soft entries: mask, mask of the slack's bound `s >= 0` (absent where `l1 = 0`: then it
+    // is implied), weights, slack and its bound's multiplier, their steps, the slack's
+    // stationarity residual, and the eliminated Newton system's `w` and `Delta`
+    pub ms: Vec<f64>,
+    pub mb: Vec<f64>,
+    pub w1: Vec<f64>,
+    pub w2: Vec<f64>,
+    pub ss: Vec<f64>,
+    pub ls: Vec<f64>,
+    pub dss: Vec<f64>,
+    pub dls: Vec<f64>,
+    pub rs: Vec<f64>,
+    pub sw: Vec<f64>,
+    pub sd: Vec<f64>,
     // polishing: active side (-1 lower, 1 upper, 0 none) and the interior-point point
     pub act: Vec<f64>,
     pub bu: Vec<f64>,
@@ -69,6 +83,8 @@ pub struct Stage {
     pub bpi: Vec<f64>,
     pub bll: Vec<f64>,
     pub blh: Vec<f64>,
+    pub bss: Vec<f64>,
+    pub bls: Vec<f64>,
 }
 
 impl Stage {
@@ -126,12 +142,25 @@ impl Stage {
             v: z(nc),
             rsu: z(nu),
             rsx: z(nx),
+            ms: z(nc),
+            mb: z(nc),
+            w1: z(nc),
+            w2: z(nc),
+            ss: z(nc),
+            ls: z(nc),
+            dss: z(nc),
+            dls: z(nc),
+            rs: z(nc),
+            sw: z(nc),
+            sd: z(nc),
             act: z(nc),
             bu: z(nu),
             bx: z(nx),
             bpi: z(nx1),
             bll: z(nc),
             blh: z(nc),
+            bss: z(nc),
+            bls: z(nc),
         }
     }
 

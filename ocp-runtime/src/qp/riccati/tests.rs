@@ -10,24 +10,24 @@ use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
-const INF: f64 = f64::INFINITY;
+pub(super) const INF: f64 = f64::INFINITY;
 
-fn rmat(rng: &mut StdRng, r: usize, c: usize, s: f64) -> DMatrix<f64> {
+pub(super) fn rmat(rng: &mut StdRng, r: usize, c: usize, s: f64) -> DMatrix<f64> {
     DMatrix::from_fn(r, c, |_, _| rng.gen_range(-s..s))
 }
 
 /// Options of the random QPs.
 #[derive(Clone, Copy)]
-struct Gen {
-    x0_fixed: bool,
-    state_bounds: bool,
-    rows: bool,
-    psd_q: bool,
-    varying_nx: bool,
+pub(super) struct Gen {
+    pub x0_fixed: bool,
+    pub state_bounds: bool,
+    pub rows: bool,
+    pub psd_q: bool,
+    pub varying_nx: bool,
 }
 
 /// A random stage-wise QP with a known feasible trajectory around which the bounds are set.
-fn random_qp(seed: u64, g: Gen) -> OcpQp {
+pub(super) fn random_qp(seed: u64, g: Gen) -> OcpQp {
     let mut rng = StdRng::seed_from_u64(seed);
     let n = rng.gen_range(1..7);
     let nxc = rng.gen_range(1..6);
@@ -133,13 +133,13 @@ fn random_qp(seed: u64, g: Gen) -> OcpQp {
     qp
 }
 
-fn riccati(qp: &OcpQp) -> Result<(OcpQpSolution, usize), QpError> {
+pub(super) fn riccati(qp: &OcpQp) -> Result<(OcpQpSolution, usize), QpError> {
     let mut s = RiccatiSolver::new(&qp.dims, RiccatiSettings::default());
     let mut sol = OcpQpSolution::new(&qp.dims);
     s.solve(qp, &mut sol).map(|st| (sol, st.iterations))
 }
 
-fn clarabel(qp: &OcpQp) -> Result<OcpQpSolution, QpError> {
+pub(super) fn clarabel(qp: &OcpQp) -> Result<OcpQpSolution, QpError> {
     let sp = qp.to_sparse();
     let mut z = SparseQpSolution::default();
     ClarabelQpSolver::new(ClarabelQpSettings::default()).solve(&sp, &mut z)?;
@@ -159,7 +159,7 @@ fn dense(qp: &OcpQp) -> Result<OcpQpSolution, QpError> {
     Ok(sol)
 }
 
-fn max_diff(a: &[DVector<f64>], b: &[DVector<f64>]) -> f64 {
+pub(super) fn max_diff(a: &[DVector<f64>], b: &[DVector<f64>]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs().max() / (1.0 + x.abs().max()))
@@ -242,7 +242,7 @@ fn compare_all(seed: u64, g: Gen, with_dense: bool) -> usize {
     it
 }
 
-const ALL: Gen = Gen {
+pub(super) const ALL: Gen = Gen {
     x0_fixed: true,
     state_bounds: true,
     rows: true,
@@ -406,7 +406,7 @@ fn unconstrained_lqr_matches_closed_form() {
 }
 
 /// A double integrator pushed hard: the control bound and a state bound are active.
-fn double_integrator(n: usize) -> OcpQp {
+pub(super) fn double_integrator(n: usize) -> OcpQp {
     let dims = OcpQpDims::uniform(n, 2, 1, 0, 0);
     let mut qp = OcpQp::new(&dims);
     for k in 0..=n {

@@ -90,6 +90,7 @@ fn clarabel_sign_convention_with_equality_rows() {
         G: vec![(0, 0, 1.0), (1, 1, 1.0)],
         lo: vec![-INF, -INF],
         hi: vec![0.5, INF],
+        soft: Vec::new(),
     };
     let mut s = ClarabelQpSolver::new(ClarabelQpSettings::default());
     let mut sol = SparseQpSolution::default();
