@@ -1,6 +1,6 @@
 //! The Riccati interior point allocates nothing after construction (a counting global
 //! allocator watches `RiccatiSolver::solve`, cold and warm started, with active bounds, state
-//! bounds and general rows, so the polishing runs too), and as the SQP's QP backend it gives
+//! bounds and general rows, so the polishing runs too; and with soft rows), and as the SQP's QP backend it gives
 //! the solutions of the dense backend, in full SQP and in the real-time iteration.
 
 #[allow(dead_code)]
@@ -80,6 +80,43 @@ fn solve_allocates_nothing() {
     let (r, n) = count(|| s.solve(&bad, &mut sol));
     assert!(r.is_err());
     assert_eq!(n, 0, "a failed solve allocated {n} times");
+}
+
+#[test]
+fn soft_rows_allocate_nothing() {
+    // the coupling row tightened so far that it cannot hold: soft, half with l2 = 0
+    let mut qp = qp(30);
+    for k in 0..30 {
+        qp.lg[k][0] = -0.05;
+        qp.ug[k][0] = 0.05;
+        qp.soften(k, 0, 2.0, if k % 2 == 0 { 0.0 } else { 5.0 });
+    }
+    let mut hard = qp.clone();
+    hard.soft.iter_mut().for_each(|s| s.fill(false));
+    let mut s = RiccatiSolver::new(&qp.dims, RiccatiSettings::default());
+    let mut sol = OcpQpSolution::new(&qp.dims);
+    assert!(
+        s.solve(&hard, &mut sol).is_err(),
+        "the hard QP is infeasible"
+    );
+    let (r, n) = count(|| s.solve(&qp, &mut sol));
+    assert!(r.unwrap().iterations > 3);
+    assert_eq!(n, 0, "cold solve allocated {n} times");
+    assert!(
+        sol.s[0][0] > 0.1,
+        "x_0 violates the row: s_0 = {}",
+        sol.s[0][0]
+    );
+    assert!(
+        (sol.lam_g[0][0].abs() - 2.0).abs() < 1e-9,
+        "l2 = 0: |y| = l1 where s > 0"
+    );
+    s.settings_mut().warm_start = true;
+    let mut q2 = qp.clone();
+    q2.fix_initial_state(&[0.9, -0.1, 0.7, 0.1]).unwrap();
+    let (r, n) = count(|| s.solve(&q2, &mut sol));
+    r.unwrap();
+    assert_eq!(n, 0, "warm solve allocated {n} times");
 }
 
 /// A stage-wise QP with 33 states and 3 inputs (the large kernels' path), input bounds active.
