@@ -1,6 +1,7 @@
 //! The chain of masses (acados' benchmark) for M = 3, 5 free masses and N = 20, 40, 80: one
-//! real-time iteration (preparation and feedback) near the closed loop's trajectory, and one
-//! full SQP solve from the cold start (the closed loop's first update).
+//! real-time iteration (preparation and feedback, and the preparation alone) near the closed
+//! loop's trajectory, and one full SQP solve from the cold start (the closed loop's first
+//! update).
 
 #![allow(missing_docs)] // criterion's macros generate undocumented items
 
@@ -127,7 +128,9 @@ fn bench_named<
     let mut g = c.benchmark_group(name);
     g.sample_size(20);
     let mut s = cold_solver(make, &rest, &x0);
-    // The first update's RTI, then the iterations that follow it at the same state.
+    // The first update's RTI, then the iterations that follow it at the same state; and the
+    // preparation alone (linearisation and condensing).
+    g.bench_function("rti_prepare", |b| b.iter(|| s.rti_prepare()));
     g.bench_function("rti", |b| {
         b.iter(|| {
             s.rti_prepare();

@@ -6,16 +6,30 @@
 //!                                          xi_{k+1} = A_k xi_k + c_k,  xi_0 = dx_0
 //! ```
 //!
-//! leaving a dense QP in the control steps only. The Hessian blocks come from a backward
-//! recursion, `O(N^2)` block products: with `P_{N,j} = Q_N G_{N,j}` and
-//! `P_{k,j} = Q_k G_{k,j} + A_k' P_{k+1,j}`,
-//! `H_{k,j} = B_k' P_{k+1,j} + S_k G_{k,j}` for `k > j` and `H_{j,j} = R_j + B_j' P_{j+1,j}`.
+//! leaving a dense QP in the control steps only. The Hessian comes from one backward pass
+//! ([`hessian`]): with `W_N = Q_N`, `W_k = Q_k + A_k' W_{k+1} A_k` and
+//! `F_k = B_k' W_{k+1} A_k + S_k`, `H_{j,j} = R_j + B_j' W_{j+1} B_j` and, for `i > j`,
+//! `H_{i,j} = F_i A_{i-1} .. A_{j+1} B_j`, the rows `F_i A_{i-1} .. A_{j+1}` of all `i > j`
+//! stacked and multiplied by `[A_j B_j]` once per stage. It needs no `G`; the sensitivities are
+//! formed (on their sparsity pattern) only when some constraint row depends on the states.
 //! Everything that depends on `dx_0` (gradient and constraint bounds) is split off, so the
 //! real-time iteration prepares the matrices before the state is known. Only the constraint rows
 //! the solver selects are condensed, in its order; rows it adds later are appended.
+//!
+//! Work, in multiply-adds (`NXU = NX + NU`): the backward pass `N (NX^2 NXU + NXU^2 NX)` for
+//! `W`, `F` and the diagonal blocks, and `N (N - 1) / 2 NU NX NXU` for the stacked rows and
+//! the blocks below the diagonal; `G`, when needed, one sparse `A_k G_{k,j}` per block. On the
+//! chain of masses with `M = 5`, `N = 80` (`NX = 33`, `NU = 3`, no state rows) that is 6.6 M +
+//! 11.3 M multiply-adds (36 Mflop), in 2.6-3.4 ms on one core: 10-14 Gflop/s, a third of the
+//! core's AVX2 peak (2.45 GHz x 16 flop per cycle = 39 Gflop/s). The sparse sensitivity form it
+//! replaced (`G` for every block, then `P_{k,j} = Q_k G_{k,j} + A_k' P_{k+1,j}`) did 6.1 M
+//! multiply-adds for `G` in 39 ms and about 7 M for the Hessian in 46 ms (0.3 Gflop/s).
 
+mod hessian;
 mod numeric;
 mod symbolic;
+#[cfg(test)]
+mod tests;
 
 pub(crate) use numeric::Condenser;
 pub(crate) use symbolic::Patterns;

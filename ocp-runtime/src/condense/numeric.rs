@@ -2,6 +2,7 @@
 //! constraint rows and the `dx_0`-dependent gradient and bounds, at every linearisation.
 #![allow(non_snake_case)]
 
+use super::hessian::HessianWork;
 use super::symbolic::{Patterns, Symbolic};
 use crate::qp::DenseQp;
 use crate::stage::{Layout, Linearization, Row};
@@ -11,11 +12,13 @@ use nalgebra::{SMatrix, SVector};
 pub(crate) struct Condenser<const NX: usize, const NU: usize, const NC: usize, const NT: usize> {
     n: usize,
     sym: Symbolic,
-    /// `G_{k,j}` for `1 <= k <= N`, `j < k`, at `k (k - 1) / 2 + j`.
+    /// `G_{k,j}` for `1 <= k <= N`, `j < k`, at `k (k - 1) / 2 + j`; empty when no row
+    /// depends on the states.
     G: Vec<SMatrix<f64, NX, NU>>,
     /// Free response `xi_k` of the states to `dx_0` and the defects.
     pub xi: Vec<SVector<f64, NX>>,
     pi: Vec<SVector<f64, NX>>,
+    hess: HessianWork,
     /// Scratch: one row's coefficients.
     coef: Vec<(u32, u32, f64)>,
 }
@@ -23,10 +26,13 @@ pub(crate) struct Condenser<const NX: usize, const NU: usize, const NC: usize, c
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condenser<NX, NU, NC, NT> {
     /// The condensing of a horizon of `n` stages with the sparsity `p`.
     pub fn new(n: usize, p: &Patterns) -> Self {
+        let sym = Symbolic::new::<NX, NU, NC, NT>(n, p);
+        let ng = if sym.needs_g { n * (n + 1) / 2 } else { 0 };
         Self {
             n,
-            sym: Symbolic::new::<NX, NU, NC>(n, p),
-            G: vec![SMatrix::zeros(); n * (n + 1) / 2],
+            sym,
+            G: vec![SMatrix::zeros(); ng],
+            hess: HessianWork::new(n, NX, NU),
             xi: vec![SVector::zeros(); n + 1],
             pi: vec![SVector::zeros(); n + 1],
             coef: Vec::with_capacity(NX * NU),
@@ -49,7 +55,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         k * (k - 1) / 2 + j
     }
 
-    /// Sensitivities `G`, the Hessian and the constraint matrix of the rows `rows` (global
+    /// Sensitivities `G` (if needed), the Hessian and the constraint matrix of the rows `rows` (global
     /// indices, in the QP's order): everything that does not depend on `dx_0`.
     pub fn prepare(
         &mut self,
@@ -59,66 +65,21 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         qp: &mut DenseQp,
     ) {
         let n = self.n;
-        // Sensitivities of the states to the control steps.
-        for k in 1..=n {
-            for j in 0..k - 1 {
-                let (done, rest) = self.G.split_at_mut(Self::gi(k, 0));
-                self.sym.AG.assign(
-                    rest[j].as_mut_slice(),
-                    lin.A[k - 1].as_slice(),
-                    done[Self::gi(k - 1, j)].as_slice(),
-                );
-            }
-            self.G[Self::gi(k, k - 1)] = lin.B[k - 1];
-        }
-        // Hessian, one block column at a time.
-        let mut P = SMatrix::<f64, NX, NU>::zeros();
-        let mut P2 = SMatrix::<f64, NX, NU>::zeros();
-        let mut Hij = SMatrix::<f64, NU, NU>::zeros();
-        for j in 0..n {
-            let p = P.as_mut_slice();
-            for &f in &self.sym.P_nz {
-                p[f] = 0.0;
-            }
-            self.sym.QNG.add(
-                P.as_mut_slice(),
-                lin.Q[n].as_slice(),
-                self.G[Self::gi(n, j)].as_slice(),
-            );
-            for i in (j..n).rev() {
-                if i > j {
-                    let G_ij = self.G[Self::gi(i, j)].as_slice();
-                    for &(a, b) in &self.sym.H_nz {
-                        Hij[(a, b)] = 0.0;
-                    }
-                    self.sym
-                        .BtP
-                        .add(Hij.as_mut_slice(), lin.B[i].as_slice(), P.as_slice());
-                    self.sym
-                        .SG
-                        .add(Hij.as_mut_slice(), lin.S[i].as_slice(), G_ij);
-                    self.put_block(qp, i, j, &Hij);
-                    let p2 = P2.as_mut_slice();
-                    for &f in &self.sym.P_nz {
-                        p2[f] = 0.0;
-                    }
-                    self.sym
-                        .QG
-                        .add(P2.as_mut_slice(), lin.Q[i].as_slice(), G_ij);
-                    self.sym
-                        .AtP
-                        .add(P2.as_mut_slice(), lin.A[i].as_slice(), P.as_slice());
-                    core::mem::swap(&mut P, &mut P2);
-                } else {
-                    Hij.copy_from(&lin.R[j]);
-                    self.sym
-                        .BtP
-                        .add(Hij.as_mut_slice(), lin.B[j].as_slice(), P.as_slice());
-                    let Hjj = (Hij + Hij.transpose()) * 0.5;
-                    self.put_block(qp, j, j, &Hjj);
+        // Sensitivities of the states to the control steps, only for the rows that need them.
+        if self.sym.needs_g {
+            for k in 1..=n {
+                for j in 0..k - 1 {
+                    let (done, rest) = self.G.split_at_mut(Self::gi(k, 0));
+                    self.sym.AG.assign(
+                        rest[j].as_mut_slice(),
+                        lin.A[k - 1].as_slice(),
+                        done[Self::gi(k - 1, j)].as_slice(),
+                    );
                 }
+                self.G[Self::gi(k, k - 1)] = lin.B[k - 1];
             }
         }
+        self.hessian(lin, qp);
         // Constraint rows: the selected ones, in the QP's order, on a zeroed matrix.
         let nv = qp.n();
         qp.A.resize_with(0, nv, |_, _| 0.0);
@@ -128,6 +89,11 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         for (i, &row) in rows.iter().enumerate() {
             self.condense_row(lin, layout, layout.all[row], i, qp);
         }
+    }
+
+    /// The condensed Hessian of `lin` into `qp.H`, both triangles.
+    pub fn hessian(&mut self, lin: &Linearization<NX, NU, NC, NT>, qp: &mut DenseQp) {
+        self.hess.run(lin, &self.sym.col, &self.sym.H_nz, qp);
     }
 
     /// Appends the rows `rows` (global indices) to the QP after its current ones, once the
@@ -168,7 +134,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                     self.coef
                         .push(((x + c * NX) as u32, c as u32, lin.Cx[k][(r, x)]));
                 }
-                for j in 0..k {
+                // A row of the controls alone needs no `G` (which is then empty).
+                let before = if self.coef.is_empty() { 0 } else { k };
+                for j in 0..before {
                     let G = self.G[Self::gi(k, j)].as_slice();
                     let mut acc = [0.0; NU];
                     for &(gf, c, w) in &self.coef {
@@ -224,15 +192,6 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         };
         qp.lbA[i] = lo - s;
         qp.ubA[i] = hi - s;
-    }
-
-    fn put_block(&self, qp: &mut DenseQp, i: usize, j: usize, block: &SMatrix<f64, NU, NU>) {
-        for &(a, b) in &self.sym.H_nz {
-            let v = block[(a, b)];
-            let (ia, jb) = (self.sym.col[i * NU + a], self.sym.col[j * NU + b]);
-            qp.H.col_as_slice_mut(jb)[ia] = v;
-            qp.H.col_as_slice_mut(ia)[jb] = v;
-        }
     }
 
     /// Gradient and bounds of the QP for the initial state step `dx0`, the QP's rows being the

@@ -20,15 +20,10 @@ pub(crate) struct Patterns {
 /// What the numeric condensing needs to know of the structure, computed once.
 pub(crate) struct Symbolic {
     pub AG: Product,
-    pub QNG: Product,
-    pub QG: Product,
-    pub AtP: Product,
-    pub BtP: Product,
-    pub SG: Product,
+    /// Whether a constraint row can depend on the states, so that `G` is needed.
+    pub needs_g: bool,
     /// Entries `(a, b)` of a Hessian block that can be nonzero.
     pub H_nz: Vec<(usize, usize)>,
-    /// Flat indices of the entries of `P` that can be nonzero.
-    pub P_nz: Vec<usize>,
     /// Per path row, the `(control column, state)` pairs of `Cx G` that can be nonzero, by column.
     pub row_terms: Vec<Vec<(usize, usize)>>,
     /// Control columns of each path row's `Cx G`.
@@ -42,9 +37,12 @@ pub(crate) struct Symbolic {
 }
 
 impl Symbolic {
-    /// The analysis for a horizon of `n` stages of a model with `NX` states, `NU` controls and
-    /// `NC` path rows.
-    pub fn new<const NX: usize, const NU: usize, const NC: usize>(n: usize, p: &Patterns) -> Self {
+    /// The analysis for a horizon of `n` stages of a model with `NX` states, `NU` controls,
+    /// `NC` path rows and `NT` terminal rows.
+    pub fn new<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
+        n: usize,
+        p: &Patterns,
+    ) -> Self {
         // Patterns of the sensitivities G and of the backward recursion's P, by fixed point.
         let mut Gp = p.B.clone();
         loop {
@@ -69,7 +67,6 @@ impl Symbolic {
                 .union(&p.S.times(&Gp))
                 .union(&p.R);
         let Hp = Hp.union(&Hp.transpose());
-        let P_nz = (0..NX * NU).filter(|&f| Pp.get(f % NX, f / NX)).collect();
         let H_nz = (0..NU)
             .flat_map(|a| (0..NU).map(move |b| (a, b)))
             .filter(|&(a, b)| Hp.get(a, b))
@@ -96,13 +93,8 @@ impl Symbolic {
         }
         Self {
             AG: Product::new(&p.A, false, &Gp),
-            QNG: Product::new(&p.QN, false, &Gp),
-            QG: Product::new(&p.Q, false, &Gp),
-            AtP: Product::new(&p.A, true, &Pp),
-            BtP: Product::new(&p.B, true, &Pp),
-            SG: Product::new(&p.S, false, &Gp),
+            needs_g: NT > 0 || row_terms.iter().any(|t| !t.is_empty()),
             H_nz,
-            P_nz,
             col,
             blocks,
             row_terms,

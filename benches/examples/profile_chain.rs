@@ -1,0 +1,47 @@
+//! Runs the chain's real-time iteration (M = 5, N = 80) many times, for a profiler:
+//! `perf record target/release/examples/profile_chain [iterations] [m3]` (`m3` for M = 3).
+
+use ocp_benches::chain::*;
+use ocp_runtime::{Problem, Solver, SqpOptions};
+
+fn run<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>(
+    m: usize,
+    make: fn(SqpOptions) -> Solver<P, NX, NU, NP, NC, NT>,
+    step: StageMap<NX, NU, NP>,
+    iterations: u32,
+) where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
+    let rest = rest_state::<P, NX, NU, NP, NC, NT>(m);
+    let x0 = initial_state(&rest, step);
+    let mut s = cold_solver(make, &rest, &x0);
+    let start = std::time::Instant::now();
+    for _ in 0..iterations {
+        s.rti_prepare();
+        s.rti_feedback(&x0).expect("feedback");
+    }
+    let each = start.elapsed().as_secs_f64() / f64::from(iterations.max(1));
+    eprintln!("M = {m}, N = {}: {:.1} us per RTI", P::N, each * 1e6);
+}
+
+fn main() {
+    let iterations = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(200);
+    if std::env::args().nth(2).as_deref() == Some("m3") {
+        run(
+            3,
+            ChainM3N80::solver_with,
+            ChainM3N80::discrete_dynamics,
+            iterations,
+        );
+    } else {
+        run(
+            5,
+            ChainM5N80::solver_with,
+            ChainM5N80::discrete_dynamics,
+            iterations,
+        );
+    }
+}
