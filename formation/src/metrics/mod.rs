@@ -1,12 +1,16 @@
 //! The performance figures of Table I and the constraint margins, from a closed-loop history
-//! (docs/scenario.md "Plant and metrics"), and the JSON summary.
+//! (docs/scenario.md "Plant and metrics"), and the JSON summary: the figures of a run here,
+//! the path's margins in `paths`, the summary and its table in `report`.
 
-use crate::scenario::{
-    self, ARC_SAMPLES, DT, K, OBSTACLES, OMEGA_BOUNDS, PaperTable, RC, Scenario, V_BOUNDS,
-};
-use crate::sim::{ControllerKind, History, Input, arc};
+mod paths;
+mod report;
+
+pub use report::Summary;
+
+use crate::scenario::DT;
+use crate::sim::{ControllerKind, History};
+use paths::{PathMargins, path_margins};
 use serde::{Deserialize, Serialize};
-use std::fmt::Write as _;
 
 /// Per-robot figures of Table I.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -107,68 +111,10 @@ pub struct Metrics {
     pub updates: usize,
 }
 
-/// The map of a scenario, `((x_min, x_max), (y_min, y_max))`.
-type Map = ((f64, f64), (f64, f64));
-
-fn map_of(s: &Scenario) -> Map {
-    (s.map_x, s.map_y)
-}
-
-/// Smallest pairwise distance, obstacle level and map margin of one configuration.
-fn margins(p: &[[f64; 2]], map: Map) -> (f64, f64, f64) {
-    let mut d = f64::INFINITY;
-    let mut level = f64::INFINITY;
-    let mut margin = f64::INFINITY;
-    for (i, a) in p.iter().enumerate() {
-        for b in &p[i + 1..] {
-            d = d.min((a[0] - b[0]).hypot(a[1] - b[1]));
-        }
-        for o in &OBSTACLES {
-            level = level.min(o.level(a[0], a[1]));
-        }
-        margin = margin
-            .min(a[0] - map.0.0)
-            .min(map.0.1 - a[0])
-            .min(a[1] - map.1.0)
-            .min(map.1.1 - a[1]);
-    }
-    (d, level, margin)
-}
-
-/// Largest violation of the path constraints by one configuration, in the units of the
-/// `ocp!` rows (squared distance, obstacle level, position).
-fn violation(p: &[[f64; 2]], map: Map) -> f64 {
-    let mut v: f64 = 0.0;
-    for (i, a) in p.iter().enumerate() {
-        for b in &p[i + 1..] {
-            let d2 = (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
-            v = v.max((2.0 * RC).powi(2) - d2);
-        }
-        for o in &OBSTACLES {
-            v = v.max(1.0 - o.level(a[0], a[1]));
-        }
-        v = v
-            .max(map.0.0 - a[0])
-            .max(a[0] - map.0.1)
-            .max(map.1.0 - a[1])
-            .max(a[1] - map.1.1);
-    }
-    v
-}
-
-fn input_violation(u: &Input) -> f64 {
-    (V_BOUNDS.0 - u[0])
-        .max(u[0] - V_BOUNDS.1)
-        .max(OMEGA_BOUNDS.0 - u[1])
-        .max(u[1] - OMEGA_BOUNDS.1)
-        .max(0.0)
-}
-
 impl Metrics {
-    /// The metrics of a run; the plant arcs are sampled at [`ARC_SAMPLES`] points each.
+    /// The metrics of a run; the plant arcs are sampled at [`ARC_SAMPLES`](crate::scenario::ARC_SAMPLES) points each.
     pub fn of(h: &History) -> Self {
         let s = &h.scenario;
-        let map = map_of(s);
         let last = h.states.last().unwrap_or(&s.starts);
         let robots = (0..h.robots())
             .map(|i| RobotMetrics {
@@ -182,38 +128,11 @@ impl Metrics {
             })
             .collect();
 
-        let mut node = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
-        let mut max_violation: f64 = 0.0;
-        let mut p = vec![[0.0; 2]; h.robots()];
-        for poses in &h.states {
-            for (q, x) in p.iter_mut().zip(poses) {
-                *q = [x[0], x[1]];
-            }
-            let (d, l, m) = margins(&p, map);
-            node = (node.0.min(d), node.1.min(l), node.2.min(m));
-            max_violation = max_violation.max(violation(&p, map));
-        }
-        for u in h.controls.iter().flatten() {
-            max_violation = max_violation.max(input_violation(u));
-        }
-
-        let mut between = node;
-        for (poses, u) in h.states.iter().zip(&h.controls) {
-            let mut arcs: Vec<_> = poses
-                .iter()
-                .zip(u)
-                .map(|(x, u)| arc(x, u, DT, ARC_SAMPLES))
-                .collect();
-            for _ in 0..=ARC_SAMPLES {
-                for (q, a) in p.iter_mut().zip(&mut arcs) {
-                    if let Some(x) = a.next() {
-                        *q = [x[0], x[1]];
-                    }
-                }
-                let (d, l, m) = margins(&p, map);
-                between = (between.0.min(d), between.1.min(l), between.2.min(m));
-            }
-        }
+        let PathMargins {
+            node,
+            between,
+            max_violation,
+        } = path_margins(h);
 
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         let distributed = h.controller == ControllerKind::Distributed;
@@ -252,236 +171,11 @@ impl Metrics {
             .fold(0.0, f64::max)
     }
 }
-
-/// The content of `summary.json`: `{"centralized": C, "distributed": C}`, each present when
-/// that controller ran, plus the solve mode, the first guess and the scenario.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Summary {
-    /// The scenario of the runs (the paper's, or a member of [`Scenario::family`]).
-    #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub scenario: Option<Scenario>,
-    /// The centralized controller's metrics.
-    #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub centralized: Option<Metrics>,
-    /// The distributed controller's metrics.
-    #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub distributed: Option<Metrics>,
-    /// `"sqp"` or `"rti"`.
-    pub mode: String,
-    /// The first update's state guess: `"line"` (docs/scenario.md) or `"heading"`.
-    pub guess: String,
-    /// The QP Hessian of full SQP: `"gauss-newton"` or `"exact"`.
-    #[serde(default)]
-    pub hessian: String,
-    /// Message statistics of a distributed run over zenoh.
-    #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub messages: Option<crate::net::MessageStats>,
-}
-
-/// `", exact Hessian"` when the run used it (the default, Gauss-Newton, goes unsaid).
-fn hessian_note(hessian: &str) -> String {
-    if hessian == "exact" {
-        ", exact Hessian".to_string()
-    } else {
-        String::new()
-    }
-}
-
-/// One row of Table I: label, our figure of a robot, the paper's figures.
-type Row = (&'static str, fn(&RobotMetrics) -> f64, [f64; K]);
-
-impl Summary {
-    /// The summary of the given runs (at most one per controller; a later one replaces an
-    /// earlier one of the same controller).
-    pub fn of<'a>(histories: impl IntoIterator<Item = &'a History>) -> Self {
-        let mut s = Self::default();
-        for h in histories {
-            s.mode = h.mode.name().to_string();
-            s.guess = h.guess.name().to_string();
-            s.hessian = h.hessian.name().to_string();
-            s.scenario = Some(h.scenario.clone());
-            let m = Some(Metrics::of(h));
-            match h.controller {
-                ControllerKind::Centralized => s.centralized = m,
-                ControllerKind::Distributed => s.distributed = m,
-            }
-        }
-        s
-    }
-
-    /// Pretty-printed JSON.
-    pub fn to_json(&self) -> String {
-        // Serialising plain structs of numbers and strings cannot fail; a NaN becomes `null`.
-        serde_json::to_string_pretty(self).unwrap_or_default()
-    }
-
-    /// Whether the runs are of the paper's scenario, so that Table I compares with the paper.
-    pub fn is_paper(&self) -> bool {
-        self.scenario
-            .as_ref()
-            .is_none_or(|s| *s == Scenario::paper())
-    }
-
-    /// Table I with our figures beside the paper's (for another scenario than the paper's, ours
-    /// only), then the constraint margins, timings and solver statistics.
-    pub fn table(&self) -> String {
-        let runs: Vec<(&str, &Metrics, &PaperTable)> = [
-            (
-                "Centralized NMPC",
-                self.centralized.as_ref(),
-                &scenario::PAPER_CENTRALIZED,
-            ),
-            (
-                "Distributed NMPC",
-                self.distributed.as_ref(),
-                &scenario::PAPER_DISTRIBUTED,
-            ),
-        ]
-        .into_iter()
-        .filter_map(|(n, m, p)| m.map(|m| (n, m, p)))
-        .collect();
-        let paper = self.is_paper();
-        let mut t = String::new();
-        if paper {
-            let _ = writeln!(
-                t,
-                "Table I: formation stabilisation performance, ours (paper); mode {}, first guess {}{}",
-                self.mode,
-                self.guess,
-                hessian_note(&self.hessian)
-            );
-        } else {
-            let k = self.scenario.as_ref().map_or(0, Scenario::robots);
-            let _ = writeln!(
-                t,
-                "Formation stabilisation performance, {k} robots (scenario family, no paper \
-                 figures); mode {}, first guess {}{}",
-                self.mode,
-                self.guess,
-                hessian_note(&self.hessian)
-            );
-        }
-        for (name, m, table) in &runs {
-            let _ = writeln!(t, "\n{name} ({} updates)", m.updates);
-            let width = if paper { 18 } else { 9 };
-            let _ = write!(t, "  {:<22}", "");
-            for i in 1..=m.robots.len() {
-                let _ = write!(t, "{:>width$}", format!("R{i}"));
-            }
-            let _ = writeln!(t);
-            let rows: [Row; 5] = [
-                (
-                    "x_e [m]",
-                    |r| r.final_error[0],
-                    table.final_error.map(|e| e[0]),
-                ),
-                (
-                    "y_e [m]",
-                    |r| r.final_error[1],
-                    table.final_error.map(|e| e[1]),
-                ),
-                (
-                    "theta_e [rad]",
-                    |r| r.final_error[2],
-                    table.final_error.map(|e| e[2]),
-                ),
-                ("gamma sum|u|^2 dt", |r| r.energy_sq, table.gamma),
-                ("sum |u| dt", |r| r.energy, table.gamma),
-            ];
-            for (label, ours, theirs) in &rows {
-                let _ = write!(t, "  {label:<22}");
-                for (i, r) in m.robots.iter().enumerate() {
-                    let o = ours(r);
-                    let cell = match theirs.get(i) {
-                        Some(p) if paper => format!("{o:.3} ({p})"),
-                        _ => format!("{o:.3}"),
-                    };
-                    let _ = write!(t, "{cell:>width$}");
-                }
-                let _ = writeln!(t);
-            }
-            let _ = writeln!(
-                t,
-                "  min distance {:.4} m (nodes) / {:.4} m (between samples), limit {:.2} m",
-                m.min_distance,
-                m.min_distance_between_samples,
-                2.0 * RC
-            );
-            let _ = writeln!(
-                t,
-                "  min obstacle level {:.4} (nodes) / {:.4} (between samples), limit 1",
-                m.min_obstacle_level, m.min_obstacle_level_between_samples
-            );
-            let _ = writeln!(
-                t,
-                "  min map margin {:.4} m (nodes) / {:.4} m (between samples)",
-                m.min_map_margin, m.min_map_margin_between_samples
-            );
-            let _ = writeln!(
-                t,
-                "  time per update [ms]: mean {:.3}, median {:.3}, max {:.3}{}{}",
-                m.time_ms.mean,
-                m.time_ms.median,
-                m.time_ms.max,
-                if m.time_ms_sum.is_some() {
-                    " (slowest robot)"
-                } else {
-                    ""
-                },
-                if paper {
-                    format!(" (paper: mean {:.1})", table.time_per_update * 1e3)
-                } else {
-                    String::new()
-                }
-            );
-            let a = &m.time_ms_after_first;
-            let _ = writeln!(
-                t,
-                "  after the first update [ms]: mean {:.3}, median {:.3}, max {:.3}",
-                a.mean, a.median, a.max
-            );
-            if let Some(s) = &m.time_ms_sum {
-                let _ = writeln!(
-                    t,
-                    "  time per update, summed over robots [ms]: mean {:.3}, median {:.3}, max {:.3}",
-                    s.mean, s.median, s.max
-                );
-            }
-            let _ = writeln!(
-                t,
-                "  SQP iterations per update: mean {:.2}, max {}; first objective {:.4}",
-                m.sqp_iterations.mean, m.sqp_iterations.max, m.first_objective
-            );
-            let _ = writeln!(
-                t,
-                "  QP failures {}, unconverged solves {}, largest constraint violation at the nodes {:.2e}",
-                m.qp_failures, m.unconverged, m.max_violation
-            );
-        }
-        if let Some(n) = &self.messages {
-            let _ = writeln!(
-                t,
-                "\nmessages over zenoh: sent {}, received {}, dropped {}, rejected {}, late {}, \
-                 restarts {}; latency mean {:.3} ms, max {:.3} ms",
-                n.sent,
-                n.received,
-                n.dropped,
-                n.rejected,
-                n.late,
-                n.restarts,
-                n.latency_mean_ms,
-                n.latency_max_ms
-            );
-        }
-        t
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::REFS;
-    use crate::sim::{Guess, Mode, Pose, UpdateRecord, plant};
+    use crate::scenario::{K, REFS, Scenario};
+    use crate::sim::{Guess, Input, Mode, Pose, UpdateRecord, plant};
     use std::time::Duration;
 
     /// A distributed run of `scenario` that applies `controls`.
