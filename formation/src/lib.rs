@@ -40,6 +40,7 @@ pub mod metrics;
 pub mod net;
 pub mod plot;
 pub mod problems;
+mod random;
 pub mod scaling;
 pub mod scenario;
 pub mod sim;

@@ -6,7 +6,9 @@ use clap::Parser;
 use formation::net::{self, Kill, NetOptions, RobotArgs, Share, Timing};
 use formation::problems::Robots;
 use formation::scenario::UPDATES;
-use formation::sim::{self, ControllerKind, Guess, Hessian, History, Mode, SimOptions};
+use formation::sim::{
+    self, ControllerKind, Disturbance, Guess, Hessian, History, Mode, SimOptions,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -76,9 +78,16 @@ struct Cli {
     /// Over zenoh, the probability that a message between robots is lost.
     #[arg(long = "drop", value_name = "P", default_value_t = 0.0)]
     drop_p: f64,
-    /// Seed of the message losses.
+    /// Seed of the message losses and of the measurement noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Standard deviation of the Gaussian noise on every component of the poses the
+    /// controllers measure (m for x, y; rad for theta), seeded by --seed.
+    #[arg(long, value_name = "SIGMA", default_value_t = 0.0)]
+    noise: f64,
+    /// The fraction of the commanded speeds (v, omega) the plant's wheels deliver, e.g. 0.9.
+    #[arg(long, value_name = "F", default_value_t = 1.0)]
+    mismatch: f64,
     /// Over zenoh, latency added to every message, in milliseconds.
     #[arg(long, value_name = "MS", default_value_t = 0)]
     delay: u64,
@@ -127,6 +136,14 @@ enum Transport {
 }
 
 impl Cli {
+    fn disturbance(&self) -> Disturbance {
+        Disturbance {
+            noise: self.noise,
+            mismatch: self.mismatch,
+            seed: self.seed,
+        }
+    }
+
     fn timing(&self) -> Timing {
         if self.realtime {
             Timing::Realtime
@@ -166,6 +183,7 @@ fn run(
         updates: cli.updates,
         guess: cli.guess,
         hessian: cli.hessian,
+        disturbance: cli.disturbance(),
     };
     let h = sim::simulate(&opts, |j| bar.set_position(j as u64));
     bar.finish_and_clear();
@@ -191,6 +209,8 @@ fn run_zenoh(cli: &Cli) -> Result<(History, net::MessageStats), net::NetError> {
         timing: cli.timing(),
         drop: cli.drop_p,
         seed: cli.seed,
+        noise: cli.noise,
+        mismatch: cli.mismatch,
         delay: std::time::Duration::from_millis(cli.delay),
         kill: cli.kill,
         foreign: cli.foreign,
@@ -271,6 +291,10 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     if let Some(i) = cli.robot_process {
         return robot_process(&cli, i);
+    }
+    if let Err(e) = cli.disturbance().check() {
+        eprintln!("error: {e}");
+        return ExitCode::FAILURE;
     }
     if cli.transport == Transport::Zenoh {
         return zenoh_main(&cli);

@@ -2,13 +2,16 @@
 //! (docs/scenario.md "Plant and metrics"), and the JSON summary: the figures of a run here,
 //! the path's margins in `paths`, the summary and its table in `report`.
 
+mod noise;
 mod paths;
 mod report;
 
+pub use noise::NoiseCheck;
 pub use report::Summary;
 
 use crate::scenario::DT;
 use crate::sim::{ControllerKind, History};
+use noise::noise_check;
 use paths::{PathMargins, path_margins};
 use serde::{Deserialize, Serialize};
 
@@ -87,9 +90,13 @@ pub struct Metrics {
     /// Smallest map margin along the plant arcs.
     pub min_map_margin_between_samples: f64,
     /// Largest violation of any constraint at the nodes: the distance, obstacle and map
-    /// constraints in the units of their `ocp!` rows, and the input bounds of the applied
+    /// constraints in the units of their `ocp!` rows, and the input bounds of the commanded
     /// controls (0 when all hold).
     pub max_violation: f64,
+    /// Largest violation of the distance, obstacle and map constraints along the plant arcs
+    /// between the nodes, in the units of their `ocp!` rows (0 when all hold).
+    #[serde(default)]
+    pub max_violation_between_samples: f64,
     /// Objective of the first update's solution (summed over the robots if distributed).
     pub first_objective: f64,
     /// Solve time per update in ms; for the distributed controller the slowest robot's.
@@ -107,6 +114,17 @@ pub struct Metrics {
     pub qp_failures: usize,
     /// Solves that returned without converging (iteration limit or locally infeasible).
     pub unconverged: usize,
+    /// Solves that failed for another reason than infeasibility: an error (the shifted previous
+    /// plan applied) or the iteration limit (its control applied).
+    #[serde(default)]
+    pub solver_failures: usize,
+    /// Updates in which a solve found its problem (or its QP) infeasible; that solve's robots
+    /// applied their previous plan, shifted by one stage (zero controls before any plan).
+    #[serde(default)]
+    pub infeasible_updates: usize,
+    /// What the disturbances explain of the realised violations (a disturbed run only).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub disturbed: Option<NoiseCheck>,
     /// Number of closed-loop updates.
     pub updates: usize,
 }
@@ -132,6 +150,7 @@ impl Metrics {
             node,
             between,
             max_violation,
+            max_violation_between,
         } = path_margins(h);
 
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
@@ -146,6 +165,7 @@ impl Metrics {
             min_obstacle_level_between_samples: between.1,
             min_map_margin_between_samples: between.2,
             max_violation,
+            max_violation_between_samples: max_violation_between,
             first_objective: h.first_objective(),
             time_ms: Stats::of(h.updates.iter().map(|u| ms(u.time))),
             time_ms_after_first: Stats::of(h.updates.iter().skip(1).map(|u| ms(u.time))),
@@ -157,6 +177,11 @@ impl Metrics {
             },
             qp_failures: h.updates.iter().map(|u| u.failures).sum(),
             unconverged: h.updates.iter().map(|u| u.unconverged).sum(),
+            solver_failures: (h.updates.iter())
+                .map(|u| (u.failures + u.unconverged).saturating_sub(u.infeasible))
+                .sum(),
+            infeasible_updates: h.updates.iter().filter(|u| u.infeasible > 0).count(),
+            disturbed: (!h.disturbance.is_none()).then(|| noise_check(h)),
             updates: h.len(),
         }
     }
@@ -195,7 +220,10 @@ mod tests {
                 ..Default::default()
             })
             .collect();
+        let measured = states[..controls.len()].to_vec();
         History {
+            measured,
+            disturbance: Default::default(),
             controller: ControllerKind::Distributed,
             mode: Mode::Sqp,
             guess: Guess::Line,

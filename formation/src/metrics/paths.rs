@@ -62,14 +62,17 @@ pub(super) fn input_violation(u: &Input) -> f64 {
 }
 
 /// The margins of a realised path: `(distance, obstacle level, map margin)`, smallest at the
-/// nodes and along the plant arcs between them, and the largest violation at the nodes.
+/// nodes and along the plant arcs between them; the largest violation at the nodes (path
+/// constraints and the commanded controls' bounds) and along the arcs (path constraints).
 pub(super) struct PathMargins {
     pub(super) node: (f64, f64, f64),
     pub(super) between: (f64, f64, f64),
     pub(super) max_violation: f64,
+    pub(super) max_violation_between: f64,
 }
 
-/// The margins of a run's path; the plant arcs are sampled at [`ARC_SAMPLES`] points each.
+/// The margins of a run's path; the plant arcs, of the delivered controls, are sampled at
+/// [`ARC_SAMPLES`] points each.
 pub(super) fn path_margins(h: &History) -> PathMargins {
     let map = map_of(&h.scenario);
     let mut node = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
@@ -88,11 +91,12 @@ pub(super) fn path_margins(h: &History) -> PathMargins {
     }
 
     let mut between = node;
+    let mut max_violation_between = max_violation_of_states(h, map);
     for (poses, u) in h.states.iter().zip(&h.controls) {
         let mut arcs: Vec<_> = poses
             .iter()
             .zip(u)
-            .map(|(x, u)| arc(x, u, DT, ARC_SAMPLES))
+            .map(|(x, u)| arc(x, &h.disturbance.deliver(u), DT, ARC_SAMPLES))
             .collect();
         for _ in 0..=ARC_SAMPLES {
             for (q, a) in p.iter_mut().zip(&mut arcs) {
@@ -102,6 +106,7 @@ pub(super) fn path_margins(h: &History) -> PathMargins {
             }
             let (d, l, m) = margins(&p, map);
             between = (between.0.min(d), between.1.min(l), between.2.min(m));
+            max_violation_between = max_violation_between.max(violation(&p, map));
         }
     }
 
@@ -109,5 +114,15 @@ pub(super) fn path_margins(h: &History) -> PathMargins {
         node,
         between,
         max_violation,
+        max_violation_between,
     }
+}
+
+/// The largest path-constraint violation at the nodes.
+fn max_violation_of_states(h: &History, map: Map) -> f64 {
+    let p = |poses: &Vec<crate::sim::Pose>| poses.iter().map(|x| [x[0], x[1]]).collect::<Vec<_>>();
+    h.states
+        .iter()
+        .map(|poses| violation(&p(poses), map))
+        .fold(0.0, f64::max)
 }

@@ -3,7 +3,7 @@
 
 use super::{Metrics, RobotMetrics};
 use crate::scenario::{self, K, PaperTable, RC, Scenario};
-use crate::sim::{ControllerKind, History};
+use crate::sim::{ControllerKind, Disturbance, History};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -27,6 +27,9 @@ pub struct Summary {
     /// The QP Hessian of full SQP: `"gauss-newton"` or `"exact"`.
     #[serde(default)]
     pub hessian: String,
+    /// The measurement noise and actuator mismatch of the runs.
+    #[serde(default)]
+    pub disturbance: Disturbance,
     /// Message statistics of a distributed run over zenoh.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub messages: Option<crate::net::MessageStats>,
@@ -54,6 +57,7 @@ impl Summary {
             s.guess = h.guess.name().to_string();
             s.hessian = h.hessian.name().to_string();
             s.scenario = Some(h.scenario.clone());
+            s.disturbance = h.disturbance;
             let m = Some(Metrics::of(h));
             match h.controller {
                 ControllerKind::Centralized => s.centralized = m,
@@ -113,6 +117,15 @@ impl Summary {
                 self.mode,
                 self.guess,
                 hessian_note(&self.hessian)
+            );
+        }
+        let d = &self.disturbance;
+        if !d.is_none() {
+            let _ = writeln!(
+                t,
+                "disturbances: measurement noise sigma {} (m, rad; seed {}), wheels deliver {} of \
+                 the commanded speeds",
+                d.noise, d.seed, d.mismatch
             );
         }
         for (name, m, table) in &runs {
@@ -208,9 +221,28 @@ impl Summary {
             );
             let _ = writeln!(
                 t,
-                "  QP failures {}, unconverged solves {}, largest constraint violation at the nodes {:.2e}",
-                m.qp_failures, m.unconverged, m.max_violation
+                "  QP failures {}, unconverged solves {}; solver failures {}, infeasible updates {}",
+                m.qp_failures, m.unconverged, m.solver_failures, m.infeasible_updates
             );
+            let _ = writeln!(
+                t,
+                "  largest constraint violation {:.2e} (nodes) / {:.2e} (between samples)",
+                m.max_violation, m.max_violation_between_samples
+            );
+            if let Some(c) = &m.disturbed {
+                let _ = writeln!(
+                    t,
+                    "  measured poses: min distance {:.4} m, min obstacle level {:.4}; deepest \
+                     realised violation {:.4} m (distance) / {:.4} m (obstacle), largest surprise \
+                     {:.4} m, unexplained {:.2e} m",
+                    c.measured_min_distance,
+                    c.measured_min_obstacle_level,
+                    c.distance_depth,
+                    c.obstacle_depth,
+                    c.max_surprise,
+                    c.unexplained
+                );
+            }
         }
         if let Some(n) = &self.messages {
             let _ = writeln!(

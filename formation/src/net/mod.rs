@@ -139,8 +139,14 @@ pub struct NetOptions {
     pub timing: Timing,
     /// Probability that a neighbour message is lost.
     pub drop: f64,
-    /// Seed of the losses.
+    /// Seed of the losses and of the measurement noise.
     pub seed: u64,
+    /// Standard deviation of the noise on the poses the world publishes to the robots
+    /// ([`Disturbance::measure`](crate::sim::Disturbance::measure)).
+    pub noise: f64,
+    /// The fraction of the commanded speeds the world's plant delivers
+    /// ([`Disturbance::deliver`](crate::sim::Disturbance::deliver)).
+    pub mismatch: f64,
     /// Latency added to every received message.
     pub delay: Duration,
     /// A robot process to kill and restart.
@@ -170,6 +176,8 @@ impl Default for NetOptions {
             timing: Timing::Lockstep,
             drop: 0.0,
             seed: 0,
+            noise: 0.0,
+            mismatch: 1.0,
             delay: Duration::ZERO,
             kill: None,
             foreign: false,

@@ -5,7 +5,7 @@ use super::wire::{self, RobotMsg, SolveSummary, StepMsg, WorldMsg};
 use super::{MessageStats, NetError, PATIENCE, REPEAT, Share, Timing, open, zerr};
 use crate::problems::Robots;
 use crate::scenario::N;
-use crate::sim::{self, Guess, Hessian, Input, Mode, Pose, predict};
+use crate::sim::{self, Guess, Hessian, Input, Mode, Pose, is_infeasible, predict};
 use ocp_runtime::SolveStatus;
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -267,6 +267,7 @@ pub fn robot(a: &RobotArgs) -> Result<(), NetError> {
         }
         let step = ctl.step(&w.poses[a.index], &|kk, m| r.predicted(j, kk, m));
         let (plan_x, plan_u) = ctl.plan();
+        let infeasible = is_infeasible(&step.step.report);
         let solve = match &step.step.report {
             Ok(rep) => SolveSummary {
                 time_ns: step.step.time.as_nanos() as u64,
@@ -279,11 +280,13 @@ pub fn robot(a: &RobotArgs) -> Result<(), NetError> {
                     SolveStatus::IterationLimit | SolveStatus::Infeasible
                 )
                 .then(|| format!("{:?} after {} iterations", rep.status, rep.iterations)),
+                infeasible,
             },
             Err(e) => SolveSummary {
                 time_ns: step.step.time.as_nanos() as u64,
                 objective: step.objective,
                 failed: Some(e.to_string()),
+                infeasible,
                 ..Default::default()
             },
         };

@@ -45,6 +45,9 @@ pub(crate) struct SolveSummary {
     pub(crate) failed: Option<String>,
     /// The status, when the solve returned without converging.
     pub(crate) unconverged: Option<String>,
+    /// The solve found its problem infeasible (and the shifted plan was applied).
+    #[serde(default)]
+    pub(crate) infeasible: bool,
 }
 
 /// What a robot publishes.
@@ -149,18 +152,7 @@ pub(crate) fn decode_robot(bytes: &[u8], run: u64, k: usize) -> Option<RobotMsg>
 /// `p`: a hash of the seed and the three numbers, so every process decides alike and a run is
 /// reproducible.
 pub(crate) fn lost(seed: u64, p: f64, from: usize, to: usize, seq: usize) -> bool {
-    if p <= 0.0 {
-        return false;
-    }
-    // SplitMix64's finaliser over the mixed inputs.
-    let mut z = seed
-        ^ ((from as u64) << 48)
-        ^ ((to as u64) << 32)
-        ^ (seq as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    ((z >> 11) as f64 / (1u64 << 53) as f64) < p
+    p > 0.0 && crate::random::unit(seed, from, to, seq) < p
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 use super::wire::{self, RobotMsg, SolveSummary, StepMsg, WorldMsg};
 use super::{MessageStats, NetError, NetOptions, PATIENCE, REPEAT, Timing, open, zerr};
 use crate::scenario::{DT, N};
-use crate::sim::{ControllerKind, History, Input, UpdateRecord, plant};
+use crate::sim::{ControllerKind, Disturbance, History, Input, Pose, UpdateRecord, plant};
 use std::net::TcpListener;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -127,6 +127,14 @@ pub fn run(
             o.drop
         )));
     }
+    let disturbance = Disturbance {
+        noise: o.noise,
+        mismatch: o.mismatch,
+        seed: o.seed,
+    };
+    disturbance
+        .check()
+        .map_err(|e| NetError::Options(e.to_string()))?;
     let k = o.robots.count();
     if o.external && o.kill.is_some() {
         return Err(NetError::Options(
@@ -262,6 +270,12 @@ fn closed_loop(
         states: Vec::with_capacity(o.updates + 1),
         controls: Vec::with_capacity(o.updates),
         updates: Vec::with_capacity(o.updates),
+        measured: Vec::with_capacity(o.updates),
+        disturbance: Disturbance {
+            noise: o.noise,
+            mismatch: o.mismatch,
+            seed: o.seed,
+        },
         scenario,
     };
     let mut poses = h.scenario.starts.clone();
@@ -295,10 +309,14 @@ fn closed_loop(
             rejoin = Some(r);
         }
         w.steps.iter_mut().for_each(|s| *s = None);
+        let d = h.disturbance;
+        let measured: Vec<Pose> = (poses.iter().enumerate())
+            .map(|(i, x)| d.measure(x, j, i))
+            .collect();
         let msg = WorldMsg {
             run: w.run,
             seq: j,
-            poses: poses.clone(),
+            poses: measured.clone(),
             last: last.clone(),
             down: w.down.clone(),
             done: false,
@@ -351,8 +369,11 @@ fn closed_loop(
                 }
             }
         }
-        let next = poses.iter().zip(&u).map(|(x, u)| plant(x, u, DT)).collect();
+        let next = (poses.iter().zip(&u))
+            .map(|(x, u)| plant(x, &d.deliver(u), DT))
+            .collect();
         h.states.push(std::mem::replace(&mut poses, next));
+        h.measured.push(measured);
         last.clone_from(&u);
         h.controls.push(u);
         h.updates.push(rec);
@@ -385,6 +406,7 @@ fn note(rec: &mut UpdateRecord, s: &SolveSummary) {
     rec.time = rec.time.max(time);
     rec.time_sum += time;
     rec.objective += s.objective;
+    rec.infeasible += usize::from(s.infeasible);
     match &s.failed {
         Some(e) => {
             rec.failures += 1;

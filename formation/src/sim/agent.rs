@@ -2,6 +2,7 @@
 
 use super::{Mode, UpdateRecord};
 use crate::scenario::N;
+use ocp_runtime::qp::QpError;
 use ocp_runtime::{Error, Problem, SolveReport, SolveStatus, Solver};
 use std::time::{Duration, Instant};
 
@@ -13,7 +14,7 @@ pub(crate) struct AgentStep<const NU: usize> {
 }
 
 /// One NMPC solver with the last plan it produced, which is what it falls back on when a solve
-/// fails.
+/// fails or finds its problem infeasible.
 pub(super) struct Agent<
     P,
     const NX: usize,
@@ -70,7 +71,7 @@ where
         };
         let time = started.elapsed();
         let report = report.and_then(|r| {
-            if self.take_plan() {
+            if r.status == SolveStatus::Infeasible || self.take_plan() {
                 Ok(r)
             } else {
                 Err(Error::ModelNonFinite {
@@ -79,7 +80,8 @@ where
                 })
             }
         });
-        if report.is_err() {
+        if !matches!(&report, Ok(r) if r.status != SolveStatus::Infeasible) {
+            // A failed solve, or an infeasible one whose iterate is not a plan to follow.
             self.fall_back(x0);
         }
         AgentStep {
@@ -139,6 +141,15 @@ where
     }
 }
 
+/// Whether a solve found its problem infeasible: the SQP's status, or an infeasible QP.
+pub(crate) fn is_infeasible(report: &Result<SolveReport, Error>) -> bool {
+    match report {
+        Ok(r) => r.status == SolveStatus::Infeasible,
+        Err(Error::Qp { source, .. }) => matches!(source, QpError::Infeasible),
+        Err(_) => false,
+    }
+}
+
 /// Adds one solve to the update's record.
 pub(crate) fn note<const NU: usize>(
     rec: &mut UpdateRecord,
@@ -147,6 +158,9 @@ pub(crate) fn note<const NU: usize>(
 ) {
     rec.time = rec.time.max(step.time);
     rec.time_sum += step.time;
+    if is_infeasible(&step.report) {
+        rec.infeasible += 1;
+    }
     match &step.report {
         Ok(r) => {
             rec.iterations = rec.iterations.max(r.iterations);
@@ -205,6 +219,25 @@ mod tests {
             assert_eq!(a.plan_u[N - 1], before[N - 1], "the last stage is repeated");
             assert_eq!(a.plan_x[0], x0);
         }
+    }
+
+    #[test]
+    fn an_infeasible_solve_applies_the_previous_plan_and_is_counted() {
+        // Measured at the centre of the first ellipse: 0.5 m deep, and the robot covers at most
+        // 0.18 m per interval, so no plan leaves the obstacle by stage 1.
+        let mut a = Agent::new(Robot::solver_with(sqp_options()));
+        let p = [6.5, 4.0, 0.0, 1.0, 7.0, 1.0, 7.5];
+        for k in 0..=N {
+            a.solver.set_stage_params(k, &p).unwrap();
+        }
+        let x0 = [3.0, 1.5, 0.0];
+        let step = a.step(Mode::Sqp, &x0, |_| x0, Instant::now());
+        assert!(is_infeasible(&step.report), "{:?}", step.report.map(|r| r.status));
+        assert_eq!(step.u, [0.0, 0.0], "no plan yet: zero controls");
+        assert!(a.plan_u.iter().all(|u| *u == [0.0, 0.0]));
+        let mut rec = UpdateRecord::default();
+        note(&mut rec, &step, || 0.0);
+        assert_eq!(rec.infeasible, 1);
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The recorded closed loop: what each update did, the poses and controls, and the CSV.
 
-use super::{ControllerKind, Guess, Hessian, Input, Mode, Pose};
+use super::{ControllerKind, Disturbance, Guess, Hessian, Input, Mode, Pose};
 use crate::scenario::{DT, Scenario};
 use std::io::{self, Write};
 use std::time::Duration;
@@ -19,8 +19,13 @@ pub struct UpdateRecord {
     /// Solves of this update that returned an error (then the previous plan was applied).
     pub failures: usize,
     /// Solves of this update that returned without converging (iteration limit or locally
-    /// infeasible); their control was applied.
+    /// infeasible); the iteration limit's control was applied, an infeasible one's replaced by
+    /// the previous plan.
     pub unconverged: usize,
+    /// Solves of this update that found their problem infeasible: the SQP's elastic step found
+    /// the constraints locally inconsistent, or the QP was infeasible (counted among
+    /// `unconverged` or `failures` too); the previous plan, shifted, was applied.
+    pub infeasible: usize,
     /// Largest KKT residual reported by the solves of this update.
     pub kkt: f64,
     /// Objective of the solution (summed over the robots for the distributed controller).
@@ -44,8 +49,14 @@ pub struct History {
     pub scenario: Scenario,
     /// Poses of robots 1..K at `t = j DT`, `j = 0..=updates`: `states[j][i]`.
     pub states: Vec<Vec<Pose>>,
-    /// Controls of robots 1..K applied over `[j DT, (j + 1) DT)`, `j = 0..updates`.
+    /// Controls of robots 1..K commanded for `[j DT, (j + 1) DT)`, `j = 0..updates` (the
+    /// plant applies [`Disturbance::deliver`] of them).
     pub controls: Vec<Vec<Input>>,
+    /// The poses the controllers saw at `t = j DT`, `j = 0..updates`: `states[j]` as
+    /// [`Disturbance::measure`] measured them.
+    pub measured: Vec<Vec<Pose>>,
+    /// The run's measurement noise and actuator mismatch.
+    pub disturbance: Disturbance,
     /// One record per update.
     pub updates: Vec<UpdateRecord>,
 }
@@ -132,6 +143,8 @@ mod tests {
             states: vec![scenario.starts.clone(); 2],
             controls: vec![vec![[0.1, 0.2]; K]],
             updates: vec![UpdateRecord::default()],
+            measured: vec![scenario.starts.clone()],
+            disturbance: Disturbance::default(),
             scenario,
         };
         let mut out = Vec::new();

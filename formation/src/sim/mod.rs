@@ -2,9 +2,10 @@
 //! and the recorded history.
 //!
 //! Each update measures the poses, computes every robot's control, and applies it for one `DT`
-//! on the exact plant (docs/scenario.md "Closed loop", "Plant and metrics"). A failed solve never
-//! stops the run: the controller applies its previous plan shifted by one stage and the failure
-//! is counted.
+//! on the exact plant (docs/scenario.md "Closed loop", "Plant and metrics"). A failed or
+//! infeasible solve never stops the run: the controller applies its previous plan shifted by one
+//! stage (zero controls if it has no plan yet) and the failure is counted. A [`Disturbance`]
+//! adds noise to the measured poses and scales the delivered speeds.
 //!
 //! The controllers are generic over the generated problem; [`controller`] picks the problems of
 //! a fleet size ([`Robots`]) and the scenario of that size.
@@ -12,14 +13,17 @@
 mod agent;
 mod centralized;
 mod distributed;
+mod disturbance;
 mod history;
 mod plant;
 
+pub use disturbance::Disturbance;
 pub use history::{History, UpdateRecord};
 pub use plant::{Input, Pose, arc, plant, predict};
 
 use crate::problems::{Centralized3, Centralized6, Centralized10, Robot, Robot6, Robot10, Robots};
 use crate::scenario::{DT, KKT_TOL, MAX_ITER, N, UPDATES};
+pub(crate) use agent::is_infeasible;
 use centralized::Centralized;
 pub(crate) use distributed::RobotController;
 use distributed::{Distributed, OneRobot};
@@ -279,7 +283,7 @@ pub(crate) fn robot_controller_with(
 }
 
 /// What to simulate.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimOptions {
     /// Which controller.
     pub controller: ControllerKind,
@@ -293,6 +297,8 @@ pub struct SimOptions {
     pub guess: Guess,
     /// QP Hessian of full SQP.
     pub hessian: Hessian,
+    /// Measurement noise and actuator mismatch (none: the paper's run).
+    pub disturbance: Disturbance,
 }
 
 impl Default for SimOptions {
@@ -306,13 +312,16 @@ impl Default for SimOptions {
             updates: UPDATES,
             guess: Guess::Line,
             hessian: Hessian::GaussNewton,
+            disturbance: Disturbance::default(),
         }
     }
 }
 
 /// Runs the closed loop of the scenario of `opts.robots` (the paper's by default); `progress` is
-/// called after each update with the number done. Fails only if a controller cannot be set up;
-/// solver failures during the run are recorded in the history.
+/// called after each update with the number done. The controllers see the poses as
+/// `opts.disturbance` measures them, and the plant applies what it delivers. Fails only if the
+/// disturbance is out of range or a controller cannot be set up; solver failures during the run
+/// are recorded in the history.
 ///
 /// ```no_run
 /// use formation::sim::{simulate, ControllerKind, SimOptions};
@@ -329,7 +338,9 @@ pub fn simulate(opts: &SimOptions, mut progress: impl FnMut(usize)) -> Result<Hi
         updates,
         guess,
         hessian,
+        disturbance,
     } = *opts;
+    disturbance.check()?;
     let mut c = controller_with(kind, robots, mode, guess, hessian)?;
     let scenario = robots.scenario();
     let mut h = History {
@@ -340,12 +351,20 @@ pub fn simulate(opts: &SimOptions, mut progress: impl FnMut(usize)) -> Result<Hi
         states: Vec::with_capacity(updates + 1),
         controls: Vec::with_capacity(updates),
         updates: Vec::with_capacity(updates),
+        measured: Vec::with_capacity(updates),
+        disturbance,
         scenario,
     };
     let mut poses = h.scenario.starts.clone();
     for j in 0..updates {
-        let (u, rec) = c.update(&poses)?;
-        let next = poses.iter().zip(&u).map(|(x, u)| plant(x, u, DT)).collect();
+        let measured: Vec<Pose> = (poses.iter().enumerate())
+            .map(|(i, x)| disturbance.measure(x, j, i))
+            .collect();
+        let (u, rec) = c.update(&measured)?;
+        let next = (poses.iter().zip(&u))
+            .map(|(x, u)| plant(x, &disturbance.deliver(u), DT))
+            .collect();
+        h.measured.push(measured);
         h.states.push(std::mem::replace(&mut poses, next));
         h.controls.push(u);
         h.updates.push(rec);
