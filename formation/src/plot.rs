@@ -113,10 +113,11 @@ impl Figure for Paths<'_> {
         let mut chart = ChartBuilder::on(area)
             .caption(
                 format!(
-                    "{} NMPC ({}): paths, snapshots at t = {} s",
+                    "{} NMPC ({}): paths, snapshots at t = {} s{}",
                     title(h),
                     h.mode,
-                    times.join(", ")
+                    times.join(", "),
+                    disturbance_note(h)
                 ),
                 ("sans-serif", 20),
             )
@@ -158,6 +159,20 @@ impl Figure for Paths<'_> {
         }
         for i in 0..h.robots() {
             let color = color(i);
+            if h.disturbance.noise > 0.0 {
+                // The positions the controllers measured, as dots beside the true path.
+                let dots = chart
+                    .draw_series(
+                        (h.measured.iter())
+                            .map(|m| Circle::new((m[i][0], m[i][1]), 2, color.mix(0.5).filled())),
+                    )
+                    .map_err(err)?;
+                if i == 0 {
+                    dots.label("measured").legend(|(x, y)| {
+                        Circle::new((x + 10, y), 3, RGBColor(120, 120, 120).filled())
+                    });
+                }
+            }
             chart
                 .draw_series(LineSeries::new(
                     h.states.iter().map(|s| (s[i][0], s[i][1])),
@@ -216,6 +231,16 @@ impl Figure for Paths<'_> {
             .draw()
             .map_err(err)?;
         Ok(())
+    }
+}
+
+/// The disturbances of a run for a caption (nothing for an undisturbed run).
+fn disturbance_note(h: &History) -> String {
+    let d = &h.disturbance;
+    if d.is_none() {
+        String::new()
+    } else {
+        format!("; noise {}, wheels {}", d.noise, d.mismatch)
     }
 }
 

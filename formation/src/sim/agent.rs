@@ -232,7 +232,11 @@ mod tests {
         }
         let x0 = [3.0, 1.5, 0.0];
         let step = a.step(Mode::Sqp, &x0, |_| x0, Instant::now());
-        assert!(is_infeasible(&step.report), "{:?}", step.report.map(|r| r.status));
+        assert!(
+            is_infeasible(&step.report),
+            "{:?}",
+            step.report.map(|r| r.status)
+        );
         assert_eq!(step.u, [0.0, 0.0], "no plan yet: zero controls");
         assert!(a.plan_u.iter().all(|u| *u == [0.0, 0.0]));
         let mut rec = UpdateRecord::default();
