@@ -213,3 +213,30 @@ fn bad_options_are_errors() {
         assert!(bad.parse::<Kill>().is_err(), "{bad}");
     }
 }
+
+#[test]
+fn a_disturbed_run_in_lockstep_is_the_in_process_run() {
+    // The world measures with noise and its plant delivers 0.9 of the commanded speeds, as the
+    // in-process loop does: the same seed, the same run.
+    let o = NetOptions {
+        noise: 0.02,
+        mismatch: 0.9,
+        seed: 5,
+        ..options()
+    };
+    let (h, _) = zenoh(&o);
+    let opts = SimOptions {
+        controller: ControllerKind::Distributed,
+        updates: UPDATES,
+        disturbance: formation::sim::Disturbance {
+            noise: 0.02,
+            mismatch: 0.9,
+            seed: 5,
+        },
+        ..Default::default()
+    };
+    let want = simulate(&opts, |_| {}).unwrap();
+    assert_same_run(&h, &want, "disturbed, zenoh lockstep");
+    assert_eq!(h.measured, want.measured);
+    assert_ne!(h.measured[1], h.states[1], "the robots saw noisy poses");
+}
