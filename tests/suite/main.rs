@@ -19,6 +19,7 @@ mod lints;
 mod lsq;
 mod non_finite;
 mod param_bounds;
+mod random_models;
 mod repeated;
 mod unicycle;
 mod warm_start;
