@@ -71,8 +71,11 @@ where
             self.trial_point(alpha);
             let f = self.objective_of(&self.trial);
             let phi = f + penalty * self.infeasibility(&self.trial);
+            // Near a solution the predicted decrease falls below the rounding of the merit
+            // value itself: a change within that rounding is no increase.
+            let rounding = 16.0 * f64::EPSILON * phi0.abs();
             let accept = phi.is_finite()
-                && (phi <= phi0 + self.options.armijo * alpha * dphi.min(0.0)
+                && (phi <= phi0 + self.options.armijo * alpha * dphi.min(0.0) + rounding
                     || alpha <= self.options.min_step);
             if accept {
                 return alpha;
