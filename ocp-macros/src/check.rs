@@ -52,6 +52,10 @@ fn rows(g: &Graph, rows: &[Constraint], cx: &Ctxt) -> HashMap<crate::graph::Id, 
             )));
             continue;
         }
+        if c.soft.is_some() {
+            // A soft row may contradict others: its violation is priced, not forbidden.
+            continue;
+        }
         match seen.get_mut(&c.g) {
             Some((a, b)) => {
                 let (nlo, nhi) = (a.max(lo), b.min(hi));

@@ -68,6 +68,20 @@ pub enum Error {
         #[source]
         source: QpError,
     },
+    /// The weights of a soft row (from [`Problem::soft_weights`](crate::Problem::soft_weights),
+    /// which may depend on the params) are negative, not finite, or both zero.
+    #[error(
+        "the weights of soft {} row {row} at stage {stage} must be finite, non-negative and not both zero",
+        if *terminal { "terminal" } else { "path" }
+    )]
+    InvalidSoftWeights {
+        /// The stage.
+        stage: usize,
+        /// The row (of the path rows, or of the terminal rows if `terminal`).
+        row: usize,
+        /// Whether the row is a terminal row.
+        terminal: bool,
+    },
     /// `solve` was called before `set_initial_state`.
     #[error("the initial state is not set: call `set_initial_state` first")]
     MissingInitialState,

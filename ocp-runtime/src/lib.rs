@@ -51,6 +51,19 @@
 //! [`Solver::rti_feedback`]) linearises and condenses before the next state is known and then
 //! solves one QP.
 //!
+//! # Soft constraints
+//!
+//! A row declared with `, soft(l1 = a, l2 = b)` ([`Problem::SOFT`], [`Problem::soft_weights`])
+//! is `lo - s <= g <= hi + s` with a slack `s >= 0` of its stage priced by `a s + b/2 s^2`; one
+//! slack per row suffices, since at most one side is violated (an equality: `|g - lo| <= s`).
+//! The optimal slack of a point is the row's violation: the objective includes its penalty,
+//! the infeasibility and the merit function leave the row out, and the KKT conditions bound its
+//! multiplier by `a + b s`. In the condensed QP each soft row it keeps has its slack as an extra
+//! variable (a 1x1 block of the Hessian). [`Solver::slack`] gives the slacks of a stage and
+//! [`SolveReport::max_slack`] the largest. Soft problems are solved with the dense backend
+//! ([`QpBackend::Auto`] picks it; [`QpBackend::Riccati`] and [`QpBackend::Clarabel`] refuse
+//! them with an error).
+//!
 //! # Example
 //!
 //! ```

@@ -21,6 +21,23 @@ pub enum QpBackend {
 }
 
 impl QpBackend {
+    /// As [`resolve`](Self::resolve), for a problem with soft rows if `soft`: `Auto` picks
+    /// the dense backend, the only one that solves them yet.
+    pub fn resolve_for(
+        self,
+        n: usize,
+        nx: usize,
+        nu: usize,
+        rows: usize,
+        hessian: HessianApprox,
+        soft: bool,
+    ) -> QpBackend {
+        match self {
+            QpBackend::Auto if soft => QpBackend::Dense,
+            other => other.resolve(n, nx, nu, rows, hessian),
+        }
+    }
+
     /// The backend used for a horizon of `n` stages, `nx` states, `nu` controls and `rows`
     /// general QP rows (path rows over all stages plus terminal rows), with the Hessian
     /// `hessian`: `Auto` resolved, any other choice as it is.

@@ -108,6 +108,12 @@ pub trait Problem<
     const R_PATTERN: [[bool; NU]; NU] = [[true; NU]; NU];
     /// Structural sparsity of the terminal Hessian.
     const QN_PATTERN: [[bool; NX]; NX] = [[true; NX]; NX];
+    /// Which path constraint rows are soft (`, soft(…)` in the DSL): row `i` becomes
+    /// `lo - s <= g <= hi + s` with a slack `s >= 0` of its stage, priced by
+    /// `l1 s + l2/2 s^2` in that stage's cost (weights from [`soft_weights`](Self::soft_weights)).
+    const SOFT: [bool; NC] = [false; NC];
+    /// Which terminal constraint rows are soft.
+    const TERMINAL_SOFT: [bool; NT] = [false; NT];
 
     /// Discrete dynamics `F(x, u, p)` over one interval with the declared integrator.
     fn dynamics(
@@ -234,4 +240,24 @@ pub trait Problem<
         lo: &mut SVector<f64, NT>,
         hi: &mut SVector<f64, NT>,
     );
+
+    /// The weights `l1` (of the slack) and `l2` (of half its square) of the soft path rows,
+    /// which may depend on the params; 0 for hard rows. Each soft row needs `l1 > 0` or
+    /// `l2 > 0`, both finite and non-negative (checked by the solver).
+    fn soft_weights(p: &SVector<f64, NP>, l1: &mut SVector<f64, NC>, l2: &mut SVector<f64, NC>) {
+        let _ = p;
+        l1.fill(0.0);
+        l2.fill(0.0);
+    }
+
+    /// The weights of the soft terminal rows, as [`soft_weights`](Self::soft_weights).
+    fn terminal_soft_weights(
+        p: &SVector<f64, NP>,
+        l1: &mut SVector<f64, NT>,
+        l2: &mut SVector<f64, NT>,
+    ) {
+        let _ = p;
+        l1.fill(0.0);
+        l2.fill(0.0);
+    }
 }

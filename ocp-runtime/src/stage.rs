@@ -70,7 +70,15 @@ pub(crate) struct Linearization<const NX: usize, const NU: usize, const NC: usiz
     pub Ct: SMatrix<f64, NT, NX>,
     pub lot: SVector<f64, NT>,
     pub hit: SVector<f64, NT>,
-    /// Objective value.
+    /// Weights of the soft rows per stage (`l1 s + l2/2 s^2`; zero for hard rows) and their
+    /// slacks at the point, the rows' violations (zero for hard rows and rows not held).
+    pub l1: Vec<SVector<f64, NC>>,
+    pub l2: Vec<SVector<f64, NC>>,
+    pub s: Vec<SVector<f64, NC>>,
+    pub l1t: SVector<f64, NT>,
+    pub l2t: SVector<f64, NT>,
+    pub st: SVector<f64, NT>,
+    /// Objective value (the soft rows' penalties included).
     pub cost: f64,
 }
 
@@ -96,6 +104,12 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             Ct: SMatrix::zeros(),
             lot: SVector::zeros(),
             hit: SVector::zeros(),
+            l1: vec![SVector::zeros(); n + 1],
+            l2: vec![SVector::zeros(); n + 1],
+            s: vec![SVector::zeros(); n + 1],
+            l1t: SVector::zeros(),
+            l2t: SVector::zeros(),
+            st: SVector::zeros(),
             cost: 0.0,
         }
     }
@@ -118,8 +132,13 @@ pub(crate) struct Layout {
     pub rows: Vec<Vec<usize>>,
     /// Terminal rows that are general QP rows (all of them).
     pub terminal_rows: Vec<usize>,
-    /// For each control component, the path row that is its simple bound, if any.
+    /// For each control component, the path row that is its simple bound, if any (a soft
+    /// bound is a general row).
     pub control_bound: Vec<Option<usize>>,
+    /// Whether each general row (in the order of `all`) is soft.
+    pub soft: Vec<bool>,
+    /// Whether any path or terminal row is soft.
+    pub any_soft: bool,
     /// Total number of general QP rows.
     pub m: usize,
     /// Nonzero columns of each path row's state Jacobian.
@@ -145,6 +164,7 @@ impl Layout {
         for (r, sb) in P::SIMPLE_BOUNDS.iter().enumerate() {
             if let SimpleBound::Control(i) = *sb
                 && control_bound[i].is_none()
+                && !P::SOFT[r]
                 && P::CONSTRAINT_KINDS[r] == ConstraintKind::Control
             {
                 control_bound[i] = Some(r);
@@ -175,7 +195,16 @@ impl Layout {
             }
         }
         all.extend(terminal_rows.iter().map(|&r| Row::Terminal(r)));
+        let soft: Vec<bool> = all
+            .iter()
+            .map(|row| match *row {
+                Row::Path { r, .. } => P::SOFT[r],
+                Row::Terminal(r) => P::TERMINAL_SOFT[r],
+            })
+            .collect();
         Self {
+            any_soft: soft.contains(&true),
+            soft,
             all,
             row_at,
             rows,

@@ -230,7 +230,7 @@ fn exact_hessian_sqp_converges_faster_to_the_same_solution() {
 /// The runtime tests' counting global allocator, shared by this test binary.
 #[allow(dead_code)]
 #[path = "../../ocp-runtime/tests/solver/counting.rs"]
-mod counting;
+pub(crate) mod counting;
 
 #[test]
 fn counter_sees_allocations() {

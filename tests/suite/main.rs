@@ -19,5 +19,6 @@ mod lsq;
 mod non_finite;
 mod param_bounds;
 mod repeated;
+mod soft;
 mod unicycle;
 mod warm_start;

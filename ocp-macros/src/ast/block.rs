@@ -1,8 +1,8 @@
 //! Statement blocks of `dynamics`, `minimize`, `subject_to` and `terminal_constraints`:
 //! statements and `for` loops, nested freely. A statement is read by its shape (`a = b;`,
 //! `a += b;`, `a in r;`, `a;` where `a` may be a comparison); what each section accepts is
-//! decided when it is lowered. New statement forms (`let name = e;`, a constraint's trailing
-//! `, soft(…)`) are parsed here.
+//! decided when it is lowered. A constraint's trailing `, soft(l1 = a, l2 = b)` wraps the
+//! statement it follows.
 
 use super::expr::{self, Spans};
 use super::{Expr, semi, skip_item};
@@ -42,6 +42,69 @@ pub enum Stmt {
         index: Option<Expr>,
         value: Expr,
     },
+    /// `stmt, soft(l1 = a, l2 = b);`: a constraint made soft.
+    Soft { stmt: Box<Stmt>, soft: Soft },
+}
+
+/// The weights of `soft(l1 = a, l2 = b)`; at least one is given.
+pub struct Soft {
+    /// The `soft` keyword.
+    pub kw: Span,
+    pub l1: Option<Expr>,
+    pub l2: Option<Expr>,
+}
+
+impl Soft {
+    /// Parses `soft(…)`, the `soft` keyword next. Mistakes inside the parentheses are
+    /// recorded in `cx`; the weights read are kept.
+    fn parse(input: ParseStream, cx: &Ctxt) -> syn::Result<Self> {
+        let kw: crate::kw::soft = input.parse()?;
+        if !input.peek(syn::token::Paren) {
+            return Err(input.error(
+                "expected `(` after `soft`: give its weights, as in `soft(l1 = 100.0, l2 = 1.0)`",
+            ));
+        }
+        let content;
+        let paren = syn::parenthesized!(content in input);
+        let mut soft = Soft {
+            kw: kw.span,
+            l1: None,
+            l2: None,
+        };
+        while !content.is_empty() {
+            let name: Ident = content.parse()?;
+            content.parse::<Token![=]>()?;
+            let value = expr::parse(&content)?;
+            let slot = match name.to_string().as_str() {
+                "l1" => Some(&mut soft.l1),
+                "l2" => Some(&mut soft.l2),
+                other => {
+                    cx.error(
+                        &name,
+                        format!("unknown soft-constraint weight `{other}`; expected `l1` or `l2`"),
+                    );
+                    None
+                }
+            };
+            if let Some(slot) = slot {
+                if slot.is_some() {
+                    cx.error(&name, format!("the weight `{name}` is given twice"));
+                }
+                *slot = Some(value);
+            }
+            if content.is_empty() {
+                break;
+            }
+            content.parse::<Token![,]>()?;
+        }
+        if soft.l1.is_none() && soft.l2.is_none() {
+            cx.error_at(
+                paren.span.join(),
+                "`soft` needs a weight: `soft(l1 = a)`, `soft(l2 = b)` or `soft(l1 = a, l2 = b)`",
+            );
+        }
+        Ok(soft)
+    }
 }
 
 impl Stmt {
@@ -65,6 +128,7 @@ impl Stmt {
                 lo: *kw,
                 hi: value.spans().hi,
             },
+            Stmt::Soft { stmt, .. } => stmt.spans(),
         }
     }
 }
@@ -176,17 +240,16 @@ impl Stmt {
         } else {
             Stmt::Expr(lhs)
         };
-        if input.peek(Token![,]) && input.peek2(crate::kw::soft) {
+        let stmt = if input.peek(Token![,]) && input.peek2(crate::kw::soft) {
             input.parse::<Token![,]>()?;
-            let soft: crate::kw::soft = input.parse()?;
-            cx.error_at(
-                soft.span,
-                "soft constraints (`, soft(…)`) are not supported yet; write the constraint without it",
-            );
-            if input.peek(syn::token::Paren) {
-                let _args: proc_macro2::TokenTree = input.parse()?;
+            let soft = Soft::parse(input, cx)?;
+            Stmt::Soft {
+                stmt: Box::new(stmt),
+                soft,
             }
-        }
+        } else {
+            stmt
+        };
         semi(input, cx, |_| true)?;
         Ok(stmt)
     }

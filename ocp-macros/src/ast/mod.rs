@@ -8,7 +8,7 @@ mod decl;
 pub mod expr;
 
 pub use attr::Attrs;
-pub use block::{Body, ForVar, Stmt};
+pub use block::{Body, ForVar, Soft, Stmt};
 pub use decl::{VarDecl, VarKind};
 pub use expr::Expr;
 

@@ -195,7 +195,19 @@ pub fn problem_consts(
         ("QN_PATTERN", pat(nx, nx), pattern(g, hn)),
     ]);
     if d.lagrangian.is_some() {
-        out.push(("EXACT_HESSIAN", bool_, quote!(true)));
+        out.push(("EXACT_HESSIAN", bool_.clone(), quote!(true)));
+    }
+    if m.has_soft() {
+        let soft = |cs: &[Constraint]| {
+            let s = cs.iter().map(|c| c.soft.is_some());
+            quote!([#(#s),*])
+        };
+        out.push(("SOFT", quote!([#bool_; #nc]), soft(&m.constraints)));
+        out.push((
+            "TERMINAL_SOFT",
+            quote!([#bool_; #nt]),
+            soft(&m.terminal_constraints),
+        ));
     }
     out
 }
@@ -216,7 +228,26 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names) -> TokenStream {
         w.extend(values("hi", &cs.iter().map(|c| c.hi).collect::<Vec<_>>()));
         w
     };
+    // The weights of the soft rows; the hard rows' are 0.
+    let weights = |cs: &[Constraint]| {
+        let (l1, l2) = (local("l1"), local("l2"));
+        let mut w = Vec::new();
+        let mut zeros = Vec::new();
+        for (i, c) in cs.iter().enumerate() {
+            match c.soft {
+                Some((a, b)) => {
+                    w.extend(writes(&[a], true, |_| quote!(#l1[#i])));
+                    w.extend(writes(&[b], true, |_| quote!(#l2[#i])));
+                }
+                None => zeros.push(quote!(#l1[#i] = 0.0; #l2[#i] = 0.0;)),
+            }
+        }
+        let b = body(g, &w, &[], false, none);
+        quote!(#(#zeros)* #b)
+    };
     match name {
+        "soft_weights" => weights(&m.constraints),
+        "terminal_soft_weights" => weights(&m.terminal_constraints),
         "ode" => body(g, &[], &m.ode, false, array),
         "discrete_dynamics" => body(g, &[], &d.f, false, array),
         "discrete_dynamics_jacobian" => {

@@ -70,7 +70,8 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
         }
     });
     let exact = derived.is_some_and(|d| d.lagrangian.is_some());
-    let problem = signature::problem(&t, &n, exact).into_iter().map(|s| {
+    let problem = signature::problem(&t, &n, exact, derived.is_some() && m.has_soft());
+    let problem = problem.into_iter().map(|s| {
         let (f, params, ret) = (format_ident!("{}", s.name), s.params, s.ret);
         let b = body(s.name);
         quote! {

@@ -102,6 +102,8 @@ pub struct Names {
     pub lam: syn::Ident,
     pub mu: syn::Ident,
     pub mu_t: syn::Ident,
+    pub l1: syn::Ident,
+    pub l2: syn::Ident,
 }
 
 impl Names {
@@ -129,6 +131,8 @@ impl Names {
             lam: local("lam"),
             mu: local("mu"),
             mu_t: local("mu_t"),
+            l1: local("l1"),
+            l2: local("l2"),
         }
     }
 }
@@ -178,8 +182,9 @@ pub fn inherent(t: &Types, n: &Names) -> Vec<Sig> {
 }
 
 /// The functions of the `Problem` implementation, on nalgebra types; with `exact`, also the
-/// Lagrangian Hessians (which the trait otherwise provides).
-pub fn problem(t: &Types, n: &Names, exact: bool) -> Vec<Sig> {
+/// Lagrangian Hessians, and with `soft` the weights of the soft rows (which the trait otherwise
+/// provides).
+pub fn problem(t: &Types, n: &Names, exact: bool, soft: bool) -> Vec<Sig> {
     let Types {
         f64_,
         X,
@@ -216,6 +221,8 @@ pub fn problem(t: &Types, n: &Names, exact: bool) -> Vec<Sig> {
         lam,
         mu,
         mu_t,
+        l1,
+        l2,
         ..
     } = n;
     let none = quote!(());
@@ -314,6 +321,20 @@ pub fn problem(t: &Types, n: &Names, exact: bool) -> Vec<Sig> {
             "",
             "terminal_lagrangian_hess",
             quote!(#x: &#X, #p: &#P, #mu: &#G, #mu_t: &#T, #Q: &mut #Mxx),
+            none.clone(),
+        ));
+    }
+    if soft {
+        out.push(sig(
+            "",
+            "soft_weights",
+            quote!(#p: &#P, #l1: &mut #G, #l2: &mut #G),
+            none.clone(),
+        ));
+        out.push(sig(
+            "",
+            "terminal_soft_weights",
+            quote!(#p: &#P, #l1: &mut #T, #l2: &mut #T),
             none,
         ));
     }

@@ -47,6 +47,14 @@ pub const BOUND: Role = Role {
     verb: "depend on",
     why: ": bounds may use constants and params only",
 };
+pub const SOFT_WEIGHT: Role = Role {
+    states: false,
+    controls: false,
+    params: true,
+    what: "a soft-constraint weight",
+    verb: "depend on",
+    why: ": weights may use constants and params only",
+};
 pub const TERMINAL_COST: Role = Role {
     states: true,
     controls: false,

@@ -47,6 +47,8 @@ pub struct Constraint {
     /// The statement, and its bounds (the range, or the side that is the bound).
     pub spans: Spans,
     pub bound_spans: Spans,
+    /// The weights `(l1, l2)` of a soft row (an omitted weight is the constant 0).
+    pub soft: Option<(Id, Id)>,
 }
 
 /// A cost, `plain + 1/2 sum lsq_i^2`: the terms as written and the residuals of the
@@ -111,6 +113,14 @@ pub struct Model {
     pub terminal: Cost,
     pub constraints: Vec<Constraint>,
     pub terminal_constraints: Vec<Constraint>,
+}
+
+impl Model {
+    /// Whether any path or terminal row is soft.
+    pub fn has_soft(&self) -> bool {
+        let soft = |c: &Constraint| c.soft.is_some();
+        self.constraints.iter().any(soft) || self.terminal_constraints.iter().any(soft)
+    }
 }
 
 /// The state of lowering one problem; the passes add their methods in their own files.

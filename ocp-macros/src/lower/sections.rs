@@ -2,14 +2,17 @@
 //! `terminal += e;` in `minimize` (a whole term may be `lsq(r1, r2, …)`), constraints in `subject_to`
 //! and `terminal_constraints` (where a trailing `, soft(…)` belongs).
 
-use super::expr::{BOUND, FREE, TERMINAL_CONSTRAINT, TERMINAL_COST};
+use super::expr::{BOUND, FREE, SOFT_WEIGHT, TERMINAL_CONSTRAINT, TERMINAL_COST};
 use super::{Constraint, Cost, Kind, Lower};
 use crate::ast::expr::{BinOp, Kind as E};
-use crate::ast::{Expr, Stmt};
+use crate::ast::{Expr, Soft, Stmt};
 use crate::graph::{Graph, Id, Node, Var};
 
 impl Lower<'_> {
     pub(super) fn dynamics_stmt(&mut self, stmt: &Stmt, ode: &mut [Option<Id>]) {
+        if self.misplaced_soft(stmt) {
+            return;
+        }
         let Stmt::Assign { lhs, rhs, .. } = stmt else {
             self.cx
                 .push(stmt.spans().error("expected `dot(state) = expression;`"));
@@ -68,6 +71,9 @@ impl Lower<'_> {
     }
 
     pub(super) fn cost_stmt(&mut self, stmt: &Stmt, stage: &mut Cost, terminal: &mut Cost) {
+        if self.misplaced_soft(stmt) {
+            return;
+        }
         let target = |e: &Expr| match &e.top().kind {
             E::Name(id) if id == "stage" => Some(0),
             E::Name(id) if id == "terminal" => Some(1),
@@ -120,7 +126,46 @@ impl Lower<'_> {
         cost.plain = self.g.add(cost.plain, e);
     }
 
+    /// A `, soft(…)` outside the constraint blocks: an error at `soft`.
+    fn misplaced_soft(&mut self, stmt: &Stmt) -> bool {
+        let Stmt::Soft { soft, .. } = stmt else {
+            return false;
+        };
+        self.cx.error_at(
+            soft.kw,
+            "`soft(…)` belongs after a constraint of `subject_to` or `terminal_constraints`",
+        );
+        true
+    }
+
+    /// The weights `(l1, l2)` of `soft(…)`, each a positive constant or an expression of
+    /// constants and params (an omitted weight is 0).
+    fn soft_weights(&mut self, soft: &Soft) -> (Id, Id) {
+        let mut weight = |e: &Option<Expr>| match e {
+            None => self.g.constant(0.0),
+            Some(e) => {
+                let before = self.cx.count();
+                let id = self.expr(e, SOFT_WEIGHT);
+                if self.cx.count() == before
+                    && let Some(v) = self.g.as_const(id)
+                    && !(v > 0.0 && v.is_finite())
+                {
+                    self.cx.push(e.error(format!(
+                        "a soft-constraint weight must be positive and finite, found {v}"
+                    )));
+                }
+                id
+            }
+        };
+        (weight(&soft.l1), weight(&soft.l2))
+    }
+
     pub(super) fn constraint_stmt(&mut self, stmt: &Stmt, terminal: bool) -> Option<Constraint> {
+        if let Stmt::Soft { stmt, soft } = stmt {
+            let w = self.soft_weights(soft);
+            let c = self.constraint_stmt(stmt, terminal)?;
+            return Some(Constraint { soft: Some(w), ..c });
+        }
         let role = if terminal { TERMINAL_CONSTRAINT } else { FREE };
         let inf = self.g.constant(f64::INFINITY);
         let ninf = self.g.constant(f64::NEG_INFINITY);
@@ -208,6 +253,7 @@ impl Lower<'_> {
             kind,
             spans: stmt.spans(),
             bound_spans,
+            soft: None,
         })
     }
 

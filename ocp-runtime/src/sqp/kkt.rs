@@ -1,6 +1,9 @@
 //! The KKT residual of the current point with its multipliers: stationarity, primal
-//! feasibility and complementarity, each an infinity norm.
+//! feasibility and complementarity, each an infinity norm. A soft row is feasible by
+//! definition (its slack is its violation); its multiplier must lie within `l1 + l2 s`, and be
+//! that bound where the slack is positive.
 
+use super::soft::soft_complementarity;
 use super::{Kkt, Solver};
 use crate::problem::Problem;
 
@@ -32,6 +35,13 @@ where
                 if !P::CONSTRAINT_KINDS[r].holds_at(k, n) {
                     continue;
                 }
+                if P::SOFT[r] {
+                    let (g, lo, hi) = (lin.g[k][r], lin.lo[k][r], lin.hi[k][r]);
+                    let (l1, l2) = (lin.l1[k][r], lin.l2[k][r]);
+                    let comp = soft_complementarity(g, lo, hi, pt.mu[k][r], l1, l2, row_residual);
+                    kkt.complementarity = worse(kkt.complementarity, comp);
+                    continue;
+                }
                 let (viol, comp) =
                     row_residual(lin.g[k][r], lin.lo[k][r], lin.hi[k][r], pt.mu[k][r]);
                 kkt.feasibility = worse(kkt.feasibility, viol);
@@ -39,6 +49,13 @@ where
             }
         }
         for r in 0..NT {
+            if P::TERMINAL_SOFT[r] {
+                let (g, lo, hi) = (lin.gt[r], lin.lot[r], lin.hit[r]);
+                let (l1, l2) = (lin.l1t[r], lin.l2t[r]);
+                let comp = soft_complementarity(g, lo, hi, pt.mu_t[r], l1, l2, row_residual);
+                kkt.complementarity = worse(kkt.complementarity, comp);
+                continue;
+            }
             let (viol, comp) = row_residual(lin.gt[r], lin.lot[r], lin.hit[r], pt.mu_t[r]);
             kkt.feasibility = worse(kkt.feasibility, viol);
             kkt.complementarity = worse(kkt.complementarity, comp);

@@ -35,9 +35,16 @@ where
     /// rule), so that it does not stay inflated by early iterates.
     pub(super) fn update_penalty(&mut self) {
         let n = P::N;
-        let mut dual = self.step.mu_t.amax();
+        // The soft rows' multipliers are bounded by their weights and priced in the
+        // objective, not in the infeasibility: they do not raise the penalty.
+        let mut dual: f64 = 0.0;
+        for r in (0..NT).filter(|&r| !P::TERMINAL_SOFT[r]) {
+            dual = dual.max(self.step.mu_t[r].abs());
+        }
         for k in 0..=n {
-            dual = dual.max(self.step.mu[k].amax());
+            for r in (0..NC).filter(|&r| !P::SOFT[r]) {
+                dual = dual.max(self.step.mu[k][r].abs());
+            }
         }
         self.qp_dynamics_multipliers();
         for k in 1..=n {
@@ -58,7 +65,7 @@ where
         for k in 0..n {
             slope += self.lin.q[k].dot(&self.step.dx[k]) + self.lin.r[k].dot(&self.step.du[k]);
         }
-        slope += self.lin.q[n].dot(&self.step.dx[n]);
+        slope += self.lin.q[n].dot(&self.step.dx[n]) + self.soft_slope();
         let penalty = self.merit.penalty;
         let phi0 = self.lin.cost + penalty * theta0;
         let dphi = slope - penalty * theta0;

@@ -16,11 +16,10 @@ where
     /// Evaluates the model and its derivatives at the current point.
     pub(super) fn linearize(&mut self) -> Result<(), Error> {
         let n = P::N;
-        let pt = &self.pt;
-        let lin = &mut self.lin;
         let mut cost = 0.0;
         let mut next = SVector::<f64, NX>::zeros();
         for k in 0..n {
+            let (pt, lin) = (&self.pt, &mut self.lin);
             P::dynamics_sens(
                 &pt.x[k],
                 &pt.u[k],
@@ -43,6 +42,10 @@ where
             if k == 0 {
                 clear_rows_not_held::<P, NX, NU, NP, NC, NT>(lin, 0);
             }
+            if self.layout.any_soft {
+                cost += self.linearize_soft(k)?;
+            }
+            let lin = &self.lin;
             // Values first, then the derivatives, one branch-free pass per block.
             let checks = [
                 (finite(lin.c[k].as_slice()), "dynamics"),
@@ -64,6 +67,7 @@ where
                 return Err(Error::ModelNonFinite { what, stage: k });
             }
         }
+        let (pt, lin) = (&self.pt, &mut self.lin);
         let zero_u = SVector::<f64, NU>::zeros();
         cost += P::terminal_cost_grad(&pt.x[n], &pt.p[n], &mut lin.q[n]);
         P::constraints_jac(
@@ -78,6 +82,10 @@ where
         clear_rows_not_held::<P, NX, NU, NP, NC, NT>(lin, n);
         P::terminal_constraints_jac(&pt.x[n], &pt.p[n], &mut lin.gt, &mut lin.Ct);
         P::terminal_constraint_bounds(&pt.p[n], &mut lin.lot, &mut lin.hit);
+        if self.layout.any_soft {
+            cost += self.linearize_soft(n)?;
+        }
+        let lin = &mut self.lin;
         if !(finite(lin.q[n].as_slice()) & finite(lin.gt.as_slice()) & finite(lin.g[n].as_slice()))
         {
             return Err(Error::ModelNonFinite {
@@ -100,7 +108,7 @@ where
                 stage: n,
             });
         }
-        lin.cost = cost;
+        self.lin.cost = cost;
         self.hessian()
     }
 
@@ -110,10 +118,11 @@ where
         for k in 0..n {
             f += P::stage_cost(&pt.x[k], &pt.u[k], &pt.p[k]);
         }
-        f
+        f + self.soft_penalty_of(pt)
     }
 
-    /// l1 infeasibility of a point: defects and constraint violations.
+    /// l1 infeasibility of a point: defects and the violations of the hard rows (a soft row's
+    /// violation is priced in the objective).
     pub(super) fn infeasibility(&self, pt: &Point<NX, NU, NP, NC, NT>) -> f64 {
         let n = P::N;
         let mut theta = 0.0;
@@ -130,7 +139,7 @@ where
             P::constraints(&pt.x[k], u, &pt.p[k], &mut g);
             P::constraint_bounds(&pt.p[k], &mut lo, &mut hi);
             for r in 0..NC {
-                if P::CONSTRAINT_KINDS[r].holds_at(k, n) {
+                if P::CONSTRAINT_KINDS[r].holds_at(k, n) && !P::SOFT[r] {
                     theta += (lo[r] - g[r]).max(0.0) + (g[r] - hi[r]).max(0.0);
                 }
             }
@@ -141,7 +150,7 @@ where
             let mut hit = SVector::<f64, NT>::zeros();
             P::terminal_constraints(&pt.x[n], &pt.p[n], &mut gt);
             P::terminal_constraint_bounds(&pt.p[n], &mut lot, &mut hit);
-            for r in 0..NT {
+            for r in (0..NT).filter(|&r| !P::TERMINAL_SOFT[r]) {
                 theta += (lot[r] - gt[r]).max(0.0) + (gt[r] - hit[r]).max(0.0);
             }
         }

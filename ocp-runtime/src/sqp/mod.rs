@@ -14,6 +14,7 @@ mod line_search;
 mod linearize;
 mod report;
 mod rti;
+mod soft;
 mod solve;
 
 pub use report::{Kkt, SolveReport, SolveStatus};
@@ -24,7 +25,7 @@ use hessian::CostHessian;
 use line_search::Merit;
 
 use crate::error::Error;
-use crate::options::{HessianApprox, SqpOptions};
+use crate::options::{HessianApprox, QpBackend, SqpOptions};
 use crate::problem::Problem;
 use crate::qp::{DenseQp, SparseQp};
 use crate::stage::{Layout, Linearization, Point};
@@ -74,6 +75,9 @@ pub struct Solver<
     exact: ExactHessian<NX, NU>,
     merit: Merit,
     session: Session<NX>,
+    /// Slacks of the soft rows at the point (path rows per stage, terminal rows).
+    slack: Vec<SVector<f64, NC>>,
+    slack_t: SVector<f64, NT>,
     _problem: PhantomData<P>,
 }
 
@@ -106,14 +110,25 @@ where
         let n = P::N;
         let layout = Layout::new::<P, NX, NU, NP, NC, NT>();
         let patterns = Self::patterns(&options);
+        let backend = options
+            .qp
+            .resolve_for(n, NX, NU, layout.m, options.hessian, layout.any_soft);
         Self {
             invalid: options.validate().err().or_else(|| {
-                (options.hessian == HessianApprox::Exact && !P::EXACT_HESSIAN).then_some(
-                    Error::InvalidOption {
+                (options.hessian == HessianApprox::Exact && !P::EXACT_HESSIAN)
+                    .then_some(Error::InvalidOption {
                         field: "hessian",
                         reason: "the exact Hessian needs a problem that declares `hessian exact;`",
-                    },
-                )
+                    })
+                    .or_else(|| {
+                        (layout.any_soft && backend != QpBackend::Dense).then_some(
+                            Error::InvalidOption {
+                                field: "qp",
+                                reason: "soft constraints are solved by the dense QP backend only \
+                                         (`QpBackend::Dense` or `QpBackend::Auto`)",
+                            },
+                        )
+                    })
             }),
             backend: backend::new_backend(n, &layout, &patterns, &options),
             options,
@@ -125,6 +140,8 @@ where
             cost_hess: CostHessian::new(),
             exact: ExactHessian::new(),
             merit: Merit::new(),
+            slack: vec![SVector::zeros(); n + 1],
+            slack_t: SVector::zeros(),
             session: Session {
                 x0: None,
                 has_trajectory: false,
@@ -273,7 +290,8 @@ where
         self.pt.mu_t.as_slice()
     }
 
-    /// Objective of the current point.
+    /// Objective of the current point: the cost, plus `l1 s + l2/2 s^2` for the slack `s` of
+    /// each soft row (its violation, see [`slack`](Self::slack)).
     pub fn objective(&self) -> f64 {
         self.objective_of(&self.pt)
     }
@@ -292,6 +310,12 @@ where
     #[doc(hidden)]
     pub fn export_qp(&mut self) -> Result<(DenseQp, SparseQp), Error> {
         self.usable()?;
+        if self.layout.any_soft {
+            return Err(Error::InvalidOption {
+                field: "qp",
+                reason: "the QP of a problem with soft rows is not exported (its slacks are not in it)",
+            });
+        }
         let Some(x0) = self.session.x0 else {
             return Err(Error::MissingInitialState);
         };

@@ -31,6 +31,9 @@ pub struct SolveReport {
     pub qp_iterations: usize,
     /// Wall-clock time of the call.
     pub time: Duration,
+    /// The largest slack of a soft row at the returned point (its largest violation; 0 without
+    /// soft rows). See [`Solver::slack`](crate::Solver::slack).
+    pub max_slack: f64,
 }
 
 /// The parts of the KKT residual, each an infinity norm.

@@ -78,11 +78,13 @@ where
             objective: self.objective_of(&self.pt),
             qp_iterations,
             time: start.elapsed(),
+            max_slack: self.update_slacks(),
         })
     }
 
     /// Moves the guess one stage on for the next MPC update: stage `k` takes stage `k + 1`'s
-    /// states, controls and multipliers, the last stage is repeated. Params stay.
+    /// states, controls and multipliers, the last stage is repeated. Params stay. The slacks
+    /// are those of the shifted point.
     pub fn shift(&mut self) {
         let n = P::N;
         self.pt.x.copy_within(1..=n, 0);
@@ -95,6 +97,7 @@ where
             }
         }
         self.backend.shift(&self.layout);
+        self.update_slacks();
         self.session.prepared = false;
         self.session.has_trajectory = true;
     }

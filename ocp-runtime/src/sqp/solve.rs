@@ -44,6 +44,7 @@ where
                 objective,
                 qp_iterations,
                 time: start.elapsed(),
+                max_slack: 0.0,
             };
             if kkt.max() <= self.options.tol || iterations == self.options.max_iter {
                 let status = if kkt.max() <= self.options.tol {
@@ -51,7 +52,9 @@ where
                 } else {
                     SolveStatus::IterationLimit
                 };
-                return Ok(report(status, iterations, qp_iterations, self.lin.cost));
+                let mut r = report(status, iterations, qp_iterations, self.lin.cost);
+                r.max_slack = self.update_slacks();
+                return Ok(r);
             }
             let qp_it = self.sqp_qp(iterations)?;
             qp_iterations += qp_it;
@@ -62,12 +65,14 @@ where
             let theta = self.infeasibility(&self.pt);
             if self.elastic_stalled(theta) {
                 let objective = self.lin.cost;
-                return Ok(report(
+                let mut r = report(
                     SolveStatus::Infeasible,
                     iterations,
                     qp_iterations,
                     objective,
-                ));
+                );
+                r.max_slack = self.update_slacks();
+                return Ok(r);
             }
             self.update_penalty();
             let alpha = self.line_search(theta, kkt.max());
@@ -164,6 +169,7 @@ where
         if !self.step.is_finite() {
             return Err(qp_err(QpError::NonFinite { what: "solution" }));
         }
+        self.step_slacks();
         Ok(it)
     }
 }

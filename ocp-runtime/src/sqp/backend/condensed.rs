@@ -1,10 +1,12 @@
 //! The default backend: the QP condensed onto the control steps ([`crate::condense`]), with
 //! constraint screening, solved by the native dense active-set solver, warm-started across
-//! iterations and updates.
+//! iterations and updates. A problem with soft rows solves the QP with their slacks
+//! ([`Slacks`]).
 #![allow(non_snake_case)]
 
 use super::elastic::Elastic;
 use super::screening::Screening;
+use super::slacks::Slacks;
 use super::{Backend, StageQp, Step};
 use crate::condense::{Condenser, Patterns};
 use crate::options::SqpOptions;
@@ -19,6 +21,8 @@ pub(crate) struct Condensed<const NX: usize, const NU: usize, const NC: usize, c
     dense: DenseQpSolver,
     elastic: Elastic,
     screen: Screening,
+    /// The QP with the slacks of the soft rows, for a problem that has them.
+    slacks: Option<Slacks>,
     /// Screening margin ([`SqpOptions::screening`]).
     margin: f64,
     /// Whether every row is condensed, in its global order (no screening).
@@ -51,7 +55,11 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         let declared = dense.set_diagonal_blocks(cond.blocks()).is_ok();
         debug_assert!(declared);
         let screen = Screening::new::<NU>(n, m, |k, c| cond.col(k, c));
+        let slacks = layout
+            .any_soft
+            .then(|| Slacks::new(nv, layout, settings, cond.blocks()));
         Self {
+            slacks,
             elastic: Elastic::new(nv, m, settings, cond.blocks()),
             cond,
             qp: DenseQp::new(nv, m),
@@ -116,6 +124,36 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         }
     }
 
+    /// `solve` for a problem with soft rows: the QP with their slacks, the rows left out added
+    /// as in `solve`.
+    fn solve_soft(
+        &mut self,
+        slacks: &mut Slacks,
+        qp: &StageQp<'_, NX, NU, NC, NT>,
+        step: &mut Step<NX, NU, NC, NT>,
+    ) -> Result<usize, QpError> {
+        let nv = self.qp.n();
+        let mut total = 0;
+        loop {
+            total += slacks.solve(
+                &self.qp,
+                &self.screen.sel,
+                qp.layout,
+                qp.lin,
+                &self.screen.warm,
+                &mut self.sol,
+            )?;
+            // The next round (with the rows added) starts from this active set.
+            self.screen.warm.clear();
+            self.screen.warm.extend_from_slice(&slacks.cond_warm);
+            self.expand(qp, step);
+            if self.add_rows(qp, step) == 0 {
+                self.screen.store_warm_start(&slacks.cond_warm, nv);
+                return Ok(total);
+            }
+        }
+    }
+
     /// The condensed QP of `qp` (for inspection).
     pub fn condensed_qp(&mut self, qp: &StageQp<'_, NX, NU, NC, NT>) -> &DenseQp {
         self.prepare(qp);
@@ -146,6 +184,11 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Backend
         self.feedback(qp);
         // Solve, then add the rows left out that the step violates, until there are none.
         let mut total = 0;
+        if let Some(mut slacks) = self.slacks.take() {
+            let result = self.solve_soft(&mut slacks, qp, step);
+            self.slacks = Some(slacks);
+            return result;
+        }
         loop {
             let stats = self.dense.solve_warm(&self.qp, &mut self.sol)?;
             total += stats.iterations;

@@ -22,6 +22,7 @@ mod condensed;
 mod elastic;
 mod riccati;
 mod screening;
+mod slacks;
 mod sparse;
 
 pub(crate) use condensed::Condensed;
@@ -81,6 +82,9 @@ pub(crate) struct Step<const NX: usize, const NU: usize, const NC: usize, const 
     pub mu: Vec<SVector<f64, NC>>,
     /// Multipliers of the terminal rows.
     pub mu_t: SVector<f64, NT>,
+    /// Slacks of the soft rows at the step (their linearised violations; zero for hard rows).
+    pub s: Vec<SVector<f64, NC>>,
+    pub st: SVector<f64, NT>,
 }
 
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Step<NX, NU, NC, NT> {
@@ -90,6 +94,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Step<NX
             du: vec![SVector::zeros(); n],
             mu: vec![SVector::zeros(); n + 1],
             mu_t: SVector::zeros(),
+            s: vec![SVector::zeros(); n + 1],
+            st: SVector::zeros(),
         }
     }
 
@@ -155,7 +161,10 @@ pub(crate) fn new_backend<const NX: usize, const NU: usize, const NC: usize, con
     patterns: &Patterns,
     options: &SqpOptions,
 ) -> Box<dyn Backend<NX, NU, NC, NT>> {
-    match options.qp.resolve(n, NX, NU, layout.m, options.hessian) {
+    match options
+        .qp
+        .resolve_for(n, NX, NU, layout.m, options.hessian, layout.any_soft)
+    {
         QpBackend::Riccati => Box::new(Structured::new(n, layout, patterns, options)),
         QpBackend::Clarabel => Box::new(Sparse::new(n, layout, Some(patterns), options)),
         QpBackend::Dense | QpBackend::Auto => {
