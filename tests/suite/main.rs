@@ -21,5 +21,6 @@ mod non_finite;
 mod param_bounds;
 mod random_models;
 mod repeated;
+mod soft;
 mod unicycle;
 mod warm_start;
