@@ -9,7 +9,9 @@
 //!
 //! Per QP: `riccati` (the interior point, cold), `dense` (condensing plus the dual active-set
 //! solve, cold) and `condense` (the condensing alone). Then the first update of the paper's
-//! centralized three-robot problem by full SQP with either backend.
+//! centralized three-robot problem by full SQP with either backend. Last, the cost of soft rows
+//! (`soft_*`): the quadrotor's wall row hard, soft with a large `l1` (the same solution), and
+//! soft with the wall moved behind the start (infeasible when hard).
 //!
 //! ```sh
 //! cargo bench -p ocp-benches --bench riccati -- --warm-up-time 1 --measurement-time 3
@@ -255,5 +257,44 @@ fn central(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, riccati, central);
+/// The quadrotor's wall row hard and soft, by the Riccati interior point: iterations and time
+/// per iteration printed, a solve benched per variant.
+fn soft(c: &mut Criterion) {
+    let mut g = c.benchmark_group("riccati");
+    for n in [50, 100] {
+        let hard = quadrotor(n);
+        let mut soft = hard.clone();
+        for k in 0..=n {
+            soft.soften(k, 0, 1e3, 1.0);
+        }
+        // the wall at x + y <= -0.5: the start (the origin) violates it
+        let mut behind = soft.clone();
+        for k in 0..=n {
+            behind.ug[k][0] = -0.5;
+        }
+        for (variant, qp) in [("hard", &hard), ("soft", &soft), ("soft_violated", &behind)] {
+            let mut ric = RiccatiSolver::new(&qp.dims, RiccatiSettings::default());
+            let mut sol = OcpQpSolution::new(&qp.dims);
+            let it = ric.solve(qp, &mut sol).unwrap().iterations;
+            let reps = 20;
+            let t = Instant::now();
+            for _ in 0..reps {
+                ric.solve(qp, &mut sol).unwrap();
+            }
+            let per = t.elapsed().as_secs_f64() / reps as f64;
+            let smax = sol.s.iter().map(|s| s.amax()).fold(0.0, f64::max);
+            eprintln!(
+                "soft_quad_n{n}_{variant}: {it} iterations, {:.1} us per iteration, \
+                 largest slack {smax:.3e}",
+                per / it as f64 * 1e6
+            );
+            g.bench_function(format!("soft_quad_n{n}_{variant}"), |b| {
+                b.iter(|| black_box(ric.solve(qp, &mut sol).unwrap()))
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, riccati, central, soft);
 criterion_main!(benches);

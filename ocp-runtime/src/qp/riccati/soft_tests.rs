@@ -469,3 +469,31 @@ fn soft_rows_by_hand_on_clarabel() {
     };
     assert!(ClarabelQpSolver::default().solve(&bad, &mut sol).is_err());
 }
+
+#[test]
+fn warm_start_with_soft_rows() {
+    for seed in 40..60 {
+        let mut qp = random_qp(seed, ALL);
+        let o = Soften {
+            p: 0.8,
+            shift: 0.4,
+            linear: seed % 2 == 0,
+        };
+        soften(&mut qp, seed, o);
+        let mut s = RiccatiSolver::new(&qp.dims, RiccatiSettings::default());
+        s.settings_mut().warm_start = true;
+        let mut sol = OcpQpSolution::new(&qp.dims);
+        s.solve(&qp, &mut sol).unwrap();
+        // a neighbouring QP: another initial state, from the previous solution
+        let mut q2 = qp.clone();
+        let x0 = q2.lbx[0].map(|v| v + 0.05);
+        q2.fix_initial_state(x0.as_slice()).unwrap();
+        s.solve(&q2, &mut sol)
+            .unwrap_or_else(|e| panic!("seed {seed}: warm solve failed: {e}"));
+        let cold = agree(seed, &q2);
+        for (v, a, b) in [("x", &sol.x, &cold.x), ("s", &sol.s, &cold.s)] {
+            let d = max_diff(a, b);
+            assert!(d < 1e-8, "seed {seed}: warm {v} differs by {d:e}");
+        }
+    }
+}
