@@ -12,9 +12,13 @@ pub struct RiccatiSettings {
     /// Maximum number of interior-point iterations (default 50).
     pub max_iter: usize,
     /// Tolerance on stationarity and primal feasibility, relative to `1 +` the largest
-    /// gradient / offset / finite bound (default `1e-10`). The mean complementarity must be
-    /// below `1e-2 tol`; it is not driven below `1e-3 tol`, where the barrier terms would
-    /// reach `1e15` and the Newton systems would lose all accuracy.
+    /// gradient / offset / finite bound (default `1e-10`; a soft row's slack stationarity
+    /// relative to the largest `l1`). The mean complementarity must be below `1e-2 tol`; it is
+    /// not driven below `1e-3 tol`, where the barrier terms would reach `1e15` and the Newton
+    /// systems would lose all accuracy (with soft rows both times the largest multiplier, if
+    /// above 1: a multiplier `lam` puts its constraint's slack at `mu / lam` and its barrier
+    /// weight at `lam^2 / mu`, and violated soft rows have multipliers of the size of their
+    /// `l1`).
     pub tol: f64,
     /// Fraction of the step to the boundary that is taken (default 0.995).
     pub tau: f64,
@@ -113,6 +117,9 @@ pub struct RiccatiSolver {
     pub(super) st: Vec<Stage>,
     /// Whether the stored iterate is a solution (for the warm start).
     solved: bool,
+    /// Weight of the slacks' stationarity residuals in the stationarity measure (the data
+    /// scale over the largest `l1`).
+    rs_weight: f64,
     flops: f64,
 }
 
@@ -150,6 +157,7 @@ impl RiccatiSolver {
             settings,
             st,
             solved: false,
+            rs_weight: 1.0,
             flops,
         }
     }
@@ -193,7 +201,9 @@ impl RiccatiSolver {
         let x0_fixed = qp.initial_state_fixed();
         let warm = self.settings.warm_start && self.solved;
         self.solved = false;
-        let scale = self.load(qp, x0_fixed, warm)?;
+        let (scale, dual) = self.load(qp, x0_fixed, warm)?;
+        self.rs_weight = scale / dual;
+        let soft = self.st.iter().any(|s| s.ms.contains(&1.0));
         let s = self.settings;
         let ncomp: f64 = self
             .st
@@ -203,7 +213,11 @@ impl RiccatiSolver {
         let mut it = 0;
         loop {
             let (stat, feas, mu, lam_max) = self.residuals(qp, x0_fixed, ncomp);
-            if stat <= s.tol * scale && feas <= s.tol * scale && mu <= 1e-2 * s.tol {
+            // with soft rows, complementarity relative to the multipliers' size: a multiplier
+            // `lam` has its constraint's slack at `mu / lam`, and its barrier weight at
+            // `lam^2 / mu` (violated soft rows have multipliers of the size of their `l1`)
+            let lam_scale = if soft { lam_max.max(1.0) } else { 1.0 };
+            if stat <= s.tol * scale && feas <= s.tol * scale && mu <= 1e-2 * s.tol * lam_scale {
                 break;
             }
             if !(stat.is_finite() && feas.is_finite() && mu.is_finite()) {
@@ -239,7 +253,7 @@ impl RiccatiSolver {
             };
             // corrector
             if ncomp > 0.0 {
-                self.newton_rhs((sigma * mu).max(1e-3 * s.tol), true);
+                self.newton_rhs((sigma * mu).max(1e-3 * s.tol * lam_scale), true);
                 lqr::solve(&mut self.st, x0_fixed);
                 self.recover();
                 alpha = self.step_length(s.tau);
@@ -264,6 +278,7 @@ impl RiccatiSolver {
     ) -> (f64, f64, f64, f64) {
         let (mut stat, mut feas, mut comp, mut lmax) = (0.0f64, 0.0f64, 0.0, 0.0f64);
         let nst = self.st.len();
+        let rs_weight = self.rs_weight;
         for k in 0..nst {
             let (head, tail) = self.st.split_at_mut(k);
             let s = &mut tail[0];
@@ -288,7 +303,7 @@ impl RiccatiSolver {
                 s.v[i] = s.lh[i] - s.ll[i];
                 lmax = lmax.max(s.ll[i]).max(s.lh[i]);
             }
-            stat = stat.max(s.soft_stationarity());
+            stat = stat.max(s.soft_stationarity() * rs_weight);
             s.add_gt();
             s.rsu.copy_from_slice(&s.gu);
             s.rsx.copy_from_slice(&s.gx);

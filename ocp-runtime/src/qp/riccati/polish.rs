@@ -67,6 +67,13 @@ impl RiccatiSolver {
                     // a positive slack: the entry is a penalty on the violated side
                     s.act[i] = if s.ll[i] >= s.lh[i] { -2.0 } else { 2.0 };
                 }
+                // both sides active (an equality, kept as two inequalities): the interior point
+                // splits its multiplier `lh - ll` between them in no particular way
+                if lo && hi {
+                    let y = s.lh[i] - s.ll[i];
+                    s.ll[i] = (-y).max(0.0);
+                    s.lh[i] = y.max(0.0);
+                }
                 if s.act[i] >= 0.0 {
                     s.ll[i] = 0.0;
                 }
@@ -94,8 +101,9 @@ impl RiccatiSolver {
                         viol = viol.max(c.abs());
                     }
                 }
-                // slow progress: the reduced Hessian is large against rho; raise it
-                if viol > 0.1 * last && rho < RHO_MAX * hmax {
+                // slow progress: the reduced Hessian is large against rho; raise it (unless the
+                // violation is at the rounding level)
+                if viol > 0.1 * last && viol > 1e-14 * scale && rho < RHO_MAX * hmax {
                     rho *= 100.0;
                     for s in &mut self.st {
                         for i in 0..s.v.len() {

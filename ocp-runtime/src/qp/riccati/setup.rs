@@ -7,9 +7,17 @@ use crate::qp::QpError;
 
 impl RiccatiSolver {
     /// Copies the data into the stages, sets the bounds' and soft rows' masks and the starting
-    /// point; returns the scale of the tolerances.
-    pub(super) fn load(&mut self, qp: &OcpQp, x0_fixed: bool, warm: bool) -> Result<f64, QpError> {
+    /// point; returns the scale of the tolerances and that of the multipliers (1, or the
+    /// largest `l1` of a soft row: the multiplier of a violated soft row), which scales the
+    /// slacks' stationarity.
+    pub(super) fn load(
+        &mut self,
+        qp: &OcpQp,
+        x0_fixed: bool,
+        warm: bool,
+    ) -> Result<(f64, f64), QpError> {
         let mut scale: f64 = 1.0;
+        let mut dual: f64 = 1.0;
         let nst = self.st.len();
         for k in 0..nst {
             let s = &mut self.st[k];
@@ -52,7 +60,7 @@ impl RiccatiSolver {
                     s.mb[i] = if soft && qp.l1[k][j] > 0.0 { 1.0 } else { 0.0 };
                     s.w1[i] = if soft { qp.l1[k][j] } else { 0.0 };
                     s.w2[i] = if soft { qp.l2[k][j] } else { 0.0 };
-                    scale = scale.max(s.w1[i]);
+                    dual = dual.max(s.w1[i]);
                     i += 1;
                 }
             }
@@ -101,7 +109,7 @@ impl RiccatiSolver {
                 }
             }
         }
-        Ok(scale)
+        Ok((scale, dual))
     }
 
     /// Writes the iterate into `sol`.

@@ -8,20 +8,23 @@
 //!
 //! (where `l1 = 0` the bound `s >= 0` and `ls` are left out: stationarity gives
 //! `s = (ll + lh) / l2 >= 0`, and the bound would be degenerate at an inactive row, with `s`
-//! and `ls` both zero), and the slack is eliminated from each Newton system entry by entry, as HPIPM eliminates its
-//! soft constraints: with `sl = ll / tl`, `sh = lh / th`, `ss = ls / s`, `vl`, `vh` the
+//! and `ls` both zero), and the slack is eliminated from each Newton system entry by entry, as
+//! HPIPM eliminates its soft constraints: with `sl = ll / tl`, `sh = lh / th`, `ss = ls / s`, `vl`, `vh` the
 //! entry's terms of a hard constraint, `vs = (s ls - target) / s` and the slack's stationarity
 //! residual `rs`,
 //!
 //! ```text
-//! Delta = l2 + sl + sh + ss,   w = rs + vl + vh + vs,
-//! ds = (-w + (sh - sl) dc) / Delta,
-//! weight  sl + sh - (sl - sh)^2 / Delta = ((sl + sh)(l2 + ss) + 4 sl sh) / Delta,
-//! rhs     vl - vh - (sl - sh) w / Delta,
+//! g = l2 + ss,  Delta = g + sl + sh,  r = rs + vs,
+//! ds = -(r + vl + vh) / Delta + (sh - sl) / Delta dc,
+//! weight  sl + sh - (sl - sh)^2 / Delta = ((sl + sh) g + 4 sl sh) / Delta,
+//! rhs     vl - vh - (sl - sh)(r + vl + vh) / Delta
+//!           = (g (vl - vh) + 2 (sh vl - sl vh) - (sl - sh) r) / Delta,
 //! ```
 //!
-//! a diagonal change of the entry's weight and right-hand side: the Riccati factorisation keeps
-//! its size and the slacks cost `O(1)` per entry and iteration.
+//! the last forms free of the cancellation of `vl` and `sl`, which grow like `1 / tl` on the
+//! active side of a violated soft row (whose weight and right-hand side stay bounded). Per
+//! entry this is a diagonal change of its weight and right-hand side: the Riccati factorisation
+//! keeps its size and the slacks cost `O(1)` per entry and iteration.
 
 use super::stage::Stage;
 
@@ -58,26 +61,30 @@ impl Stage {
     /// `Delta` and the slack's complementarity residual (in `dls`) for [`Stage::soft_step`].
     pub(super) fn soft_rhs(&mut self, i: usize, vl: f64, vh: f64, target: f64, corrector: bool) {
         let (sl, sh) = self.sides(i);
-        let mut w = self.rs[i] + vl + vh;
+        let mut r = self.rs[i];
         if self.mb[i] != 0.0 {
             let mut cs = self.ss[i] * self.ls[i] - target;
             if corrector {
                 cs += self.dss[i] * self.dls[i];
             }
             self.dls[i] = cs;
-            w += cs / self.ss[i];
+            r += cs / self.ss[i];
         }
-        let delta = self.w2[i] + sl + sh + self.bound_weight(i);
+        let g = self.w2[i] + self.bound_weight(i);
+        let delta = g + sl + sh;
+        // on an active side `vl` (or `vh`) and `Delta` grow like 1 / tl: only their ratio enters
+        let (xl, xh) = (vl / delta, vh / delta);
+        let (a, b) = (sl / delta, sh / delta);
         self.sd[i] = delta;
-        self.sw[i] = w;
-        self.v[i] -= (sl - sh) * w / delta;
+        self.sw[i] = r / delta + xl + xh;
+        self.v[i] = g * (xl - xh) + 2.0 * (sh * xl - sl * xh) - (a - b) * r;
     }
 
     /// The slack step of soft entry `i` for the entry's step `dc`, and its multiplier's step;
     /// returns the slack step.
     pub(super) fn soft_step(&mut self, i: usize, dc: f64) -> f64 {
         let (sl, sh) = self.sides(i);
-        let ds = (-self.sw[i] + (sh - sl) * dc) / self.sd[i];
+        let ds = -self.sw[i] + (sh - sl) / self.sd[i] * dc;
         self.dss[i] = ds;
         if self.mb[i] != 0.0 {
             self.dls[i] = (-self.dls[i] - self.ls[i] * ds) / self.ss[i];

@@ -34,12 +34,12 @@ fn soften(qp: &mut OcpQp, seed: u64, o: Soften) -> usize {
             let l1 = if rng.gen_bool(0.2) {
                 0.0
             } else {
-                rng.gen_range(0.5..5.0)
+                10f64.powf(rng.gen_range(-3.0..4.0))
             };
             let l2 = if o.linear || (l1 > 0.0 && rng.gen_bool(0.3)) {
                 0.0
             } else {
-                rng.gen_range(0.1..3.0)
+                10f64.powf(rng.gen_range(-3.0..3.0))
             };
             let l1 = if l1 + l2 == 0.0 { 1.0 } else { l1 };
             qp.soften(k, i, l1, l2);
@@ -237,7 +237,7 @@ fn agree(seed: u64, qp: &OcpQp) -> OcpQpSolution {
 #[test]
 fn random_soft_qps_agree_with_clarabel_and_explicit_slacks() {
     let mut rows = 0;
-    for seed in 0..80 {
+    for seed in 0..100 {
         let mut qp = random_qp(seed, ALL);
         let o = Soften {
             p: 0.7,
@@ -279,7 +279,7 @@ fn semidefinite_weights_free_initial_state_and_varying_sizes() {
 #[test]
 fn soft_qps_infeasible_when_hard() {
     let (mut infeasible, mut violated) = (0, 0);
-    for seed in 500..580 {
+    for seed in 500..600 {
         let mut qp = random_qp(seed, ALL);
         let o = Soften {
             p: 0.8,
