@@ -11,6 +11,9 @@
 //!   [`RiccatiSolver`] (allocation free after construction); [`OcpQp::to_sparse`] and
 //!   [`Condenser`] give the same QP in the other two forms.
 //!
+//! An [`OcpQp`] and a [`SparseQp`] may have soft rows ([`OcpQp::soft`], [`SparseQp::soft`]):
+//! each with a slack of its own, priced by `l1 s + l2/2 s^2`; both solvers return the slacks.
+//!
 //! # Sign convention of the multipliers
 //!
 //! Both backends return multipliers `y` with the stationarity condition
