@@ -34,12 +34,12 @@ fn soften(qp: &mut OcpQp, seed: u64, o: Soften) -> usize {
             let l1 = if rng.gen_bool(0.2) {
                 0.0
             } else {
-                rng.gen_range(0.5..5.0)
+                10f64.powf(rng.gen_range(-3.0..4.0))
             };
             let l2 = if o.linear || (l1 > 0.0 && rng.gen_bool(0.3)) {
                 0.0
             } else {
-                rng.gen_range(0.1..3.0)
+                10f64.powf(rng.gen_range(-3.0..3.0))
             };
             let l1 = if l1 + l2 == 0.0 { 1.0 } else { l1 };
             qp.soften(k, i, l1, l2);
@@ -237,7 +237,7 @@ fn agree(seed: u64, qp: &OcpQp) -> OcpQpSolution {
 #[test]
 fn random_soft_qps_agree_with_clarabel_and_explicit_slacks() {
     let mut rows = 0;
-    for seed in 0..80 {
+    for seed in 0..100 {
         let mut qp = random_qp(seed, ALL);
         let o = Soften {
             p: 0.7,
@@ -279,7 +279,7 @@ fn semidefinite_weights_free_initial_state_and_varying_sizes() {
 #[test]
 fn soft_qps_infeasible_when_hard() {
     let (mut infeasible, mut violated) = (0, 0);
-    for seed in 500..580 {
+    for seed in 500..600 {
         let mut qp = random_qp(seed, ALL);
         let o = Soften {
             p: 0.8,
@@ -468,4 +468,32 @@ fn soft_rows_by_hand_on_clarabel() {
         ..qp
     };
     assert!(ClarabelQpSolver::default().solve(&bad, &mut sol).is_err());
+}
+
+#[test]
+fn warm_start_with_soft_rows() {
+    for seed in 40..60 {
+        let mut qp = random_qp(seed, ALL);
+        let o = Soften {
+            p: 0.8,
+            shift: 0.4,
+            linear: seed % 2 == 0,
+        };
+        soften(&mut qp, seed, o);
+        let mut s = RiccatiSolver::new(&qp.dims, RiccatiSettings::default());
+        s.settings_mut().warm_start = true;
+        let mut sol = OcpQpSolution::new(&qp.dims);
+        s.solve(&qp, &mut sol).unwrap();
+        // a neighbouring QP: another initial state, from the previous solution
+        let mut q2 = qp.clone();
+        let x0 = q2.lbx[0].map(|v| v + 0.05);
+        q2.fix_initial_state(x0.as_slice()).unwrap();
+        s.solve(&q2, &mut sol)
+            .unwrap_or_else(|e| panic!("seed {seed}: warm solve failed: {e}"));
+        let cold = agree(seed, &q2);
+        for (v, a, b) in [("x", &sol.x, &cold.x), ("s", &sol.s, &cold.s)] {
+            let d = max_diff(a, b);
+            assert!(d < 1e-8, "seed {seed}: warm {v} differs by {d:e}");
+        }
+    }
 }
