@@ -1,149 +1,172 @@
-//! The condensed Hessian by one backward pass over the stages, in dense blocks.
+//! The condensed Hessian by one backward pass over the stages, in dense blocks, for each group
+//! of states and controls that the model does not couple (one robot each, say).
 //!
 //! With `W_N = Q_N`, `W_k = Q_k + A_k' W_{k+1} A_k` (the cost-to-go of a state step with no
 //! control) and `F_k = B_k' W_{k+1} A_k + S_k`, the blocks are `H_{k,k} = R_k + B_k' W_{k+1} B_k`
-//! and, for `i > j`, `H_{i,j} = F_i A_{i-1} .. A_{j+1} B_j = L_{i,j} B_j` with `L_{i,j-1} =
-//! L_{i,j} A_j`, `L_{j,j-1} = F_j`. The rows `L_{i,j}` of all `i > j` are stacked, so stage `j`
-//! costs one product of the `(N - 1 - j) NU x NX` stack with `[A_j B_j]` (the next stack and the
-//! block column `j` of `H` at once) and two of `NX x (NX + NU)` blocks for `W`, `F` and `H_{j,j}`.
+//! and, for `i > j`, `H_{i,j} = F_i A_{i-1} .. A_{j+1} B_j = L_{i,j} B_j` with
+//! `L_{i,j-1} = L_{i,j} A_j`, `L_{j,j-1} = F_j`. The rows `L_{i,j}` of all `i > j` are stacked,
+//! so stage `j` costs one product of the `(N - 1 - j) NU x NX` stack with `[A_j B_j]` (the next
+//! stack and the block column `j` of `H` at once) and two of `NX x (NX + NU)` blocks for `W`,
+//! `F` and `H_{j,j}`.
 #![allow(non_snake_case)]
 
 use crate::qp::DenseQp;
 use crate::stage::Linearization;
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatRef, Par};
+use faer::{Accum, Mat, Par};
 
-/// Work memory of the backward pass, allocated once.
-pub(super) struct HessianWork {
-    /// `W_{k+1}`, `NX x NX`.
+/// Work memory of the backward pass of one group, allocated once.
+struct Group {
+    /// The group's states and controls (model indices).
+    xs: Vec<usize>,
+    us: Vec<usize>,
+    /// Entries `(a, b)` (group indices) of a Hessian block that can be nonzero.
+    nz: Vec<(usize, usize)>,
+    /// `W_{k+1}`, `nx x nx`.
     W: Mat<f64>,
-    /// `[A_k B_k]`, `NX x (NX + NU)`.
+    /// `[A_k B_k]` on the group, `nx x (nx + nu)`.
     AB: Mat<f64>,
     /// `W_{k+1} [A_k B_k]`.
     M: Mat<f64>,
-    /// `[A_k B_k]' W_{k+1} [A_k B_k]`, `(NX + NU) x (NX + NU)`.
+    /// `[A_k B_k]' W_{k+1} [A_k B_k]`, `(nx + nu) x (nx + nu)`.
     T: Mat<f64>,
-    /// The two stacks of rows `L_{i,j}` (first `NX` columns, at rows `i NU`) and the block
-    /// column of `H` (last `NU` columns), `N NU x (NX + NU)`: one read, one written per stage.
+    /// The two stacks of rows `L_{i,j}` (first `nx` columns, at rows `i nu`) and the block
+    /// column of `H` (last `nu` columns), `N nu x (nx + nu)`: one read, one written per stage.
     L: [Mat<f64>; 2],
 }
 
-fn view<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> MatRef<'_, f64> {
-    MatRef::from_column_major_slice(m.as_slice(), R, C)
+/// Work memory of the backward passes, allocated once.
+pub(super) struct HessianWork {
+    groups: Vec<Group>,
 }
 
 impl HessianWork {
-    pub fn new(n: usize, nx: usize, nu: usize) -> Self {
-        Self {
-            W: Mat::zeros(nx, nx),
-            AB: Mat::zeros(nx, nx + nu),
-            M: Mat::zeros(nx, nx + nu),
-            T: Mat::zeros(nx + nu, nx + nu),
-            L: [Mat::zeros(n * nu, nx + nu), Mat::zeros(n * nu, nx + nu)],
-        }
+    /// For a horizon of `n` stages and the groups `(states, controls)`; `hp(a, b)` tells
+    /// whether controls `a` and `b` of one stage can be coupled.
+    pub fn new(
+        n: usize,
+        groups: &[(Vec<usize>, Vec<usize>)],
+        hp: impl Fn(usize, usize) -> bool,
+    ) -> Self {
+        let groups = groups
+            .iter()
+            .map(|(xs, us)| {
+                let (nx, nu) = (xs.len(), us.len());
+                let nz = (0..nu)
+                    .flat_map(|a| (0..nu).map(move |b| (a, b)))
+                    .filter(|&(a, b)| hp(us[a], us[b]))
+                    .collect();
+                Group {
+                    xs: xs.clone(),
+                    us: us.clone(),
+                    nz,
+                    W: Mat::zeros(nx, nx),
+                    AB: Mat::zeros(nx, nx + nu),
+                    M: Mat::zeros(nx, nx + nu),
+                    T: Mat::zeros(nx + nu, nx + nu),
+                    L: [Mat::zeros(n * nu, nx + nu), Mat::zeros(n * nu, nx + nu)],
+                }
+            })
+            .collect();
+        Self { groups }
     }
 
-    /// Writes the condensed Hessian of `lin` into `qp.H` (both triangles), the controls of stage
-    /// `k` at the QP variables `col[k NU..(k + 1) NU]`, only the block entries `nz`.
+    /// Writes the condensed Hessian of `lin` into `qp.H` (both triangles), control `c` of
+    /// stage `k` at the QP variable `col[k NU + c]`.
     pub fn run<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
         &mut self,
         lin: &Linearization<NX, NU, NC, NT>,
         col: &[usize],
-        nz: &[(usize, usize)],
+        qp: &mut DenseQp,
+    ) {
+        for g in &mut self.groups {
+            g.run(lin, col, qp);
+        }
+    }
+}
+
+impl Group {
+    fn run<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
+        &mut self,
+        lin: &Linearization<NX, NU, NC, NT>,
+        col: &[usize],
         qp: &mut DenseQp,
     ) {
         let n = lin.A.len();
-        self.W.copy_from(view(&lin.Q[n]));
+        let (nx, nu) = (self.xs.len(), self.us.len());
+        let (xs, us) = (&self.xs[..], &self.us[..]);
+        gather(&mut self.W, 0, &lin.Q[n], xs, xs);
         let mut cur = 0;
         for j in (0..n).rev() {
-            self.AB
-                .as_mut()
-                .subcols_mut(0, NX)
-                .copy_from(view(&lin.A[j]));
-            self.AB
-                .as_mut()
-                .subcols_mut(NX, NU)
-                .copy_from(view(&lin.B[j]));
+            gather(&mut self.AB, 0, &lin.A[j], xs, xs);
+            gather(&mut self.AB, nx, &lin.B[j], xs, us);
             let AB = self.AB.as_ref();
+            let all = if j > 0 { 0 } else { nx };
             matmul(
-                self.M.as_mut(),
+                self.M.as_mut().subcols_mut(all, nx + nu - all),
                 Accum::Replace,
                 self.W.as_ref(),
-                AB,
+                AB.subcols(all, nx + nu - all),
                 1.0,
                 Par::Seq,
             );
-            if j > 0 {
-                matmul(
-                    self.T.as_mut(),
-                    Accum::Replace,
-                    AB.transpose(),
-                    self.M.as_ref(),
-                    1.0,
-                    Par::Seq,
-                );
-            } else {
-                matmul(
-                    self.T.as_mut().submatrix_mut(NX, NX, NU, NU),
-                    Accum::Replace,
-                    AB.subcols(NX, NU).transpose(),
-                    self.M.as_ref().subcols(NX, NU),
-                    1.0,
-                    Par::Seq,
-                );
-            }
-            // H_{j,j} = R_j + B_j' W_{j+1} B_j, symmetrised.
-            let mut d = [[0.0; NU]; NU];
+            // At stage 0 only B_0' W_1 B_0 is needed.
+            matmul(
+                self.T
+                    .as_mut()
+                    .submatrix_mut(all, all, nx + nu - all, nx + nu - all),
+                Accum::Replace,
+                AB.subcols(all, nx + nu - all).transpose(),
+                self.M.as_ref().subcols(all, nx + nu - all),
+                1.0,
+                Par::Seq,
+            );
             let T = self.T.as_ref();
-            for b in 0..NU {
-                for a in 0..NU {
-                    d[b][a] = lin.R[j][(a, b)] + 0.5 * (T[(NX + a, NX + b)] + T[(NX + b, NX + a)]);
-                }
+            // H_{j,j} = R_j + B_j' W_{j+1} B_j, symmetrised.
+            for &(a, b) in &self.nz {
+                let v =
+                    lin.R[j][(us[a], us[b])] + 0.5 * (T[(nx + a, nx + b)] + T[(nx + b, nx + a)]);
+                let (ia, jb) = (col[j * NU + us[a]], col[j * NU + us[b]]);
+                qp.H[(ia, jb)] = v;
             }
-            put(&mut qp.H, col, nz, NU, j, j, |a, b| d[b][a]);
             let [L0, L1] = &mut self.L;
             let (src, dst) = if cur == 0 { (&*L0, L1) } else { (&*L1, L0) };
             if j + 1 < n {
-                let (r0, m) = ((j + 1) * NU, (n - 1 - j) * NU);
-                let stack = src.as_ref().submatrix(r0, 0, m, NX);
-                if j > 0 {
-                    matmul(
-                        dst.as_mut().submatrix_mut(r0, 0, m, NX + NU),
-                        Accum::Replace,
-                        stack,
-                        AB,
-                        1.0,
-                        Par::Seq,
-                    );
-                } else {
-                    matmul(
-                        dst.as_mut().submatrix_mut(r0, NX, m, NU),
-                        Accum::Replace,
-                        stack,
-                        AB.subcols(NX, NU),
-                        1.0,
-                        Par::Seq,
-                    );
-                }
-                let Hc = dst.as_ref();
-                for i in j + 1..n {
-                    put(&mut qp.H, col, nz, NU, i, j, |a, b| {
-                        Hc[(i * NU + a, NX + b)]
-                    });
+                let (r0, m) = ((j + 1) * nu, (n - 1 - j) * nu);
+                matmul(
+                    dst.as_mut().submatrix_mut(r0, all, m, nx + nu - all),
+                    Accum::Replace,
+                    src.as_ref().submatrix(r0, 0, m, nx),
+                    AB.subcols(all, nx + nu - all),
+                    1.0,
+                    Par::Seq,
+                );
+                for &(a, b) in &self.nz {
+                    let h = &dst.col_as_slice(nx + b)[r0..];
+                    let jb = col[j * NU + us[b]];
+                    for i in j + 1..n {
+                        let ia = col[i * NU + us[a]];
+                        let v = h[(i - j - 1) * nu + a];
+                        qp.H[(ia, jb)] = v;
+                        qp.H[(jb, ia)] = v;
+                    }
                 }
             }
             if j > 0 {
                 // F_j = B_j' W_{j+1} A_j + S_j heads the next stack; W_j = Q_j + A_j' W_{j+1} A_j.
-                let mut F = dst.as_mut().submatrix_mut(j * NU, 0, NU, NX);
-                for x in 0..NX {
-                    for a in 0..NU {
-                        F[(a, x)] = T[(NX + a, x)] + lin.S[j][(a, x)];
+                for (x, &sx) in xs.iter().enumerate() {
+                    let (t, s) = (&T.col(x), lin.S[j].column(sx));
+                    let f = &mut dst.col_as_slice_mut(x)[j * nu..(j + 1) * nu];
+                    for (a, &sa) in us.iter().enumerate() {
+                        f[a] = t[nx + a] + s[sa];
                     }
                 }
-                let (W, Q) = (&mut self.W, &lin.Q[j]);
-                for y in 0..NX {
-                    for x in 0..NX {
-                        W[(x, y)] = T[(x, y)] + Q[(x, y)];
+                gather(&mut self.W, 0, &lin.Q[j], xs, xs);
+                for y in 0..nx {
+                    let t = T.col(y);
+                    let w = self.W.col_as_slice_mut(y);
+                    for x in 0..nx {
+                        w[x] += t[x];
                     }
                 }
                 cur = 1 - cur;
@@ -152,21 +175,18 @@ impl HessianWork {
     }
 }
 
-/// Writes block `(i, j)` of the condensed Hessian (entries `nz`, from `v(a, b)`) and its mirror.
-#[inline]
-fn put(
-    H: &mut Mat<f64>,
-    col: &[usize],
-    nz: &[(usize, usize)],
-    nu: usize,
-    i: usize,
-    j: usize,
-    v: impl Fn(usize, usize) -> f64,
+/// Columns `c0..` of `dst` (rows from 0) become `m[rows, cols]`.
+fn gather<const R: usize, const C: usize>(
+    dst: &mut Mat<f64>,
+    c0: usize,
+    m: &nalgebra::SMatrix<f64, R, C>,
+    rows: &[usize],
+    cols: &[usize],
 ) {
-    for &(a, b) in nz {
-        let (ia, jb) = (col[i * nu + a], col[j * nu + b]);
-        let x = v(a, b);
-        H[(ia, jb)] = x;
-        H[(jb, ia)] = x;
+    for (y, &sy) in cols.iter().enumerate() {
+        let (src, d) = (m.column(sy), dst.col_as_slice_mut(c0 + y));
+        rows.iter()
+            .zip(d.iter_mut())
+            .for_each(|(&sx, v)| *v = src[sx]);
     }
 }

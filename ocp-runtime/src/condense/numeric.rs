@@ -27,12 +27,13 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
     /// The condensing of a horizon of `n` stages with the sparsity `p`.
     pub fn new(n: usize, p: &Patterns) -> Self {
         let sym = Symbolic::new::<NX, NU, NC, NT>(n, p);
+        let hess = HessianWork::new(n, &sym.groups, |a, b| sym.Hp.get(a, b));
         let ng = if sym.needs_g { n * (n + 1) / 2 } else { 0 };
         Self {
             n,
             sym,
             G: vec![SMatrix::zeros(); ng],
-            hess: HessianWork::new(n, NX, NU),
+            hess,
             xi: vec![SVector::zeros(); n + 1],
             pi: vec![SVector::zeros(); n + 1],
             coef: Vec::with_capacity(NX * NU),
@@ -93,7 +94,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
 
     /// The condensed Hessian of `lin` into `qp.H`, both triangles.
     pub fn hessian(&mut self, lin: &Linearization<NX, NU, NC, NT>, qp: &mut DenseQp) {
-        self.hess.run(lin, &self.sym.col, &self.sym.H_nz, qp);
+        self.hess.run(lin, &self.sym.col, qp);
     }
 
     /// Appends the rows `rows` (global indices) to the QP after its current ones, once the

@@ -22,8 +22,11 @@ pub(crate) struct Symbolic {
     pub AG: Product,
     /// Whether a constraint row can depend on the states, so that `G` is needed.
     pub needs_g: bool,
-    /// Entries `(a, b)` of a Hessian block that can be nonzero.
-    pub H_nz: Vec<(usize, usize)>,
+    /// Pattern of a block `H_{i,j}` of the condensed Hessian, `NU x NU`.
+    pub Hp: Pattern,
+    /// Groups of states and controls that neither the dynamics nor the cost couple, each
+    /// `(states, controls)` with at least one control: their Hessians are condensed apart.
+    pub groups: Vec<(Vec<usize>, Vec<usize>)>,
     /// Per path row, the `(control column, state)` pairs of `Cx G` that can be nonzero, by column.
     pub row_terms: Vec<Vec<(usize, usize)>>,
     /// Control columns of each path row's `Cx G`.
@@ -67,10 +70,7 @@ impl Symbolic {
                 .union(&p.S.times(&Gp))
                 .union(&p.R);
         let Hp = Hp.union(&Hp.transpose());
-        let H_nz = (0..NU)
-            .flat_map(|a| (0..NU).map(move |b| (a, b)))
-            .filter(|&(a, b)| Hp.get(a, b))
-            .collect();
+        let groups = Self::groups::<NX, NU>(p);
         let (col, blocks) = Self::ordering::<NU>(n, &Hp);
         let mut row_terms = Vec::with_capacity(NC);
         let mut row_cols = Vec::with_capacity(NC);
@@ -94,12 +94,59 @@ impl Symbolic {
         Self {
             AG: Product::new(&p.A, false, &Gp),
             needs_g: NT > 0 || row_terms.iter().any(|t| !t.is_empty()),
-            H_nz,
+            Hp,
+            groups,
             col,
             blocks,
             row_terms,
             row_cols,
         }
+    }
+
+    /// Connected components of the states (`0..NX`) and controls (`NX..`) under the couplings
+    /// of `A`, `B`, `Q`, `QN`, `S` and `R`, those with a control, by their first control.
+    fn groups<const NX: usize, const NU: usize>(p: &Patterns) -> Vec<(Vec<usize>, Vec<usize>)> {
+        let mut up: Vec<usize> = (0..NX + NU).collect();
+        fn root(g: &mut [usize], mut a: usize) -> usize {
+            while g[a] != a {
+                g[a] = g[g[a]];
+                a = g[a];
+            }
+            a
+        }
+        let mut join = |a: usize, b: usize| {
+            let (ra, rb) = (root(&mut up, a), root(&mut up, b));
+            up[ra.max(rb)] = ra.min(rb);
+        };
+        let pairs = [
+            (&p.A, 0, 0),
+            (&p.Q, 0, 0),
+            (&p.QN, 0, 0),
+            (&p.B, 0, NX),
+            (&p.S, NX, 0),
+            (&p.R, NX, NX),
+        ];
+        for (m, r0, c0) in pairs {
+            for i in 0..m.rows {
+                for j in 0..m.cols {
+                    if m.get(i, j) {
+                        join(r0 + i, c0 + j);
+                    }
+                }
+            }
+        }
+        let roots: Vec<usize> = (0..NX + NU).map(|a| root(&mut up, a)).collect();
+        let mut groups: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+        for c in 0..NU {
+            let r = roots[NX + c];
+            if (0..c).any(|d| roots[NX + d] == r) {
+                continue;
+            }
+            let xs = (0..NX).filter(|&x| roots[x] == r).collect();
+            let us = (0..NU).filter(|&d| roots[NX + d] == r).collect();
+            groups.push((xs, us));
+        }
+        groups
     }
 
     /// Groups of controls that the Hessian pattern `Hp` couples (connected components), and
