@@ -72,15 +72,22 @@ impl HessianWork {
     }
 
     /// Writes the condensed Hessian of `lin` into `qp.H` (both triangles), control `c` of
-    /// stage `k` at the QP variable `col[k NU + c]`.
+    /// stage `k` at the QP variable `col[k NU + c]`, the diagonal blocks of `H` of sizes
+    /// `blocks` (nothing outside them is written).
     pub fn run<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
         &mut self,
         lin: &Linearization<NX, NU, NC, NT>,
         col: &[usize],
+        blocks: &[usize],
         qp: &mut DenseQp,
     ) {
         for g in &mut self.groups {
             g.run(lin, col, qp);
+        }
+        let mut start = 0;
+        for &size in blocks {
+            mirror(&mut qp.H, start, size);
+            start += size;
         }
     }
 }
@@ -141,14 +148,12 @@ impl Group {
                     1.0,
                     Par::Seq,
                 );
+                // The lower triangle only, a column at a time; `mirror` fills the upper one.
                 for &(a, b) in &self.nz {
                     let h = &dst.col_as_slice(nx + b)[r0..];
-                    let jb = col[j * NU + us[b]];
-                    for i in j + 1..n {
-                        let ia = col[i * NU + us[a]];
-                        let v = h[(i - j - 1) * nu + a];
-                        qp.H[(ia, jb)] = v;
-                        qp.H[(jb, ia)] = v;
+                    let hc = qp.H.col_as_slice_mut(col[j * NU + us[b]]);
+                    for (i, &v) in (j + 1..n).zip(h.iter().skip(a).step_by(nu)) {
+                        hc[col[i * NU + us[a]]] = v;
                     }
                 }
             }
@@ -188,5 +193,24 @@ fn gather<const R: usize, const C: usize>(
         rows.iter()
             .zip(d.iter_mut())
             .for_each(|(&sx, v)| *v = src[sx]);
+    }
+}
+
+/// Copies the lower triangle of the diagonal block `start..start + size` of `h` to its upper
+/// triangle, in tiles that keep the strided reads in cache.
+fn mirror(h: &mut Mat<f64>, start: usize, size: usize) {
+    const TILE: usize = 8;
+    for c0 in (start..start + size).step_by(TILE) {
+        let c1 = (c0 + TILE).min(start + size);
+        for r0 in (c0..start + size).step_by(TILE) {
+            let r1 = (r0 + TILE).min(start + size);
+            // Entries (r, c) with r > c, r in r0..r1, c in c0..c1, go to (c, r).
+            for r in r0..r1 {
+                for c in c0..c1.min(r) {
+                    let v = h[(r, c)];
+                    h[(c, r)] = v;
+                }
+            }
+        }
     }
 }

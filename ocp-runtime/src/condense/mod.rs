@@ -10,8 +10,10 @@
 //! ([`hessian`]): with `W_N = Q_N`, `W_k = Q_k + A_k' W_{k+1} A_k` and
 //! `F_k = B_k' W_{k+1} A_k + S_k`, `H_{j,j} = R_j + B_j' W_{j+1} B_j` and, for `i > j`,
 //! `H_{i,j} = F_i A_{i-1} .. A_{j+1} B_j`, the rows `F_i A_{i-1} .. A_{j+1}` of all `i > j`
-//! stacked and multiplied by `[A_j B_j]` once per stage. It needs no `G`; the sensitivities are
-//! formed (on their sparsity pattern) only when some constraint row depends on the states.
+//! stacked and multiplied by `[A_j B_j]` once per stage. Each group of states and controls that
+//! neither the dynamics nor the cost couple (one robot each, say) has its own pass, so the
+//! zero blocks between groups cost nothing. It needs no `G`; the sensitivities are formed (on
+//! their sparsity pattern) only when some constraint row depends on the states.
 //! Everything that depends on `dx_0` (gradient and constraint bounds) is split off, so the
 //! real-time iteration prepares the matrices before the state is known. Only the constraint rows
 //! the solver selects are condensed, in its order; rows it adds later are appended.

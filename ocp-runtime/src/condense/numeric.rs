@@ -94,7 +94,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
 
     /// The condensed Hessian of `lin` into `qp.H`, both triangles.
     pub fn hessian(&mut self, lin: &Linearization<NX, NU, NC, NT>, qp: &mut DenseQp) {
-        self.hess.run(lin, &self.sym.col, qp);
+        self.hess.run(lin, &self.sym.col, &self.sym.blocks, qp);
     }
 
     /// Appends the rows `rows` (global indices) to the QP after its current ones, once the
