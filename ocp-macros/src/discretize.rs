@@ -24,8 +24,8 @@ pub fn discretize(
             Var::X(i) => at[i],
             Var::U(i) => u[i],
             Var::P(i) => p[i],
-            // Multipliers never appear in the dynamics.
-            Var::Lam(_) | Var::Mu(_) | Var::MuT(_) => zero,
+            // Multipliers and `tau` never appear in the dynamics.
+            Var::Lam(_) | Var::Mu(_) | Var::MuT(_) | Var::Tau => zero,
         };
         let mut memo = HashMap::new();
         ode.iter()

@@ -4,7 +4,7 @@
 
 use crate::ast::Input;
 use crate::ctxt::Ctxt;
-use crate::{check, differentiate, discretize, emit, lower};
+use crate::{between, check, differentiate, discretize, emit, lower};
 use proc_macro2::TokenStream;
 use syn::parse::Parser;
 
@@ -60,6 +60,7 @@ pub fn expand(input: TokenStream) -> TokenStream {
             out.extend(emit::emit(&model, None));
             continue;
         }
+        between::expand(&mut model);
         let nu_np = (model.controls.len(), model.params.len());
         let f = discretize::discretize(
             &mut model.graph,

@@ -17,6 +17,7 @@ syn::custom_keyword!(problem);
 syn::custom_keyword!(steps);
 syn::custom_keyword!(ocp);
 syn::custom_keyword!(soft);
+syn::custom_keyword!(between);
 
 /// Names with a meaning inside a section, which no variable may take.
 pub const RESERVED: &[&str] = &["dot", "stage", "terminal"];

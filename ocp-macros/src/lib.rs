@@ -39,6 +39,7 @@
 //! ```
 
 mod ast;
+mod between;
 mod builtins;
 mod check;
 mod ctxt;

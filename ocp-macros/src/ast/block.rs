@@ -1,8 +1,8 @@
 //! Statement blocks of `dynamics`, `minimize`, `subject_to` and `terminal_constraints`:
 //! statements and `for` loops, nested freely. A statement is read by its shape (`a = b;`,
 //! `a += b;`, `a in r;`, `a;` where `a` may be a comparison); what each section accepts is
-//! decided when it is lowered. A constraint's trailing `, soft(l1 = a, l2 = b)` wraps the
-//! statement it follows.
+//! decided when it is lowered. A constraint's trailing options, `, soft(l1 = a, l2 = b)` and
+//! `, between(M)` in either order, wrap the statement they follow.
 
 use super::expr::{self, Spans};
 use super::{Expr, semi, skip_item};
@@ -44,6 +44,9 @@ pub enum Stmt {
     },
     /// `stmt, soft(l1 = a, l2 = b);`: a constraint made soft.
     Soft { stmt: Box<Stmt>, soft: Soft },
+    /// `stmt, between(M);`: a path constraint that also holds at M - 1 points inside each
+    /// interval. `kw` is the `between` keyword, `m` the expression in the parentheses.
+    Between { stmt: Box<Stmt>, kw: Span, m: Expr },
 }
 
 /// The weights of `soft(l1 = a, l2 = b)`; at least one is given.
@@ -128,7 +131,7 @@ impl Stmt {
                 lo: *kw,
                 hi: value.spans().hi,
             },
-            Stmt::Soft { stmt, .. } => stmt.spans(),
+            Stmt::Soft { stmt, .. } | Stmt::Between { stmt, .. } => stmt.spans(),
         }
     }
 }
@@ -240,16 +243,49 @@ impl Stmt {
         } else {
             Stmt::Expr(lhs)
         };
-        let stmt = if input.peek(Token![,]) && input.peek2(crate::kw::soft) {
-            input.parse::<Token![,]>()?;
-            let soft = Soft::parse(input, cx)?;
-            Stmt::Soft {
-                stmt: Box::new(stmt),
-                soft,
+        let mut stmt = stmt;
+        let (mut soft_seen, mut between_seen) = (false, false);
+        while input.peek(Token![,]) {
+            if input.peek2(crate::kw::soft) {
+                input.parse::<Token![,]>()?;
+                let soft = Soft::parse(input, cx)?;
+                if soft_seen {
+                    cx.error_at(soft.kw, "`soft(…)` is given twice for this constraint");
+                    continue;
+                }
+                soft_seen = true;
+                stmt = Stmt::Soft {
+                    stmt: Box::new(stmt),
+                    soft,
+                };
+            } else if input.peek2(crate::kw::between) {
+                input.parse::<Token![,]>()?;
+                let kw: crate::kw::between = input.parse()?;
+                if !input.peek(syn::token::Paren) {
+                    return Err(input.error(
+                        "expected `(` after `between`: give the number of sub-intervals, as in `between(4)`",
+                    ));
+                }
+                let content;
+                syn::parenthesized!(content in input);
+                let m = expr::parse(&content)?;
+                if !content.is_empty() {
+                    return Err(content.error("expected `)` after the number of sub-intervals"));
+                }
+                if between_seen {
+                    cx.error_at(kw.span, "`between(…)` is given twice for this constraint");
+                    continue;
+                }
+                between_seen = true;
+                stmt = Stmt::Between {
+                    stmt: Box::new(stmt),
+                    kw: kw.span,
+                    m,
+                };
+            } else {
+                break;
             }
-        } else {
-            stmt
-        };
+        }
         semi(input, cx, |_| true)?;
         Ok(stmt)
     }

@@ -38,6 +38,8 @@ impl Temps {
 pub fn value(g: &Graph, temps: &Temps, id: Id) -> TokenStream {
     match g.node(id) {
         Node::Const(bits) => float(f64::from_bits(bits)),
+        // `tau` is replaced by a constant in every row before emission.
+        Node::Var(Var::Tau) => float(0.0),
         Node::Var(var) => {
             let (array, i) = match var {
                 Var::X(i) => ("x", i),
@@ -46,6 +48,7 @@ pub fn value(g: &Graph, temps: &Temps, id: Id) -> TokenStream {
                 Var::Lam(i) => ("lam", i),
                 Var::Mu(i) => ("mu", i),
                 Var::MuT(i) => ("mu_t", i),
+                Var::Tau => ("tau", 0),
             };
             let array = local(array);
             quote!(#array[#i])

@@ -29,6 +29,9 @@ pub enum Var {
     Mu(usize),
     /// Multiplier of a terminal constraint row (Lagrangian Hessians only).
     MuT(usize),
+    /// `tau`, the fraction of the interval in a `between(M)` constraint: replaced by a
+    /// constant in every row before derivatives are taken.
+    Tau,
 }
 
 /// Smooth functions of one argument.
@@ -152,6 +155,8 @@ pub struct Uses {
     pub controls: bool,
     pub params: bool,
     pub multipliers: bool,
+    /// Whether the node depends on `tau`.
+    pub tau: bool,
 }
 
 impl Uses {
@@ -162,6 +167,7 @@ impl Uses {
             Var::U(_) => u.controls = true,
             Var::P(_) => u.params = true,
             Var::Lam(_) | Var::Mu(_) | Var::MuT(_) => u.multipliers = true,
+            Var::Tau => u.tau = true,
         }
         u
     }
@@ -172,6 +178,7 @@ impl Uses {
             controls: self.controls || o.controls,
             params: self.params || o.params,
             multipliers: self.multipliers || o.multipliers,
+            tau: self.tau || o.tau,
         }
     }
 

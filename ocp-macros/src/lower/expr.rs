@@ -346,6 +346,17 @@ impl Lower<'_> {
         }
         let sym = match self.scope.syms.get(name) {
             Some(s) => *s,
+            None if name == "tau" => {
+                if index.is_some() {
+                    return Err(Some(whole.error("`tau` cannot be indexed")));
+                }
+                if !(self.tau_ok || self.in_let) {
+                    return Err(Some(at.error(
+                        "`tau`, the fraction of the interval, exists only in a constraint with `, between(M)`",
+                    )));
+                }
+                return Ok(self.g.var(Var::Tau));
+            }
             None => return Err(Some(at.error(self.scope.unknown(name)))),
         };
         let (kind, first, stride, family) = match sym {

@@ -178,7 +178,9 @@ impl Lower<'_> {
             return;
         }
         let before = self.cx.count();
+        let outer = std::mem::replace(&mut self.in_let, true);
         let id = self.expr(value, FREE);
+        self.in_let = outer;
         let id = (self.cx.count() == before).then_some(id);
         match member {
             None => {
@@ -322,6 +324,11 @@ impl Lower<'_> {
                 "{what} cannot {verb} `{text}`, which depends on the {} `{}`{why}",
                 kind.noun(),
                 self.var_names(kind)[slot]
+            ))));
+        }
+        if uses.tau && !self.tau_ok && !self.in_let {
+            return Err(Some(whole.error(format!(
+                "`{name}` uses `tau`, which exists only in a constraint with `, between(M)`"
             ))));
         }
         Ok(id)

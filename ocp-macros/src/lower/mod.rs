@@ -49,6 +49,9 @@ pub struct Constraint {
     pub bound_spans: Spans,
     /// The weights `(l1, l2)` of a soft row (an omitted weight is the constant 0).
     pub soft: Option<(Id, Id)>,
+    /// `between(M)`: M sub-intervals, the row also holding at the M - 1 points inside each
+    /// interval (`g`, `lo` and `hi` may then use `tau`).
+    pub between: Option<usize>,
 }
 
 /// A cost, `plain + 1/2 sum lsq_i^2`: the terms as written and the residuals of the
@@ -135,6 +138,10 @@ struct Lower<'a> {
     /// Loop iterations unrolled so far, against [`names::MAX_UNROLL`].
     unrolled: i64,
     unroll_reported: bool,
+    /// Whether `tau` may be used: inside a `between(…)` constraint, or in a `let` (checked
+    /// where the `let` is used).
+    tau_ok: bool,
+    in_let: bool,
     /// Statements that could not be lowered because of an earlier error (a loop whose range
     /// failed, an equation whose target failed): what they define is unknown.
     skipped: usize,
@@ -156,6 +163,8 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         state_spans: Vec::new(),
         unrolled: 0,
         unroll_reported: false,
+        tau_ok: false,
+        in_let: false,
         skipped: 0,
     };
     // Declarations first, so that sections may come in any order.

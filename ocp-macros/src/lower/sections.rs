@@ -7,6 +7,10 @@ use super::{Constraint, Cost, Kind, Lower};
 use crate::ast::expr::{BinOp, Kind as E};
 use crate::ast::{Expr, Soft, Stmt};
 use crate::graph::{Graph, Id, Node, Var};
+use proc_macro2::Span;
+
+/// Most sub-intervals of `between(M)`.
+const MAX_BETWEEN: i64 = 64;
 
 impl Lower<'_> {
     pub(super) fn dynamics_stmt(&mut self, stmt: &Stmt, ode: &mut [Option<Id>]) {
@@ -126,21 +130,68 @@ impl Lower<'_> {
         cost.plain = self.g.add(cost.plain, e);
     }
 
-    /// A `, soft(…)` outside the constraint blocks: an error at `soft`.
+    /// A `, soft(…)` or `, between(…)` outside the constraint blocks: an error at the keyword.
     fn misplaced_soft(&mut self, stmt: &Stmt) -> bool {
-        let Stmt::Soft { soft, .. } = stmt else {
-            return false;
-        };
-        self.cx.error_at(
-            soft.kw,
-            "`soft(…)` belongs after a constraint of `subject_to` or `terminal_constraints`",
-        );
+        match stmt {
+            Stmt::Soft { soft, .. } => self.cx.error_at(
+                soft.kw,
+                "`soft(…)` belongs after a constraint of `subject_to` or `terminal_constraints`",
+            ),
+            Stmt::Between { kw, .. } => self.cx.error_at(
+                *kw,
+                "`between(…)` belongs after a constraint of `subject_to`",
+            ),
+            _ => return false,
+        }
         true
+    }
+
+    /// `stmt, between(M)`: the constraint, lowered with `tau` in scope, and the number of
+    /// sub-intervals, an integer constant in 2..=64. Errors at `between` on a terminal or
+    /// control-only row.
+    fn between_stmt(
+        &mut self,
+        (stmt, kw, m): (&Stmt, Span, &Expr),
+        terminal: bool,
+    ) -> Option<Constraint> {
+        let before = self.cx.count();
+        let n = match self.int(m) {
+            Some(n) if (2..=MAX_BETWEEN).contains(&n) => Some(n as usize),
+            Some(n) => {
+                self.cx.push(m.error(format!(
+                    "`between` takes a number of sub-intervals from 2 to {MAX_BETWEEN}, found {n}"
+                )));
+                None
+            }
+            None => None,
+        };
+        if terminal {
+            self.cx.error_at(
+                kw,
+                "`between(…)` belongs to a path constraint: a terminal constraint holds at x_N only, after the last interval",
+            );
+        }
+        let outer = std::mem::replace(&mut self.tau_ok, true);
+        let c = self.constraint_stmt(stmt, terminal);
+        self.tau_ok = outer;
+        let c = c?;
+        if c.kind == Kind::Control {
+            self.cx.error_at(
+                kw,
+                "`between(…)` on a constraint of controls only would repeat the same row: controls are held over the interval",
+            );
+            return None;
+        }
+        if self.cx.count() > before {
+            return None;
+        }
+        Some(Constraint { between: n, ..c })
     }
 
     /// The weights `(l1, l2)` of `soft(…)`, each a positive constant or an expression of
     /// constants and params (an omitted weight is 0).
     fn soft_weights(&mut self, soft: &Soft) -> (Id, Id) {
+        let outer = std::mem::replace(&mut self.tau_ok, false);
         let mut weight = |e: &Option<Expr>| match e {
             None => self.g.constant(0.0),
             Some(e) => {
@@ -157,10 +208,15 @@ impl Lower<'_> {
                 id
             }
         };
-        (weight(&soft.l1), weight(&soft.l2))
+        let w = (weight(&soft.l1), weight(&soft.l2));
+        self.tau_ok = outer;
+        w
     }
 
     pub(super) fn constraint_stmt(&mut self, stmt: &Stmt, terminal: bool) -> Option<Constraint> {
+        if let Stmt::Between { stmt, kw, m } = stmt {
+            return self.between_stmt((stmt, *kw, m), terminal);
+        }
         if let Stmt::Soft { stmt, soft } = stmt {
             let w = self.soft_weights(soft);
             let c = self.constraint_stmt(stmt, terminal)?;
@@ -254,6 +310,7 @@ impl Lower<'_> {
             spans: stmt.spans(),
             bound_spans,
             soft: None,
+            between: None,
         })
     }
 
