@@ -56,8 +56,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         k * (k - 1) / 2 + j
     }
 
-    /// Sensitivities `G` (if needed), the Hessian and the constraint matrix of the rows `rows` (global
-    /// indices, in the QP's order): everything that does not depend on `dx_0`.
+    /// Sensitivities `G` (if needed), the Hessian and the constraint matrix of the rows `rows`
+    /// (global indices, in the QP's order): everything that does not depend on `dx_0`.
     pub fn prepare(
         &mut self,
         lin: &Linearization<NX, NU, NC, NT>,
