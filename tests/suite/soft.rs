@@ -7,7 +7,7 @@
 
 use crate::fleet::counting::allocations;
 use ocp_runtime::nalgebra::SVector;
-use ocp_runtime::{Error, Problem, QpBackend, SolveStatus, SqpOptions, ocp};
+use ocp_runtime::{Error, Problem, SolveStatus, SqpOptions, ocp};
 
 ocp! {
     /// A cart pushed towards `p = 2` but kept below `p = 1`, stopped at the end.
@@ -428,19 +428,7 @@ fn the_slacks_follow_rti_and_shift_without_allocating() {
 }
 
 #[test]
-fn backends_without_soft_rows_refuse_soft_problems() {
-    for qp in [QpBackend::Riccati, QpBackend::Clarabel] {
-        let mut s = Escape::solver_with(SqpOptions {
-            qp,
-            ..options(1e-8)
-        });
-        let e = s.set_initial_state(&START).unwrap_err();
-        assert!(
-            matches!(e, Error::InvalidOption { field: "qp", .. }),
-            "{qp:?}: {e}"
-        );
-    }
-    // Auto picks the dense backend.
+fn auto_solves_soft_problems() {
     let mut s = Escape::solver();
     s.set_initial_state(&START).unwrap();
     assert_eq!(s.solve().unwrap().status, SolveStatus::Converged);

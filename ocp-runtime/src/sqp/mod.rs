@@ -25,7 +25,7 @@ use hessian::CostHessian;
 use line_search::Merit;
 
 use crate::error::Error;
-use crate::options::{HessianApprox, QpBackend, SqpOptions};
+use crate::options::{HessianApprox, SqpOptions};
 use crate::problem::Problem;
 use crate::qp::{DenseQp, SparseQp};
 use crate::stage::{Layout, Linearization, Point};
@@ -110,25 +110,14 @@ where
         let n = P::N;
         let layout = Layout::new::<P, NX, NU, NP, NC, NT>();
         let patterns = Self::patterns(&options);
-        let backend = options
-            .qp
-            .resolve_for(n, NX, NU, layout.m, options.hessian, layout.any_soft);
         Self {
             invalid: options.validate().err().or_else(|| {
-                (options.hessian == HessianApprox::Exact && !P::EXACT_HESSIAN)
-                    .then_some(Error::InvalidOption {
+                (options.hessian == HessianApprox::Exact && !P::EXACT_HESSIAN).then_some(
+                    Error::InvalidOption {
                         field: "hessian",
                         reason: "the exact Hessian needs a problem that declares `hessian exact;`",
-                    })
-                    .or_else(|| {
-                        (layout.any_soft && backend != QpBackend::Dense).then_some(
-                            Error::InvalidOption {
-                                field: "qp",
-                                reason: "soft constraints are solved by the dense QP backend only \
-                                         (`QpBackend::Dense` or `QpBackend::Auto`)",
-                            },
-                        )
-                    })
+                    },
+                )
             }),
             backend: backend::new_backend(n, &layout, &patterns, &options),
             options,

@@ -3,7 +3,9 @@
 //! solver's stage-wise storage (`O(N (NX + NU)^2)` per QP; no matrix of the whole horizon is
 //! formed). The initial state step is no variable: stage 0 has no states, and `A_0 dx_0`,
 //! `S_0 dx_0`, `Cx_0 dx_0` are folded into the dynamics offset, the control gradient and the
-//! row bounds. The elastic QP (after an infeasible one) is the condensed one with every row.
+//! row bounds. Soft rows stay soft rows of the stage-wise QP (their slacks are eliminated row by
+//! row in the interior point's Newton systems). The elastic QP (after an infeasible one) is the
+//! condensed one with every row.
 #![allow(non_snake_case)]
 
 use super::{Backend, Condensed, StageQp, Step};
@@ -92,6 +94,10 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 }
                 o.lg[k][i] = lin.lo[k][r] - shift;
                 o.ug[k][i] = lin.hi[k][r] - shift;
+                let soft = layout.soft[layout.row_at[k * NC + r]];
+                o.soft[k][i] = soft && (o.lg[k][i].is_finite() || o.ug[k][i].is_finite());
+                o.l1[k][i] = lin.l1[k][r];
+                o.l2[k][i] = lin.l2[k][r];
             }
         }
         let base = layout.rows[n].len();
@@ -102,6 +108,11 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             let (l, h) = sq.terminal_bounds(r);
             o.lg[n][base + i] = l;
             o.ug[n][base + i] = h;
+            // the terminal rows are the last of the layout's rows
+            let soft = layout.soft[layout.m - layout.terminal_rows.len() + i];
+            o.soft[n][base + i] = soft && (l.is_finite() || h.is_finite());
+            o.l1[n][base + i] = lin.l1t[r];
+            o.l2[n][base + i] = lin.l2t[r];
         }
     }
 }

@@ -1,7 +1,8 @@
 //! The reference backend: the uncondensed multiple-shooting QP in the variables
 //! `(dx_1..dx_N, du_0..du_{N-1})`, with the linearised dynamics as equality rows, solved by
-//! clarabel. It sees exactly the data that the condensed QP is built from; its elastic QP is
-//! the condensed one with every row.
+//! clarabel. It sees exactly the data that the condensed QP is built from (soft rows as soft rows
+//! of the sparse QP: their slacks are variables of Clarabel's problem); its elastic QP is the
+//! condensed one with every row.
 #![allow(non_snake_case)]
 
 use super::{Backend, Condensed, StageQp, Step};
@@ -77,6 +78,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Sparse<
         for v in [&mut P, &mut E, &mut G] {
             v.clear();
         }
+        let mut soft = std::mem::take(&mut self.qp.soft);
+        soft.clear();
         for v in [&mut q, &mut e, &mut lo, &mut hi] {
             v.clear();
         }
@@ -151,6 +154,11 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Sparse<
                 }
                 lo.push(lin.lo[k][r] - shift);
                 hi.push(lin.hi[k][r] - shift);
+                if layout.soft[layout.row_at[k * NC + r]]
+                    && (lo[row].is_finite() || hi[row].is_finite())
+                {
+                    soft.push((row, lin.l1[k][r], lin.l2[k][r]));
+                }
                 self.rows.push(RowOf::Path(k, r));
             }
             if k < n {
@@ -166,7 +174,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Sparse<
                 }
             }
         }
-        for &r in &layout.terminal_rows {
+        let t0 = layout.m - layout.terminal_rows.len();
+        for (i, &r) in layout.terminal_rows.iter().enumerate() {
             let row = self.rows.len();
             for j in 0..NX {
                 G.push((row, ix(n) + j, lin.Ct[(r, j)]));
@@ -174,6 +183,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Sparse<
             let (l, h) = qp.terminal_bounds(r);
             lo.push(l);
             hi.push(h);
+            if layout.soft[t0 + i] && (l.is_finite() || h.is_finite()) {
+                soft.push((row, lin.l1t[r], lin.l2t[r]));
+            }
             self.rows.push(RowOf::Terminal(r));
         }
         self.qp.P = P;
@@ -183,6 +195,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Sparse<
         self.qp.e = e;
         self.qp.lo = lo;
         self.qp.hi = hi;
+        self.qp.soft = soft;
         self.qp.n_ineq = self.rows.len();
     }
 }
