@@ -1,5 +1,6 @@
 //! The optimal control problems, declared with `ocp!`: the paper's ([`Centralized3`],
-//! [`Robot`]) and those of the scaling study, for 6 and 10 robots ([`Centralized6`],
+//! [`Robot`]), their versions with soft distance and obstacle constraints ([`Centralized3Soft`],
+//! [`RobotSoft`]) and those of the scaling study, for 6 and 10 robots ([`Centralized6`],
 //! [`Robot6`], [`Centralized10`], [`Robot10`]).
 //!
 //! The numbers are those of [`crate::scenario`] (the macro needs literals); the unit tests below
@@ -10,12 +11,13 @@ use crate::scenario::Scenario;
 use ocp_runtime::ocp;
 
 /// Declares the centralized problem of a scenario family member ([`Scenario::family`]) for `$k`
-/// robots, with the map's `y` range `0..=$ymax` and optionally a `hessian` setting: the one
-/// declaration of the model (paper, eq. 4-11) behind [`Centralized3`], [`Centralized6`] and
-/// [`Centralized10`].
+/// robots, with the map's `y` range `0..=$ymax`, optionally a `hessian` setting and optionally
+/// soft distance and obstacle constraints (`soft(l1 = .., l2 = ..)`, the DSL's weights): the one
+/// declaration of the model (paper, eq. 4-11) behind [`Centralized3`], [`Centralized6`],
+/// [`Centralized10`] and [`Centralized3Soft`].
 macro_rules! centralized {
     ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt
-     $(, hessian = $hessian:ident)?) => {
+     $(, hessian = $hessian:ident)? $(, soft(l1 = $l1:tt, l2 = $l2:tt))?) => {
         ocp! {
             $(#[doc = $doc])*
             pub problem $name {
@@ -54,11 +56,14 @@ macro_rules! centralized {
                         omega[i] in -0.7..=0.7;
                         x[i] in 0.0..=8.0;
                         y[i] in 0.0..=YMAX;
-                        sq(x[i] - 3.0) / sq(1.5) + sq(y[i] - 1.5) / sq(0.5) >= 1.0;
-                        sq(x[i] - 3.5) / sq(1.5) + sq(y[i] - 6.5) / sq(0.5) >= 1.0;
+                        sq(x[i] - 3.0) / sq(1.5) + sq(y[i] - 1.5) / sq(0.5) >= 1.0
+                            $(, soft(l1 = $l1, l2 = $l2))?;
+                        sq(x[i] - 3.5) / sq(1.5) + sq(y[i] - 6.5) / sq(0.5) >= 1.0
+                            $(, soft(l1 = $l1, l2 = $l2))?;
                     }
                     for i in 0..K, j in (i + 1)..K {
-                        sq(x[i] - x[j]) + sq(y[i] - y[j]) >= sq(2.0 * RC);
+                        sq(x[i] - x[j]) + sq(y[i] - y[j]) >= sq(2.0 * RC)
+                            $(, soft(l1 = $l1, l2 = $l2))?;
                     }
                 }
             }
@@ -67,11 +72,12 @@ macro_rules! centralized {
 }
 
 /// Declares one robot's problem of the distributed scheme for a scenario family member, with
-/// `$k - 1` neighbours as per-stage params, the map's `y` range `0..=$ymax` and optionally a
-/// `hessian` setting: the one declaration behind [`Robot`], [`Robot6`] and [`Robot10`].
+/// `$k - 1` neighbours as per-stage params, the map's `y` range `0..=$ymax`, optionally a
+/// `hessian` setting and optionally soft distance and obstacle constraints: the one declaration
+/// behind [`Robot`], [`Robot6`], [`Robot10`] and [`RobotSoft`].
 macro_rules! robot {
     ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt
-     $(, hessian = $hessian:ident)?) => {
+     $(, hessian = $hessian:ident)? $(, soft(l1 = $l1:tt, l2 = $l2:tt))?) => {
         ocp! {
             $(#[doc = $doc])*
             pub problem $name {
@@ -104,10 +110,13 @@ macro_rules! robot {
                     omega in -0.7..=0.7;
                     x in 0.0..=8.0;
                     y in 0.0..=YMAX;
-                    sq(x - 3.0) / sq(1.5) + sq(y - 1.5) / sq(0.5) >= 1.0;
-                    sq(x - 3.5) / sq(1.5) + sq(y - 6.5) / sq(0.5) >= 1.0;
+                    sq(x - 3.0) / sq(1.5) + sq(y - 1.5) / sq(0.5) >= 1.0
+                        $(, soft(l1 = $l1, l2 = $l2))?;
+                    sq(x - 3.5) / sq(1.5) + sq(y - 6.5) / sq(0.5) >= 1.0
+                        $(, soft(l1 = $l1, l2 = $l2))?;
                     for j in 0..M {
-                        sq(x - ox[j]) + sq(y - oy[j]) >= sq(2.0 * RC);
+                        sq(x - ox[j]) + sq(y - oy[j]) >= sq(2.0 * RC)
+                            $(, soft(l1 = $l1, l2 = $l2))?;
                     }
                 }
             }
@@ -130,6 +139,20 @@ robot! {
     /// same weights, bounds and obstacles as [`Centralized3`](crate::problems::Centralized3).
     /// With the Lagrangian Hessian, for `HessianApprox::Exact`.
     Robot, robots = 3, map_y_max = 8.0, hessian = exact
+}
+
+centralized! {
+    /// [`Centralized3`](crate::problems::Centralized3) with soft distance and obstacle
+    /// constraints, `, soft(l1 = 1000.0, l2 = 100.0)` on each: the exact l1 penalty keeps the
+    /// hard solution wherever it exists, and the problem stays feasible when noise or mismatch
+    /// put a measured pose inside a constraint (`--soft`). Map and input bounds stay hard.
+    Centralized3Soft, robots = 3, map_y_max = 8.0, hessian = exact, soft(l1 = 1000.0, l2 = 100.0)
+}
+
+robot! {
+    /// [`Robot`](crate::problems::Robot) with soft distance and obstacle constraints, as
+    /// [`Centralized3Soft`](crate::problems::Centralized3Soft).
+    RobotSoft, robots = 3, map_y_max = 8.0, hessian = exact, soft(l1 = 1000.0, l2 = 100.0)
 }
 
 centralized! {
@@ -404,6 +427,44 @@ mod tests {
             assert_eq!(r.scenario().robots(), k);
         }
         assert!(Robots::from_str("4", false).is_err());
+    }
+
+    /// A soft problem has the hard one's rows, its obstacle and distance rows soft with the
+    /// declared weights, its map and input bounds hard.
+    fn check_soft<H, S, const NX: usize, const NU: usize, const NP: usize, const NC: usize>(
+        soft_rows: &[usize],
+    ) where
+        H: Problem<NX, NU, NP, NC, 0>,
+        S: Problem<NX, NU, NP, NC, 0>,
+    {
+        for seed in 0..3 {
+            let x = SVector::<f64, NX>::from_column_slice(&point(seed, NX, 5.0)).add_scalar(4.0);
+            let u = SVector::<f64, NU>::from_column_slice(&point(seed + 10, NU, 0.7));
+            let p = SVector::<f64, NP>::from_column_slice(&point(seed + 20, NP, 4.0));
+            let (mut gh, mut gs) = (SVector::<f64, NC>::zeros(), SVector::<f64, NC>::zeros());
+            H::constraints(&x, &u, &p, &mut gh);
+            S::constraints(&x, &u, &p, &mut gs);
+            assert_eq!(gh, gs);
+            let (mut l1, mut l2) = (SVector::<f64, NC>::zeros(), SVector::<f64, NC>::zeros());
+            S::soft_weights(&p, &mut l1, &mut l2);
+            for r in 0..NC {
+                let soft = soft_rows.contains(&r);
+                assert_eq!((S::SOFT[r], H::SOFT[r]), (soft, false), "row {r}");
+                let want = if soft { (1000.0, 100.0) } else { (0.0, 0.0) };
+                assert_eq!((l1[r], l2[r]), want, "row {r}");
+            }
+        }
+    }
+
+    #[test]
+    fn soft_problems_soften_the_distance_and_obstacle_rows() {
+        // Per robot: v, omega, x, y, two obstacles; then the pairs (distance rows).
+        let centralized: Vec<usize> = (0..K)
+            .flat_map(|i| [6 * i + 4, 6 * i + 5])
+            .chain(18..21)
+            .collect();
+        check_soft::<Centralized3, Centralized3Soft, 9, 6, 9, NC3>(&centralized);
+        check_soft::<Robot, RobotSoft, 3, 2, 7, NCR>(&[4, 5, 6, 7]);
     }
 
     /// The constraint rows of `Robot`, in declaration order, against the scenario's numbers.

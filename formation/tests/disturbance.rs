@@ -163,3 +163,61 @@ fn the_summary_reports_the_disturbed_run() {
         assert!(table.contains(text), "{text}:\n{table}");
     }
 }
+
+fn soft_run(
+    controller: ControllerKind,
+    updates: usize,
+    disturbance: Disturbance,
+    soft: bool,
+) -> History {
+    let opts = SimOptions {
+        controller,
+        updates,
+        disturbance,
+        soft,
+        ..Default::default()
+    };
+    simulate(&opts, |_| {}).unwrap()
+}
+
+#[test]
+fn soft_constraints_plan_no_violation_where_the_hard_ones_hold() {
+    // The exact l1 penalty: where the hard problem is feasible the soft one's solution has zero
+    // slacks. (From the straight-line guess the soft first problem converges to another local
+    // minimum than the hard one, robot 1 passing below the first ellipse; both keep every
+    // constraint.)
+    let h = soft_run(ControllerKind::Centralized, 2, Disturbance::default(), true);
+    assert!(h.soft);
+    let m = &Summary::of([&h]).centralized.unwrap();
+    assert!(m.max_slack <= 1e-8, "slack {}", m.max_slack);
+    assert!(m.max_violation <= 1e-8, "violation {}", m.max_violation);
+    assert_eq!((m.solver_failures, m.infeasible_updates), (0, 0));
+}
+
+#[test]
+fn soft_constraints_remove_an_infeasible_update() {
+    // With seed 0, sigma = 0.02 and the wheels at 0.9, the noise makes robot 2's hard problem
+    // infeasible at update 7 (t = 2.1 s); the soft problem has a solution there.
+    let d = Disturbance {
+        noise: 0.02,
+        mismatch: 0.9,
+        seed: 0,
+    };
+    let kind = ControllerKind::Distributed;
+    let hard = soft_run(kind, 9, d, false);
+    let soft = soft_run(kind, 9, d, true);
+    let infeasible = |h: &History| h.updates.iter().map(|u| u.infeasible).collect::<Vec<_>>();
+    assert_eq!(infeasible(&hard)[7], 1, "{:?}", infeasible(&hard));
+    assert!(
+        infeasible(&soft).iter().all(|&n| n == 0),
+        "{:?}",
+        infeasible(&soft)
+    );
+    let m = &Summary::of([&soft]).distributed.unwrap();
+    assert_eq!((m.solver_failures, m.infeasible_updates), (0, 0));
+    assert!(
+        Summary::of([&soft])
+            .table()
+            .contains("soft distance and obstacle constraints")
+    );
+}

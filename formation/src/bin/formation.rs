@@ -88,6 +88,11 @@ struct Cli {
     /// The fraction of the commanded speeds (v, omega) the plant's wheels deliver, e.g. 0.9.
     #[arg(long, value_name = "F", default_value_t = 1.0)]
     mismatch: f64,
+    /// Soft distance and obstacle constraints (exact l1 penalty 1000, quadratic 100): the
+    /// controllers keep solving when noise or mismatch make the hard ones infeasible (the
+    /// paper's three robots).
+    #[arg(long)]
+    soft: bool,
     /// Over zenoh, latency added to every message, in milliseconds.
     #[arg(long, value_name = "MS", default_value_t = 0)]
     delay: u64,
@@ -184,6 +189,7 @@ fn run(
         guess: cli.guess,
         hessian: cli.hessian,
         disturbance: cli.disturbance(),
+        soft: cli.soft,
     };
     let h = sim::simulate(&opts, |j| bar.set_position(j as u64));
     bar.finish_and_clear();
@@ -211,6 +217,7 @@ fn run_zenoh(cli: &Cli) -> Result<(History, net::MessageStats), net::NetError> {
         seed: cli.seed,
         noise: cli.noise,
         mismatch: cli.mismatch,
+        soft: cli.soft,
         delay: std::time::Duration::from_millis(cli.delay),
         kill: cli.kill,
         foreign: cli.foreign,
@@ -240,6 +247,7 @@ fn robot_process(cli: &Cli, index: usize) -> ExitCode {
         drop: cli.drop_p,
         seed: cli.seed,
         delay: std::time::Duration::from_millis(cli.delay),
+        soft: cli.soft,
         fresh: cli.fresh,
     };
     match net::robot(&args) {
@@ -294,6 +302,10 @@ fn main() -> ExitCode {
     }
     if let Err(e) = cli.disturbance().check() {
         eprintln!("error: {e}");
+        return ExitCode::FAILURE;
+    }
+    if cli.soft && (cli.robots != Robots::Three || cli.scaling) {
+        eprintln!("error: --soft: the soft problems are declared for the paper's three robots");
         return ExitCode::FAILURE;
     }
     if cli.transport == Transport::Zenoh {

@@ -122,6 +122,10 @@ pub struct Metrics {
     /// applied their previous plan, shifted by one stage (zero controls before any plan).
     #[serde(default)]
     pub infeasible_updates: usize,
+    /// The largest slack of a soft constraint in any solution (0 with hard constraints): the
+    /// largest violation a controller planned, in the units of the row.
+    #[serde(default)]
+    pub max_slack: f64,
     /// What the disturbances explain of the realised violations (a disturbed run only).
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub disturbed: Option<NoiseCheck>,
@@ -181,6 +185,7 @@ impl Metrics {
                 .map(|u| (u.failures + u.unconverged).saturating_sub(u.infeasible))
                 .sum(),
             infeasible_updates: h.updates.iter().filter(|u| u.infeasible > 0).count(),
+            max_slack: h.updates.iter().map(|u| u.max_slack).fold(0.0, f64::max),
             disturbed: (!h.disturbance.is_none()).then(|| noise_check(h)),
             updates: h.len(),
         }
@@ -224,6 +229,7 @@ mod tests {
         History {
             measured,
             disturbance: Default::default(),
+            soft: false,
             controller: ControllerKind::Distributed,
             mode: Mode::Sqp,
             guess: Guess::Line,

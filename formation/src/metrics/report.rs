@@ -30,6 +30,9 @@ pub struct Summary {
     /// The measurement noise and actuator mismatch of the runs.
     #[serde(default)]
     pub disturbance: Disturbance,
+    /// Whether the distance and obstacle constraints were soft.
+    #[serde(default)]
+    pub soft: bool,
     /// Message statistics of a distributed run over zenoh.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub messages: Option<crate::net::MessageStats>,
@@ -58,6 +61,7 @@ impl Summary {
             s.hessian = h.hessian.name().to_string();
             s.scenario = Some(h.scenario.clone());
             s.disturbance = h.disturbance;
+            s.soft = h.soft;
             let m = Some(Metrics::of(h));
             match h.controller {
                 ControllerKind::Centralized => s.centralized = m,
@@ -126,6 +130,12 @@ impl Summary {
                 "disturbances: measurement noise sigma {} (m, rad; seed {}), wheels deliver {} of \
                  the commanded speeds",
                 d.noise, d.seed, d.mismatch
+            );
+        }
+        if self.soft {
+            let _ = writeln!(
+                t,
+                "soft distance and obstacle constraints (exact l1 penalty 1000, quadratic 100)"
             );
         }
         for (name, m, table) in &runs {
@@ -229,6 +239,13 @@ impl Summary {
                 "  largest constraint violation {:.2e} (nodes) / {:.2e} (between samples)",
                 m.max_violation, m.max_violation_between_samples
             );
+            if self.soft {
+                let _ = writeln!(
+                    t,
+                    "  largest slack of a soft constraint in a solution {:.2e}",
+                    m.max_slack
+                );
+            }
             if let Some(c) = &m.disturbed {
                 let _ = writeln!(
                     t,

@@ -147,6 +147,8 @@ pub struct NetOptions {
     /// The fraction of the commanded speeds the world's plant delivers
     /// ([`Disturbance::deliver`](crate::sim::Disturbance::deliver)).
     pub mismatch: f64,
+    /// Soft distance and obstacle constraints (three robots only).
+    pub soft: bool,
     /// Latency added to every received message.
     pub delay: Duration,
     /// A robot process to kill and restart.
@@ -178,6 +180,7 @@ impl Default for NetOptions {
             seed: 0,
             noise: 0.0,
             mismatch: 1.0,
+            soft: false,
             delay: Duration::ZERO,
             kill: None,
             foreign: false,

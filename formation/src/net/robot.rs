@@ -42,6 +42,8 @@ pub struct RobotArgs {
     pub seed: u64,
     /// Latency added to every received message.
     pub delay: Duration,
+    /// Soft distance and obstacle constraints.
+    pub soft: bool,
     /// Whether the process replaces a killed one.
     pub fresh: bool,
 }
@@ -157,7 +159,8 @@ impl Robot<'_> {
 /// Runs robot `a.index`'s process until the world says the run is over.
 pub fn robot(a: &RobotArgs) -> Result<(), NetError> {
     let k = a.robots.count();
-    let mut ctl = sim::robot_controller_with(a.robots, a.index, a.mode, a.guess, a.hessian)?;
+    let mut ctl =
+        sim::robot_controller_with(a.robots, a.index, a.mode, a.guess, a.hessian, a.soft)?;
     let session = open(&a.listen, Some(&a.connect))?;
     let sub = session
         .declare_subscriber(format!("{}/**", a.prefix))
@@ -273,6 +276,7 @@ pub fn robot(a: &RobotArgs) -> Result<(), NetError> {
                 time_ns: step.step.time.as_nanos() as u64,
                 iterations: rep.iterations,
                 kkt: rep.kkt.max(),
+                max_slack: rep.max_slack,
                 objective: rep.objective,
                 failed: None,
                 unconverged: matches!(

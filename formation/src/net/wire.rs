@@ -48,6 +48,9 @@ pub(crate) struct SolveSummary {
     /// The solve found its problem infeasible (and the shifted plan was applied).
     #[serde(default)]
     pub(crate) infeasible: bool,
+    /// The largest slack of a soft constraint in the solution (0 if the solve failed).
+    #[serde(default)]
+    pub(crate) max_slack: f64,
 }
 
 /// What a robot publishes.

@@ -62,6 +62,9 @@ impl World<'_> {
         .flat_map(|(k, v)| [k.to_string(), v])
         .collect();
         args.push(format!("--{}", o.timing.name()));
+        if o.soft {
+            args.push("--soft".into());
+        }
         if fresh {
             args.push("--fresh".into());
         }
@@ -276,6 +279,7 @@ fn closed_loop(
             mismatch: o.mismatch,
             seed: o.seed,
         },
+        soft: o.soft,
         scenario,
     };
     let mut poses = h.scenario.starts.clone();
@@ -416,6 +420,7 @@ fn note(rec: &mut UpdateRecord, s: &SolveSummary) {
             rec.iterations = rec.iterations.max(s.iterations);
             rec.iterations_sum += s.iterations;
             rec.kkt = rec.kkt.max(s.kkt);
+            rec.max_slack = rec.max_slack.max(s.max_slack);
             if let Some(e) = &s.unconverged {
                 rec.unconverged += 1;
                 rec.errors.push(e.clone());

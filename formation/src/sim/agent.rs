@@ -166,6 +166,7 @@ pub(crate) fn note<const NU: usize>(
             rec.iterations = rec.iterations.max(r.iterations);
             rec.iterations_sum += r.iterations;
             rec.kkt = rec.kkt.max(r.kkt.max());
+            rec.max_slack = rec.max_slack.max(r.max_slack);
             rec.objective += r.objective;
             if matches!(
                 r.status,

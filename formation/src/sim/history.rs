@@ -28,6 +28,9 @@ pub struct UpdateRecord {
     pub infeasible: usize,
     /// Largest KKT residual reported by the solves of this update.
     pub kkt: f64,
+    /// Largest slack of a soft constraint in the solutions of this update (0 with hard
+    /// constraints): the violation a controller planned.
+    pub max_slack: f64,
     /// Objective of the solution (summed over the robots for the distributed controller).
     pub objective: f64,
     /// The solver errors of this update, as text.
@@ -57,6 +60,8 @@ pub struct History {
     pub measured: Vec<Vec<Pose>>,
     /// The run's measurement noise and actuator mismatch.
     pub disturbance: Disturbance,
+    /// Whether the distance and obstacle constraints were soft.
+    pub soft: bool,
     /// One record per update.
     pub updates: Vec<UpdateRecord>,
 }
@@ -145,6 +150,7 @@ mod tests {
             updates: vec![UpdateRecord::default()],
             measured: vec![scenario.starts.clone()],
             disturbance: Disturbance::default(),
+            soft: false,
             scenario,
         };
         let mut out = Vec::new();

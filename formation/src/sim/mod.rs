@@ -21,7 +21,10 @@ pub use disturbance::Disturbance;
 pub use history::{History, UpdateRecord};
 pub use plant::{Input, Pose, arc, plant, predict};
 
-use crate::problems::{Centralized3, Centralized6, Centralized10, Robot, Robot6, Robot10, Robots};
+use crate::problems::{
+    Centralized3, Centralized3Soft, Centralized6, Centralized10, Robot, Robot6, Robot10, RobotSoft,
+    Robots,
+};
 use crate::scenario::{DT, KKT_TOL, MAX_ITER, N, UPDATES};
 pub(crate) use agent::is_infeasible;
 use centralized::Centralized;
@@ -210,12 +213,49 @@ pub fn controller_with(
     guess: Guess,
     hessian: Hessian,
 ) -> Result<Box<dyn Controller>, Error> {
+    make_controller(kind, robots, mode, guess, hessian, false)
+}
+
+/// The controller of a simulation's settings: [`controller_with`] of `opts`, with the problems
+/// of soft distance and obstacle constraints if `opts.soft` ([`Centralized3Soft`],
+/// [`RobotSoft`]: the paper's three robots only, else an [`Error::InvalidOption`]).
+pub fn controller_for(opts: &SimOptions) -> Result<Box<dyn Controller>, Error> {
+    let o = opts;
+    make_controller(o.controller, o.robots, o.mode, o.guess, o.hessian, o.soft)
+}
+
+/// The soft problems are declared for the paper's three robots only.
+fn check_soft(robots: Robots, soft: bool) -> Result<(), Error> {
+    if soft && robots != Robots::Three {
+        return Err(Error::InvalidOption {
+            field: "soft",
+            reason: "soft constraints are declared for the paper's three robots only",
+        });
+    }
+    Ok(())
+}
+
+fn make_controller(
+    kind: ControllerKind,
+    robots: Robots,
+    mode: Mode,
+    guess: Guess,
+    hessian: Hessian,
+    soft: bool,
+) -> Result<Box<dyn Controller>, Error> {
+    check_soft(robots, soft)?;
     let s = robots.scenario();
     let o = SqpOptions {
         hessian: hessian.approx(),
         ..sqp_options()
     };
     Ok(match (kind, robots) {
+        (ControllerKind::Centralized, Robots::Three) if soft => Box::new(Centralized::new(
+            Centralized3Soft::solver_with(o),
+            &s,
+            mode,
+            guess,
+        )?),
         (ControllerKind::Centralized, Robots::Three) => Box::new(Centralized::new(
             Centralized3::solver_with(o),
             &s,
@@ -236,7 +276,7 @@ pub fn controller_with(
         )?),
         (ControllerKind::Distributed, _) => {
             let robots = (0..s.robots())
-                .map(|i| robot_controller_with(robots, i, mode, guess, hessian))
+                .map(|i| robot_controller_with(robots, i, mode, guess, hessian, soft))
                 .collect::<Result<_, _>>()?;
             Box::new(Distributed::new(robots))
         }
@@ -244,20 +284,30 @@ pub fn controller_with(
 }
 
 /// Robot `index`'s controller of the distributed scheme for a fleet of `robots`, with the
-/// paper's solver options and the QP Hessian `hessian`.
+/// paper's solver options and the QP Hessian `hessian`; with soft distance and obstacle
+/// constraints if `soft` ([`RobotSoft`], three robots only).
 pub(crate) fn robot_controller_with(
     robots: Robots,
     index: usize,
     mode: Mode,
     guess: Guess,
     hessian: Hessian,
+    soft: bool,
 ) -> Result<Box<dyn RobotController>, Error> {
+    check_soft(robots, soft)?;
     let s = robots.scenario();
     let o = SqpOptions {
         hessian: hessian.approx(),
         ..sqp_options()
     };
     Ok(match robots {
+        Robots::Three if soft => Box::new(OneRobot::new(
+            RobotSoft::solver_with(o),
+            &s,
+            index,
+            mode,
+            guess,
+        )?),
         Robots::Three => Box::new(OneRobot::new(
             Robot::solver_with(o),
             &s,
@@ -299,6 +349,9 @@ pub struct SimOptions {
     pub hessian: Hessian,
     /// Measurement noise and actuator mismatch (none: the paper's run).
     pub disturbance: Disturbance,
+    /// Soft distance and obstacle constraints ([`Centralized3Soft`], [`RobotSoft`]; the
+    /// paper's three robots only) instead of the paper's hard ones.
+    pub soft: bool,
 }
 
 impl Default for SimOptions {
@@ -313,6 +366,7 @@ impl Default for SimOptions {
             guess: Guess::Line,
             hessian: Hessian::GaussNewton,
             disturbance: Disturbance::default(),
+            soft: false,
         }
     }
 }
@@ -339,9 +393,10 @@ pub fn simulate(opts: &SimOptions, mut progress: impl FnMut(usize)) -> Result<Hi
         guess,
         hessian,
         disturbance,
+        soft,
     } = *opts;
     disturbance.check()?;
-    let mut c = controller_with(kind, robots, mode, guess, hessian)?;
+    let mut c = controller_for(opts)?;
     let scenario = robots.scenario();
     let mut h = History {
         controller: kind,
@@ -353,6 +408,7 @@ pub fn simulate(opts: &SimOptions, mut progress: impl FnMut(usize)) -> Result<Hi
         updates: Vec::with_capacity(updates),
         measured: Vec::with_capacity(updates),
         disturbance,
+        soft,
         scenario,
     };
     let mut poses = h.scenario.starts.clone();
