@@ -45,3 +45,21 @@ fn zenoh_runs_the_distributed_controller_only() {
     let out = formation(&["--share", "plan", "--updates", "1"]);
     assert!(!out.status.success());
 }
+
+#[test]
+fn disturbances_out_of_range_and_soft_for_other_fleets_are_refused() {
+    for args in [
+        &["--noise", "-0.1", "--updates", "1"][..],
+        &["--mismatch", "0", "--updates", "1"],
+        &["--soft", "--robots", "6", "--updates", "1"],
+    ] {
+        let out = formation(args);
+        assert!(!out.status.success(), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(err.starts_with("error: "), "{args:?}: {err}");
+    }
+    let help = String::from_utf8(formation(&["--help"]).stdout).unwrap();
+    for option in ["--noise", "--mismatch", "--soft", "--seed"] {
+        assert!(help.contains(option), "{option} missing:\n{help}");
+    }
+}
