@@ -51,3 +51,17 @@ fn exact_hessian_solve_allocates_nothing() {
     assert!(r.unwrap().iterations > 1);
     assert_eq!(n, 0, "solve allocated {n} times");
 }
+
+/// A first solve right after construction allocates nothing either, on matrices large enough
+/// for the dense products' blocked paths (their packing memory is taken when the solver is
+/// made).
+#[test]
+fn first_solve_of_a_long_horizon_allocates_nothing() {
+    let mut s = crate::models::Masses::solver();
+    s.set_initial_state(&[0.0; 20]).unwrap();
+    let (n, r) = allocations(|| s.solve());
+    r.unwrap();
+    assert_eq!(n, 0, "first solve allocated {n} times");
+    let (n, ()) = allocations(|| s.rti_prepare());
+    assert_eq!(n, 0, "rti_prepare allocated {n} times");
+}

@@ -116,3 +116,29 @@ ocp! {
         }
     }
 }
+
+ocp! {
+    /// A string of ten masses pulled at both ends, long enough a horizon that the condensing
+    /// works on matrices of a hundred rows and more.
+    pub problem Masses {
+        const K = 10;
+        states [x, v; K];
+        controls [a, b];
+        horizon 60;
+        dt 0.1;
+        dynamics {
+            for i in 0..K { dot(x[i]) = v[i]; }
+            dot(v[0]) = a + x[1] - 2.0 * x[0];
+            for i in 1..K - 1 { dot(v[i]) = x[i - 1] - 2.0 * x[i] + x[i + 1]; }
+            dot(v[K - 1]) = b + x[K - 2] - 2.0 * x[K - 1];
+        }
+        minimize {
+            for i in 0..K { stage += sq(x[i] - 0.1) + 0.1 * sq(v[i]); }
+            stage += 0.01 * (sq(a) + sq(b));
+        }
+        subject_to {
+            a in -1.0..=1.0;
+            b in -1.0..=1.0;
+        }
+    }
+}
