@@ -22,7 +22,8 @@ pub enum QpBackend {
 
 impl QpBackend {
     /// As [`resolve`](Self::resolve), for a problem with soft rows if `soft`: `Auto` picks
-    /// the dense backend, the only one that solves them yet.
+    /// the dense backend for them (every backend solves them; the rule that chooses Riccati
+    /// was measured on hard problems).
     pub fn resolve_for(
         self,
         n: usize,

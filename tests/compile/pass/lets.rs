@@ -1,5 +1,5 @@
 // The language's extensions as DESIGN.md writes them: problem-level names, families defined in
-// a loop, block-level names in a loop body (the soft constraint of the example left out).
+// a loop, block-level names in a loop body, a soft constraint.
 use ocp_runtime::ocp;
 
 ocp! {
@@ -38,7 +38,7 @@ ocp! {
         }
         subject_to {
             speed <= 1.0;
-            sq(px[0] - 3.0) + sq(py[0] - 1.5) >= 1.0;
+            sq(px[0] - 3.0) + sq(py[0] - 1.5) >= 1.0, soft(l1 = 1000.0, l2 = 10.0);
         }
     }
 }
