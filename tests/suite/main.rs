@@ -7,6 +7,7 @@
 mod oracle;
 
 mod all_functions;
+mod between;
 mod centralized;
 mod chain;
 mod constants;

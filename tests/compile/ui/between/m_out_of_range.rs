@@ -1,0 +1,26 @@
+// `between` takes 2 to 64 sub-intervals.
+use ocp_runtime::ocp;
+
+ocp! {
+    pub problem P {
+        const K = 3;
+        states [px, py];
+        controls [vx, vy];
+        params [q0, q1];
+        horizon 10;
+        dt 0.1;
+        dynamics {
+            dot(px) = vx;
+            dot(py) = vy;
+        }
+        minimize {
+            stage += sq(vx) + sq(vy) + 0.0;
+        }
+        subject_to {
+            px >= 0.0, between(1);
+            py >= 0.0, between(65);
+        }
+    }
+}
+
+fn main() {}
