@@ -2,7 +2,9 @@
 //! and against the same QP written with explicit slack controls and hard rows; the exact
 //! penalty; QPs that are infeasible when hard; invalid weights.
 
-use super::tests::{ALL, Gen, INF, clarabel, double_integrator, max_diff, random_qp, riccati};
+use super::tests::{
+    ALL, Gen, INF, clarabel, double_integrator, max_diff, random_qp, riccati, stage_residual,
+};
 use super::*;
 use crate::qp::{ClarabelQpSettings, ClarabelQpSolver, SparseQp, SparseQpSolution};
 use nalgebra::DMatrix;
@@ -62,21 +64,8 @@ fn soft_kkt(qp: &OcpQp, s: &OcpQpSolution) -> f64 {
     let n = qp.dims.horizon();
     let mut worst: f64 = 0.0;
     for k in 0..=n {
+        worst = worst.max(stage_residual(qp, s, k));
         let (x, u) = (&s.x[k], &s.u[k]);
-        let mut gu = &qp.R[k] * u + &qp.S[k] * x + &qp.r[k] + &s.lam_u[k];
-        let mut gx = &qp.Q[k] * x + qp.S[k].transpose() * u + &qp.q[k] + &s.lam_x[k];
-        gu += qp.D[k].transpose() * &s.lam_g[k];
-        gx += qp.C[k].transpose() * &s.lam_g[k];
-        if k < n {
-            gu += qp.B[k].transpose() * &s.pi[k];
-            gx += qp.A[k].transpose() * &s.pi[k];
-            let d = &qp.A[k] * x + &qp.B[k] * u + &qp.b[k] - &s.x[k + 1];
-            worst = worst.max(d.abs().max());
-        }
-        if k > 0 {
-            gx -= &s.pi[k - 1];
-        }
-        worst = worst.max(gu.abs().max()).max(gx.abs().max());
         let c = &qp.C[k] * x + &qp.D[k] * u;
         let groups = [
             (u, &qp.lbu[k], &qp.ubu[k], &s.lam_u[k], None),

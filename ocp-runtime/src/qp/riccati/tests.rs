@@ -166,27 +166,37 @@ pub(super) fn max_diff(a: &[DVector<f64>], b: &[DVector<f64>]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Largest violation of stationarity (with the module's signs) and of the dynamics at stage
+/// `k`: the part of the KKT conditions that soft rows do not change.
+pub(super) fn stage_residual(qp: &OcpQp, s: &OcpQpSolution, k: usize) -> f64 {
+    let n = qp.dims.horizon();
+    let mut worst: f64 = 0.0;
+    let (x, u) = (&s.x[k], &s.u[k]);
+    let mut gu = &qp.R[k] * u + &qp.S[k] * x + &qp.r[k] + &s.lam_u[k];
+    let mut gx = &qp.Q[k] * x + qp.S[k].transpose() * u + &qp.q[k] + &s.lam_x[k];
+    gu += qp.D[k].transpose() * &s.lam_g[k];
+    gx += qp.C[k].transpose() * &s.lam_g[k];
+    if k < n {
+        gu += qp.B[k].transpose() * &s.pi[k];
+        gx += qp.A[k].transpose() * &s.pi[k];
+        let d = &qp.A[k] * x + &qp.B[k] * u + &qp.b[k] - &s.x[k + 1];
+        worst = worst.max(d.abs().max());
+    }
+    if k > 0 {
+        gx -= &s.pi[k - 1];
+    }
+    worst = worst.max(gu.abs().max()).max(gx.abs().max());
+    worst
+}
+
 /// Largest violation of stationarity (with the module's signs), feasibility, complementarity
 /// and multiplier sign.
 fn kkt(qp: &OcpQp, s: &OcpQpSolution) -> f64 {
     let n = qp.dims.horizon();
     let mut worst: f64 = 0.0;
     for k in 0..=n {
+        worst = worst.max(stage_residual(qp, s, k));
         let (x, u) = (&s.x[k], &s.u[k]);
-        let mut gu = &qp.R[k] * u + &qp.S[k] * x + &qp.r[k] + &s.lam_u[k];
-        let mut gx = &qp.Q[k] * x + qp.S[k].transpose() * u + &qp.q[k] + &s.lam_x[k];
-        gu += qp.D[k].transpose() * &s.lam_g[k];
-        gx += qp.C[k].transpose() * &s.lam_g[k];
-        if k < n {
-            gu += qp.B[k].transpose() * &s.pi[k];
-            gx += qp.A[k].transpose() * &s.pi[k];
-            let d = &qp.A[k] * x + &qp.B[k] * u + &qp.b[k] - &s.x[k + 1];
-            worst = worst.max(d.abs().max());
-        }
-        if k > 0 {
-            gx -= &s.pi[k - 1];
-        }
-        worst = worst.max(gu.abs().max()).max(gx.abs().max());
         let c = &qp.C[k] * x + &qp.D[k] * u;
         let groups = [
             (u, &qp.lbu[k], &qp.ubu[k], &s.lam_u[k]),
