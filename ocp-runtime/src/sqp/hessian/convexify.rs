@@ -53,32 +53,6 @@ impl<const NX: usize, const NU: usize> Clipper<NX, NU> {
         }
     }
 
-    /// Groups the variables by the structural entries of `Q`, `S`, `R` (row-major patterns).
-    fn group(&mut self, Q: &[[bool; NX]; NX], S: &[[bool; NX]; NU], R: &[[bool; NU]; NU]) {
-        let n = NX + NU;
-        self.group.clear();
-        self.group.extend(0..n);
-        let coupled = |i: usize, j: usize| match (i < NX, j < NX) {
-            (true, true) => Q[i][j] || Q[j][i],
-            (true, false) => S[j - NX][i],
-            (false, true) => S[i - NX][j],
-            (false, false) => R[i - NX][j - NX] || R[j - NX][i - NX],
-        };
-        // Label propagation to a fixed point: n is small and this runs once.
-        let mut changed = true;
-        while changed {
-            changed = false;
-            for i in 0..n {
-                for j in 0..n {
-                    if i != j && coupled(i, j) && self.group[j] < self.group[i] {
-                        self.group[i] = self.group[j];
-                        changed = true;
-                    }
-                }
-            }
-        }
-    }
-
     /// `[Q S'; S R]` (symmetrised) with every eigenvalue below `reg` raised to `reg`, in place,
     /// unless it is convex already (`R >= reg I` and `Q - S' R^-1 S >= -reg I`, the test being a
     /// Cholesky factorisation). `false` if the block is not finite or its eigenvalues could not
@@ -105,19 +79,9 @@ impl<const NX: usize, const NU: usize> Clipper<NX, NU> {
             return true;
         }
         if self.group.is_empty() {
-            self.group(patterns.0, patterns.1, patterns.2);
+            group(patterns, &mut self.group);
         }
         let n = NX + NU;
-        let at = |Q: &SMatrix<f64, NX, NX>,
-                  S: &SMatrix<f64, NU, NX>,
-                  R: &SMatrix<f64, NU, NU>,
-                  i: usize,
-                  j: usize| match (i < NX, j < NX) {
-            (true, true) => Q[(i, j)],
-            (true, false) => S[(j - NX, i)],
-            (false, true) => S[(i - NX, j)],
-            (false, false) => R[(i - NX, j - NX)],
-        };
         for g in 0..n {
             self.members.clear();
             self.members.extend((0..n).filter(|&i| self.group[i] == g));
@@ -127,7 +91,7 @@ impl<const NX: usize, const NU: usize> Clipper<NX, NU> {
             }
             for (a, &i) in self.members.iter().enumerate() {
                 for (b, &j) in self.members.iter().enumerate() {
-                    self.h[(a, b)] = at(Q, S, R, i, j);
+                    self.h[(a, b)] = *entry(Q, S, R, i, j);
                 }
             }
             let params: Spec<SelfAdjointEvdParams, f64> = Default::default();
@@ -158,16 +122,56 @@ impl<const NX: usize, const NU: usize> Clipper<NX, NU> {
                     let v: f64 = (0..m)
                         .map(|c| self.u[(a, c)] * self.s[c] * self.u[(b, c)])
                         .sum();
-                    match (i < NX, j < NX) {
-                        (true, true) => Q[(i, j)] = v,
-                        (true, false) => S[(j - NX, i)] = v,
-                        (false, true) => S[(i - NX, j)] = v,
-                        (false, false) => R[(i - NX, j - NX)] = v,
-                    }
+                    *entry(Q, S, R, i, j) = v;
                 }
             }
         }
         true
+    }
+}
+
+/// Entry `(i, j)` of the block `[Q S'; S R]` (states first, then controls); `S` holds both
+/// off-diagonal parts.
+fn entry<'a, const NX: usize, const NU: usize>(
+    Q: &'a mut SMatrix<f64, NX, NX>,
+    S: &'a mut SMatrix<f64, NU, NX>,
+    R: &'a mut SMatrix<f64, NU, NU>,
+    i: usize,
+    j: usize,
+) -> &'a mut f64 {
+    match (i < NX, j < NX) {
+        (true, true) => &mut Q[(i, j)],
+        (true, false) => &mut S[(j - NX, i)],
+        (false, true) => &mut S[(i - NX, j)],
+        (false, false) => &mut R[(i - NX, j - NX)],
+    }
+}
+
+/// The group of each variable (states first, then controls) into `out`: variables that share
+/// a structural entry of `Q`, `S`, `R`, transitively, carry the smallest index among them.
+fn group<const NX: usize, const NU: usize>(patterns: Patterns<NX, NU>, out: &mut Vec<usize>) {
+    let (Q, S, R) = patterns;
+    let n = NX + NU;
+    out.clear();
+    out.extend(0..n);
+    let coupled = |i: usize, j: usize| match (i < NX, j < NX) {
+        (true, true) => Q[i][j] || Q[j][i],
+        (true, false) => S[j - NX][i],
+        (false, true) => S[i - NX][j],
+        (false, false) => R[i - NX][j - NX] || R[j - NX][i - NX],
+    };
+    // Label propagation to a fixed point: n is small and this runs once.
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for i in 0..n {
+            for j in 0..n {
+                if i != j && coupled(i, j) && out[j] < out[i] {
+                    out[i] = out[j];
+                    changed = true;
+                }
+            }
+        }
     }
 }
 
@@ -178,9 +182,8 @@ pub(crate) fn closure<const NX: usize, const NU: usize>(
     S: &[[bool; NX]; NU],
     R: &[[bool; NU]; NU],
 ) -> (Pattern, Pattern, Pattern) {
-    let mut c = Clipper::<NX, NU>::new();
-    c.group(Q, S, R);
-    let g = &c.group;
+    let mut g = Vec::with_capacity(NX + NU);
+    group::<NX, NU>((Q, S, R), &mut g);
     let (mut q, mut s, mut r) = (
         Pattern::empty(NX, NX),
         Pattern::empty(NU, NX),
