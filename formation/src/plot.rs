@@ -340,6 +340,23 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel, lege
     Ok(())
 }
 
+/// A titled figure of `rows` panels stacked vertically, panel `c` given by `panel(c)`; the
+/// legend goes on panel `legend`.
+fn draw_panels<'p, DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    heading: &str,
+    rows: usize,
+    legend: usize,
+    panel: impl Fn(usize) -> Panel<'p>,
+) -> Drawn {
+    area.fill(&WHITE).map_err(err)?;
+    let area = area.titled(heading, ("sans-serif", 22)).map_err(err)?;
+    for (c, cell) in area.split_evenly((rows, 1)).iter().enumerate() {
+        draw_panel(cell, &panel(c), c == legend)?;
+    }
+    Ok(())
+}
+
 /// States over time (paper, Fig. 4 and 5).
 struct States<'a>(&'a History);
 
@@ -350,34 +367,24 @@ impl Figure for States<'_> {
 
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Drawn {
         let h = self.0;
-        area.fill(&WHITE).map_err(err)?;
-        let area = area
-            .titled(
-                &format!("{} NMPC ({}): states", title(h), h.mode),
-                ("sans-serif", 22),
-            )
-            .map_err(err)?;
         let t_end = (h.len() as f64 * DT).max(DT);
         let labels = ["x [m]", "y [m]", "theta [rad]"];
-        for (c, panel) in area.split_evenly((3, 1)).iter().enumerate() {
-            let p = Panel {
-                label: labels[c],
-                series: (0..h.robots())
-                    .map(|i| {
-                        h.states
-                            .iter()
-                            .enumerate()
-                            .map(|(j, s)| (j as f64 * DT, s[i][c]))
-                            .collect()
-                    })
-                    .collect(),
-                refs: Some(h.scenario.refs.iter().map(|r| r[c]).collect()),
-                bounds: None,
-                t_end,
-            };
-            draw_panel(panel, &p, c == 2)?;
-        }
-        Ok(())
+        let heading = format!("{} NMPC ({}): states", title(h), h.mode);
+        draw_panels(area, &heading, 3, 2, |c| Panel {
+            label: labels[c],
+            series: (0..h.robots())
+                .map(|i| {
+                    h.states
+                        .iter()
+                        .enumerate()
+                        .map(|(j, s)| (j as f64 * DT, s[i][c]))
+                        .collect()
+                })
+                .collect(),
+            refs: Some(h.scenario.refs.iter().map(|r| r[c]).collect()),
+            bounds: None,
+            t_end,
+        })
     }
 }
 
@@ -391,44 +398,34 @@ impl Figure for Controls<'_> {
 
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Drawn {
         let h = self.0;
-        area.fill(&WHITE).map_err(err)?;
-        let area = area
-            .titled(
-                &format!(
-                    "{} NMPC ({}): controls, first {} s",
-                    title(h),
-                    h.mode,
-                    CONTROL_WINDOW
-                ),
-                ("sans-serif", 22),
-            )
-            .map_err(err)?;
         let steps = ((CONTROL_WINDOW / DT).round() as usize).min(h.len());
         let t_end = (steps as f64 * DT).max(DT);
         let labels = ["v [m/s]", "omega [rad/s]"];
         let bounds = [V_BOUNDS, OMEGA_BOUNDS];
-        for (c, panel) in area.split_evenly((2, 1)).iter().enumerate() {
-            let p = Panel {
-                label: labels[c],
-                series: (0..h.robots())
-                    .map(|i| {
-                        h.controls[..steps]
-                            .iter()
-                            .enumerate()
-                            .flat_map(|(j, u)| {
-                                let t = j as f64 * DT;
-                                [(t, u[i][c]), (t + DT, u[i][c])]
-                            })
-                            .collect()
-                    })
-                    .collect(),
-                refs: None,
-                bounds: Some(bounds[c]),
-                t_end,
-            };
-            draw_panel(panel, &p, c == 0)?;
-        }
-        Ok(())
+        let heading = format!(
+            "{} NMPC ({}): controls, first {} s",
+            title(h),
+            h.mode,
+            CONTROL_WINDOW
+        );
+        draw_panels(area, &heading, 2, 0, |c| Panel {
+            label: labels[c],
+            series: (0..h.robots())
+                .map(|i| {
+                    h.controls[..steps]
+                        .iter()
+                        .enumerate()
+                        .flat_map(|(j, u)| {
+                            let t = j as f64 * DT;
+                            [(t, u[i][c]), (t + DT, u[i][c])]
+                        })
+                        .collect()
+                })
+                .collect(),
+            refs: None,
+            bounds: Some(bounds[c]),
+            t_end,
+        })
     }
 }
 
