@@ -14,9 +14,7 @@ const MAX_BETWEEN: i64 = 64;
 
 impl Lower<'_> {
     pub(super) fn dynamics_stmt(&mut self, stmt: &Stmt, ode: &mut [Option<Id>]) {
-        if self.misplaced_soft(stmt) {
-            return;
-        }
+        let stmt = self.misplaced_soft(stmt);
         let Stmt::Assign { lhs, rhs, .. } = stmt else {
             self.cx
                 .push(stmt.spans().error("expected `dot(state) = expression;`"));
@@ -75,9 +73,7 @@ impl Lower<'_> {
     }
 
     pub(super) fn cost_stmt(&mut self, stmt: &Stmt, stage: &mut Cost, terminal: &mut Cost) {
-        if self.misplaced_soft(stmt) {
-            return;
-        }
+        let stmt = self.misplaced_soft(stmt);
         let target = |e: &Expr| match &e.top().kind {
             E::Name(id) if id == "stage" => Some(0),
             E::Name(id) if id == "terminal" => Some(1),
@@ -130,20 +126,27 @@ impl Lower<'_> {
         cost.plain = self.g.add(cost.plain, e);
     }
 
-    /// A `, soft(…)` or `, between(…)` outside the constraint blocks: an error at the keyword.
-    fn misplaced_soft(&mut self, stmt: &Stmt) -> bool {
+    /// A `, soft(…)` or `, between(…)` outside the constraint blocks: an error at the keyword,
+    /// and the statement it follows, lowered as if it were not there (so that the mistake
+    /// leaves no follow-on error, such as a state without dynamics).
+    fn misplaced_soft<'s>(&mut self, stmt: &'s Stmt) -> &'s Stmt {
         match stmt {
-            Stmt::Soft { soft, .. } => self.cx.error_at(
-                soft.kw,
-                "`soft(…)` belongs after a constraint of `subject_to` or `terminal_constraints`",
-            ),
-            Stmt::Between { kw, .. } => self.cx.error_at(
-                *kw,
-                "`between(…)` belongs after a constraint of `subject_to`",
-            ),
-            _ => return false,
+            Stmt::Soft { stmt, soft } => {
+                self.cx.error_at(
+                    soft.kw,
+                    "`soft(…)` belongs after a constraint of `subject_to` or `terminal_constraints`",
+                );
+                self.misplaced_soft(stmt)
+            }
+            Stmt::Between { stmt, kw, .. } => {
+                self.cx.error_at(
+                    *kw,
+                    "`between(…)` belongs after a constraint of `subject_to`",
+                );
+                self.misplaced_soft(stmt)
+            }
+            _ => stmt,
         }
-        true
     }
 
     /// `stmt, between(M)`: the constraint, lowered with `tau` in scope, and the number of
