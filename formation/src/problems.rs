@@ -1,6 +1,8 @@
 //! The optimal control problems, declared with `ocp!`: the paper's ([`Centralized3`],
 //! [`Robot`]), their versions with soft distance and obstacle constraints ([`Centralized3Soft`],
-//! [`RobotSoft`]) and those of the scaling study, for 6 and 10 robots ([`Centralized6`],
+//! [`RobotSoft`]), their versions that hold the distance and obstacle constraints between the
+//! samples too ([`Centralized3Safe`], [`RobotSafe`]: `between(M)` rows) and those of the
+//! scaling study, for 6 and 10 robots ([`Centralized6`],
 //! [`Robot6`], [`Centralized10`], [`Robot10`]).
 //!
 //! The numbers are those of [`crate::scenario`] (the macro needs literals); the unit tests below
@@ -17,7 +19,8 @@ use ocp_runtime::ocp;
 /// [`Centralized10`] and [`Centralized3Soft`].
 macro_rules! centralized {
     ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt
-     $(, hessian = $hessian:ident)? $(, soft(l1 = $l1:tt, l2 = $l2:tt))?) => {
+     $(, hessian = $hessian:ident)? $(, soft(l1 = $l1:tt, l2 = $l2:tt))?
+     $(, safe(between = $m:tt, distance = $dm:tt, level = $lm:tt))?) => {
         ocp! {
             $(#[doc = $doc])*
             pub problem $name {
@@ -56,14 +59,14 @@ macro_rules! centralized {
                         omega[i] in -0.7..=0.7;
                         x[i] in 0.0..=8.0;
                         y[i] in 0.0..=YMAX;
-                        sq(x[i] - 3.0) / sq(1.5) + sq(y[i] - 1.5) / sq(0.5) >= 1.0
-                            $(, soft(l1 = $l1, l2 = $l2))?;
-                        sq(x[i] - 3.5) / sq(1.5) + sq(y[i] - 6.5) / sq(0.5) >= 1.0
-                            $(, soft(l1 = $l1, l2 = $l2))?;
+                        sq(x[i] - 3.0) / sq(1.5) + sq(y[i] - 1.5) / sq(0.5) >= 1.0 $(+ $lm)?
+                            $(, soft(l1 = $l1, l2 = $l2))? $(, between($m))?;
+                        sq(x[i] - 3.5) / sq(1.5) + sq(y[i] - 6.5) / sq(0.5) >= 1.0 $(+ $lm)?
+                            $(, soft(l1 = $l1, l2 = $l2))? $(, between($m))?;
                     }
                     for i in 0..K, j in (i + 1)..K {
-                        sq(x[i] - x[j]) + sq(y[i] - y[j]) >= sq(2.0 * RC)
-                            $(, soft(l1 = $l1, l2 = $l2))?;
+                        sq(x[i] - x[j]) + sq(y[i] - y[j]) >= sq(2.0 * RC $(+ $dm)?)
+                            $(, soft(l1 = $l1, l2 = $l2))? $(, between($m))?;
                     }
                 }
             }
@@ -74,12 +77,37 @@ macro_rules! centralized {
 /// Declares one robot's problem of the distributed scheme for a scenario family member, with
 /// `$k - 1` neighbours as per-stage params, the map's `y` range `0..=$ymax`, optionally a
 /// `hessian` setting and optionally soft distance and obstacle constraints: the one declaration
-/// behind [`Robot`], [`Robot6`], [`Robot10`] and [`RobotSoft`].
+/// behind [`Robot`], [`Robot6`], [`Robot10`] and [`RobotSoft`]. With `safe(between = M, line =
+/// e, level = l)` instead, the neighbours are separating lines (two per neighbour and stage,
+/// see [`RobotSafe`]) and the obstacle and line rows also hold at `M - 1` points inside each
+/// interval, with margins `e` (m) and `l` (level) for what the path does between the points.
 macro_rules! robot {
     ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt
      $(, hessian = $hessian:ident)? $(, soft(l1 = $l1:tt, l2 = $l2:tt))?) => {
+        robot! { @body [$(#[doc = $doc])*] $name, $k, $ymax, [$(hessian $hessian;)?]
+            [params [ox, oy; M];]
+            [$(, soft(l1 = $l1, l2 = $l2))?]
+            [for j in 0..M {
+                sq(x - ox[j]) + sq(y - oy[j]) >= sq(2.0 * RC)
+                    $(, soft(l1 = $l1, l2 = $l2))?;
+            }]
+        }
+    };
+    ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt,
+     safe(between = $m:tt, line = $e:tt, level = $lm:tt)) => {
+        robot! { @body [$(#[doc = $doc])*] $name, $k, $ymax, []
+            [params [nx, ny, c, pnx, pny, pc; M];]
+            [+ $lm, between($m)]
+            [for j in 0..M {
+                nx[j] * x + ny[j] * y - c[j] >= RC + $e, between($m);
+                pnx[j] * x + pny[j] * y - pc[j] >= RC + $e;
+            }]
+        }
+    };
+    (@body [$($attr:tt)*] $name:ident, $k:tt, $ymax:tt, [$($hessian:tt)*]
+     [$($neighbours:tt)*] [$($obstacle:tt)*] [$($rows:tt)*]) => {
         ocp! {
-            $(#[doc = $doc])*
+            $($attr)*
             pub problem $name {
                 const M = $k - 1;
                 const RC = 0.25;
@@ -87,11 +115,11 @@ macro_rules! robot {
                 states   [x, y, theta];
                 controls [v, omega];
                 params   [xr, yr, thr];
-                params   [ox, oy; M];
+                $($neighbours)*
                 horizon  30;
                 dt       0.3;
                 integrator rk4;
-                $(hessian $hessian;)?
+                $($hessian)*
 
                 dynamics {
                     dot(x)     = v * cos(theta);
@@ -110,14 +138,9 @@ macro_rules! robot {
                     omega in -0.7..=0.7;
                     x in 0.0..=8.0;
                     y in 0.0..=YMAX;
-                    sq(x - 3.0) / sq(1.5) + sq(y - 1.5) / sq(0.5) >= 1.0
-                        $(, soft(l1 = $l1, l2 = $l2))?;
-                    sq(x - 3.5) / sq(1.5) + sq(y - 6.5) / sq(0.5) >= 1.0
-                        $(, soft(l1 = $l1, l2 = $l2))?;
-                    for j in 0..M {
-                        sq(x - ox[j]) + sq(y - oy[j]) >= sq(2.0 * RC)
-                            $(, soft(l1 = $l1, l2 = $l2))?;
-                    }
+                    sq(x - 3.0) / sq(1.5) + sq(y - 1.5) / sq(0.5) >= 1.0 $($obstacle)*;
+                    sq(x - 3.5) / sq(1.5) + sq(y - 6.5) / sq(0.5) >= 1.0 $($obstacle)*;
+                    $($rows)*
                 }
             }
         }
@@ -153,6 +176,29 @@ robot! {
     /// [`Robot`](crate::problems::Robot) with soft distance and obstacle constraints, as
     /// [`Centralized3Soft`](crate::problems::Centralized3Soft).
     RobotSoft, robots = 3, map_y_max = 8.0, hessian = exact, soft(l1 = 1000.0, l2 = 100.0)
+}
+
+centralized! {
+    /// [`Centralized3`](crate::problems::Centralized3) that holds its distance and obstacle
+    /// constraints along the whole path, not only at the nodes (`--safe`): each of those rows
+    /// also holds at the 3 points `t_k + j dt / 4` inside every interval (`, between(4)`), with
+    /// the bounds raised by what the exact path can lose between two such points
+    /// ([`crate::sim::safety`]: 6e-4 m on the distance `2 RC`, 1.5e-3 on the obstacle level).
+    /// Gauss-Newton Hessian only.
+    Centralized3Safe, robots = 3, map_y_max = 8.0,
+        safe(between = 4, distance = 6e-4, level = 1.5e-3)
+}
+
+robot! {
+    /// One robot of the distributed scheme that cannot collide (`--safe`, with plans shared):
+    /// for each neighbour `j` and stage `k`, the separating line of the two robots' shared plans
+    /// at stage `k` (`nx[j] x + ny[j] y = c[j]`, unit normal towards this robot; both robots
+    /// compute it from the same plans, [`crate::sim::safety::separating_line`]) and the line of
+    /// stage `k - 1` (`pnx, pny, pc`: the end of the previous interval). The robot keeps
+    /// `RC + 3e-4` m on its side of the line at the node and, with the obstacle rows, at the 3
+    /// points inside the interval (`between(4)`); the margin covers what the exact path can
+    /// lose between the points. Gauss-Newton Hessian only.
+    RobotSafe, robots = 3, map_y_max = 8.0, safe(between = 4, line = 3e-4, level = 1.5e-3)
 }
 
 centralized! {

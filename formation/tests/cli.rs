@@ -42,8 +42,60 @@ fn zenoh_runs_the_distributed_controller_only() {
     assert!(!out.status.success());
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("--controller distributed"), "{err}");
-    let out = formation(&["--share", "plan", "--updates", "1"]);
-    assert!(!out.status.success());
+}
+
+#[test]
+fn safe_needs_shared_plans_and_the_paper_s_problems() {
+    for (args, says) in [
+        (&["--safe", "--updates", "1"][..], "--share plan"),
+        (
+            &[
+                "--safe",
+                "--controller",
+                "distributed",
+                "--transport",
+                "zenoh",
+                "--updates",
+                "1",
+            ],
+            "--share plan",
+        ),
+        (
+            &[
+                "--safe",
+                "--share",
+                "plan",
+                "--robots",
+                "6",
+                "--updates",
+                "1",
+            ],
+            "three robots",
+        ),
+        (
+            &[
+                "--safe",
+                "--share",
+                "plan",
+                "--hessian",
+                "exact",
+                "--updates",
+                "1",
+            ],
+            "gauss-newton",
+        ),
+        (
+            &["--safe", "--soft", "--share", "plan", "--updates", "1"],
+            "--soft",
+        ),
+    ] {
+        let out = formation(args);
+        assert!(!out.status.success(), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+    let help = String::from_utf8(formation(&["--help"]).stdout).unwrap();
+    assert!(help.contains("--safe"), "{help}");
 }
 
 #[test]

@@ -65,8 +65,8 @@ struct Cli {
     /// process over zenoh.
     #[arg(long, value_enum, default_value_t = Transport::InProcess)]
     transport: Transport,
-    /// What the distributed robots share over zenoh: pose and last control (the paper's), or
-    /// the predicted trajectory of their last solve.
+    /// What the distributed robots share: pose and last control (the paper's), or the
+    /// predicted trajectory of their last solve.
     #[arg(long, value_enum, default_value_t = Share::Pose)]
     share: Share,
     /// Over zenoh, every update waits for every message due: deterministic (the default).
@@ -93,6 +93,12 @@ struct Cli {
     /// paper's three robots).
     #[arg(long)]
     soft: bool,
+    /// No collision, ever: the distance and obstacle constraints also hold at 3 points inside
+    /// every interval, with margins for the path between them; the distributed robots keep to
+    /// their side of separating lines computed from the shared plans (needs --share plan; the
+    /// paper's three robots, Gauss-Newton Hessian).
+    #[arg(long, conflicts_with = "soft")]
+    safe: bool,
     /// Over zenoh, latency added to every message, in milliseconds.
     #[arg(long, value_name = "MS", default_value_t = 0)]
     delay: u64,
@@ -190,6 +196,8 @@ fn run(
         hessian: cli.hessian,
         disturbance: cli.disturbance(),
         soft: cli.soft,
+        safe: cli.safe,
+        share: cli.share,
     };
     let h = sim::simulate(&opts, |j| bar.set_position(j as u64));
     bar.finish_and_clear();
@@ -218,6 +226,7 @@ fn run_zenoh(cli: &Cli) -> Result<(History, net::MessageStats), net::NetError> {
         noise: cli.noise,
         mismatch: cli.mismatch,
         soft: cli.soft,
+        safe: cli.safe,
         delay: std::time::Duration::from_millis(cli.delay),
         kill: cli.kill,
         foreign: cli.foreign,
@@ -248,6 +257,7 @@ fn robot_process(cli: &Cli, index: usize) -> ExitCode {
         seed: cli.seed,
         delay: std::time::Duration::from_millis(cli.delay),
         soft: cli.soft,
+        safe: cli.safe,
         fresh: cli.fresh,
     };
     match net::robot(&args) {
@@ -308,12 +318,27 @@ fn main() -> ExitCode {
         eprintln!("error: --soft: the soft problems are declared for the paper's three robots");
         return ExitCode::FAILURE;
     }
+    if cli.safe {
+        if cli.robots != Robots::Three || cli.scaling {
+            eprintln!("error: --safe: the safe problems are declared for the paper's three robots");
+            return ExitCode::FAILURE;
+        }
+        if cli.hessian == Hessian::Exact {
+            eprintln!(
+                "error: --safe: the safe problems declare no exact Hessian: use --hessian gauss-newton"
+            );
+            return ExitCode::FAILURE;
+        }
+        if cli.controller != Which::Centralized && cli.share != Share::Plan {
+            eprintln!(
+                "error: --safe: the distributed robots are kept apart by lines computed from \
+                 their shared plans: add --share plan (or run --controller centralized)"
+            );
+            return ExitCode::FAILURE;
+        }
+    }
     if cli.transport == Transport::Zenoh {
         return zenoh_main(&cli);
-    }
-    if cli.share == Share::Plan {
-        eprintln!("error: --share plan needs --transport zenoh");
-        return ExitCode::FAILURE;
     }
     let controllers = match cli.controller {
         Which::Centralized => vec![ControllerKind::Centralized],

@@ -230,6 +230,7 @@ mod tests {
             measured,
             disturbance: Default::default(),
             soft: false,
+            safe: false,
             controller: ControllerKind::Distributed,
             mode: Mode::Sqp,
             guess: Guess::Line,

@@ -33,6 +33,9 @@ pub struct Summary {
     /// Whether the distance and obstacle constraints were soft.
     #[serde(default)]
     pub soft: bool,
+    /// Whether the distance and obstacle constraints held between the samples too (`--safe`).
+    #[serde(default)]
+    pub safe: bool,
     /// Message statistics of a distributed run over zenoh.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub messages: Option<crate::net::MessageStats>,
@@ -62,6 +65,7 @@ impl Summary {
             s.scenario = Some(h.scenario.clone());
             s.disturbance = h.disturbance;
             s.soft = h.soft;
+            s.safe = h.safe;
             let m = Some(Metrics::of(h));
             match h.controller {
                 ControllerKind::Centralized => s.centralized = m,
@@ -136,6 +140,13 @@ impl Summary {
             let _ = writeln!(
                 t,
                 "soft distance and obstacle constraints (exact l1 penalty 1000, quadratic 100)"
+            );
+        }
+        if self.safe {
+            let _ = writeln!(
+                t,
+                "safe: distance and obstacle constraints held between the samples too \
+                 (between(4), margins for the path between the points)"
             );
         }
         for (name, m, table) in &runs {

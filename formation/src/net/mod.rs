@@ -149,6 +149,9 @@ pub struct NetOptions {
     pub mismatch: f64,
     /// Soft distance and obstacle constraints (three robots only).
     pub soft: bool,
+    /// No collision between the samples: separating lines from the shared plans (three robots
+    /// only; needs [`Share::Plan`]; [`crate::sim::safety`]).
+    pub safe: bool,
     /// Latency added to every received message.
     pub delay: Duration,
     /// A robot process to kill and restart.
@@ -181,6 +184,7 @@ impl Default for NetOptions {
             noise: 0.0,
             mismatch: 1.0,
             soft: false,
+            safe: false,
             delay: Duration::ZERO,
             kill: None,
             foreign: false,

@@ -44,6 +44,9 @@ pub struct RobotArgs {
     pub delay: Duration,
     /// Soft distance and obstacle constraints.
     pub soft: bool,
+    /// Separating lines from the shared plans and constraints between the samples
+    /// ([`RobotSafe`](crate::problems::RobotSafe); needs [`Share::Plan`]).
+    pub safe: bool,
     /// Whether the process replaces a killed one.
     pub fresh: bool,
 }
@@ -159,8 +162,12 @@ impl Robot<'_> {
 /// Runs robot `a.index`'s process until the world says the run is over.
 pub fn robot(a: &RobotArgs) -> Result<(), NetError> {
     let k = a.robots.count();
+    let variant = sim::Variant::of(a.soft, a.safe)?;
+    if a.safe {
+        sim::check_safe_share(a.share)?;
+    }
     let mut ctl =
-        sim::robot_controller_with(a.robots, a.index, a.mode, a.guess, a.hessian, a.soft)?;
+        sim::robot_controller_with(a.robots, a.index, a.mode, a.guess, a.hessian, variant)?;
     let session = open(&a.listen, Some(&a.connect))?;
     let sub = session
         .declare_subscriber(format!("{}/**", a.prefix))
@@ -268,7 +275,24 @@ pub fn robot(a: &RobotArgs) -> Result<(), NetError> {
                 }
             }
         }
-        let step = ctl.step(&w.poses[a.index], &|kk, m| r.predicted(j, kk, m));
+        // This robot's own position as the others predict it (a safe robot's lines): its plan
+        // of the last update shifted by one, or its pose held before it has one.
+        let own: Vec<[f64; 2]> = (0..=N)
+            .map(|kk| match handled {
+                Some(h) if a.share == Share::Plan && h + 1 == j => {
+                    let x = ctl.plan().0[(kk + 1).min(N)];
+                    [x[0], x[1]]
+                }
+                _ => predict(&w.poses[a.index], &w.last[a.index], kk),
+            })
+            .collect();
+        let step = ctl.step(&w.poses[a.index], &|kk, m| {
+            if m == a.index {
+                own[kk]
+            } else {
+                r.predicted(j, kk, m)
+            }
+        });
         let (plan_x, plan_u) = ctl.plan();
         let infeasible = is_infeasible(&step.step.report);
         let solve = match &step.step.report {

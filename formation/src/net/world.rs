@@ -65,6 +65,9 @@ impl World<'_> {
         if o.soft {
             args.push("--soft".into());
         }
+        if o.safe {
+            args.push("--safe".into());
+        }
         if fresh {
             args.push("--fresh".into());
         }
@@ -138,6 +141,9 @@ pub fn run(
     disturbance
         .check()
         .map_err(|e| NetError::Options(e.to_string()))?;
+    if o.safe {
+        crate::sim::check_safe_share(o.share).map_err(|e| NetError::Options(e.to_string()))?;
+    }
     let k = o.robots.count();
     if o.external && o.kill.is_some() {
         return Err(NetError::Options(
@@ -280,6 +286,7 @@ fn closed_loop(
             seed: o.seed,
         },
         soft: o.soft,
+        safe: o.safe,
         scenario,
     };
     let mut poses = h.scenario.starts.clone();

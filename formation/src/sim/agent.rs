@@ -27,6 +27,11 @@ pub(super) struct Agent<
     pub(super) started: bool,
     pub(super) plan_x: Vec<[f64; NX]>,
     pub(super) plan_u: Vec<[f64; NU]>,
+    /// Whether a first solve that finds its problem infeasible from the guess is tried again
+    /// from rest (every state `x_0`, controls zero): the safe problems' standstill is feasible
+    /// wherever the start is, and their rows between the samples can make the linearisation
+    /// at a guess that crosses the robots' paths infeasible.
+    pub(super) retry_at_rest: bool,
 }
 
 impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
@@ -40,6 +45,7 @@ where
             started: false,
             plan_x: vec![[0.0; NX]; N + 1],
             plan_u: vec![[0.0; NU]; N],
+            retry_at_rest: false,
         }
     }
 
@@ -55,7 +61,12 @@ where
     ) -> AgentStep<NU> {
         let report = if !self.started {
             self.started = true;
-            self.cold_start(x0, guess)
+            let r = self.cold_start(x0, &guess);
+            if self.retry_at_rest && is_infeasible(&r) {
+                self.cold_start(x0, |_| *x0)
+            } else {
+                r
+            }
         } else {
             self.solver.shift();
             match mode {

@@ -51,6 +51,13 @@ where
             agent: Agent::new(solver),
         })
     }
+
+    /// The controller of a safe problem: a first solve infeasible from the guess is tried again
+    /// from rest.
+    pub(super) fn retrying_at_rest(mut self) -> Self {
+        self.agent.retry_at_rest = true;
+        self
+    }
 }
 
 impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>

@@ -1,8 +1,10 @@
 //! The distributed controller: one solver per robot, Jacobi updates from the shared poses and
-//! last applied controls.
+//! last applied controls, or from the plans of the last update.
 
 use super::agent::{Agent, AgentStep, note};
+use super::safety::{Line, separating_line};
 use super::{Controller, Guess, Input, Mode, Pose, UpdateRecord, check_poses, predict};
+use crate::net::Share;
 use crate::scenario::{N, Scenario};
 use ocp_runtime::{Error, Problem, Solver};
 use std::time::Instant;
@@ -11,7 +13,8 @@ use std::time::Instant;
 /// both run it.
 pub(crate) trait RobotController {
     /// One update from the robot's measured pose; `neighbour(k, j)` is robot `j`'s predicted
-    /// position at stage `k` (asked for every `j` but the robot's own index).
+    /// position at stage `k` (asked for every `j` but the robot's own index, and for its own
+    /// index too by a safe robot: its own shared position, as the others see it).
     fn step(&mut self, pose: &Pose, neighbour: &dyn Fn(usize, usize) -> [f64; 2]) -> RobotStep;
 
     /// The plan of the last update (or the fallback that replaced it): states at stages
@@ -27,10 +30,33 @@ pub(crate) struct RobotStep {
     pub(crate) objective: f64,
 }
 
-/// Robot `index` of a fleet: its solver ([`Robot`](crate::problems::Robot) and the larger
-/// ones: own reference in params `0..3`, the `K - 1` others' predicted positions after it, in
-/// robot order) and its reference.
+/// How a robot's problem takes its neighbours, in robot order after its own reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Neighbours {
+    /// Their predicted positions, `(ox, oy)` per neighbour ([`Robot`](crate::problems::Robot)
+    /// and the larger ones).
+    Points,
+    /// The separating lines of this stage and of the one before, `(nx, ny, c, pnx, pny, pc)`
+    /// per neighbour ([`RobotSafe`](crate::problems::RobotSafe)).
+    Lines,
+}
+
+impl Neighbours {
+    /// Params per neighbour.
+    fn width(self) -> usize {
+        match self {
+            Self::Points => 2,
+            Self::Lines => 6,
+        }
+    }
+}
+
+/// Robot `index` of a fleet: its solver (own reference in params `0..3`, the `K - 1` others
+/// after it as `neighbours` says) and its reference.
 pub(crate) struct OneRobot<P, const NP: usize, const NC: usize, const NT: usize> {
+    neighbours: Neighbours,
+    /// The separating lines of the update, per neighbour slot and stage `0..=N`.
+    lines: Vec<Vec<Line>>,
     index: usize,
     robots: usize,
     mode: Mode,
@@ -44,19 +70,21 @@ where
     P: Problem<3, 2, NP, NC, NT>,
 {
     /// Robot `index` of `scenario` with `solver`, whose problem must have params for `K - 1`
-    /// neighbours.
+    /// neighbours as `neighbours` says.
     pub(crate) fn new(
         solver: Solver<P, 3, 2, NP, NC, NT>,
         scenario: &Scenario,
         index: usize,
         mode: Mode,
         guess: Guess,
+        neighbours: Neighbours,
     ) -> Result<Self, Error> {
         let k = scenario.robots();
-        if NP != 3 + 2 * k.saturating_sub(1) {
+        let w = neighbours.width();
+        if NP != 3 + w * k.saturating_sub(1) {
             return Err(Error::WrongLength {
                 what: "scenario robots",
-                expected: NP.saturating_sub(1) / 2,
+                expected: NP.saturating_sub(3) / w + 1,
                 found: k,
             });
         }
@@ -65,13 +93,27 @@ where
             expected: k,
             found: index,
         })?;
+        let mut agent = Agent::new(solver);
+        // A safe robot's standstill is feasible (Agent::retry_at_rest).
+        agent.retry_at_rest = neighbours == Neighbours::Lines;
         Ok(Self {
+            neighbours,
+            lines: vec![
+                vec![
+                    Line {
+                        n: [1.0, 0.0],
+                        c: 0.0
+                    };
+                    N + 1
+                ];
+                k.saturating_sub(1)
+            ],
             index,
             robots: k,
             mode,
             guess,
             reference,
-            agent: Agent::new(solver),
+            agent,
         })
     }
 }
@@ -87,11 +129,26 @@ where
         let mut p = [0.0; NP];
         p[..3].copy_from_slice(&self.reference);
         let mut params_ok = Ok(());
+        let others = (0..self.robots).filter(|&j| j != self.index);
+        if self.neighbours == Neighbours::Lines {
+            for (lines, j) in self.lines.iter_mut().zip(others.clone()) {
+                for (k, line) in lines.iter_mut().enumerate() {
+                    *line =
+                        separating_line(self.index, neighbour(k, self.index), j, neighbour(k, j));
+                }
+            }
+        }
         for k in 0..=N {
-            let mut slot = 3;
-            for j in (0..self.robots).filter(|&j| j != self.index) {
-                p[slot..slot + 2].copy_from_slice(&neighbour(k, j));
-                slot += 2;
+            for (slot, j) in others.clone().enumerate() {
+                let at = 3 + slot * self.neighbours.width();
+                match self.neighbours {
+                    Neighbours::Points => p[at..at + 2].copy_from_slice(&neighbour(k, j)),
+                    Neighbours::Lines => {
+                        let lines = &self.lines[slot];
+                        p[at..at + 3].copy_from_slice(&lines[k].params());
+                        p[at + 3..at + 6].copy_from_slice(&lines[k.saturating_sub(1)].params());
+                    }
+                }
             }
             params_ok = params_ok.and(agent.solver.set_stage_params(k, &p));
         }
@@ -119,9 +176,13 @@ where
 }
 
 /// The distributed controller: one [`OneRobot`] per robot, Jacobi updates from shared poses and
-/// last applied controls.
+/// last applied controls ([`Share::Pose`]) or from the plans of the last update, shifted by
+/// one stage ([`Share::Plan`]; the poses held at the first update), as over zenoh in lockstep.
 pub(super) struct Distributed {
     robots: Vec<Box<dyn RobotController>>,
+    share: Share,
+    /// Whether an update has been made (and with it the plans).
+    started: bool,
     /// The controls applied at the previous update (zero before the first).
     last: Vec<Input>,
     /// Predicted positions of every robot, stage `0..=N`, from the shared information.
@@ -129,11 +190,13 @@ pub(super) struct Distributed {
 }
 
 impl Distributed {
-    /// A controller of the given robots, robot `i` at index `i`.
-    pub(super) fn new(robots: Vec<Box<dyn RobotController>>) -> Self {
+    /// A controller of the given robots, robot `i` at index `i`, sharing `share`.
+    pub(super) fn new(robots: Vec<Box<dyn RobotController>>, share: Share) -> Self {
         let k = robots.len();
         Self {
             robots,
+            share,
+            started: false,
             last: vec![[0.0; 2]; k],
             predicted: vec![vec![[0.0; 2]; k]; N + 1],
         }
@@ -152,9 +215,15 @@ impl Controller for Distributed {
         check_poses(poses, robots)?;
         for (k, pred) in self.predicted.iter_mut().enumerate() {
             for j in 0..robots {
-                pred[j] = predict(&poses[j], &self.last[j], k);
+                pred[j] = if self.share == Share::Plan && self.started {
+                    let x = self.robots[j].plan().0[(k + 1).min(N)];
+                    [x[0], x[1]]
+                } else {
+                    predict(&poses[j], &self.last[j], k)
+                };
             }
         }
+        self.started = true;
         let mut rec = UpdateRecord::default();
         let mut u = vec![[0.0; 2]; robots];
         let predicted = &self.predicted;

@@ -62,6 +62,9 @@ pub struct History {
     pub disturbance: Disturbance,
     /// Whether the distance and obstacle constraints were soft.
     pub soft: bool,
+    /// Whether the controllers held the distance and obstacle constraints between the samples
+    /// too (`--safe`, [`crate::sim::safety`]).
+    pub safe: bool,
     /// One record per update.
     pub updates: Vec<UpdateRecord>,
 }
@@ -151,6 +154,7 @@ mod tests {
             measured: vec![scenario.starts.clone()],
             disturbance: Disturbance::default(),
             soft: false,
+            safe: false,
             scenario,
         };
         let mut out = Vec::new();

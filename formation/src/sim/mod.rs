@@ -16,20 +16,22 @@ mod distributed;
 mod disturbance;
 mod history;
 mod plant;
+pub mod safety;
 
 pub use disturbance::Disturbance;
 pub use history::{History, UpdateRecord};
 pub use plant::{Input, Pose, arc, plant, predict};
 
+use crate::net::Share;
 use crate::problems::{
-    Centralized3, Centralized3Soft, Centralized6, Centralized10, Robot, Robot6, Robot10, RobotSoft,
-    Robots,
+    Centralized3, Centralized3Safe, Centralized3Soft, Centralized6, Centralized10, Robot, Robot6,
+    Robot10, RobotSafe, RobotSoft, Robots,
 };
 use crate::scenario::{DT, KKT_TOL, MAX_ITER, N, UPDATES};
 pub(crate) use agent::is_infeasible;
 use centralized::Centralized;
 pub(crate) use distributed::RobotController;
-use distributed::{Distributed, OneRobot};
+use distributed::{Distributed, Neighbours, OneRobot};
 use ocp_runtime::{Error, HessianApprox, SqpOptions};
 use std::fmt;
 
@@ -213,26 +215,100 @@ pub fn controller_with(
     guess: Guess,
     hessian: Hessian,
 ) -> Result<Box<dyn Controller>, Error> {
-    make_controller(kind, robots, mode, guess, hessian, false)
+    make_controller(
+        kind,
+        robots,
+        mode,
+        guess,
+        hessian,
+        Variant::Paper,
+        Share::Pose,
+    )
 }
 
 /// The controller of a simulation's settings: [`controller_with`] of `opts`, with the problems
 /// of soft distance and obstacle constraints if `opts.soft` ([`Centralized3Soft`],
-/// [`RobotSoft`]: the paper's three robots only, else an [`Error::InvalidOption`]).
+/// [`RobotSoft`]), or those that hold them between the samples too if `opts.safe`
+/// ([`Centralized3Safe`], [`RobotSafe`], the distributed one with `opts.share` =
+/// [`Share::Plan`]); both for the paper's three robots only, else an [`Error::InvalidOption`].
 pub fn controller_for(opts: &SimOptions) -> Result<Box<dyn Controller>, Error> {
     let o = opts;
-    make_controller(o.controller, o.robots, o.mode, o.guess, o.hessian, o.soft)
+    let variant = Variant::of(o.soft, o.safe)?;
+    if variant == Variant::Safe && o.controller == ControllerKind::Distributed {
+        check_safe_share(o.share)?;
+    }
+    make_controller(
+        o.controller,
+        o.robots,
+        o.mode,
+        o.guess,
+        o.hessian,
+        variant,
+        o.share,
+    )
 }
 
-/// The soft problems are declared for the paper's three robots only.
-fn check_soft(robots: Robots, soft: bool) -> Result<(), Error> {
-    if soft && robots != Robots::Three {
-        return Err(Error::InvalidOption {
-            field: "soft",
-            reason: "soft constraints are declared for the paper's three robots only",
-        });
+/// `--safe` for the distributed controller needs the plans shared.
+pub(crate) fn check_safe_share(share: Share) -> Result<(), Error> {
+    if share == Share::Plan {
+        Ok(())
+    } else {
+        Err(Error::InvalidOption {
+            field: "safe",
+            reason: "the distributed robots are kept apart by lines computed from their shared \
+                     plans: add --share plan",
+        })
     }
-    Ok(())
+}
+
+/// Which problems a controller solves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Variant {
+    /// The paper's.
+    Paper,
+    /// Soft distance and obstacle constraints.
+    Soft,
+    /// Distance and obstacle constraints between the samples too ([`safety`]).
+    Safe,
+}
+
+impl Variant {
+    /// The variant of the `soft` and `safe` settings (not both).
+    pub(crate) fn of(soft: bool, safe: bool) -> Result<Self, Error> {
+        match (soft, safe) {
+            (false, false) => Ok(Self::Paper),
+            (true, false) => Ok(Self::Soft),
+            (false, true) => Ok(Self::Safe),
+            (true, true) => Err(Error::InvalidOption {
+                field: "safe",
+                reason: "no problem is declared both soft and safe: choose --soft or --safe",
+            }),
+        }
+    }
+
+    /// The soft and safe problems are declared for the paper's three robots only, the safe
+    /// ones with the Gauss-Newton Hessian.
+    fn check(self, robots: Robots, hessian: Hessian) -> Result<(), Error> {
+        if self == Self::Soft && robots != Robots::Three {
+            return Err(Error::InvalidOption {
+                field: "soft",
+                reason: "soft constraints are declared for the paper's three robots only",
+            });
+        }
+        if self == Self::Safe && robots != Robots::Three {
+            return Err(Error::InvalidOption {
+                field: "safe",
+                reason: "the safe problems are declared for the paper's three robots only",
+            });
+        }
+        if self == Self::Safe && hessian == Hessian::Exact {
+            return Err(Error::InvalidOption {
+                field: "safe",
+                reason: "the safe problems declare no exact Hessian: use --hessian gauss-newton",
+            });
+        }
+        Ok(())
+    }
 }
 
 fn make_controller(
@@ -241,15 +317,20 @@ fn make_controller(
     mode: Mode,
     guess: Guess,
     hessian: Hessian,
-    soft: bool,
+    variant: Variant,
+    share: Share,
 ) -> Result<Box<dyn Controller>, Error> {
-    check_soft(robots, soft)?;
+    variant.check(robots, hessian)?;
+    let soft = variant == Variant::Soft;
     let s = robots.scenario();
     let o = SqpOptions {
         hessian: hessian.approx(),
         ..sqp_options()
     };
     Ok(match (kind, robots) {
+        (ControllerKind::Centralized, Robots::Three) if variant == Variant::Safe => Box::new(
+            Centralized::new(Centralized3Safe::solver_with(o), &s, mode, guess)?.retrying_at_rest(),
+        ),
         (ControllerKind::Centralized, Robots::Three) if soft => Box::new(Centralized::new(
             Centralized3Soft::solver_with(o),
             &s,
@@ -276,37 +357,48 @@ fn make_controller(
         )?),
         (ControllerKind::Distributed, _) => {
             let robots = (0..s.robots())
-                .map(|i| robot_controller_with(robots, i, mode, guess, hessian, soft))
+                .map(|i| robot_controller_with(robots, i, mode, guess, hessian, variant))
                 .collect::<Result<_, _>>()?;
-            Box::new(Distributed::new(robots))
+            Box::new(Distributed::new(robots, share))
         }
     })
 }
 
 /// Robot `index`'s controller of the distributed scheme for a fleet of `robots`, with the
-/// paper's solver options and the QP Hessian `hessian`; with soft distance and obstacle
-/// constraints if `soft` ([`RobotSoft`], three robots only).
+/// paper's solver options and the QP Hessian `hessian`; the problem of `variant` ([`RobotSoft`],
+/// [`RobotSafe`]: three robots only).
 pub(crate) fn robot_controller_with(
     robots: Robots,
     index: usize,
     mode: Mode,
     guess: Guess,
     hessian: Hessian,
-    soft: bool,
+    variant: Variant,
 ) -> Result<Box<dyn RobotController>, Error> {
-    check_soft(robots, soft)?;
+    variant.check(robots, hessian)?;
+    let soft = variant == Variant::Soft;
     let s = robots.scenario();
+    let points = Neighbours::Points;
     let o = SqpOptions {
         hessian: hessian.approx(),
         ..sqp_options()
     };
     Ok(match robots {
+        Robots::Three if variant == Variant::Safe => Box::new(OneRobot::new(
+            RobotSafe::solver_with(o),
+            &s,
+            index,
+            mode,
+            guess,
+            Neighbours::Lines,
+        )?),
         Robots::Three if soft => Box::new(OneRobot::new(
             RobotSoft::solver_with(o),
             &s,
             index,
             mode,
             guess,
+            points,
         )?),
         Robots::Three => Box::new(OneRobot::new(
             Robot::solver_with(o),
@@ -314,6 +406,7 @@ pub(crate) fn robot_controller_with(
             index,
             mode,
             guess,
+            points,
         )?),
         Robots::Six => Box::new(OneRobot::new(
             Robot6::solver_with(o),
@@ -321,6 +414,7 @@ pub(crate) fn robot_controller_with(
             index,
             mode,
             guess,
+            points,
         )?),
         Robots::Ten => Box::new(OneRobot::new(
             Robot10::solver_with(o),
@@ -328,6 +422,7 @@ pub(crate) fn robot_controller_with(
             index,
             mode,
             guess,
+            points,
         )?),
     })
 }
@@ -352,6 +447,13 @@ pub struct SimOptions {
     /// Soft distance and obstacle constraints ([`Centralized3Soft`], [`RobotSoft`]; the
     /// paper's three robots only) instead of the paper's hard ones.
     pub soft: bool,
+    /// Distance and obstacle constraints held between the samples too ([`Centralized3Safe`],
+    /// [`RobotSafe`]; the paper's three robots only; the distributed one needs
+    /// [`Share::Plan`]): no collision along the realised path ([`safety`]).
+    pub safe: bool,
+    /// What the distributed robots share: pose and last control (the paper's) or the plans
+    /// of their last update.
+    pub share: Share,
 }
 
 impl Default for SimOptions {
@@ -367,6 +469,8 @@ impl Default for SimOptions {
             hessian: Hessian::GaussNewton,
             disturbance: Disturbance::default(),
             soft: false,
+            safe: false,
+            share: Share::Pose,
         }
     }
 }
@@ -394,6 +498,8 @@ pub fn simulate(opts: &SimOptions, mut progress: impl FnMut(usize)) -> Result<Hi
         hessian,
         disturbance,
         soft,
+        safe,
+        ..
     } = *opts;
     disturbance.check()?;
     let mut c = controller_for(opts)?;
@@ -409,6 +515,7 @@ pub fn simulate(opts: &SimOptions, mut progress: impl FnMut(usize)) -> Result<Hi
         measured: Vec::with_capacity(updates),
         disturbance,
         soft,
+        safe,
         scenario,
     };
     let mut poses = h.scenario.starts.clone();
