@@ -110,7 +110,9 @@ fn safe_distributed_needs_shared_plans_and_is_neither_soft_nor_for_other_fleets(
         safe: true,
         ..Default::default()
     };
-    let e = net::run(&o, |_| {}).err().expect("refused");
+    let Err(e) = net::run(&o, |_| {}) else {
+        panic!("--safe without --share plan is accepted")
+    };
     assert!(e.to_string().contains("--share plan"), "{e}");
 }
 
