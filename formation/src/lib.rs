@@ -20,6 +20,19 @@
 //! the writing for a library user. `--robots 6` or `--robots 10` runs a larger member of the
 //! scenario family; `--scaling` runs the scaling study and [`write_scaling`] writes it.
 //!
+//! **No collision (`--safe`).** The paper's problems hold their constraints at the nodes only:
+//! the exact paths cut corners between them, and the distributed robots keep their distance
+//! only from predictions of the others. With `--safe` both controllers hold the distance and
+//! obstacle constraints along the whole realised path, by a means the language gives every
+//! user rather than a tightening tuned to the scenario: the rows carry `between(4)` (imposed
+//! at 3 points inside each interval too, on the integrator's partial step), and their bounds
+//! are raised by the most the exact path can lose between two such points (a bound from the
+//! input limits, sub-millimetre here). The distributed robots cannot keep a distance to where
+//! a neighbour *will* be, since both move at once; they share plans (`--share plan`) and each
+//! pair keeps to the two sides of one separating line per stage, which both compute from the
+//! same plans. The argument and its limits are in [`sim::safety`]; the problems are
+//! [`problems::Centralized3Safe`] and [`problems::RobotSafe`].
+//!
 //! ```
 //! use formation::metrics::Summary;
 //! use formation::sim::{simulate, ControllerKind, SimOptions};

@@ -25,9 +25,22 @@
 //! the other robot does, the two are then on opposite sides of one line over the whole first
 //! interval, at least `2 RC` apart: the interval that is applied, exactly. The plans the robots
 //! share keep the lines apart by `2 RC` at every stage, so a robot's own shared position is
-//! always on its side of the next line: the scheme is feasible where the plans are. It needs
-//! both robots to hold the same plans (lockstep, no lost plan); at the first update, with no
-//! plan yet, both use the poses held.
+//! always on its side of the next line. At the first update, with no plan yet, both use the
+//! poses held; a first solve infeasible from the guess is tried again from rest, which the safe
+//! problems always allow (the linearisation at a guess whose paths cross can be infeasible).
+//!
+//! **Why not the distance to the neighbour's plan?** Keeping `0.5` m from where a neighbour's
+//! last plan puts it does not bound the realised distance: the neighbour replans at the same
+//! instant and may move towards the robot (in the paper's run, `--share plan` alone still
+//! comes to 0.4923 m). The separating line needs no promise from the other robot beyond
+//! computing the same line.
+//!
+//! **Limits.** The guarantee is for full SQP solves that succeed (`Converged`, counted in the
+//! summary): a fallback plan after a failure, an RTI iterate (which satisfies only the
+//! linearised rows), a lost or late plan (`--drop`, `--realtime`: the two robots may then
+//! compute different lines) or a restarted robot (which has lost its own last plan) void it
+//! for the updates concerned. In the paper's scenario none of these happen with `--safe` in
+//! process or over zenoh in lockstep.
 
 use crate::scenario::{DT, OMEGA_BOUNDS, V_BOUNDS};
 
