@@ -12,9 +12,12 @@
 //! (both accelerate) and `2 sqrt(level) / b` for an obstacle level (`b` the smaller semi-axis).
 //! The rows' bounds are raised by that much, plus the integrator's error against the exact arc
 //! (RK4 over at most 0.3 s: 1.2e-7 m) and the solver's tolerance (1e-6): then the realised
-//! path holds the true constraint everywhere, not only at the points. `M = 4` makes the
-//! margins sub-millimetre (6e-4 m on the distance, 1.5e-3 on the level) at a quarter of the
-//! rows of `M = 8`.
+//! path holds the true constraint everywhere, not only at the points. The margins fall as
+//! `1 / M^2`, the rows grow as `M`. Measured: `M = 2` and `M = 4` build the crate in the same
+//! time (within the machine's noise; the two extra problems cost it, not their rows), and with
+//! `M = 4` ([`BETWEEN`]) the margins are sub-millimetre ([`DISTANCE_MARGIN`] 0.6 mm,
+//! [`LINE_MARGIN`] 0.3 mm, [`LEVEL_MARGIN`] 0.15 % of the level), so the safe runs end where
+//! the paper's do.
 //!
 //! **Distributed.** A robot cannot keep its distance to where a neighbour *will* be: both move
 //! at the same instant. Instead, for each pair and stage `k`, both robots compute the same
@@ -44,8 +47,18 @@
 
 use crate::scenario::{DT, OMEGA_BOUNDS, V_BOUNDS};
 
-/// Points per interval of the safe problems' `between(M)` rows.
+/// Sub-intervals of the safe problems' `between(M)` rows: 3 points inside each interval.
 pub const BETWEEN: usize = 4;
+
+/// How much the safe centralized problem raises the distance `2 RC` (m); the literals in
+/// [`Centralized3Safe`](crate::problems::Centralized3Safe) are these.
+pub const DISTANCE_MARGIN: f64 = 6e-4;
+
+/// How much the safe problems raise the obstacle level's bound 1.
+pub const LEVEL_MARGIN: f64 = 1.5e-3;
+
+/// How much more than `RC` a safe robot keeps from a separating line (m).
+pub const LINE_MARGIN: f64 = 3e-4;
 
 /// The largest acceleration of a unicycle with its inputs held: `|v omega|` at the bounds.
 pub fn max_acceleration() -> f64 {
@@ -170,11 +183,12 @@ mod tests {
     }
 
     /// The bound of [`dip`] against the exact arcs: the distance to a line, sampled finely
-    /// between two points `dt / 4` apart, never falls below the smaller end value by more.
+    /// between two points `dt / M` apart, never falls below the smaller end value by more.
     #[test]
     fn the_dip_bound_holds_on_exact_arcs() {
         assert_eq!(max_acceleration(), 0.6 * 0.7);
         assert!((dip(1.0, 4) - 0.42 * 0.075 * 0.075 / 8.0).abs() < 1e-18);
+        assert!((dip(1.0, 2) - 0.42 * 0.15 * 0.15 / 8.0).abs() < 1e-18);
         let h = DT / BETWEEN as f64;
         let mut worst: f64 = 0.0;
         for (v, w) in [(0.6, 0.7), (0.6, -0.7), (-0.25, 0.7), (0.3, 0.2)] {
@@ -206,13 +220,19 @@ mod tests {
     #[test]
     fn the_safe_problems_margins_cover_the_dips() {
         let (rk4, tol) = (1.3e-7, crate::scenario::KKT_TOL);
-        assert!(dip(1.0, BETWEEN) + rk4 + tol <= 3e-4, "line");
-        assert!(dip(2.0, BETWEEN) + 2.0 * rk4 + tol <= 6e-4, "distance");
+        assert!(dip(1.0, BETWEEN) + rk4 + tol <= LINE_MARGIN, "line");
+        assert!(
+            dip(2.0, BETWEEN) + 2.0 * rk4 + tol <= DISTANCE_MARGIN,
+            "distance"
+        );
         // Obstacle level: gradient at most 2 sqrt(level) / b; within one sub-interval of a
-        // point at level <= 1.0015 the level stays below 1.2 (speed 0.6, h = 0.075).
-        let b = 0.5;
-        let gain = 2.0 * 1.2f64.sqrt() / b;
-        assert!(1.0015 + gain * 0.6 * DT / BETWEEN as f64 <= 1.2 + 1e-9);
-        assert!(dip(gain, BETWEEN) + gain * rk4 + tol <= 1.5e-3, "level");
+        // point at level <= 1 + LEVEL_MARGIN the level stays below 1.5 (speed 0.6).
+        let (b, top) = (0.5, 1.2f64);
+        let gain = 2.0 * top.sqrt() / b;
+        assert!(1.0 + LEVEL_MARGIN + gain * 0.6 * DT / BETWEEN as f64 <= top);
+        assert!(
+            dip(gain, BETWEEN) + gain * rk4 + tol <= LEVEL_MARGIN,
+            "level"
+        );
     }
 }
