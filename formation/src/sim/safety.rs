@@ -235,4 +235,82 @@ mod tests {
             "level"
         );
     }
+
+    /// The safe problems' rows: the paper's, the distance and obstacle ones each followed by
+    /// their 3 points inside the interval (`between(4)`), with the margins of
+    /// [`crate::sim::safety`]; a safe robot's neighbours are lines, `n . p - c >= RC + margin`.
+    #[test]
+    fn safe_problems_hold_their_rows_in_the_middle_of_each_interval_with_the_margins() {
+        use crate::problems::{Centralized3Safe, RobotSafe};
+        use crate::scenario::OBSTACLES;
+        use ocp_runtime::ConstraintKind::{Mixed, State};
+        use ocp_runtime::Problem;
+        use ocp_runtime::nalgebra::SVector;
+        const NCS: usize = Centralized3Safe::NC;
+        assert_eq!(NCS, 3 * (4 + 2 * 4) + 3 * 4);
+        let x =
+            SVector::<f64, 9>::from_column_slice(&[1.0, 1.0, 0.0, 2.0, 5.0, 0.5, 4.0, 3.0, 1.0]);
+        let u = SVector::<f64, 6>::from_column_slice(&[0.4, 0.3, -0.2, 0.1, 0.6, -0.7]);
+        let p = SVector::<f64, 9>::zeros();
+        let mut g = SVector::<f64, NCS>::zeros();
+        let (mut lo, mut hi) = (SVector::<f64, NCS>::zeros(), SVector::<f64, NCS>::zeros());
+        <Centralized3Safe as Problem<9, 6, 9, NCS, 0>>::constraints(&x, &u, &p, &mut g);
+        <Centralized3Safe as Problem<9, 6, 9, NCS, 0>>::constraint_bounds(&p, &mut lo, &mut hi);
+        let kinds = <Centralized3Safe as Problem<9, 6, 9, NCS, 0>>::CONSTRAINT_KINDS;
+        // Robot 1's obstacle rows: node, then the points j dt / 4 of the interval.
+        assert_eq!(
+            kinds[4..12],
+            [State, Mixed, Mixed, Mixed, State, Mixed, Mixed, Mixed]
+        );
+        assert!((g[4] - OBSTACLES[0].level(1.0, 1.0)).abs() < 1e-12);
+        for j in 1..4 {
+            let at = crate::sim::plant(&[1.0, 1.0, 0.0], &[0.4, 0.3], 0.075 * j as f64);
+            let want = OBSTACLES[0].level(at[0], at[1]);
+            assert!((g[4 + j] - want).abs() < 1e-6, "RK4 partial step {j}");
+        }
+        for r in 4..12 {
+            assert_eq!(
+                (lo[r], hi[r]),
+                (1.0 + LEVEL_MARGIN, f64::INFINITY),
+                "row {r}"
+            );
+        }
+        let d = (2.0 * RC + DISTANCE_MARGIN).powi(2);
+        for r in NCS - 12..NCS {
+            assert!((lo[r] - d).abs() < 1e-15, "row {r}");
+        }
+        assert!(
+            (g[NCS - 12] - 17.0).abs() < 1e-12,
+            "robots 1 and 2 at the node"
+        );
+
+        const NCR: usize = RobotSafe::NC;
+        assert_eq!(NCR, 4 + 2 * 4 + 2 * 5);
+        // Neighbour 1: the line y = 1.5 below the robot; the previous line x = 0.5.
+        let mut p = SVector::<f64, 15>::zeros();
+        p.as_mut_slice()[3..9].copy_from_slice(&[0.0, 1.0, 1.5, 1.0, 0.0, 0.5]);
+        let x = SVector::<f64, 3>::new(1.0, 2.0, 0.0);
+        let u = SVector::<f64, 2>::new(0.6, 0.0);
+        let mut g = SVector::<f64, NCR>::zeros();
+        let (mut lo, mut hi) = (SVector::<f64, NCR>::zeros(), SVector::<f64, NCR>::zeros());
+        <RobotSafe as Problem<3, 2, 15, NCR, 0>>::constraints(&x, &u, &p, &mut g);
+        <RobotSafe as Problem<3, 2, 15, NCR, 0>>::constraint_bounds(&p, &mut lo, &mut hi);
+        // Rows 12..: line (node, then 3 points 0.045 m apart along x), previous line (node).
+        for r in 12..17 {
+            assert!((g[r] - 0.5).abs() < 1e-12, "row {r}: {}", g[r]);
+        }
+        for r in 12..NCR {
+            assert_eq!((lo[r], hi[r]), (RC + LINE_MARGIN, f64::INFINITY), "row {r}");
+        }
+        let p2 = {
+            let mut q = p;
+            q.as_mut_slice()[3..6].copy_from_slice(&[1.0, 0.0, 0.0]);
+            q
+        };
+        <RobotSafe as Problem<3, 2, 15, NCR, 0>>::constraints(&x, &u, &p2, &mut g);
+        for j in 0..4 {
+            let want = 1.0 + 0.045 * j as f64;
+            assert!((g[12 + j] - want).abs() < 1e-12, "point {j}: {}", g[12 + j]);
+        }
+    }
 }
