@@ -20,6 +20,10 @@ struct Group {
     /// The group's states and controls (model indices).
     xs: Vec<usize>,
     us: Vec<usize>,
+    /// Whether the group is the whole model in its own order (every state and control, QP
+    /// variable `k NU + c` for control `c` of stage `k`, every control pair coupled): then the
+    /// blocks are copied whole instead of gathered and scattered entry by entry.
+    whole: bool,
     /// Entries `(a, b)` (group indices) of a Hessian block that can be nonzero.
     nz: Vec<(usize, usize)>,
     /// `W_{k+1}`, `nx x nx`.
@@ -41,24 +45,35 @@ pub(super) struct HessianWork {
 }
 
 impl HessianWork {
-    /// For a horizon of `n` stages and the groups `(states, controls)`; `hp(a, b)` tells
-    /// whether controls `a` and `b` of one stage can be coupled.
-    pub fn new(
+    /// For a horizon of `n` stages and the groups `(states, controls)` of a model with `NX`
+    /// states and `NU` controls whose control `c` of stage `k` is the QP variable
+    /// `col[k NU + c]`; `hp(a, b)` tells whether controls `a` and `b` of one stage can be
+    /// coupled.
+    pub fn new<const NX: usize, const NU: usize>(
         n: usize,
         groups: &[(Vec<usize>, Vec<usize>)],
+        col: &[usize],
         hp: impl Fn(usize, usize) -> bool,
     ) -> Self {
+        let identity = col.iter().enumerate().all(|(i, &c)| i == c);
         let groups = groups
             .iter()
             .map(|(xs, us)| {
                 let (nx, nu) = (xs.len(), us.len());
-                let nz = (0..nu)
+                let nz: Vec<_> = (0..nu)
                     .flat_map(|a| (0..nu).map(move |b| (a, b)))
                     .filter(|&(a, b)| hp(us[a], us[b]))
                     .collect();
+                let whole = identity
+                    && nx == NX
+                    && nu == NU
+                    && nz.len() == nu * nu
+                    && xs.iter().enumerate().all(|(i, &x)| i == x)
+                    && us.iter().enumerate().all(|(i, &u)| i == u);
                 Group {
                     xs: xs.clone(),
                     us: us.clone(),
+                    whole,
                     nz,
                     W: Mat::zeros(nx, nx),
                     AB: Mat::zeros(nx, nx + nu),
@@ -71,18 +86,23 @@ impl HessianWork {
         Self { groups }
     }
 
-    /// Writes the condensed Hessian of `lin` into `qp.H` (both triangles), control `c` of
-    /// stage `k` at the QP variable `col[k NU + c]`, the diagonal blocks of `H` of sizes
-    /// `blocks` (nothing outside them is written).
+    /// Writes the condensed Hessian of `lin` into `qp.H`, control `c` of stage `k` at the QP
+    /// variable `col[k NU + c]`, the diagonal blocks of `H` of sizes `blocks` (nothing outside
+    /// them is written): the lower triangle, which is all the dense solver reads, and the upper
+    /// one too if `full`.
     pub fn run<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
         &mut self,
         lin: &Linearization<NX, NU, NC, NT>,
         col: &[usize],
         blocks: &[usize],
+        full: bool,
         qp: &mut DenseQp,
     ) {
         for g in &mut self.groups {
             g.run(lin, col, qp);
+        }
+        if !full {
+            return;
         }
         let mut start = 0;
         for &size in blocks {
@@ -102,11 +122,12 @@ impl Group {
         let n = lin.A.len();
         let (nx, nu) = (self.xs.len(), self.us.len());
         let (xs, us) = (&self.xs[..], &self.us[..]);
-        gather(&mut self.W, 0, &lin.Q[n], xs, xs);
+        let whole = self.whole;
+        load(&mut self.W, 0, &lin.Q[n], xs, xs, whole);
         let mut cur = 0;
         for j in (0..n).rev() {
-            gather(&mut self.AB, 0, &lin.A[j], xs, xs);
-            gather(&mut self.AB, nx, &lin.B[j], xs, us);
+            load(&mut self.AB, 0, &lin.A[j], xs, xs, whole);
+            load(&mut self.AB, nx, &lin.B[j], xs, us, whole);
             let AB = self.AB.as_ref();
             let all = if j > 0 { 0 } else { nx };
             matmul(
@@ -149,7 +170,14 @@ impl Group {
                     Par::Seq,
                 );
                 // The lower triangle only, a column at a time; `mirror` fills the upper one.
-                for &(a, b) in &self.nz {
+                if whole {
+                    // QP rows `i NU + a` are the stack's rows.
+                    for b in 0..nu {
+                        let h = &dst.col_as_slice(nx + b)[r0..r0 + m];
+                        qp.H.col_as_slice_mut(j * nu + b)[r0..r0 + m].copy_from_slice(h);
+                    }
+                }
+                for &(a, b) in self.nz.iter().filter(|_| !whole) {
                     let h = &dst.col_as_slice(nx + b)[r0..];
                     let hc = qp.H.col_as_slice_mut(col[j * NU + us[b]]);
                     for (i, &v) in (j + 1..n).zip(h.iter().skip(a).step_by(nu)) {
@@ -166,7 +194,7 @@ impl Group {
                         f[a] = t[nx + a] + s[sa];
                     }
                 }
-                gather(&mut self.W, 0, &lin.Q[j], xs, xs);
+                load(&mut self.W, 0, &lin.Q[j], xs, xs, whole);
                 for y in 0..nx {
                     let t = T.col(y);
                     let w = self.W.col_as_slice_mut(y);
@@ -180,14 +208,22 @@ impl Group {
     }
 }
 
-/// Columns `c0..` of `dst` (rows from 0) become `m[rows, cols]`.
-fn gather<const R: usize, const C: usize>(
+/// Columns `c0..` of `dst` (rows from 0) become `m[rows, cols]`; all of `m`, column by column,
+/// if `whole`.
+fn load<const R: usize, const C: usize>(
     dst: &mut Mat<f64>,
     c0: usize,
     m: &nalgebra::SMatrix<f64, R, C>,
     rows: &[usize],
     cols: &[usize],
+    whole: bool,
 ) {
+    if whole {
+        for (y, src) in m.as_slice().chunks_exact(R).enumerate() {
+            dst.col_as_slice_mut(c0 + y)[..R].copy_from_slice(src);
+        }
+        return;
+    }
     for (y, &sy) in cols.iter().enumerate() {
         let (src, d) = (m.column(sy), dst.col_as_slice_mut(c0 + y));
         rows.iter()

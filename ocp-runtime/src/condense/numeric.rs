@@ -19,6 +19,8 @@ pub(crate) struct Condenser<const NX: usize, const NU: usize, const NC: usize, c
     pub xi: Vec<SVector<f64, NX>>,
     pi: Vec<SVector<f64, NX>>,
     hess: HessianWork,
+    /// Whether `prepare` writes both triangles of `H` (the dense solver reads the lower one).
+    pub full_hessian: bool,
     /// Scratch: one row's coefficients.
     coef: Vec<(u32, u32, f64)>,
 }
@@ -27,13 +29,14 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
     /// The condensing of a horizon of `n` stages with the sparsity `p`.
     pub fn new(n: usize, p: &Patterns) -> Self {
         let sym = Symbolic::new::<NX, NU, NC, NT>(n, p);
-        let hess = HessianWork::new(n, &sym.groups, |a, b| sym.Hp.get(a, b));
+        let hess = HessianWork::new::<NX, NU>(n, &sym.groups, &sym.col, |a, b| sym.Hp.get(a, b));
         let ng = if sym.needs_g { n * (n + 1) / 2 } else { 0 };
         Self {
             n,
             sym,
             G: vec![SMatrix::zeros(); ng],
             hess,
+            full_hessian: false,
             xi: vec![SVector::zeros(); n + 1],
             pi: vec![SVector::zeros(); n + 1],
             coef: Vec::with_capacity(NX * NU),
@@ -80,7 +83,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                 self.G[Self::gi(k, k - 1)] = lin.B[k - 1];
             }
         }
-        self.hessian(lin, qp);
+        let full = self.full_hessian;
+        self.hess
+            .run(lin, &self.sym.col, &self.sym.blocks, full, qp);
         // Constraint rows: the selected ones, in the QP's order, on a zeroed matrix.
         let nv = qp.n();
         qp.A.resize_with(0, nv, |_, _| 0.0);
@@ -93,8 +98,10 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
     }
 
     /// The condensed Hessian of `lin` into `qp.H`, both triangles.
+    #[cfg(test)]
     pub fn hessian(&mut self, lin: &Linearization<NX, NU, NC, NT>, qp: &mut DenseQp) {
-        self.hess.run(lin, &self.sym.col, &self.sym.blocks, qp);
+        self.hess
+            .run(lin, &self.sym.col, &self.sym.blocks, true, qp);
     }
 
     /// Appends the rows `rows` (global indices) to the QP after its current ones, once the

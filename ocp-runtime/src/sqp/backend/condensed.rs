@@ -154,8 +154,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         }
     }
 
-    /// The condensed QP of `qp` (for inspection).
+    /// The condensed QP of `qp` (for inspection), both triangles of its Hessian.
     pub fn condensed_qp(&mut self, qp: &StageQp<'_, NX, NU, NC, NT>) -> &DenseQp {
+        self.cond.full_hessian = true;
         self.prepare(qp);
         self.feedback(qp);
         &self.qp
