@@ -29,7 +29,7 @@ pub(crate) use condensed::Condensed;
 pub(crate) use riccati::Structured;
 pub(crate) use sparse::Sparse;
 
-use crate::condense::Patterns;
+use crate::condense::{Patterns, gemv};
 use crate::options::{QpBackend, SqpOptions};
 use crate::qp::QpError;
 use crate::stage::{Layout, Linearization};
@@ -104,7 +104,11 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Step<NX
         let lin = qp.lin;
         self.dx[0] = *qp.dx0;
         for k in 0..qp.n() {
-            self.dx[k + 1] = lin.A[k] * self.dx[k] + lin.B[k] * self.du[k] + lin.c[k];
+            let (done, rest) = self.dx.split_at_mut(k + 1);
+            let next = rest[0].as_mut_slice();
+            next.copy_from_slice(lin.c[k].as_slice());
+            gemv(next, lin.A[k].as_slice(), done[k].as_slice());
+            gemv(next, lin.B[k].as_slice(), self.du[k].as_slice());
         }
     }
 
