@@ -4,10 +4,17 @@
 //! With `W_N = Q_N`, `W_k = Q_k + A_k' W_{k+1} A_k` (the cost-to-go of a state step with no
 //! control) and `F_k = B_k' W_{k+1} A_k + S_k`, the blocks are `H_{k,k} = R_k + B_k' W_{k+1} B_k`
 //! and, for `i > j`, `H_{i,j} = F_i A_{i-1} .. A_{j+1} B_j = L_{i,j} B_j` with
-//! `L_{i,j-1} = L_{i,j} A_j`, `L_{j,j-1} = F_j`. The rows `L_{i,j}` of all `i > j` are stacked,
-//! so stage `j` costs one product of the `(N - 1 - j) NU x NX` stack with `[A_j B_j]` (the next
-//! stack and the block column `j` of `H` at once) and two of `NX x (NX + NU)` blocks for `W`,
-//! `F` and `H_{j,j}`.
+//! `L_{i,j-1} = L_{i,j} A_j`, `L_{j,j-1} = F_j`. The rows `L_{i,j}` of all `i > j` are stacked.
+//! Stage by stage, the stack times `[A_j B_j]` gives the next stack and the block column `j` of
+//! `H`: `N^2 / 2 NU NX (NX + NU)` multiply-adds in all, the bulk of the work for long horizons.
+//! So the stages go in blocks of `p` (`top` down to `top - p + 1`): the rows older than the
+//! block (`i > top`) are multiplied once, by
+//! `E = [A_top .. A_{top-p+1} | B_top | A_top B_{top-1} | .. | A_top .. A_{top-p+2} B_{top-p+1}]`
+//! (`NX x (NX + p NU)`, built along the block at `NX^2 (NX + NU)` per stage), which gives their
+//! blocks of `H` in all of the block's columns and the stack after the block; only the rows
+//! born inside the block go stage by stage. That divides the quadratic term by about
+//! `p (NX + NU) / (NX + p NU)`; `p` is the length that minimises the multiply-adds of the
+//! horizon (1 for short horizons, 8 for the chain of masses at `N = 80`).
 #![allow(non_snake_case)]
 
 use crate::qp::DenseQp;
@@ -34,9 +41,20 @@ struct Group {
     M: Mat<f64>,
     /// `[A_k B_k]' W_{k+1} [A_k B_k]`, `(nx + nu) x (nx + nu)`.
     T: Mat<f64>,
-    /// The two stacks of rows `L_{i,j}` (first `nx` columns, at rows `i nu`) and the block
-    /// column of `H` (last `nu` columns), `N nu x (nx + nu)`: one read, one written per stage.
-    L: [Mat<f64>; 2],
+    /// Stages per block.
+    p: usize,
+    /// `[A_top .. A_j | B_top | A_top B_{top-1} | ..]` of the block, `nx x (nx + p nu)`.
+    E: Mat<f64>,
+    /// `E`'s product with the next `[A_j B_j]`.
+    tmp: Mat<f64>,
+    /// The young stacks, rows `L_{i,j}` of the current block's stages `i` (first `nx` columns,
+    /// at rows `i nu`) and their block column of `H` (last `nu` columns),
+    /// `N nu x (nx + nu)`: one read, one written per stage.
+    Y: [Mat<f64>; 2],
+    /// The old stacks, rows `L_{i,top}` of the stages before the block (first `nx` columns)
+    /// and their blocks of `H` in the block's columns, `N nu x (nx + p nu)`: one read, one
+    /// written per block.
+    O: [Mat<f64>; 2],
 }
 
 /// Work memory of the backward passes, allocated once.
@@ -48,12 +66,14 @@ impl HessianWork {
     /// For a horizon of `n` stages and the groups `(states, controls)` of a model with `NX`
     /// states and `NU` controls whose control `c` of stage `k` is the QP variable
     /// `col[k NU + c]`; `hp(a, b)` tells whether controls `a` and `b` of one stage can be
-    /// coupled.
+    /// coupled. Blocks of `block` stages if given, else of the length that needs the fewest
+    /// multiply-adds.
     pub fn new<const NX: usize, const NU: usize>(
         n: usize,
         groups: &[(Vec<usize>, Vec<usize>)],
         col: &[usize],
         hp: impl Fn(usize, usize) -> bool,
+        block: Option<usize>,
     ) -> Self {
         let identity = col.iter().enumerate().all(|(i, &c)| i == c);
         let groups = groups
@@ -70,6 +90,7 @@ impl HessianWork {
                     && nz.len() == nu * nu
                     && xs.iter().enumerate().all(|(i, &x)| i == x)
                     && us.iter().enumerate().all(|(i, &u)| i == u);
+                let p = block.unwrap_or_else(|| block_length(n, nx, nu)).max(1);
                 Group {
                     xs: xs.clone(),
                     us: us.clone(),
@@ -79,7 +100,14 @@ impl HessianWork {
                     AB: Mat::zeros(nx, nx + nu),
                     M: Mat::zeros(nx, nx + nu),
                     T: Mat::zeros(nx + nu, nx + nu),
-                    L: [Mat::zeros(n * nu, nx + nu), Mat::zeros(n * nu, nx + nu)],
+                    p,
+                    E: Mat::zeros(nx, nx + p * nu),
+                    tmp: Mat::zeros(nx, nx + nu),
+                    Y: [Mat::zeros(n * nu, nx + nu), Mat::zeros(n * nu, nx + nu)],
+                    O: [
+                        Mat::zeros(n * nu, nx + p * nu),
+                        Mat::zeros(n * nu, nx + p * nu),
+                    ],
                 }
             })
             .collect();
@@ -120,32 +148,43 @@ impl Group {
         qp: &mut DenseQp,
     ) {
         let n = lin.A.len();
-        let (nx, nu) = (self.xs.len(), self.us.len());
+        let (nx, nu, p) = (self.xs.len(), self.us.len(), self.p);
         let (xs, us) = (&self.xs[..], &self.us[..]);
         let whole = self.whole;
+        let put = Put {
+            whole,
+            nz: &self.nz,
+            us,
+            nu,
+            col,
+            stride: NU,
+        };
         load(&mut self.W, 0, &lin.Q[n], xs, xs, whole);
-        let mut cur = 0;
+        // `yc`, `oc`: which of the two young and old stacks holds the current rows.
+        let (mut yc, mut oc) = (0, 0);
         for j in (0..n).rev() {
+            // Stage j is the l-th of its block, which starts at stage `top`.
+            let l = (n - 1 - j) % p;
+            let top = j + l;
             load(&mut self.AB, 0, &lin.A[j], xs, xs, whole);
             load(&mut self.AB, nx, &lin.B[j], xs, us, whole);
             let AB = self.AB.as_ref();
+            // At stage 0 only the products with B_0 are needed.
             let all = if j > 0 { 0 } else { nx };
+            let w = nx + nu - all;
             matmul(
-                self.M.as_mut().subcols_mut(all, nx + nu - all),
+                self.M.as_mut().subcols_mut(all, w),
                 Accum::Replace,
                 self.W.as_ref(),
-                AB.subcols(all, nx + nu - all),
+                AB.subcols(all, w),
                 1.0,
                 Par::Seq,
             );
-            // At stage 0 only B_0' W_1 B_0 is needed.
             matmul(
-                self.T
-                    .as_mut()
-                    .submatrix_mut(all, all, nx + nu - all, nx + nu - all),
+                self.T.as_mut().submatrix_mut(all, all, w, w),
                 Accum::Replace,
-                AB.subcols(all, nx + nu - all).transpose(),
-                self.M.as_ref().subcols(all, nx + nu - all),
+                AB.subcols(all, w).transpose(),
+                self.M.as_ref().subcols(all, w),
                 1.0,
                 Par::Seq,
             );
@@ -157,33 +196,40 @@ impl Group {
                 let (ia, jb) = (col[j * NU + us[a]], col[j * NU + us[b]]);
                 qp.H[(ia, jb)] = v;
             }
-            let [L0, L1] = &mut self.L;
-            let (src, dst) = if cur == 0 { (&*L0, L1) } else { (&*L1, L0) };
-            if j + 1 < n {
-                let (r0, m) = ((j + 1) * nu, (n - 1 - j) * nu);
+            // E = [A_top .. A_j | B_top | A_top B_{top-1} | .. | A_top .. A_{j+1} B_j].
+            if l == 0 {
+                self.E.as_mut().subcols_mut(0, nx + nu).copy_from(AB);
+            } else {
                 matmul(
-                    dst.as_mut().submatrix_mut(r0, all, m, nx + nu - all),
+                    self.tmp.as_mut().subcols_mut(all, w),
                     Accum::Replace,
-                    src.as_ref().submatrix(r0, 0, m, nx),
-                    AB.subcols(all, nx + nu - all),
+                    self.E.as_ref().subcols(0, nx),
+                    AB.subcols(all, w),
                     1.0,
                     Par::Seq,
                 );
-                // The lower triangle only, a column at a time; `mirror` fills the upper one.
-                if whole {
-                    // QP rows `i NU + a` are the stack's rows.
-                    for b in 0..nu {
-                        let h = &dst.col_as_slice(nx + b)[r0..r0 + m];
-                        qp.H.col_as_slice_mut(j * nu + b)[r0..r0 + m].copy_from_slice(h);
-                    }
+                let (E, tmp) = (&mut self.E, self.tmp.as_ref());
+                if j > 0 {
+                    E.as_mut().subcols_mut(0, nx).copy_from(tmp.subcols(0, nx));
                 }
-                for &(a, b) in self.nz.iter().filter(|_| !whole) {
-                    let h = &dst.col_as_slice(nx + b)[r0..];
-                    let hc = qp.H.col_as_slice_mut(col[j * NU + us[b]]);
-                    for (i, &v) in (j + 1..n).zip(h.iter().skip(a).step_by(nu)) {
-                        hc[col[i * NU + us[a]]] = v;
-                    }
-                }
+                E.as_mut()
+                    .subcols_mut(nx + l * nu, nu)
+                    .copy_from(tmp.subcols(nx, nu));
+            }
+            // The young rows `L_{i,j}`, top >= i > j, one stage at a time.
+            let [Y0, Y1] = &mut self.Y;
+            let (src, dst) = if yc == 0 { (&*Y0, Y1) } else { (&*Y1, Y0) };
+            if l > 0 {
+                let (r0, m) = ((j + 1) * nu, l * nu);
+                matmul(
+                    dst.as_mut().submatrix_mut(r0, all, m, w),
+                    Accum::Replace,
+                    src.as_ref().submatrix(r0, 0, m, nx),
+                    AB.subcols(all, w),
+                    1.0,
+                    Par::Seq,
+                );
+                put.block(&mut qp.H, dst, nx, j, r0, m);
             }
             if j > 0 {
                 // F_j = B_j' W_{j+1} A_j + S_j heads the next stack; W_j = Q_j + A_j' W_{j+1} A_j.
@@ -202,11 +248,96 @@ impl Group {
                         w[x] += t[x];
                     }
                 }
-                cur = 1 - cur;
+            }
+            yc = 1 - yc;
+            if l + 1 < p && j > 0 {
+                continue;
+            }
+            // End of the block: the old rows `L_{i,top}`, i > top, times E at once give their
+            // blocks of H in the block's columns and, but for the last block, the next stack.
+            let [O0, O1] = &mut self.O;
+            let (src, dst) = if oc == 0 { (&*O0, O1) } else { (&*O1, O0) };
+            let (r0, m, width) = ((top + 1) * nu, (n - 1 - top) * nu, nx + (l + 1) * nu);
+            if m > 0 {
+                matmul(
+                    dst.as_mut().submatrix_mut(r0, all, m, width - all),
+                    Accum::Replace,
+                    src.as_ref().submatrix(r0, 0, m, nx),
+                    self.E.as_ref().subcols(all, width - all),
+                    1.0,
+                    Par::Seq,
+                );
+                for b in 0..=l {
+                    put.block(&mut qp.H, dst, nx + b * nu, top - b, r0, m);
+                }
+            }
+            if j > 0 {
+                let young = if yc == 0 { &self.Y[0] } else { &self.Y[1] };
+                let rows = (l + 1) * nu;
+                dst.as_mut()
+                    .submatrix_mut(j * nu, 0, rows, nx)
+                    .copy_from(young.as_ref().submatrix(j * nu, 0, rows, nx));
+            }
+            oc = 1 - oc;
+        }
+    }
+}
+
+/// Where the blocks of a group's stacks go in `H`.
+struct Put<'a> {
+    whole: bool,
+    nz: &'a [(usize, usize)],
+    us: &'a [usize],
+    nu: usize,
+    col: &'a [usize],
+    /// The model's `NU`.
+    stride: usize,
+}
+
+impl Put<'_> {
+    /// Rows `r0..r0 + m` (the blocks of stages `i > j`, `nu` rows each) of the `nu` columns
+    /// from `c0` of `src` are the blocks `H_{i,j}`: written below the diagonal.
+    fn block(&self, h: &mut Mat<f64>, src: &Mat<f64>, c0: usize, j: usize, r0: usize, m: usize) {
+        let nu = self.nu;
+        if self.whole {
+            // QP rows `i NU + a` are the stack's rows.
+            for b in 0..nu {
+                let v = &src.col_as_slice(c0 + b)[r0..r0 + m];
+                h.col_as_slice_mut(j * nu + b)[r0..r0 + m].copy_from_slice(v);
+            }
+            return;
+        }
+        for &(a, b) in self.nz {
+            let v = &src.col_as_slice(c0 + b)[r0..r0 + m];
+            let hc = h.col_as_slice_mut(self.col[j * self.stride + self.us[b]]);
+            for (i, &x) in (r0 / nu..).zip(v.iter().skip(a).step_by(nu)) {
+                hc[self.col[i * self.stride + self.us[a]]] = x;
             }
         }
     }
 }
+
+/// The number of stages per block that needs the fewest multiply-adds for a horizon of `n`
+/// stages, `nx` states and `nu` controls (see [`Group`]).
+fn block_length(n: usize, nx: usize, nu: usize) -> usize {
+    let cost = |p: usize| -> usize {
+        let mut c = 0;
+        for j in (0..n).rev() {
+            let l = (n - 1 - j) % p;
+            let top = j + l;
+            // The young rows and the product that extends E.
+            c += l * nu * nx * (nx + nu) + usize::from(l > 0) * nx * nx * (nx + nu);
+            if l + 1 == p || j == 0 {
+                c += (n - 1 - top) * nu * nx * (nx + (l + 1) * nu);
+            }
+        }
+        c
+    };
+    (1..=MAX_BLOCK).min_by_key(|&p| cost(p)).unwrap_or(1)
+}
+
+/// The longest block considered.
+const MAX_BLOCK: usize = 8;
 
 /// Columns `c0..` of `dst` (rows from 0) become `m[rows, cols]`; all of `m`, column by column,
 /// if `whole`.

@@ -19,16 +19,17 @@
 //! the solver selects are condensed, in its order; rows it adds later are appended.
 //!
 //! Work, in multiply-adds per group (`NX`, `NU` its sizes, `NXU = NX + NU`): the backward
-//! pass `N (NX^2 NXU + NXU^2 NX)` for `W`, `F` and the diagonal blocks, and
-//! `N (N - 1) / 2 NU NX NXU` for the stacked rows and the blocks below the diagonal; `G`, when
-//! needed, one sparse `A_k G_{k,j}` per block. On the chain of masses with `M = 5`, `N = 80`
-//! (`NX = 33`, `NU = 3`, no state rows) that is 6.6 M + 11.3 M multiply-adds (36 Mflop), in
-//! 2.6-3.4 ms on one core: 10-14 Gflop/s, a third of the core's AVX2 peak (2.45 GHz x 16 flop
-//! per cycle = 39 Gflop/s). The sparse sensitivity form it replaced (`G` for every block, then
+//! pass `N (NX^2 NXU + NXU^2 NX)` for `W`, `F` and the diagonal blocks, and about
+//! `N^2 / 2 NU NX NXU` for the stacked rows and the blocks below the diagonal, divided by up to
+//! `p NXU / (NX + p NU)` when the stages go in blocks of `p` ([`hessian`]); `G`, when needed,
+//! one sparse `A_k G_{k,j}` per block. On the chain of masses with `M = 5`, `N = 80`
+//! (`NX = 33`, `NU = 3`, no state rows) that is 6.6 M multiply-adds for the backward pass and
+//! 5.8 M for the rows (blocks of 8 stages; 11.3 M stage by stage), 25 Mflop in all. The sparse
+//! sensitivity form this replaced (`G` for every block, then
 //! `P_{k,j} = Q_k G_{k,j} + A_k' P_{k+1,j}`) did 6.1 M multiply-adds for `G` in 39 ms and about
-//! 7 M for the Hessian in 46 ms (0.3 Gflop/s). The rest of that real-time iteration's
-//! preparation is the linearisation (0.7-0.9 ms); the gradient for `dx_0`, `O(N NX^2)`, takes
-//! 0.3 ms of the feedback.
+//! 7 M for the Hessian in 46 ms (0.3 Gflop/s); the backward pass stage by stage did 36 Mflop in
+//! 2.6-3.4 ms on one core, 10-14 Gflop/s, a third of the core's AVX2 peak (2.45 GHz x 16 flop
+//! per cycle = 39 Gflop/s). The gradient for `dx_0`, `O(N NX^2)`, is part of the feedback.
 
 mod hessian;
 mod numeric;

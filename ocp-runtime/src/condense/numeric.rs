@@ -28,8 +28,15 @@ pub(crate) struct Condenser<const NX: usize, const NU: usize, const NC: usize, c
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condenser<NX, NU, NC, NT> {
     /// The condensing of a horizon of `n` stages with the sparsity `p`.
     pub fn new(n: usize, p: &Patterns) -> Self {
+        Self::with_block_length(n, p, None)
+    }
+
+    /// As [`new`](Self::new), the Hessian's backward pass in blocks of `block` stages if
+    /// given (else of the length that needs the fewest flops).
+    pub fn with_block_length(n: usize, p: &Patterns, block: Option<usize>) -> Self {
         let sym = Symbolic::new::<NX, NU, NC, NT>(n, p);
-        let hess = HessianWork::new::<NX, NU>(n, &sym.groups, &sym.col, |a, b| sym.Hp.get(a, b));
+        let hp = |a, b| sym.Hp.get(a, b);
+        let hess = HessianWork::new::<NX, NU>(n, &sym.groups, &sym.col, hp, block);
         let ng = if sym.needs_g { n * (n + 1) / 2 } else { 0 };
         Self {
             n,

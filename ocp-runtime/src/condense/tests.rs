@@ -67,9 +67,20 @@ fn reference<const NX: usize, const NU: usize>(
 }
 
 fn check<const NX: usize, const NU: usize>(p: &Patterns, n: usize, seed: u64) {
+    for block in [None, Some(1), Some(2), Some(3), Some(5)] {
+        check_blocks::<NX, NU>(p, n, seed, block);
+    }
+}
+
+fn check_blocks<const NX: usize, const NU: usize>(
+    p: &Patterns,
+    n: usize,
+    seed: u64,
+    block: Option<usize>,
+) {
     let mut rng = StdRng::seed_from_u64(seed);
     let lin = random_lin::<NX, NU>(n, p, &mut rng);
-    let mut cond = Condenser::<NX, NU, 0, 0>::new(n, p);
+    let mut cond = Condenser::<NX, NU, 0, 0>::with_block_length(n, p, block);
     let mut qp = DenseQp::new(n * NU, 0);
     cond.hessian(&lin, &mut qp);
     let mut worst: f64 = 0.0;
@@ -86,7 +97,10 @@ fn check<const NX: usize, const NU: usize>(p: &Patterns, n: usize, seed: u64) {
             }
         }
     }
-    assert!(worst <= 1e-12, "worst relative difference {worst:e}");
+    assert!(
+        worst <= 1e-12,
+        "blocks {block:?}, N = {n}: worst relative difference {worst:e}"
+    );
     // The QP's blocks are those of the ordering, and nothing couples two of them.
     let mut start = 0;
     for &size in cond.blocks() {
@@ -111,7 +125,7 @@ fn dense_hessian_equals_the_sensitivity_formula() {
         QN: Pattern::full(nx, nx),
         Cx: Pattern::empty(0, nx),
     };
-    for (n, seed) in [(1, 1), (2, 2), (9, 3)] {
+    for (n, seed) in [(1, 1), (2, 2), (9, 3), (12, 5)] {
         check::<7, 3>(&p, n, seed);
     }
 }
@@ -141,4 +155,5 @@ fn block_diagonal_hessian_of_two_decoupled_systems() {
     let cond = Condenser::<5, 3, 0, 0>::new(6, &p);
     assert_eq!(cond.blocks(), &[12, 6]);
     check::<5, 3>(&p, 6, 4);
+    check::<5, 3>(&p, 11, 6);
 }
