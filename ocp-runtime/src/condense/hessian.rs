@@ -197,9 +197,11 @@ impl Group {
                 qp.H[(ia, jb)] = v;
             }
             // E = [A_top .. A_j | B_top | A_top B_{top-1} | .. | A_top .. A_{j+1} B_j].
-            if l == 0 {
+            // A block of one stage (its last) uses [A_j B_j] itself.
+            let single = l == 0 && (p == 1 || j == 0);
+            if l == 0 && !single {
                 self.E.as_mut().subcols_mut(0, nx + nu).copy_from(AB);
-            } else {
+            } else if l > 0 {
                 matmul(
                     self.tmp.as_mut().subcols_mut(all, w),
                     Accum::Replace,
@@ -263,7 +265,7 @@ impl Group {
                     dst.as_mut().submatrix_mut(r0, all, m, width - all),
                     Accum::Replace,
                     src.as_ref().submatrix(r0, 0, m, nx),
-                    self.E.as_ref().subcols(all, width - all),
+                    if single { AB } else { self.E.as_ref() }.subcols(all, width - all),
                     1.0,
                     Par::Seq,
                 );

@@ -226,24 +226,24 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
             let (done, rest) = self.xi.split_at_mut(k + 1);
             let next = rest[0].as_mut_slice();
             next.copy_from_slice(lin.c[k].as_slice());
-            gemv(next, lin.A[k].as_slice(), done[k].as_slice());
+            gemv::<NX>(next, lin.A[k].as_slice(), done[k].as_slice());
         }
         let pn = self.pi[n].as_mut_slice();
         pn.copy_from_slice(lin.q[n].as_slice());
-        gemv(pn, lin.Q[n].as_slice(), self.xi[n].as_slice());
+        gemv::<NX>(pn, lin.Q[n].as_slice(), self.xi[n].as_slice());
         for k in (0..n).rev() {
             let (head, tail) = self.pi.split_at_mut(k + 1);
             let (pk, next) = (head[k].as_mut_slice(), tail[0].as_slice());
             let xi = self.xi[k].as_slice();
             let mut gk = lin.r[k];
-            gemv(gk.as_mut_slice(), lin.S[k].as_slice(), xi);
-            gemv_t(gk.as_mut_slice(), lin.B[k].as_slice(), next);
+            gemv::<NU>(gk.as_mut_slice(), lin.S[k].as_slice(), xi);
+            gemv_t::<NX>(gk.as_mut_slice(), lin.B[k].as_slice(), next);
             for c in 0..NU {
                 qp.g[self.sym.col[k * NU + c]] = gk[c];
             }
             pk.copy_from_slice(lin.q[k].as_slice());
-            gemv(pk, lin.Q[k].as_slice(), xi);
-            gemv_t(pk, lin.A[k].as_slice(), next);
+            gemv::<NX>(pk, lin.Q[k].as_slice(), xi);
+            gemv_t::<NX>(pk, lin.A[k].as_slice(), next);
         }
         for k in 0..n {
             for c in 0..NU {
@@ -261,38 +261,28 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
     }
 }
 
-/// `y += A x` for the column-major `A` of `y.len()` rows and `x.len()` columns, a column at a
-/// time (the compiler vectorises the column updates).
+/// `y += A x` for the column-major `A` of `R` rows and `x.len()` columns, a column at a time
+/// (of a size known to the compiler, which unrolls and vectorises the column updates).
 #[inline]
-pub(crate) fn gemv(y: &mut [f64], a: &[f64], x: &[f64]) {
-    let r = y.len();
-    for (col, &xj) in a.chunks_exact(r).zip(x) {
-        if xj != 0.0 {
-            for (yi, &aij) in y.iter_mut().zip(col) {
-                *yi += aij * xj;
-            }
+pub(crate) fn gemv<const R: usize>(y: &mut [f64], a: &[f64], x: &[f64]) {
+    let y = &mut y[..R];
+    for (col, &xj) in a.chunks_exact(R).zip(x) {
+        for i in 0..R {
+            y[i] += col[i] * xj;
         }
     }
 }
 
-/// `y += A' x` for the column-major `A` of `x.len()` rows and `y.len()` columns: one dot
-/// product per column, in four interleaved sums so that it vectorises.
+/// `y += A' x` for the column-major `A` of `R` rows (`x.len() == R`) and `y.len()` columns:
+/// one dot product per column, in four interleaved sums so that it vectorises.
 #[inline]
-pub(crate) fn gemv_t(y: &mut [f64], a: &[f64], x: &[f64]) {
-    let r = x.len();
-    for (yj, col) in y.iter_mut().zip(a.chunks_exact(r)) {
+pub(crate) fn gemv_t<const R: usize>(y: &mut [f64], a: &[f64], x: &[f64]) {
+    let x = &x[..R];
+    for (yj, col) in y.iter_mut().zip(a.chunks_exact(R)) {
         let mut acc = [0.0; 4];
-        let (c4, ct) = col.split_at(r - r % 4);
-        let (x4, xt) = x.split_at(r - r % 4);
-        for (cc, xx) in c4.chunks_exact(4).zip(x4.chunks_exact(4)) {
-            for l in 0..4 {
-                acc[l] += cc[l] * xx[l];
-            }
+        for i in 0..R {
+            acc[i % 4] += col[i] * x[i];
         }
-        let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-        for (&c, &xv) in ct.iter().zip(xt) {
-            s += c * xv;
-        }
-        *yj += s;
+        *yj += (acc[0] + acc[1]) + (acc[2] + acc[3]);
     }
 }

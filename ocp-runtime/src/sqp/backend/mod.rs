@@ -107,8 +107,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Step<NX
             let (done, rest) = self.dx.split_at_mut(k + 1);
             let next = rest[0].as_mut_slice();
             next.copy_from_slice(lin.c[k].as_slice());
-            gemv(next, lin.A[k].as_slice(), done[k].as_slice());
-            gemv(next, lin.B[k].as_slice(), self.du[k].as_slice());
+            gemv::<NX>(next, lin.A[k].as_slice(), done[k].as_slice());
+            gemv::<NX>(next, lin.B[k].as_slice(), self.du[k].as_slice());
         }
     }
 
