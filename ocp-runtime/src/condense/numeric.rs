@@ -19,6 +19,8 @@ pub(crate) struct Condenser<const NX: usize, const NU: usize, const NC: usize, c
     pub xi: Vec<SVector<f64, NX>>,
     pi: Vec<SVector<f64, NX>>,
     hess: HessianWork,
+    /// Whether `prepare` writes both triangles of `H` (the dense solver reads the lower one).
+    pub full_hessian: bool,
     /// Scratch: one row's coefficients.
     coef: Vec<(u32, u32, f64)>,
 }
@@ -26,14 +28,22 @@ pub(crate) struct Condenser<const NX: usize, const NU: usize, const NC: usize, c
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condenser<NX, NU, NC, NT> {
     /// The condensing of a horizon of `n` stages with the sparsity `p`.
     pub fn new(n: usize, p: &Patterns) -> Self {
+        Self::with_block_length(n, p, None)
+    }
+
+    /// As [`new`](Self::new), the Hessian's backward pass in blocks of `block` stages if
+    /// given (else of the length that needs the fewest flops).
+    pub fn with_block_length(n: usize, p: &Patterns, block: Option<usize>) -> Self {
         let sym = Symbolic::new::<NX, NU, NC, NT>(n, p);
-        let hess = HessianWork::new(n, &sym.groups, |a, b| sym.Hp.get(a, b));
+        let hp = |a, b| sym.Hp.get(a, b);
+        let hess = HessianWork::new::<NX, NU>(n, &sym.groups, &sym.col, hp, block);
         let ng = if sym.needs_g { n * (n + 1) / 2 } else { 0 };
         Self {
             n,
             sym,
             G: vec![SMatrix::zeros(); ng],
             hess,
+            full_hessian: false,
             xi: vec![SVector::zeros(); n + 1],
             pi: vec![SVector::zeros(); n + 1],
             coef: Vec::with_capacity(NX * NU),
@@ -80,7 +90,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                 self.G[Self::gi(k, k - 1)] = lin.B[k - 1];
             }
         }
-        self.hessian(lin, qp);
+        let full = self.full_hessian;
+        self.hess
+            .run(lin, &self.sym.col, &self.sym.blocks, full, qp);
         // Constraint rows: the selected ones, in the QP's order, on a zeroed matrix.
         let nv = qp.n();
         qp.A.resize_with(0, nv, |_, _| 0.0);
@@ -93,8 +105,10 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
     }
 
     /// The condensed Hessian of `lin` into `qp.H`, both triangles.
+    #[cfg(test)]
     pub fn hessian(&mut self, lin: &Linearization<NX, NU, NC, NT>, qp: &mut DenseQp) {
-        self.hess.run(lin, &self.sym.col, &self.sym.blocks, qp);
+        self.hess
+            .run(lin, &self.sym.col, &self.sym.blocks, true, qp);
     }
 
     /// Appends the rows `rows` (global indices) to the QP after its current ones, once the
@@ -209,16 +223,27 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         let n = self.n;
         self.xi[0] = *dx0;
         for k in 0..n {
-            self.xi[k + 1] = lin.A[k] * self.xi[k] + lin.c[k];
+            let (done, rest) = self.xi.split_at_mut(k + 1);
+            let next = rest[0].as_mut_slice();
+            next.copy_from_slice(lin.c[k].as_slice());
+            gemv::<NX>(next, lin.A[k].as_slice(), done[k].as_slice());
         }
-        self.pi[n] = lin.Q[n] * self.xi[n] + lin.q[n];
+        let pn = self.pi[n].as_mut_slice();
+        pn.copy_from_slice(lin.q[n].as_slice());
+        gemv::<NX>(pn, lin.Q[n].as_slice(), self.xi[n].as_slice());
         for k in (0..n).rev() {
-            let gk: SVector<f64, NU> =
-                lin.r[k] + lin.S[k] * self.xi[k] + lin.B[k].tr_mul(&self.pi[k + 1]);
+            let (head, tail) = self.pi.split_at_mut(k + 1);
+            let (pk, next) = (head[k].as_mut_slice(), tail[0].as_slice());
+            let xi = self.xi[k].as_slice();
+            let mut gk = lin.r[k];
+            gemv::<NU>(gk.as_mut_slice(), lin.S[k].as_slice(), xi);
+            gemv_t::<NX>(gk.as_mut_slice(), lin.B[k].as_slice(), next);
             for c in 0..NU {
                 qp.g[self.sym.col[k * NU + c]] = gk[c];
             }
-            self.pi[k] = lin.Q[k] * self.xi[k] + lin.q[k] + lin.A[k].tr_mul(&self.pi[k + 1]);
+            pk.copy_from_slice(lin.q[k].as_slice());
+            gemv::<NX>(pk, lin.Q[k].as_slice(), xi);
+            gemv_t::<NX>(pk, lin.A[k].as_slice(), next);
         }
         for k in 0..n {
             for c in 0..NU {
@@ -233,5 +258,31 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         for (i, &row) in rows.iter().enumerate() {
             self.row_bounds(lin, layout, layout.all[row], i, qp);
         }
+    }
+}
+
+/// `y += A x` for the column-major `A` of `R` rows and `x.len()` columns, a column at a time
+/// (of a size known to the compiler, which unrolls and vectorises the column updates).
+#[inline]
+pub(crate) fn gemv<const R: usize>(y: &mut [f64], a: &[f64], x: &[f64]) {
+    let y = &mut y[..R];
+    for (col, &xj) in a.chunks_exact(R).zip(x) {
+        for i in 0..R {
+            y[i] += col[i] * xj;
+        }
+    }
+}
+
+/// `y += A' x` for the column-major `A` of `R` rows (`x.len() == R`) and `y.len()` columns:
+/// one dot product per column, in four interleaved sums so that it vectorises.
+#[inline]
+pub(crate) fn gemv_t<const R: usize>(y: &mut [f64], a: &[f64], x: &[f64]) {
+    let x = &x[..R];
+    for (yj, col) in y.iter_mut().zip(a.chunks_exact(R)) {
+        let mut acc = [0.0; 4];
+        for i in 0..R {
+            acc[i % 4] += col[i] * x[i];
+        }
+        *yj += (acc[0] + acc[1]) + (acc[2] + acc[3]);
     }
 }
