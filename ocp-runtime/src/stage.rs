@@ -21,6 +21,9 @@ pub(crate) struct Point<
     pub mu: Vec<SVector<f64, NC>>,
     /// Multipliers of the terminal constraint rows.
     pub mu_t: SVector<f64, NT>,
+    /// Multipliers of the dynamics: `lam[k]` of the defect `F(x_{k-1}, u_{k-1}) - x_k`
+    /// (`lam[0]` unused), kept with the point so that a warm start is primal-dual.
+    pub lam: Vec<SVector<f64, NX>>,
 }
 
 impl<const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
@@ -33,6 +36,7 @@ impl<const NX: usize, const NU: usize, const NP: usize, const NC: usize, const N
             p: vec![SVector::zeros(); n + 1],
             mu: vec![SVector::zeros(); n + 1],
             mu_t: SVector::zeros(),
+            lam: vec![SVector::zeros(); n + 1],
         }
     }
 
@@ -43,6 +47,7 @@ impl<const NX: usize, const NU: usize, const NP: usize, const NC: usize, const N
         self.p.copy_from_slice(&other.p);
         self.mu.copy_from_slice(&other.mu);
         self.mu_t = other.mu_t;
+        self.lam.copy_from_slice(&other.lam);
     }
 }
 

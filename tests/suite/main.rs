@@ -20,6 +20,7 @@ mod lints;
 mod lsq;
 mod non_finite;
 mod param_bounds;
+mod primal_dual;
 mod random_models;
 mod repeated;
 mod soft;

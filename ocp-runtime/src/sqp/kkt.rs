@@ -12,21 +12,28 @@ impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, cons
 where
     P: Problem<NX, NU, NP, NC, NT>,
 {
-    /// The KKT residual at the current linearisation; leaves the dynamics multipliers of the
-    /// backward recursion in `lam`.
+    /// The KKT residual at the current linearisation with the better of two estimates of the
+    /// dynamics multipliers: those the point carries (the last QP's, moved on by `shift`: a
+    /// primal-dual warm start), and those of the backward recursion that makes the state rows
+    /// stationary (which carries the control gradient's error back through the products of
+    /// the dynamics, so that on unstable dynamics it does not certify a shifted solution). The
+    /// chosen ones become the point's and are left in `lam`.
     pub(super) fn kkt_residual(&mut self) -> Kkt {
         let n = P::N;
+        let recursion = self.recursion_stationarity();
+        let kept = self.kept_stationarity();
+        let mut kkt = Kkt::default();
+        if recursion.is_nan() || kept.is_nan() {
+            kkt.stationarity = f64::NAN;
+        } else if kept <= recursion {
+            kkt.stationarity = kept;
+            self.lam[1..].copy_from_slice(&self.pt.lam[1..]);
+        } else {
+            kkt.stationarity = recursion;
+            self.pt.lam[1..].copy_from_slice(&self.lam[1..]);
+        }
         let lin = &self.lin;
         let pt = &self.pt;
-        let mut kkt = Kkt::default();
-        // Dynamics multipliers by the backward recursion that makes the state rows stationary.
-        let mut lam = lin.q[n] + lin.Cx[n].tr_mul(&pt.mu[n]) + lin.Ct.tr_mul(&pt.mu_t);
-        for k in (0..n).rev() {
-            let gu = lin.r[k] + lin.B[k].tr_mul(&lam) + lin.Cu[k].tr_mul(&pt.mu[k]);
-            kkt.stationarity = worse(kkt.stationarity, amax(gu.as_slice()));
-            self.lam[k + 1] = lam;
-            lam = lin.q[k] + lin.A[k].tr_mul(&lam) + lin.Cx[k].tr_mul(&pt.mu[k]);
-        }
         for k in 0..n {
             kkt.feasibility = worse(kkt.feasibility, amax(lin.c[k].as_slice()));
         }
@@ -61,6 +68,41 @@ where
             kkt.complementarity = worse(kkt.complementarity, comp);
         }
         kkt
+    }
+
+    /// Stationarity in the controls with the dynamics multipliers of the backward recursion
+    /// that makes the state rows stationary, left in `lam[1..=N]`.
+    fn recursion_stationarity(&mut self) -> f64 {
+        let n = P::N;
+        let (lin, pt) = (&self.lin, &self.pt);
+        let mut stationarity = 0.0;
+        let mut lam = lin.q[n] + lin.Cx[n].tr_mul(&pt.mu[n]) + lin.Ct.tr_mul(&pt.mu_t);
+        for k in (0..n).rev() {
+            let gu = lin.r[k] + lin.B[k].tr_mul(&lam) + lin.Cu[k].tr_mul(&pt.mu[k]);
+            stationarity = worse(stationarity, amax(gu.as_slice()));
+            self.lam[k + 1] = lam;
+            lam = lin.q[k] + lin.A[k].tr_mul(&lam) + lin.Cx[k].tr_mul(&pt.mu[k]);
+        }
+        stationarity
+    }
+
+    /// Stationarity in the controls and the states `x_1..x_N` with the point's own dynamics
+    /// multipliers.
+    fn kept_stationarity(&self) -> f64 {
+        let n = P::N;
+        let (lin, pt) = (&self.lin, &self.pt);
+        let mut stationarity = 0.0;
+        for k in 0..n {
+            let gu = lin.r[k] + lin.B[k].tr_mul(&pt.lam[k + 1]) + lin.Cu[k].tr_mul(&pt.mu[k]);
+            stationarity = worse(stationarity, amax(gu.as_slice()));
+            if k > 0 {
+                let gx = lin.q[k] + lin.A[k].tr_mul(&pt.lam[k + 1]) + lin.Cx[k].tr_mul(&pt.mu[k])
+                    - pt.lam[k];
+                stationarity = worse(stationarity, amax(gx.as_slice()));
+            }
+        }
+        let gx = lin.q[n] + lin.Cx[n].tr_mul(&pt.mu[n]) + lin.Ct.tr_mul(&pt.mu_t) - pt.lam[n];
+        worse(stationarity, amax(gx.as_slice()))
     }
 }
 

@@ -48,7 +48,7 @@ where
         }
         self.qp_dynamics_multipliers();
         for k in 1..=n {
-            dual = dual.max(self.lam[k].amax());
+            dual = dual.max(self.qp_lam[k].amax());
         }
         let floor = 1.1 * dual + 1e-3;
         self.merit.penalty = floor.max(0.5 * (self.merit.penalty + floor));
@@ -127,10 +127,13 @@ where
         // The QP's bounds hold to its tolerance: exactly, after the projection.
         project_controls(&mut self.trial.u, &self.lin.lo, &self.lin.hi, &self.layout);
         self.trial.mu_t += alpha * (step.mu_t - self.pt.mu_t);
+        for k in 1..=n {
+            self.trial.lam[k] += alpha * (self.qp_lam[k] - self.pt.lam[k]);
+        }
     }
 
-    /// Multipliers of the linearised dynamics at the QP solution, into `lam`.
-    fn qp_dynamics_multipliers(&mut self) {
+    /// Multipliers of the linearised dynamics at the QP solution, into `qp_lam`.
+    pub(super) fn qp_dynamics_multipliers(&mut self) {
         let n = P::N;
         let (lin, step) = (&self.lin, &self.step);
         let mut lam = lin.Q[n] * step.dx[n]
@@ -138,13 +141,20 @@ where
             + lin.Cx[n].tr_mul(&step.mu[n])
             + lin.Ct.tr_mul(&step.mu_t);
         for k in (1..n).rev() {
-            self.lam[k + 1] = lam;
+            self.qp_lam[k + 1] = lam;
             lam = lin.Q[k] * step.dx[k]
                 + lin.S[k].tr_mul(&step.du[k])
                 + lin.q[k]
                 + lin.A[k].tr_mul(&lam)
                 + lin.Cx[k].tr_mul(&step.mu[k]);
         }
-        self.lam[1] = lam;
+        self.qp_lam[1] = lam;
+    }
+
+    /// Takes the full QP step's dynamics multipliers as the point's (after a real-time
+    /// iteration).
+    pub(super) fn keep_qp_dynamics_multipliers(&mut self) {
+        self.qp_dynamics_multipliers();
+        self.pt.lam.copy_from_slice(&self.qp_lam);
     }
 }

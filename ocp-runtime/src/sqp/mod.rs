@@ -68,9 +68,10 @@ pub struct Solver<
     backend: Box<dyn Backend<NX, NU, NC, NT>>,
     /// The QP's step and multipliers.
     step: Step<NX, NU, NC, NT>,
-    /// Multipliers of the dynamics (of the point after a KKT evaluation, of the QP after the
-    /// penalty update).
+    /// Multipliers of the dynamics that the last KKT evaluation used (the point's).
     lam: Vec<SVector<f64, NX>>,
+    /// Multipliers of the linearised dynamics at the last QP solution.
+    qp_lam: Vec<SVector<f64, NX>>,
     cost_hess: CostHessian<NX, NU>,
     exact: ExactHessian<NX, NU>,
     merit: Merit,
@@ -126,6 +127,7 @@ where
             lin: Linearization::new(n),
             step: Step::new(n),
             lam: vec![SVector::zeros(); n + 1],
+            qp_lam: vec![SVector::zeros(); n + 1],
             cost_hess: CostHessian::new(),
             exact: ExactHessian::new(),
             merit: Merit::new(),
@@ -277,6 +279,16 @@ where
     /// Multipliers of the terminal constraint rows.
     pub fn terminal_multipliers(&self) -> &[f64] {
         self.pt.mu_t.as_slice()
+    }
+
+    /// Multipliers of the dynamics `x_k = F(x_{k-1}, u_{k-1})` (`k` in `1..=N`), in the
+    /// Lagrangian `cost + sum_k lam_k' (F(x_{k-1}, u_{k-1}) - x_k) + sum mu' g`: with
+    /// [`constraint_multipliers`](Self::constraint_multipliers) and
+    /// [`terminal_multipliers`](Self::terminal_multipliers), the multipliers that the
+    /// report's KKT residual was measured with. `shift` moves them on with the trajectory.
+    /// `None` if `k` is 0 or above `N`.
+    pub fn dynamics_multipliers(&self, k: usize) -> Option<&[f64]> {
+        (1..=P::N).contains(&k).then(|| self.pt.lam[k].as_slice())
     }
 
     /// Objective of the current point: the cost, plus `l1 s + l2/2 s^2` for the slack `s` of

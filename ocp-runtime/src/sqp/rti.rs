@@ -68,6 +68,7 @@ where
         project_controls(&mut self.pt.u, &self.lin.lo, &self.lin.hi, &self.layout);
         self.pt.mu.copy_from_slice(&self.step.mu);
         self.pt.mu_t = self.step.mu_t;
+        self.keep_qp_dynamics_multipliers();
         self.session.x0 = Some(x0);
         self.session.prepared = false;
         self.session.has_trajectory = true;
@@ -90,6 +91,7 @@ where
         self.pt.x.copy_within(1..=n, 0);
         self.pt.u.copy_within(1..n, 0);
         self.pt.mu.copy_within(1..=n, 0);
+        self.pt.lam.copy_within(1..=n, 0);
         // The state rows do not hold at stage 0.
         for r in 0..NC {
             if !P::CONSTRAINT_KINDS[r].holds_at(0, n) {
