@@ -223,3 +223,70 @@ fn the_kkt_check_sees_a_false_certificate() {
     let (stat, feas, _) = true_kkt(&s);
     assert!(feas > 1e-5 && stat > 1e-6, "{stat:e} {feas:e}");
 }
+
+ocp! {
+    /// A quadrotor (position, velocity, roll-pitch-yaw, body rates; thrust and three torques)
+    /// flown past a spherical obstacle.
+    pub problem Quadrotor {
+        states [px, py, pz, vx, vy, vz, phi, th, psi, p, q, r];
+        controls [f, tx, ty, tz];
+        horizon 100;
+        dt 0.05;
+        dynamics {
+            dot(px) = vx;
+            dot(py) = vy;
+            dot(pz) = vz;
+            dot(vx) = f * (cos(phi) * sin(th) * cos(psi) + sin(phi) * sin(psi));
+            dot(vy) = f * (cos(phi) * sin(th) * sin(psi) - sin(phi) * cos(psi));
+            dot(vz) = f * cos(phi) * cos(th) - 9.81;
+            dot(phi) = p;
+            dot(th) = q;
+            dot(psi) = r;
+            dot(p) = 10.0 * tx;
+            dot(q) = 10.0 * ty;
+            dot(r) = 5.0 * tz;
+        }
+        minimize {
+            stage += sq(px - 4.0) + sq(py) + sq(pz - 1.0)
+                   + 0.1 * (sq(vx) + sq(vy) + sq(vz) + sq(phi) + sq(th) + sq(psi))
+                   + 0.01 * (sq(p) + sq(q) + sq(r))
+                   + 0.01 * (sq(f - 9.81) + sq(tx) + sq(ty) + sq(tz));
+            terminal += 10.0 * (sq(px - 4.0) + sq(py) + sq(pz - 1.0) + sq(vx) + sq(vy) + sq(vz));
+        }
+        subject_to {
+            f in 0.0..=20.0;
+            tx in -1.0..=1.0;
+            ty in -1.0..=1.0;
+            tz in -1.0..=1.0;
+            sq(px - 2.0) + sq(py - 0.1) + sq(pz - 1.0) >= 0.36;
+        }
+    }
+}
+
+/// The quadrotor's closed loop past the obstacle: most updates take no QP (acados takes none
+/// in 42 of 60 updates of such a loop; multipliers recomputed backwards gave 16 of 60).
+#[test]
+fn quadrotor_updates_without_qp() {
+    let mut s = Quadrotor::solver_with(SqpOptions {
+        tol: 1e-6,
+        max_iter: 200,
+        ..Default::default()
+    });
+    let mut x = [0.0; 12];
+    x[2] = 1.0;
+    s.set_initial_state(&x).unwrap();
+    let r = s.solve().unwrap();
+    assert_eq!(r.status, SolveStatus::Converged, "{r:?}");
+    let mut iterations = Vec::new();
+    for _ in 0..60 {
+        x = s.state(1).try_into().unwrap();
+        s.shift();
+        s.set_initial_state(&x).unwrap();
+        let r = s.solve().unwrap();
+        assert_eq!(r.status, SolveStatus::Converged, "{r:?}");
+        assert_true_convergence(&s, &r, 1e-6);
+        iterations.push(r.iterations);
+    }
+    let none = iterations.iter().filter(|&&i| i == 0).count();
+    assert!(none >= 40, "{none} of 60 without QP: {iterations:?}");
+}
