@@ -58,6 +58,22 @@ pub enum Error {
         /// Where.
         stage: usize,
     },
+    /// The QP declared the linearised constraints inconsistent at a point that meets them (to
+    /// `tol`), so the elastic steps stalled there without making it stationary. The usual
+    /// cause is a minimiser where a derivative is infinite, which makes the QP ill-conditioned:
+    /// a cost `sqrt(x)` with `x >= 0`, or `hypot`/`powf` at 0. The solver holds the point.
+    #[error(
+        "SQP stalled at iteration {iteration} at a feasible point whose stationarity residual \
+         is {stationarity:e}; a derivative is likely infinite at the solution (sqrt/hypot/powf \
+         at 0, e.g. a cost `sqrt(x)` with `x >= 0`): bound the argument away from 0 \
+         (`x >= 1e-6`) or use a smooth function"
+    )]
+    Stalled {
+        /// SQP iteration.
+        iteration: usize,
+        /// The stationarity part of the KKT residual at the point.
+        stationarity: f64,
+    },
     /// The QP subproblem failed. The QP solver's error is the [`source`](std::error::Error::source)
     /// (so a chained report prints it once).
     #[error("QP subproblem failed at SQP iteration {iteration}")]

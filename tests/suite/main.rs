@@ -14,6 +14,7 @@ mod constants;
 mod convex_qp;
 mod design_example;
 mod fleet;
+mod infeasible;
 mod integrators;
 mod lets;
 mod lints;

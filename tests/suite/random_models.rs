@@ -16,10 +16,13 @@ const U_MAX: f64 = 1.0;
 const TOL: f64 = 1e-6;
 
 /// The error is one a valid call may return: the model's values or derivatives are not finite
-/// somewhere, or a QP failed (with its reason).
+/// somewhere, a QP failed (with its reason), or the SQP stalled at a feasible point.
 fn assert_documented(e: &Error) {
     assert!(
-        matches!(e, Error::ModelNonFinite { .. } | Error::Qp { .. }),
+        matches!(
+            e,
+            Error::ModelNonFinite { .. } | Error::Qp { .. } | Error::Stalled { .. }
+        ),
         "valid input gave {e:?}"
     );
     assert!(!e.to_string().is_empty());

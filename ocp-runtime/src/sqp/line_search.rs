@@ -1,10 +1,25 @@
 //! Globalisation of full SQP: a backtracking line search on the l1 merit function
 //! `f + penalty * infeasibility`, with Powell's penalty update and a watchdog against the
-//! Maratos effect.
+//! Maratos effect. After an elastic QP (inconsistent linearisation) a decrease of the largest
+//! violation, which that QP minimises, is accepted too: a feasibility phase that ends at the
+//! point of least violation when no feasible point is near.
 
 use super::Solver;
+use super::kkt::worse;
 use super::linearize::project_controls;
+use super::soft::violation;
 use crate::problem::Problem;
+use crate::stage::Point;
+use nalgebra::SVector;
+
+/// Violation of `lo <= g <= hi`, NaN if `g` is.
+fn hard_violation(g: f64, lo: f64, hi: f64) -> f64 {
+    if g.is_nan() {
+        f64::NAN
+    } else {
+        violation(g, lo, hi)
+    }
+}
 
 /// State of the globalisation across iterations.
 pub(super) struct Merit {
@@ -12,8 +27,11 @@ pub(super) struct Merit {
     pub penalty: f64,
     /// Whether the last QP was the elastic one.
     pub elastic_step: bool,
-    /// Infeasibility before the last elastic step, to detect that they stall.
-    pub elastic_theta: Option<f64>,
+    /// Infeasibility (l1) and largest violation before the last elastic step, to detect
+    /// that they stall.
+    pub elastic_theta: Option<(f64, f64)>,
+    /// Elastic steps in a row.
+    pub elastic_run: usize,
 }
 
 impl Merit {
@@ -22,6 +40,7 @@ impl Merit {
             penalty: 1.0,
             elastic_step: false,
             elastic_theta: None,
+            elastic_run: 0,
         }
     }
 }
@@ -54,10 +73,13 @@ where
         self.merit.penalty = floor.max(0.5 * (self.merit.penalty + floor));
     }
 
-    /// Backtracks from the full step (half of it after an elastic step) until the merit
-    /// function decreases enough, given the infeasibility `theta0` of the iterate and its KKT
-    /// residual `kkt`. Returns the step length; 0 when the watchdog took the full step and
-    /// left the trial point linearised as the iterate.
+    /// Backtracks from the full step until the merit function decreases enough, given the
+    /// infeasibility `theta0` of the iterate and its KKT residual `kkt`. After an elastic step
+    /// the largest violation decreasing by a fraction of the decrease the elastic QP predicts
+    /// is enough too, and the first elastic step of a run is trusted only half-way, which
+    /// keeps the information of a dynamically inconsistent guess for the next linearisation.
+    /// Returns the step length; 0 when the watchdog took the full step and left the trial
+    /// point linearised as the iterate.
     pub(super) fn line_search(&mut self, theta0: f64, kkt: f64) -> f64 {
         let n = P::N;
         // Directional derivative of the l1 merit along the step.
@@ -70,10 +92,17 @@ where
         let phi0 = self.lin.cost + penalty * theta0;
         let dphi = slope - penalty * theta0;
         let elastic = self.merit.elastic_step;
-
-        // An inconsistent linearisation (elastic step) is trusted only half-way, which keeps
-        // the information of a dynamically inconsistent guess for the next linearisation.
-        let mut alpha = if elastic { 0.5 } else { 1.0 };
+        let (v0, predicted) = if elastic {
+            let v0 = self.lin_violation(0.0);
+            (v0, (v0 - self.lin_violation(1.0)).max(0.0))
+        } else {
+            (0.0, 0.0)
+        };
+        let mut alpha = if elastic && self.merit.elastic_run <= 1 {
+            0.5
+        } else {
+            1.0
+        };
         loop {
             self.trial_point(alpha);
             let f = self.objective_of(&self.trial);
@@ -81,9 +110,13 @@ where
             // Near a solution the predicted decrease falls below the rounding of the merit
             // value itself: a change within that rounding is no increase.
             let rounding = 16.0 * f64::EPSILON * phi0.abs();
-            let accept = phi.is_finite()
+            let accept = (phi.is_finite()
                 && (phi <= phi0 + self.options.armijo * alpha * dphi.min(0.0) + rounding
-                    || alpha <= self.options.min_step);
+                    || alpha <= self.options.min_step))
+                || (elastic && predicted > 0.0 && {
+                    let v = self.max_violation(&self.trial);
+                    v <= v0 - self.options.armijo * alpha * predicted
+                });
             if accept {
                 return alpha;
             }
@@ -94,6 +127,70 @@ where
             }
             alpha *= self.options.backtrack;
         }
+    }
+
+    /// The largest violation of the linearised dynamics and hard rows at `alpha` times the
+    /// step (the QP eliminates the dynamics, so their defects shrink by `1 - alpha`).
+    fn lin_violation(&self, alpha: f64) -> f64 {
+        let n = P::N;
+        let (lin, step) = (&self.lin, &self.step);
+        let mut v: f64 = 0.0;
+        for k in 0..n {
+            v = v.max((1.0 - alpha) * lin.c[k].amax());
+        }
+        for k in 0..=n {
+            for r in 0..NC {
+                if P::SOFT[r] || !P::CONSTRAINT_KINDS[r].holds_at(k, n) {
+                    continue;
+                }
+                let mut g = lin.g[k][r] + alpha * (lin.Cx[k].row(r) * step.dx[k])[0];
+                if k < n {
+                    g += alpha * (lin.Cu[k].row(r) * step.du[k])[0];
+                }
+                v = v.max(violation(g, lin.lo[k][r], lin.hi[k][r]));
+            }
+        }
+        for r in (0..NT).filter(|&r| !P::TERMINAL_SOFT[r]) {
+            let g = lin.gt[r] + alpha * (lin.Ct.row(r) * step.dx[n])[0];
+            v = v.max(violation(g, lin.lot[r], lin.hit[r]));
+        }
+        v
+    }
+
+    /// The largest violation of the dynamics and the hard rows at `pt` (NaN if a value is):
+    /// the feasibility part of the KKT residual.
+    pub(super) fn max_violation(&self, pt: &Point<NX, NU, NP, NC, NT>) -> f64 {
+        let n = P::N;
+        let mut v = 0.0;
+        let (mut g, mut lo, mut hi) = (SVector::zeros(), SVector::zeros(), SVector::zeros());
+        let zero_u = SVector::<f64, NU>::zeros();
+        for k in 0..=n {
+            if k < n {
+                let next = P::dynamics(&pt.x[k], &pt.u[k], &pt.p[k]);
+                v = worse(v, (next - pt.x[k + 1]).amax());
+            }
+            let u = if k < n { &pt.u[k] } else { &zero_u };
+            P::constraints(&pt.x[k], u, &pt.p[k], &mut g);
+            P::constraint_bounds(&pt.p[k], &mut lo, &mut hi);
+            for r in 0..NC {
+                if P::CONSTRAINT_KINDS[r].holds_at(k, n) && !P::SOFT[r] {
+                    v = worse(v, hard_violation(g[r], lo[r], hi[r]));
+                }
+            }
+        }
+        if NT > 0 {
+            let (mut gt, mut lot, mut hit) = (
+                SVector::<f64, NT>::zeros(),
+                SVector::zeros(),
+                SVector::zeros(),
+            );
+            P::terminal_constraints(&pt.x[n], &pt.p[n], &mut gt);
+            P::terminal_constraint_bounds(&pt.p[n], &mut lot, &mut hit);
+            for r in (0..NT).filter(|&r| !P::TERMINAL_SOFT[r]) {
+                v = worse(v, hard_violation(gt[r], lot[r], hit[r]));
+            }
+        }
+        v
     }
 
     /// The merit function can reject full steps that are good near a solution (the Maratos

@@ -11,8 +11,10 @@ pub enum SolveStatus {
     IterationLimit,
     /// One real-time iteration was taken (no convergence test).
     RealTimeIteration,
-    /// The linearised constraints are inconsistent and the elastic step that minimises their
-    /// violation vanished: the constraints cannot be met from here (locally infeasible).
+    /// The constraints cannot be met from here (locally infeasible): the linearised
+    /// constraints stay inconsistent, and the elastic steps, which minimise the largest
+    /// violation of the dynamics and the hard rows, stopped reducing it. The solver holds the
+    /// point they reached and [`SolveReport::violation`] the violation left.
     Infeasible,
 }
 
@@ -27,6 +29,11 @@ pub struct SolveReport {
     pub kkt: Kkt,
     /// Objective at the returned point.
     pub objective: f64,
+    /// The largest violation of the dynamics and the hard rows at the returned point (for RTI:
+    /// at the point before the step), the feasibility part of `kkt`. With status
+    /// [`Infeasible`](SolveStatus::Infeasible), the point is one where it is locally least:
+    /// the least violation the constraints allow there.
+    pub violation: f64,
     /// Active-set changes (dense) or interior-point iterations (clarabel), summed over the QPs.
     pub qp_iterations: usize,
     /// Wall-clock time of the call.

@@ -80,6 +80,7 @@ where
             qp_iterations,
             time: start.elapsed(),
             max_slack: self.update_slacks(),
+            violation: kkt.feasibility,
         })
     }
 

@@ -27,6 +27,7 @@ where
         self.session.prepared = false;
         self.session.has_trajectory = true;
         self.merit.elastic_theta = None;
+        self.merit.elastic_run = 0;
         self.exact.on = false;
         let mut qp_iterations = 0;
         let mut iterations = 0;
@@ -45,6 +46,7 @@ where
                 qp_iterations,
                 time: start.elapsed(),
                 max_slack: 0.0,
+                violation: kkt.feasibility,
             };
             if kkt.max() <= self.options.tol || iterations == self.options.max_iter {
                 let status = if kkt.max() <= self.options.tol {
@@ -61,9 +63,17 @@ where
             self.maybe_switch_to_exact(qp_it, iterations);
             iterations += 1;
             // Locally infeasible: the linearisation stays inconsistent and the elastic steps no
-            // longer reduce the violation.
+            // longer reduce the largest violation.
             let theta = self.infeasibility(&self.pt);
-            if self.elastic_stalled(theta) {
+            if self.elastic_stalled(theta, kkt.feasibility) {
+                if kkt.feasibility <= self.options.tol {
+                    // The point meets the constraints: the QP, not the problem, failed.
+                    self.update_slacks();
+                    return Err(Error::Stalled {
+                        iteration: iterations,
+                        stationarity: kkt.stationarity,
+                    });
+                }
                 let objective = self.lin.cost;
                 let mut r = report(
                     SolveStatus::Infeasible,
@@ -128,15 +138,22 @@ where
     }
 
     /// Whether the elastic steps show the problem locally infeasible, given the infeasibility
-    /// `theta` of the iterate: the step vanished, or the violation stopped going down.
-    fn elastic_stalled(&mut self, theta: f64) -> bool {
+    /// `theta` (l1) and the largest violation `vmax` of the iterate: the step vanished, or
+    /// neither went down.
+    fn elastic_stalled(&mut self, theta: f64, vmax: f64) -> bool {
         let elastic = self.merit.elastic_step;
+        self.merit.elastic_run = if elastic {
+            self.merit.elastic_run + 1
+        } else {
+            0
+        };
+        let flat = |before: f64, now: f64| before - now <= 1e-9 * before.max(1.0);
         let stalled = elastic
             && self
                 .merit
                 .elastic_theta
-                .is_some_and(|before| before - theta <= 1e-9 * before.max(1.0));
-        self.merit.elastic_theta = elastic.then_some(theta);
+                .is_some_and(|(t, v)| flat(t, theta) && flat(v, vmax));
+        self.merit.elastic_theta = elastic.then_some((theta, vmax));
         elastic && (self.step.norm() <= self.options.tol || stalled)
     }
 
