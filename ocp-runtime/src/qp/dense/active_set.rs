@@ -50,6 +50,12 @@ impl DenseQpSolver {
                         return Err(QpError::Inaccurate { residual });
                     }
                 }
+                // The recomputed and refined minimiser moved: it must meet every row (a row
+                // nearly parallel to the active ones may have become violated), else the
+                // iteration goes on from it.
+                if self.find_violated(qp).is_some() {
+                    continue;
+                }
                 return Ok(iter);
             };
             self.add_constraint(qp, p, s, max_iter, &mut iter)?;
