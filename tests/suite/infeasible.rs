@@ -1,7 +1,7 @@
 //! Problems without a feasible point end `Infeasible` at the point that minimises the
 //! violation, with its size in the report.
 
-use ocp_runtime::{SolveStatus, SqpOptions, ocp};
+use ocp_runtime::{QpBackend, SolveStatus, SqpOptions, ocp};
 
 ocp! {
     /// A double integrator asked to reach `p = 10` at rest in one second with `|a| <= 1`.
@@ -39,25 +39,24 @@ fn options() -> SqpOptions {
 /// `|v| <= 1` stays below `10 - p`: the least largest violation is `10 - 0.5 = 9.5`, there.
 #[test]
 fn an_unreachable_terminal_state_ends_at_the_least_violation() {
-    let mut s = Unreachable::solver_with(options());
-    s.set_initial_state(&[0.0, 0.0]).unwrap();
-    let r = s.solve().unwrap();
-    assert_eq!(r.status, SolveStatus::Infeasible, "{r:?}");
-    assert!((r.violation - 9.5).abs() < 1e-8, "{r:?}");
-    assert_eq!(r.violation, r.kkt.feasibility);
-    for k in 0..Unreachable::N {
+    for qp in [QpBackend::Dense, QpBackend::Riccati, QpBackend::Clarabel] {
+        let mut s = Unreachable::solver_with(SqpOptions { qp, ..options() });
+        s.set_initial_state(&[0.0, 0.0]).unwrap();
+        let r = s.solve().unwrap();
+        assert_eq!(r.status, SolveStatus::Infeasible, "{qp:?}: {r:?}");
+        assert!((r.violation - 9.5).abs() < 1e-8, "{qp:?}: {r:?}");
+        assert_eq!(r.violation, r.kkt.feasibility);
+        for k in 0..Unreachable::N {
+            let u = s.control(k)[0];
+            assert!((u - 1.0).abs() < 1e-8, "{qp:?}: u{k} = {u}");
+        }
+        let end = s.state(Unreachable::N);
         assert!(
-            (s.control(k)[0] - 1.0).abs() < 1e-8,
-            "u{k} = {:?}",
-            s.control(k)
+            (end[0] - 0.5).abs() < 1e-8 && (end[1] - 1.0).abs() < 1e-8,
+            "{end:?}"
         );
+        assert!(r.iterations <= 10, "{qp:?}: {r:?}");
     }
-    let end = s.state(Unreachable::N);
-    assert!(
-        (end[0] - 0.5).abs() < 1e-8 && (end[1] - 1.0).abs() < 1e-8,
-        "{end:?}"
-    );
-    assert!(r.iterations <= 10, "{r:?}");
 }
 
 /// Within reach, the same rows converge with no violation left.
@@ -82,7 +81,7 @@ fn a_reachable_terminal_state_converges() {
 #[test]
 fn an_infinite_derivative_at_the_minimiser_is_reported_as_such() {
     use crate::convex_qp::Concave;
-    use ocp_runtime::{Error, HessianApprox, QpBackend};
+    use ocp_runtime::{Error, HessianApprox};
     for qp in [QpBackend::Dense, QpBackend::Riccati, QpBackend::Clarabel] {
         let mut s = Concave::solver_with(SqpOptions {
             tol: 1e-6,
