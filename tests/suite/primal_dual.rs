@@ -6,7 +6,7 @@
 //! finite differences, with the multipliers the solver hands back.
 
 use ocp_runtime::nalgebra::SVector;
-use ocp_runtime::{Problem, SolveStatus, Solver, SqpOptions, ocp};
+use ocp_runtime::{Problem, QpBackend, SolveStatus, Solver, SqpOptions, ocp};
 
 ocp! {
     /// An inverted pendulum held upright (unstable: the open-loop map grows by about 1.17
@@ -174,12 +174,13 @@ pub fn assert_true_convergence<
 }
 
 /// A closed loop of `updates` MPC updates on the model itself from the converged solution for
-/// `x0`: returns the SQP iterations of each update, every report checked.
-fn closed_loop(x0: [f64; 2], updates: usize) -> Vec<usize> {
-    let mut s = Pendulum::solver_with(options());
+/// `x0`: returns the SQP iterations of each update, every report checked. (Clarabel is left
+/// out: its first solve stalls at a stationarity of 5e-4 on this unstable model.)
+fn closed_loop(x0: [f64; 2], updates: usize, qp: QpBackend) -> Vec<usize> {
+    let mut s = Pendulum::solver_with(SqpOptions { qp, ..options() });
     s.set_initial_state(&x0).unwrap();
     let r = s.solve().unwrap();
-    assert_eq!(r.status, SolveStatus::Converged, "{r:?}");
+    assert_eq!(r.status, SolveStatus::Converged, "{qp:?}: {r:?}");
     assert_true_convergence(&s, &r, TOL);
     let mut iterations = Vec::new();
     for _ in 0..updates {
@@ -198,18 +199,22 @@ fn closed_loop(x0: [f64; 2], updates: usize) -> Vec<usize> {
 fn a_steady_state_update_takes_no_qp() {
     // Converged at the upright equilibrium's neighbourhood, then shifted with the plant on the
     // prediction: the shifted point is optimal for the new state.
-    let iterations = closed_loop([0.02, 0.0], 5);
-    assert!(
-        iterations.iter().all(|&i| i == 0),
-        "iterations per update {iterations:?}"
-    );
+    for qp in [QpBackend::Dense, QpBackend::Riccati] {
+        let iterations = closed_loop([0.02, 0.0], 5, qp);
+        assert!(
+            iterations.iter().all(|&i| i == 0),
+            "{qp:?}: iterations per update {iterations:?}"
+        );
+    }
 }
 
 #[test]
 fn most_updates_of_a_closed_loop_take_no_qp() {
-    let iterations = closed_loop([0.4, 0.0], 40);
-    let none = iterations.iter().filter(|&&i| i == 0).count();
-    assert!(none >= 36, "iterations per update {iterations:?}");
+    for qp in [QpBackend::Dense, QpBackend::Riccati] {
+        let iterations = closed_loop([0.4, 0.0], 40, qp);
+        let none = iterations.iter().filter(|&&i| i == 0).count();
+        assert!(none >= 36, "{qp:?}: iterations per update {iterations:?}");
+    }
 }
 
 #[test]
