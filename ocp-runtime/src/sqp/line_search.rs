@@ -30,8 +30,8 @@ pub(super) struct Merit {
     /// Infeasibility (l1) and largest violation before the last elastic step, to detect
     /// that they stall.
     pub elastic_theta: Option<(f64, f64)>,
-    /// Elastic steps in a row.
-    pub elastic_run: usize,
+    /// Whether the last step was accepted for the decrease of the largest violation alone.
+    pub by_violation: bool,
 }
 
 impl Merit {
@@ -40,7 +40,7 @@ impl Merit {
             penalty: 1.0,
             elastic_step: false,
             elastic_theta: None,
-            elastic_run: 0,
+            by_violation: false,
         }
     }
 }
@@ -76,8 +76,9 @@ where
     /// Backtracks from the full step until the merit function decreases enough, given the
     /// infeasibility `theta0` of the iterate and its KKT residual `kkt`. After an elastic step
     /// the largest violation decreasing by a fraction of the decrease the elastic QP predicts
-    /// is enough too, and the first elastic step of a run is trusted only half-way, which
-    /// keeps the information of a dynamically inconsistent guess for the next linearisation.
+    /// is enough too; an elastic step is trusted only half-way (which keeps the information of
+    /// a dynamically inconsistent guess for the next linearisation) unless the last step was
+    /// accepted for its violation alone.
     /// Returns the step length; 0 when the watchdog took the full step and left the trial
     /// point linearised as the iterate.
     pub(super) fn line_search(&mut self, theta0: f64, kkt: f64) -> f64 {
@@ -98,7 +99,9 @@ where
         } else {
             (0.0, 0.0)
         };
-        let mut alpha = if elastic && self.merit.elastic_run <= 1 {
+        // After an elastic step that only the violation accepted (the constraints, not the
+        // guess, are inconsistent), the next elastic step is taken in full.
+        let mut alpha = if elastic && !self.merit.by_violation {
             0.5
         } else {
             1.0
@@ -110,14 +113,15 @@ where
             // Near a solution the predicted decrease falls below the rounding of the merit
             // value itself: a change within that rounding is no increase.
             let rounding = 16.0 * f64::EPSILON * phi0.abs();
-            let accept = (phi.is_finite()
+            let by_merit = phi.is_finite()
                 && (phi <= phi0 + self.options.armijo * alpha * dphi.min(0.0) + rounding
-                    || alpha <= self.options.min_step))
-                || (elastic && predicted > 0.0 && {
-                    let v = self.max_violation(&self.trial);
-                    v <= v0 - self.options.armijo * alpha * predicted
-                });
-            if accept {
+                    || alpha <= self.options.min_step);
+            let by_violation = !by_merit
+                && elastic
+                && predicted > 0.0
+                && self.max_violation(&self.trial) <= v0 - self.options.armijo * alpha * predicted;
+            if by_merit || by_violation {
+                self.merit.by_violation = by_violation;
                 return alpha;
             }
             if alpha == 1.0 && !elastic && self.kkt_watchdog(kkt) {

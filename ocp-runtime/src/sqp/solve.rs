@@ -27,7 +27,7 @@ where
         self.session.prepared = false;
         self.session.has_trajectory = true;
         self.merit.elastic_theta = None;
-        self.merit.elastic_run = 0;
+        self.merit.by_violation = false;
         self.exact.on = false;
         let mut qp_iterations = 0;
         let mut iterations = 0;
@@ -142,11 +142,6 @@ where
     /// neither went down.
     fn elastic_stalled(&mut self, theta: f64, vmax: f64) -> bool {
         let elastic = self.merit.elastic_step;
-        self.merit.elastic_run = if elastic {
-            self.merit.elastic_run + 1
-        } else {
-            0
-        };
         let flat = |before: f64, now: f64| before - now <= 1e-9 * before.max(1.0);
         let stalled = elastic
             && self
