@@ -4,12 +4,13 @@
 #![allow(non_snake_case)]
 
 use super::body::{Temps, lets, local, value};
-use super::signature::Names;
+use super::signature::{Names, Types};
 use crate::differentiate::Derived;
 use crate::graph::{Graph, Id, Node, Var};
 use crate::lower::{Constraint, Kind, Model};
 use proc_macro2::TokenStream;
 use quote::quote;
+use std::cell::Cell;
 
 /// Where one output goes: `out[i]`, `out[(i, j)]` or `out[i][j]`.
 struct Write {
@@ -23,6 +24,7 @@ struct Write {
 /// A body computing `writes` (structural zeros of derivatives skipped when `skip_zeros`) and
 /// then the expression `tail` makes of the values of `tail_roots`.
 fn body(
+    size: &Cell<usize>,
     g: &Graph,
     writes: &[Write],
     tail_roots: &[Id],
@@ -36,6 +38,7 @@ fn body(
     let mut roots: Vec<Id> = writes.iter().map(|w| w.id).collect();
     roots.extend_from_slice(tail_roots);
     let (lets, temps) = lets(g, &roots);
+    size.set(size.get() + temps.len());
     let v = |id: Id, temps: &Temps| value(g, temps, id);
     let stores = writes.iter().map(|w| {
         let t = &w.target;
@@ -212,11 +215,27 @@ pub fn problem_consts(
     out
 }
 
-/// The body of the generated function `name`.
-pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names) -> TokenStream {
+/// The body of the generated function `name`, and the number of its temporaries.
+pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> (TokenStream, usize) {
+    let size = Cell::new(0);
+    let tokens = tokens(name, m, d, n, t, &size);
+    (tokens, size.get())
+}
+
+fn tokens(
+    name: &str,
+    m: &Model,
+    d: &Derived,
+    n: &Names,
+    t: &Types,
+    size: &Cell<usize>,
+) -> TokenStream {
     let g = &m.graph;
-    let nx = m.states.len();
-    let nu = m.controls.len();
+    let (nx, nu, np, nc, nt) = t.dims;
+    let problem = {
+        let rt = &t.rt;
+        quote!(#rt::Problem<#nx, #nu, #np, #nc, #nt>)
+    };
     let f64_ = quote!(::core::primitive::f64);
     let array = |v: Vec<TokenStream>| quote!([#(#v),*]);
     let none = |_: Vec<TokenStream>| quote!();
@@ -242,26 +261,39 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names) -> TokenStream {
                 None => zeros.push(quote!(#l1[#i] = 0.0; #l2[#i] = 0.0;)),
             }
         }
-        let b = body(g, &w, &[], false, none);
+        let b = body(size, g, &w, &[], false, none);
         quote!(#(#zeros)* #b)
     };
     match name {
         "soft_weights" => weights(&m.constraints),
         "terminal_soft_weights" => weights(&m.terminal_constraints),
-        "ode" => body(g, &[], &m.ode, false, array),
-        "discrete_dynamics" => body(g, &[], &d.f, false, array),
-        "discrete_dynamics_jacobian" => {
-            let (wa, wb) = (matrix("a", &d.a, false), matrix("b", &d.b, false));
-            let (a, b) = (&n.a, &n.b);
-            let written = |w: &[Write]| w.iter().any(|w| !g.is_const(w.id, 0.0));
-            let ma = written(&wa).then(|| quote!(mut));
-            let mb = written(&wb).then(|| quote!(mut));
-            let w: Vec<Write> = wa.into_iter().chain(wb).collect();
-            let writes = body(g, &w, &[], true, |_| quote!((#a, #b)));
+        "ode" => body(size, g, &[], &m.ode, false, array),
+        // The inherent functions on arrays are the trait's on nalgebra types, converted: the
+        // integrator map and its sensitivities are compiled once per problem.
+        "discrete_dynamics" => {
+            let (args, x, u, p) = vectors(n);
+            let next = &n.next;
             quote! {
-                let #ma #a = [[0.0; #nx]; #nx];
-                let #mb #b = [[0.0; #nu]; #nx];
-                #writes
+                #args
+                let #next = <Self as #problem>::dynamics(&#x, &#u, &#p);
+                ::core::convert::From::from(#next)
+            }
+        }
+        "discrete_dynamics_jacobian" => {
+            let (args, x, u, p) = vectors(n);
+            let (next, A, B) = (&n.next, &n.A, &n.B);
+            // The matrices start at zero (`Default`), and row `i` of `A` is the `i`-th column of its
+            // transpose, the `i`-th array of its storage.
+            quote! {
+                #args
+                let mut #next = ::core::default::Default::default();
+                let mut #A = ::core::default::Default::default();
+                let mut #B = ::core::default::Default::default();
+                <Self as #problem>::dynamics_sens(&#x, &#u, &#p, &mut #next, &mut #A, &mut #B);
+                (
+                    ::core::convert::From::from(#A.transpose()),
+                    ::core::convert::From::from(#B.transpose()),
+                )
             }
         }
         "solver" => {
@@ -274,7 +306,7 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names) -> TokenStream {
         }
         "dynamics" => {
             let x = quote!(#f64_);
-            body(g, &[], &d.f, false, |v| {
+            body(size, g, &[], &d.f, false, |v| {
                 let rt = &m.runtime;
                 quote!(<#rt::nalgebra::SVector<#x, #nx> as ::core::convert::From<[#x; #nx]>>::from([#(#v),*]))
             })
@@ -283,51 +315,65 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names) -> TokenStream {
             let mut w = values("next", &d.f);
             w.extend(matrix("A", &d.a, true));
             w.extend(matrix("B", &d.b, true));
-            body(g, &w, &[], true, none)
+            body(size, g, &w, &[], true, none)
         }
-        "stage_cost" => body(g, &[], &[m.stage_cost], false, one),
+        "stage_cost" => body(size, g, &[], &[m.stage_cost], false, one),
         "stage_cost_grad" => {
             let mut w = vector("gx", &d.lx);
             w.extend(vector("gu", &d.lu));
-            body(g, &w, &[m.stage_cost], true, one)
+            body(size, g, &w, &[m.stage_cost], true, one)
         }
         "stage_cost_hess" => {
             let mut w = matrix("Q", &d.lxx, true);
             w.extend(matrix("S", &d.lux, true));
             w.extend(matrix("R", &d.luu, true));
-            body(g, &w, &[], true, none)
+            body(size, g, &w, &[], true, none)
         }
-        "terminal_cost" => body(g, &[], &[m.terminal_cost], false, one),
-        "terminal_cost_grad" => body(g, &vector("gx", &d.mx), &[m.terminal_cost], true, one),
-        "terminal_cost_hess" => body(g, &matrix("Q", &d.mxx, true), &[], true, none),
-        "constraints" => body(g, &values("g", &gs), &[], false, none),
+        "terminal_cost" => body(size, g, &[], &[m.terminal_cost], false, one),
+        "terminal_cost_grad" => body(size, g, &vector("gx", &d.mx), &[m.terminal_cost], true, one),
+        "terminal_cost_hess" => body(size, g, &matrix("Q", &d.mxx, true), &[], true, none),
+        "constraints" => body(size, g, &values("g", &gs), &[], false, none),
         "constraints_jac" => {
             let mut w = values("g", &gs);
             w.extend(matrix("Cx", &d.cx, true));
             w.extend(matrix("Cu", &d.cu, true));
-            body(g, &w, &[], true, none)
+            body(size, g, &w, &[], true, none)
         }
-        "constraint_bounds" => body(g, &bounds(&m.constraints), &[], false, none),
-        "terminal_constraints" => body(g, &values("g", &ts), &[], false, none),
+        "constraint_bounds" => body(size, g, &bounds(&m.constraints), &[], false, none),
+        "terminal_constraints" => body(size, g, &values("g", &ts), &[], false, none),
         "terminal_constraints_jac" => {
             let mut w = values("g", &ts);
             w.extend(matrix("Cx", &d.tx, true));
-            body(g, &w, &[], true, none)
+            body(size, g, &w, &[], true, none)
         }
-        "terminal_constraint_bounds" => body(g, &bounds(&m.terminal_constraints), &[], false, none),
+        "terminal_constraint_bounds" => {
+            body(size, g, &bounds(&m.terminal_constraints), &[], false, none)
+        }
         "stage_lagrangian_hess" | "terminal_lagrangian_hess" => {
             let h = d
                 .lagrangian
                 .as_ref()
                 .expect("declared with `hessian exact;`");
             if name == "terminal_lagrangian_hess" {
-                return body(g, &matrix("Q", &h.nxx, true), &[], true, none);
+                return body(size, g, &matrix("Q", &h.nxx, true), &[], true, none);
             }
             let mut w = matrix("Q", &h.qxx, true);
             w.extend(matrix("S", &h.qux, true));
             w.extend(matrix("R", &h.quu, true));
-            body(g, &w, &[], true, none)
+            body(size, g, &w, &[], true, none)
         }
         other => unreachable!("no body for `{other}`"),
     }
+}
+
+/// The arguments `x`, `u`, `p` of an inherent function, arrays, rebound as the nalgebra vectors
+/// that the `Problem` trait's function they are passed to takes.
+fn vectors(n: &Names) -> (TokenStream, TokenStream, TokenStream, TokenStream) {
+    let (x, u, p) = (&n.x, &n.u, &n.p);
+    let args = quote! {
+        let #x = ::core::convert::From::from(*#x);
+        let #u = ::core::convert::From::from(*#u);
+        let #p = ::core::convert::From::from(*#p);
+    };
+    (args, quote!(#x), quote!(#u), quote!(#p))
 }

@@ -57,13 +57,17 @@ mod __ocp_Cart_3_24 {
                 u: &[::core::primitive::f64; 1usize],
                 p: &[::core::primitive::f64; 1usize],
             ) -> [::core::primitive::f64; 2usize] {
-                let (t0, t1, t2, t3, t4);
-                t0 = 0.1f64 * x[1usize];
-                t1 = u[0usize] - t0;
-                t2 = x[0usize] + t0;
-                t3 = 0.1f64 * t1;
-                t4 = x[1usize] + t3;
-                [t2, t4]
+                let x = ::core::convert::From::from(*x);
+                let u = ::core::convert::From::from(*u);
+                let p = ::core::convert::From::from(*p);
+                let next = <Self as ::ocp_runtime::Problem<
+                    2usize,
+                    1usize,
+                    1usize,
+                    2usize,
+                    1usize,
+                >>::dynamics(&x, &u, &p);
+                ::core::convert::From::from(next)
             }
             #[doc = " The exact Jacobians of `discrete_dynamics`, row-major: `a[i][j]` = d next_i / d x_j, `b[i][j]` = d next_i / d u_j."]
             pub fn discrete_dynamics_jacobian(
@@ -74,13 +78,17 @@ mod __ocp_Cart_3_24 {
                 [[::core::primitive::f64; 2usize]; 2usize],
                 [[::core::primitive::f64; 1usize]; 2usize],
             ) {
-                let mut a = [[0.0; 2usize]; 2usize];
-                let mut b = [[0.0; 1usize]; 2usize];
-                a[0usize][0usize] = 1f64;
-                a[0usize][1usize] = 0.1f64;
-                a[1usize][1usize] = 0.99f64;
-                b[1usize][0usize] = 0.1f64;
-                (a, b)
+                let x = ::core::convert::From::from(*x);
+                let u = ::core::convert::From::from(*u);
+                let p = ::core::convert::From::from(*p);
+                let mut next = ::core::default::Default::default();
+                let mut A = ::core::default::Default::default();
+                let mut B = ::core::default::Default::default();
+                < Self as :: ocp_runtime :: Problem < 2usize , 1usize , 1usize , 2usize , 1usize > > :: dynamics_sens (& x , & u , & p , & mut next , & mut A , & mut B) ;
+                (
+                    ::core::convert::From::from(A.transpose()),
+                    ::core::convert::From::from(B.transpose()),
+                )
             }
             #[doc = " A solver with default options."]
             pub fn solver() -> ::ocp_runtime::Solver<Self, 2usize, 1usize, 1usize, 2usize, 1usize> {
