@@ -22,17 +22,11 @@ pub fn local(name: &str) -> Ident {
 /// The temporaries of one function: node id to its number.
 pub struct Temps {
     number: Vec<u32>,
-    len: usize,
 }
 
 const NONE: u32 = u32::MAX;
 
 impl Temps {
-    /// The number of temporaries.
-    pub fn len(&self) -> usize {
-        self.len
-    }
-
     fn temp(&self, id: Id) -> Ident {
         let n = self.number[id.0 as usize];
         debug_assert_ne!(n, NONE, "a scheduled node");
@@ -90,7 +84,6 @@ pub fn lets(g: &Graph, roots: &[Id]) -> (TokenStream, Temps) {
     let top = roots.iter().map(|r| r.0 as usize + 1).max().unwrap_or(0);
     let mut temps = Temps {
         number: vec![NONE; top],
-        len: schedule.len(),
     };
     for (n, id) in schedule.iter().enumerate() {
         temps.number[id.0 as usize] = n as u32;

@@ -10,7 +10,6 @@ use crate::graph::{Graph, Id, Node, Var};
 use crate::lower::{Constraint, Kind, Model};
 use proc_macro2::TokenStream;
 use quote::quote;
-use std::cell::Cell;
 
 /// Where one output goes: `out[i]`, `out[(i, j)]` or `out[i][j]`.
 struct Write {
@@ -24,7 +23,6 @@ struct Write {
 /// A body computing `writes` (structural zeros of derivatives skipped when `skip_zeros`) and
 /// then the expression `tail` makes of the values of `tail_roots`.
 fn body(
-    size: &Cell<usize>,
     g: &Graph,
     writes: &[Write],
     tail_roots: &[Id],
@@ -38,7 +36,6 @@ fn body(
     let mut roots: Vec<Id> = writes.iter().map(|w| w.id).collect();
     roots.extend_from_slice(tail_roots);
     let (lets, temps) = lets(g, &roots);
-    size.set(size.get() + temps.len());
     let v = |id: Id, temps: &Temps| value(g, temps, id);
     let stores = writes.iter().map(|w| {
         let t = &w.target;
@@ -215,21 +212,8 @@ pub fn problem_consts(
     out
 }
 
-/// The body of the generated function `name`, and the number of its temporaries.
-pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> (TokenStream, usize) {
-    let size = Cell::new(0);
-    let tokens = tokens(name, m, d, n, t, &size);
-    (tokens, size.get())
-}
-
-fn tokens(
-    name: &str,
-    m: &Model,
-    d: &Derived,
-    n: &Names,
-    t: &Types,
-    size: &Cell<usize>,
-) -> TokenStream {
+/// The body of the generated function `name`.
+pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> TokenStream {
     let g = &m.graph;
     let (nx, nu, np, nc, nt) = t.dims;
     let problem = {
@@ -261,13 +245,13 @@ fn tokens(
                 None => zeros.push(quote!(#l1[#i] = 0.0; #l2[#i] = 0.0;)),
             }
         }
-        let b = body(size, g, &w, &[], false, none);
+        let b = body(g, &w, &[], false, none);
         quote!(#(#zeros)* #b)
     };
     match name {
         "soft_weights" => weights(&m.constraints),
         "terminal_soft_weights" => weights(&m.terminal_constraints),
-        "ode" => body(size, g, &[], &m.ode, false, array),
+        "ode" => body(g, &[], &m.ode, false, array),
         // The inherent functions on arrays are the trait's on nalgebra types, converted: the
         // integrator map and its sensitivities are compiled once per problem.
         "discrete_dynamics" => {
@@ -306,7 +290,7 @@ fn tokens(
         }
         "dynamics" => {
             let x = quote!(#f64_);
-            body(size, g, &[], &d.f, false, |v| {
+            body(g, &[], &d.f, false, |v| {
                 let rt = &m.runtime;
                 quote!(<#rt::nalgebra::SVector<#x, #nx> as ::core::convert::From<[#x; #nx]>>::from([#(#v),*]))
             })
@@ -315,52 +299,50 @@ fn tokens(
             let mut w = values("next", &d.f);
             w.extend(matrix("A", &d.a, true));
             w.extend(matrix("B", &d.b, true));
-            body(size, g, &w, &[], true, none)
+            body(g, &w, &[], true, none)
         }
-        "stage_cost" => body(size, g, &[], &[m.stage_cost], false, one),
+        "stage_cost" => body(g, &[], &[m.stage_cost], false, one),
         "stage_cost_grad" => {
             let mut w = vector("gx", &d.lx);
             w.extend(vector("gu", &d.lu));
-            body(size, g, &w, &[m.stage_cost], true, one)
+            body(g, &w, &[m.stage_cost], true, one)
         }
         "stage_cost_hess" => {
             let mut w = matrix("Q", &d.lxx, true);
             w.extend(matrix("S", &d.lux, true));
             w.extend(matrix("R", &d.luu, true));
-            body(size, g, &w, &[], true, none)
+            body(g, &w, &[], true, none)
         }
-        "terminal_cost" => body(size, g, &[], &[m.terminal_cost], false, one),
-        "terminal_cost_grad" => body(size, g, &vector("gx", &d.mx), &[m.terminal_cost], true, one),
-        "terminal_cost_hess" => body(size, g, &matrix("Q", &d.mxx, true), &[], true, none),
-        "constraints" => body(size, g, &values("g", &gs), &[], false, none),
+        "terminal_cost" => body(g, &[], &[m.terminal_cost], false, one),
+        "terminal_cost_grad" => body(g, &vector("gx", &d.mx), &[m.terminal_cost], true, one),
+        "terminal_cost_hess" => body(g, &matrix("Q", &d.mxx, true), &[], true, none),
+        "constraints" => body(g, &values("g", &gs), &[], false, none),
         "constraints_jac" => {
             let mut w = values("g", &gs);
             w.extend(matrix("Cx", &d.cx, true));
             w.extend(matrix("Cu", &d.cu, true));
-            body(size, g, &w, &[], true, none)
+            body(g, &w, &[], true, none)
         }
-        "constraint_bounds" => body(size, g, &bounds(&m.constraints), &[], false, none),
-        "terminal_constraints" => body(size, g, &values("g", &ts), &[], false, none),
+        "constraint_bounds" => body(g, &bounds(&m.constraints), &[], false, none),
+        "terminal_constraints" => body(g, &values("g", &ts), &[], false, none),
         "terminal_constraints_jac" => {
             let mut w = values("g", &ts);
             w.extend(matrix("Cx", &d.tx, true));
-            body(size, g, &w, &[], true, none)
+            body(g, &w, &[], true, none)
         }
-        "terminal_constraint_bounds" => {
-            body(size, g, &bounds(&m.terminal_constraints), &[], false, none)
-        }
+        "terminal_constraint_bounds" => body(g, &bounds(&m.terminal_constraints), &[], false, none),
         "stage_lagrangian_hess" | "terminal_lagrangian_hess" => {
             let h = d
                 .lagrangian
                 .as_ref()
                 .expect("declared with `hessian exact;`");
             if name == "terminal_lagrangian_hess" {
-                return body(size, g, &matrix("Q", &h.nxx, true), &[], true, none);
+                return body(g, &matrix("Q", &h.nxx, true), &[], true, none);
             }
             let mut w = matrix("Q", &h.qxx, true);
             w.extend(matrix("S", &h.qux, true));
             w.extend(matrix("R", &h.quu, true));
-            body(size, g, &w, &[], true, none)
+            body(g, &w, &[], true, none)
         }
         other => unreachable!("no body for `{other}`"),
     }

@@ -17,12 +17,6 @@ use quote::{format_ident, quote};
 use signature::{Names, Types};
 use syn::Visibility;
 
-/// The largest body (in temporaries) of a `Problem` function marked `#[inline]`. A larger one
-/// is compiled once, where the problem is declared, instead of once in every codegen unit that
-/// calls it (and inlined into its one caller, which makes optimised builds slow): its cost
-/// dwarfs that of a call.
-const INLINE: usize = 256;
-
 /// Lints the generated code may trip, and why each is expected there:
 /// - `non_snake_case`: math names as written (`A`, `Q`, `Cx`);
 /// - `unused_variables`: a function that does not use all its arguments (`p` without params);
@@ -56,7 +50,7 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
     ));
     let body = |f: &str| match derived {
         Some(d) => functions::real_body(f, m, d, &n, &t),
-        None => (stub.clone(), 0),
+        None => stub.clone(),
     };
 
     let consts = signature::constants(&t, m)
@@ -69,9 +63,13 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
         });
     let inherent = signature::inherent(&t, &n).into_iter().map(|s| {
         let (doc, f, params, ret) = (s.doc, format_ident!("{}", s.name), s.params, s.ret);
-        let (b, _) = body(s.name);
+        let b = body(s.name);
+        // `#[inline]`: compiled only in the crates that call it, so a library that declares
+        // problems pays nothing for the functions it does not use (the Jacobian of a large
+        // model is one of the largest functions of a build).
         quote! {
             #[doc = #doc]
+            #[inline]
             pub fn #f(#params) -> #ret { #b }
         }
     });
@@ -79,10 +77,9 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
     let problem = signature::problem(&t, &n, exact, derived.is_some() && m.has_soft());
     let problem = problem.into_iter().map(|s| {
         let (f, params, ret) = (format_ident!("{}", s.name), s.params, s.ret);
-        let (b, size) = body(s.name);
-        let inline = (size <= INLINE).then(|| quote!(#[inline]));
+        let b = body(s.name);
         quote! {
-            #inline
+            #[inline]
             fn #f(#params) -> #ret { #b }
         }
     });

@@ -41,6 +41,7 @@ mod __ocp_Cart_3_24 {
             #[doc = " The problem's constant `W`."]
             pub const W: ::core::primitive::f64 = 0.1f64;
             #[doc = " The continuous-time dynamics `dx/dt = f(x, u, p)`."]
+            #[inline]
             pub fn ode(
                 x: &[::core::primitive::f64; 2usize],
                 u: &[::core::primitive::f64; 1usize],
@@ -52,6 +53,7 @@ mod __ocp_Cart_3_24 {
                 [x[1usize], t1]
             }
             #[doc = " The state after one interval `DT` with the declared integrator."]
+            #[inline]
             pub fn discrete_dynamics(
                 x: &[::core::primitive::f64; 2usize],
                 u: &[::core::primitive::f64; 1usize],
@@ -70,6 +72,7 @@ mod __ocp_Cart_3_24 {
                 ::core::convert::From::from(next)
             }
             #[doc = " The exact Jacobians of `discrete_dynamics`, row-major: `a[i][j]` = d next_i / d x_j, `b[i][j]` = d next_i / d u_j."]
+            #[inline]
             pub fn discrete_dynamics_jacobian(
                 x: &[::core::primitive::f64; 2usize],
                 u: &[::core::primitive::f64; 1usize],
@@ -91,12 +94,14 @@ mod __ocp_Cart_3_24 {
                 )
             }
             #[doc = " A solver with default options."]
+            #[inline]
             pub fn solver() -> ::ocp_runtime::Solver<Self, 2usize, 1usize, 1usize, 2usize, 1usize> {
                 ::ocp_runtime::Solver::new(
                     <::ocp_runtime::SqpOptions as ::core::default::Default>::default(),
                 )
             }
             #[doc = " A solver with the given options (checked when the solver is used)."]
+            #[inline]
             pub fn solver_with(
                 options: ::ocp_runtime::SqpOptions,
             ) -> ::ocp_runtime::Solver<Self, 2usize, 1usize, 1usize, 2usize, 1usize> {
