@@ -4,7 +4,7 @@
 #![allow(non_snake_case)]
 
 use super::body::{Temps, lets, local, value};
-use super::signature::Names;
+use super::signature::{Names, Types};
 use crate::differentiate::Derived;
 use crate::graph::{Graph, Id, Node, Var};
 use crate::lower::{Constraint, Kind, Model};
@@ -213,10 +213,13 @@ pub fn problem_consts(
 }
 
 /// The body of the generated function `name`.
-pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names) -> TokenStream {
+pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> TokenStream {
     let g = &m.graph;
-    let nx = m.states.len();
-    let nu = m.controls.len();
+    let (nx, nu, np, nc, nt) = t.dims;
+    let problem = {
+        let rt = &t.rt;
+        quote!(#rt::Problem<#nx, #nu, #np, #nc, #nt>)
+    };
     let f64_ = quote!(::core::primitive::f64);
     let array = |v: Vec<TokenStream>| quote!([#(#v),*]);
     let none = |_: Vec<TokenStream>| quote!();
@@ -249,19 +252,32 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names) -> TokenStream {
         "soft_weights" => weights(&m.constraints),
         "terminal_soft_weights" => weights(&m.terminal_constraints),
         "ode" => body(g, &[], &m.ode, false, array),
-        "discrete_dynamics" => body(g, &[], &d.f, false, array),
-        "discrete_dynamics_jacobian" => {
-            let (wa, wb) = (matrix("a", &d.a, false), matrix("b", &d.b, false));
-            let (a, b) = (&n.a, &n.b);
-            let written = |w: &[Write]| w.iter().any(|w| !g.is_const(w.id, 0.0));
-            let ma = written(&wa).then(|| quote!(mut));
-            let mb = written(&wb).then(|| quote!(mut));
-            let w: Vec<Write> = wa.into_iter().chain(wb).collect();
-            let writes = body(g, &w, &[], true, |_| quote!((#a, #b)));
+        // The inherent functions on arrays are the trait's on nalgebra types, converted: the
+        // integrator map and its sensitivities are compiled once per problem.
+        "discrete_dynamics" => {
+            let (args, x, u, p) = vectors(n);
+            let next = &n.next;
             quote! {
-                let #ma #a = [[0.0; #nx]; #nx];
-                let #mb #b = [[0.0; #nu]; #nx];
-                #writes
+                #args
+                let #next = <Self as #problem>::dynamics(&#x, &#u, &#p);
+                ::core::convert::From::from(#next)
+            }
+        }
+        "discrete_dynamics_jacobian" => {
+            let (args, x, u, p) = vectors(n);
+            let (next, A, B) = (&n.next, &n.A, &n.B);
+            // The matrices start at zero (`Default`), and row `i` of `A` is the `i`-th column of its
+            // transpose, the `i`-th array of its storage.
+            quote! {
+                #args
+                let mut #next = ::core::default::Default::default();
+                let mut #A = ::core::default::Default::default();
+                let mut #B = ::core::default::Default::default();
+                <Self as #problem>::dynamics_sens(&#x, &#u, &#p, &mut #next, &mut #A, &mut #B);
+                (
+                    ::core::convert::From::from(#A.transpose()),
+                    ::core::convert::From::from(#B.transpose()),
+                )
             }
         }
         "solver" => {
@@ -330,4 +346,16 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names) -> TokenStream {
         }
         other => unreachable!("no body for `{other}`"),
     }
+}
+
+/// The arguments `x`, `u`, `p` of an inherent function, arrays, rebound as the nalgebra vectors
+/// that the `Problem` trait's function they are passed to takes.
+fn vectors(n: &Names) -> (TokenStream, TokenStream, TokenStream, TokenStream) {
+    let (x, u, p) = (&n.x, &n.u, &n.p);
+    let args = quote! {
+        let #x = ::core::convert::From::from(*#x);
+        let #u = ::core::convert::From::from(*#u);
+        let #p = ::core::convert::From::from(*#p);
+    };
+    (args, quote!(#x), quote!(#u), quote!(#p))
 }

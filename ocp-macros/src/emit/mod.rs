@@ -49,7 +49,7 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
         "`ocp!` reported errors for this problem"
     ));
     let body = |f: &str| match derived {
-        Some(d) => functions::real_body(f, m, d, &n),
+        Some(d) => functions::real_body(f, m, d, &n, &t),
         None => stub.clone(),
     };
 
@@ -64,8 +64,12 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
     let inherent = signature::inherent(&t, &n).into_iter().map(|s| {
         let (doc, f, params, ret) = (s.doc, format_ident!("{}", s.name), s.params, s.ret);
         let b = body(s.name);
+        // `#[inline]`: compiled only in the crates that call it, so a library that declares
+        // problems pays nothing for the functions it does not use (the Jacobian of a large
+        // model is one of the largest functions of a build).
         quote! {
             #[doc = #doc]
+            #[inline]
             pub fn #f(#params) -> #ret { #b }
         }
     });
