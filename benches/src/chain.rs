@@ -349,4 +349,42 @@ mod tests {
             ChainM5N80::ode,
         );
     }
+
+    /// The inherent Jacobian of the one-step map on a model of more than 32 states (nalgebra's
+    /// `Default` stops at 32 rows), against central differences of the map.
+    #[test]
+    fn discrete_jacobian_of_33_states_matches_finite_differences() {
+        const NX: usize = ChainM5N20::NX;
+        let rest = rest_state::<
+            ChainM5N20,
+            NX,
+            3,
+            { ChainM5N20::NP },
+            { ChainM5N20::NC },
+            { ChainM5N20::NT },
+        >(5);
+        let x0 = initial_state(&rest, ChainM5N20::discrete_dynamics);
+        let (u, p) = ([0.3, -0.2, 0.1], params(&rest));
+        let (a, b) = ChainM5N20::discrete_dynamics_jacobian(&x0, &u, &p);
+        let h = 1e-6;
+        let mut worst: f64 = 0.0;
+        for j in 0..NX + 3 {
+            let (mut xp, mut xm, mut up, mut um) = (x0, x0, u, u);
+            if j < NX {
+                xp[j] += h;
+                xm[j] -= h;
+            } else {
+                up[j - NX] += h;
+                um[j - NX] -= h;
+            }
+            let fp = ChainM5N20::discrete_dynamics(&xp, &up, &p);
+            let fm = ChainM5N20::discrete_dynamics(&xm, &um, &p);
+            for i in 0..NX {
+                let fd = (fp[i] - fm[i]) / (2.0 * h);
+                let exact = if j < NX { a[i][j] } else { b[i][j - NX] };
+                worst = worst.max((fd - exact).abs() / (1.0 + exact.abs()));
+            }
+        }
+        assert!(worst < 1e-6, "largest relative difference {worst:e}");
+    }
 }

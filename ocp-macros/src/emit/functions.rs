@@ -265,14 +265,14 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> To
         }
         "discrete_dynamics_jacobian" => {
             let (args, x, u, p) = vectors(n);
-            let (next, A, B) = (&n.next, &n.A, &n.B);
-            // The matrices start at zero (`Default`), and row `i` of `A` is the `i`-th column of its
-            // transpose, the `i`-th array of its storage.
+            let (next, A, B, rt) = (&n.next, &n.A, &n.B, &m.runtime);
+            // The matrices start at zero (nalgebra's `zero`: `Default` stops at 32 rows), and row
+            // `i` of `A` is the `i`-th column of its transpose, the `i`-th array of its storage.
             quote! {
                 #args
-                let mut #next = ::core::default::Default::default();
-                let mut #A = ::core::default::Default::default();
-                let mut #B = ::core::default::Default::default();
+                let mut #next = #rt::nalgebra::zero();
+                let mut #A = #rt::nalgebra::zero();
+                let mut #B = #rt::nalgebra::zero();
                 <Self as #problem>::dynamics_sens(&#x, &#u, &#p, &mut #next, &mut #A, &mut #B);
                 (
                     ::core::convert::From::from(#A.transpose()),
