@@ -383,47 +383,25 @@ pub(crate) fn robot_controller_with(
         hessian: hessian.approx(),
         ..sqp_options()
     };
+    // One arm per problem type: each is its own solver type behind the same trait object.
+    macro_rules! robot {
+        ($problem:ty, $neighbours:expr) => {
+            Box::new(OneRobot::new(
+                <$problem>::solver_with(o),
+                &s,
+                index,
+                mode,
+                guess,
+                $neighbours,
+            )?)
+        };
+    }
     Ok(match robots {
-        Robots::Three if variant == Variant::Safe => Box::new(OneRobot::new(
-            RobotSafe::solver_with(o),
-            &s,
-            index,
-            mode,
-            guess,
-            Neighbours::Lines,
-        )?),
-        Robots::Three if soft => Box::new(OneRobot::new(
-            RobotSoft::solver_with(o),
-            &s,
-            index,
-            mode,
-            guess,
-            points,
-        )?),
-        Robots::Three => Box::new(OneRobot::new(
-            Robot::solver_with(o),
-            &s,
-            index,
-            mode,
-            guess,
-            points,
-        )?),
-        Robots::Six => Box::new(OneRobot::new(
-            Robot6::solver_with(o),
-            &s,
-            index,
-            mode,
-            guess,
-            points,
-        )?),
-        Robots::Ten => Box::new(OneRobot::new(
-            Robot10::solver_with(o),
-            &s,
-            index,
-            mode,
-            guess,
-            points,
-        )?),
+        Robots::Three if variant == Variant::Safe => robot!(RobotSafe, Neighbours::Lines),
+        Robots::Three if soft => robot!(RobotSoft, points),
+        Robots::Three => robot!(Robot, points),
+        Robots::Six => robot!(Robot6, points),
+        Robots::Ten => robot!(Robot10, points),
     })
 }
 
