@@ -84,9 +84,9 @@ mod __ocp_Cart_3_24 {
                 let x = ::core::convert::From::from(*x);
                 let u = ::core::convert::From::from(*u);
                 let p = ::core::convert::From::from(*p);
-                let mut next = ::core::default::Default::default();
-                let mut A = ::core::default::Default::default();
-                let mut B = ::core::default::Default::default();
+                let mut next = ::ocp_runtime::nalgebra::zero();
+                let mut A = ::ocp_runtime::nalgebra::zero();
+                let mut B = ::ocp_runtime::nalgebra::zero();
                 < Self as :: ocp_runtime :: Problem < 2usize , 1usize , 1usize , 2usize , 1usize > > :: dynamics_sens (& x , & u , & p , & mut next , & mut A , & mut B) ;
                 (
                     ::core::convert::From::from(A.transpose()),
