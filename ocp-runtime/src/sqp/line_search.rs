@@ -5,21 +5,9 @@
 //! point of least violation when no feasible point is near.
 
 use super::Solver;
-use super::kkt::worse;
 use super::linearize::project_controls;
 use super::soft::violation;
 use crate::problem::Problem;
-use crate::stage::Point;
-use nalgebra::SVector;
-
-/// Violation of `lo <= g <= hi`, NaN if `g` is.
-fn hard_violation(g: f64, lo: f64, hi: f64) -> f64 {
-    if g.is_nan() {
-        f64::NAN
-    } else {
-        violation(g, lo, hi)
-    }
-}
 
 /// State of the globalisation across iterations.
 pub(super) struct Merit {
@@ -109,7 +97,8 @@ where
         loop {
             self.trial_point(alpha);
             let f = self.objective_of(&self.trial);
-            let phi = f + penalty * self.infeasibility(&self.trial);
+            let (theta, vmax) = self.violations(&self.trial);
+            let phi = f + penalty * theta;
             // Near a solution the predicted decrease falls below the rounding of the merit
             // value itself: a change within that rounding is no increase.
             let rounding = 16.0 * f64::EPSILON * phi0.abs();
@@ -119,7 +108,7 @@ where
             let by_violation = !by_merit
                 && elastic
                 && predicted > 0.0
-                && self.max_violation(&self.trial) <= v0 - self.options.armijo * alpha * predicted;
+                && vmax <= v0 - self.options.armijo * alpha * predicted;
             if by_merit || by_violation {
                 self.merit.by_violation = by_violation;
                 return alpha;
@@ -157,42 +146,6 @@ where
         for r in (0..NT).filter(|&r| !P::TERMINAL_SOFT[r]) {
             let g = lin.gt[r] + alpha * (lin.Ct.row(r) * step.dx[n])[0];
             v = v.max(violation(g, lin.lot[r], lin.hit[r]));
-        }
-        v
-    }
-
-    /// The largest violation of the dynamics and the hard rows at `pt` (NaN if a value is):
-    /// the feasibility part of the KKT residual.
-    pub(super) fn max_violation(&self, pt: &Point<NX, NU, NP, NC, NT>) -> f64 {
-        let n = P::N;
-        let mut v = 0.0;
-        let (mut g, mut lo, mut hi) = (SVector::zeros(), SVector::zeros(), SVector::zeros());
-        let zero_u = SVector::<f64, NU>::zeros();
-        for k in 0..=n {
-            if k < n {
-                let next = P::dynamics(&pt.x[k], &pt.u[k], &pt.p[k]);
-                v = worse(v, (next - pt.x[k + 1]).amax());
-            }
-            let u = if k < n { &pt.u[k] } else { &zero_u };
-            P::constraints(&pt.x[k], u, &pt.p[k], &mut g);
-            P::constraint_bounds(&pt.p[k], &mut lo, &mut hi);
-            for r in 0..NC {
-                if P::CONSTRAINT_KINDS[r].holds_at(k, n) && !P::SOFT[r] {
-                    v = worse(v, hard_violation(g[r], lo[r], hi[r]));
-                }
-            }
-        }
-        if NT > 0 {
-            let (mut gt, mut lot, mut hit) = (
-                SVector::<f64, NT>::zeros(),
-                SVector::zeros(),
-                SVector::zeros(),
-            );
-            P::terminal_constraints(&pt.x[n], &pt.p[n], &mut gt);
-            P::terminal_constraint_bounds(&pt.p[n], &mut lot, &mut hit);
-            for r in (0..NT).filter(|&r| !P::TERMINAL_SOFT[r]) {
-                v = worse(v, hard_violation(gt[r], lot[r], hit[r]));
-            }
         }
         v
     }

@@ -3,6 +3,7 @@
 #![allow(non_snake_case)]
 
 use super::Solver;
+use super::kkt::worse;
 use crate::error::Error;
 use crate::problem::Problem;
 use crate::stage::{Linearization, Point};
@@ -121,11 +122,16 @@ where
         f + self.soft_penalty_of(pt)
     }
 
-    /// l1 infeasibility of a point: defects and the violations of the hard rows (a soft row's
-    /// violation is priced in the objective).
-    pub(super) fn infeasibility(&self, pt: &Point<NX, NU, NP, NC, NT>) -> f64 {
+    /// The violation of the dynamics and the hard rows at `pt`, in one evaluation of the
+    /// model: `(l1, max)`, the sum (the infeasibility of the merit function) and the largest
+    /// (the feasibility part of the KKT residual, NaN if a value is).
+    pub(super) fn violations(&self, pt: &Point<NX, NU, NP, NC, NT>) -> (f64, f64) {
         let n = P::N;
-        let mut theta = 0.0;
+        let (mut l1, mut max) = (0.0, 0.0);
+        let mut add = |v: f64| {
+            l1 += v;
+            max = worse(max, v);
+        };
         let mut g = SVector::<f64, NC>::zeros();
         let mut lo = SVector::<f64, NC>::zeros();
         let mut hi = SVector::<f64, NC>::zeros();
@@ -133,14 +139,16 @@ where
         for k in 0..=n {
             if k < n {
                 let next = P::dynamics(&pt.x[k], &pt.u[k], &pt.p[k]);
-                theta += (next - pt.x[k + 1]).lp_norm(1);
+                for d in (next - pt.x[k + 1]).iter() {
+                    add(d.abs());
+                }
             }
             let u = if k < n { &pt.u[k] } else { &zero_u };
             P::constraints(&pt.x[k], u, &pt.p[k], &mut g);
             P::constraint_bounds(&pt.p[k], &mut lo, &mut hi);
             for r in 0..NC {
                 if P::CONSTRAINT_KINDS[r].holds_at(k, n) && !P::SOFT[r] {
-                    theta += (lo[r] - g[r]).max(0.0) + (g[r] - hi[r]).max(0.0);
+                    add(hard_violation(g[r], lo[r], hi[r]));
                 }
             }
         }
@@ -151,10 +159,19 @@ where
             P::terminal_constraints(&pt.x[n], &pt.p[n], &mut gt);
             P::terminal_constraint_bounds(&pt.p[n], &mut lot, &mut hit);
             for r in (0..NT).filter(|&r| !P::TERMINAL_SOFT[r]) {
-                theta += (lot[r] - gt[r]).max(0.0) + (gt[r] - hit[r]).max(0.0);
+                add(hard_violation(gt[r], lot[r], hit[r]));
             }
         }
-        theta
+        (l1, max)
+    }
+}
+
+/// Violation of `lo <= g <= hi`, NaN if `g` is.
+fn hard_violation(g: f64, lo: f64, hi: f64) -> f64 {
+    if g.is_nan() {
+        f64::NAN
+    } else {
+        (lo - g).max(0.0) + (g - hi).max(0.0)
     }
 }
 

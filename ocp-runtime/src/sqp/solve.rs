@@ -64,7 +64,7 @@ where
             iterations += 1;
             // Locally infeasible: the linearisation stays inconsistent and the elastic steps no
             // longer reduce the largest violation.
-            let theta = self.infeasibility(&self.pt);
+            let (theta, _) = self.violations(&self.pt);
             if self.elastic_stalled(theta, kkt.feasibility) {
                 if kkt.feasibility <= self.options.tol {
                     // The point meets the constraints: the QP, not the problem, failed.
