@@ -215,11 +215,8 @@ pub fn problem_consts(
 /// The body of the generated function `name`.
 pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> TokenStream {
     let g = &m.graph;
-    let (nx, nu, np, nc, nt) = t.dims;
-    let problem = {
-        let rt = &t.rt;
-        quote!(#rt::Problem<#nx, #nu, #np, #nc, #nt>)
-    };
+    let (nx, ..) = t.dims;
+    let problem = &t.problem;
     let f64_ = quote!(::core::primitive::f64);
     let array = |v: Vec<TokenStream>| quote!([#(#v),*]);
     let none = |_: Vec<TokenStream>| quote!();

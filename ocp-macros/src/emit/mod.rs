@@ -45,6 +45,7 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
     let rt = &t.rt;
     let name = &m.name;
     let (nx, nu, np, nc, nt) = t.dims;
+    let problem_trait = &t.problem;
     let stub = quote!(::core::unreachable!(
         "`ocp!` reported errors for this problem"
     ));
@@ -98,7 +99,7 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
         }
 
         #allow
-        impl #rt::Problem<#nx, #nu, #np, #nc, #nt> for super::#name {
+        impl #problem_trait for super::#name {
             #(#pconsts)*
             #(#problem)*
         }
@@ -119,7 +120,7 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
         #[doc = ""]
         #[doc = #dims]
     };
-    wrap(m, &docs, impls)
+    wrap(m, &docs, &t.dim_args, impls)
 }
 
 /// Puts the problem's type in a private module of its own, its impls in a module below that,
@@ -130,15 +131,13 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
 /// pattern). The module's name carries the line and column of the problem's name, so that two
 /// problems of one name in one scope collide only in their re-exports, whose error names the
 /// problem.
-fn wrap(m: &Model, docs: &TokenStream, impls: TokenStream) -> TokenStream {
+fn wrap(m: &Model, docs: &TokenStream, dim_args: &TokenStream, impls: TokenStream) -> TokenStream {
     let name = &m.name;
     let alias = format_ident!("{}Solver", name);
     let at = name.span().start();
     let module = format_ident!("__ocp_{}_{}_{}", name, at.line, at.column);
     let (inner, outer) = visibilities(&m.vis);
     let rt = &m.runtime_outer;
-    let (nx, nu, np) = (m.states.len(), m.controls.len(), m.params.len());
-    let (nc, nt) = (m.constraints.len(), m.terminal_constraints.len());
     quote! {
         #[doc(hidden)]
         #[allow(non_snake_case)]
@@ -148,7 +147,7 @@ fn wrap(m: &Model, docs: &TokenStream, impls: TokenStream) -> TokenStream {
             #inner struct #name;
 
             #[doc = " The solver type of this problem, as returned by its `solver()`."]
-            #inner type #alias = #rt::Solver<#name, #nx, #nu, #np, #nc, #nt>;
+            #inner type #alias = #rt::Solver<#name, #dim_args>;
 
             mod __impls {
                 #impls

@@ -27,6 +27,10 @@ pub struct Types {
     pub Mcu: TokenStream,
     pub Mtx: TokenStream,
     pub solver: TokenStream,
+    /// The runtime's `Problem` trait for these dimensions.
+    pub problem: TokenStream,
+    /// The dimensions as const-generic arguments: `NX, NU, NP, NC, NT`.
+    pub dim_args: TokenStream,
     pub dims: (usize, usize, usize, usize, usize),
 }
 
@@ -39,8 +43,11 @@ impl Types {
         let na = quote!(#rt::nalgebra);
         let vec = |n: usize| quote!(#na::SVector<#f64_, #n>);
         let mat = |r: usize, c: usize| quote!(#na::SMatrix<#f64_, #r, #c>);
+        let dim_args = quote!(#nx, #nu, #np, #nc, #nt);
         Types {
-            solver: quote!(#rt::Solver<Self, #nx, #nu, #np, #nc, #nt>),
+            solver: quote!(#rt::Solver<Self, #dim_args>),
+            problem: quote!(#rt::Problem<#dim_args>),
+            dim_args,
             usize_: quote!(::core::primitive::usize),
             X: vec(nx),
             U: vec(nu),

@@ -79,6 +79,18 @@ const MAX_POWI: i64 = 1 << 20;
 /// already, at a broken constant).
 pub type Errors = Vec<syn::Error>;
 
+/// A name used in an expression: `name` alone, or `name[index]`.
+#[derive(Clone, Copy)]
+pub struct Ref<'a> {
+    pub name: &'a str,
+    /// The name's own spans.
+    pub at: Spans,
+    /// The index's value and spans, for `name[index]`.
+    pub index: Option<(i64, Spans)>,
+    /// The whole reference.
+    pub whole: Spans,
+}
+
 impl Lower<'_> {
     /// Lowers an expression into the graph. Errors are recorded and yield a zero node.
     pub(super) fn expr(&mut self, e: &Expr, role: Role) -> Id {
@@ -212,7 +224,13 @@ impl Lower<'_> {
             }
             Kind::Name(ident) => {
                 let name = ident.to_string();
-                self.name(&name, Spans::one(ident.span()), None, role, here.spans())?
+                let r = Ref {
+                    name: &name,
+                    at: Spans::one(ident.span()),
+                    index: None,
+                    whole: here.spans(),
+                };
+                self.name(r, role)?
             }
             Kind::Index { name, index } => {
                 let ix = e.at(*index);
@@ -222,13 +240,13 @@ impl Lower<'_> {
                     Err(IntError::Overflow(err) | IntError::Other(err)) => return Err(Some(err)),
                 };
                 let key = name.to_string();
-                self.name(
-                    &key,
-                    Spans::one(name.span()),
-                    Some((n, ix.spans())),
-                    role,
-                    here.spans(),
-                )?
+                let r = Ref {
+                    name: &key,
+                    at: Spans::one(name.span()),
+                    index: Some((n, ix.spans())),
+                    whole: here.spans(),
+                };
+                self.name(r, role)?
             }
             Kind::Call {
                 func, args, paren, ..
@@ -323,16 +341,9 @@ impl Lower<'_> {
         self.finite(&here, id, &ids)
     }
 
-    /// The node of a variable or constant reference: `name` alone, or `name[index]` with the
-    /// index's value and spans. `whole` spans the reference.
-    fn name(
-        &mut self,
-        name: &str,
-        at: Spans,
-        index: Option<(i64, Spans)>,
-        role: Role,
-        whole: Spans,
-    ) -> Result<Id, Option<syn::Error>> {
+    /// The node of a variable, constant or `let` reference.
+    fn name(&mut self, r: Ref, role: Role) -> Result<Id, Option<syn::Error>> {
+        let (name, at, index, whole) = (r.name, r.at, r.index, r.whole);
         if let Some(v) = self.scope.loop_var(name) {
             if index.is_some() {
                 return Err(Some(
@@ -342,7 +353,7 @@ impl Lower<'_> {
             return Ok(self.g.constant(v as f64));
         }
         if self.scope.lets.get(name).is_some() {
-            return self.let_use(name, at, index, role, whole);
+            return self.let_use(r, role);
         }
         let sym = match self.scope.syms.get(name) {
             Some(s) => *s,

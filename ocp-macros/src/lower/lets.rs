@@ -6,8 +6,7 @@
 //! of the loop whose variable indexes it, so it is visible after that loop.
 
 use super::Lower;
-use super::expr::{FREE, Role};
-use crate::ast::expr::Spans;
+use super::expr::{FREE, Ref, Role};
 use crate::ast::{Expr, Item, Stmt, VarKind};
 use crate::graph::{Graph, Id, Node, Var};
 use crate::kw;
@@ -249,16 +248,10 @@ impl Lower<'_> {
         })
     }
 
-    /// The node of a use of the binding `b` of `name`, checked against the family's range and
+    /// The node of a use of the binding of `r.name`, checked against the family's range and
     /// against what the expression may use (`role`).
-    pub(super) fn let_use(
-        &mut self,
-        name: &str,
-        at: Spans,
-        index: Option<(i64, Spans)>,
-        role: Role,
-        whole: Spans,
-    ) -> Result<Id, Option<syn::Error>> {
+    pub(super) fn let_use(&mut self, r: Ref, role: Role) -> Result<Id, Option<syn::Error>> {
+        let (name, at, index, whole) = (r.name, r.at, r.index, r.whole);
         let b = self.scope.lets.get(name).expect("a binding in scope");
         let id = match (b, index) {
             (Binding::Scalar(id), None) => *id,
