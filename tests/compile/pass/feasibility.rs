@@ -31,7 +31,10 @@ fn main() -> Result<(), ocp_runtime::Error> {
     let report = s.solve()?;
     assert_eq!(report.status, SolveStatus::Converged);
     let end = s.state(Reach::N);
-    assert!((end[0] - 1.0).abs() < 1e-6 && end[1].abs() < 1e-6, "{end:?}");
+    assert!(
+        (end[0] - 1.0).abs() < 1e-6 && end[1].abs() < 1e-6,
+        "{end:?}"
+    );
     for k in 0..Reach::N {
         assert!(s.control(k)[0].abs() <= 1.0 + 1e-9);
     }

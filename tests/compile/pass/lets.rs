@@ -1,5 +1,5 @@
-// The language's extensions as DESIGN.md writes them: problem-level names, families defined in
-// a loop, block-level names in a loop body, a soft constraint.
+//! The language's extensions as DESIGN.md writes them: problem-level names, families defined in
+//! a loop, block-level names in a loop body, a soft constraint.
 use ocp_runtime::ocp;
 
 ocp! {
