@@ -20,7 +20,7 @@
 use ::clarabel::algebra::CscMatrix;
 use ::clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
-use super::{DenseQp, QpError, QpStats, SparseQp, SparseQpSolution};
+use super::{DenseQp, QpError, QpStats, SparseQp, SparseQpSolution, check_len};
 
 /// Settings of [`ClarabelQpSolver`].
 ///
@@ -362,18 +362,6 @@ fn soft_columns(qp: &SparseQp) -> Result<Vec<usize>, QpError> {
         slack_of[i] = j;
     }
     Ok(slack_of)
-}
-
-fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), QpError> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(QpError::DimensionMismatch {
-            what,
-            expected,
-            found,
-        })
-    }
 }
 
 fn check_triplets(

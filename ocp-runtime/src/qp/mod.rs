@@ -178,6 +178,19 @@ pub enum QpError {
     },
 }
 
+/// `Ok` if `what` has the `expected` size, [`QpError::DimensionMismatch`] otherwise.
+fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), QpError> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(QpError::DimensionMismatch {
+            what,
+            expected,
+            found,
+        })
+    }
+}
+
 /// An uncondensed sparse QP in triplet form, for the reference backend:
 ///
 /// ```text

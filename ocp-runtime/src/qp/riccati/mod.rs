@@ -18,7 +18,7 @@ mod tests;
 pub use self::convert::Condenser;
 pub use self::ipm::{RiccatiSettings, RiccatiSolver};
 
-use super::QpError;
+use super::{QpError, check_len};
 use nalgebra::{DMatrix, DVector};
 
 /// The rule of [`QpBackend::Auto`](crate::QpBackend::Auto): whether the Riccati interior point
@@ -204,7 +204,7 @@ impl OcpQp {
 
     /// Fixes the initial state: `lbx_0 = ubx_0 = x0`.
     pub fn fix_initial_state(&mut self, x0: &[f64]) -> Result<(), QpError> {
-        check(self.lbx[0].len(), x0.len(), "x0")?;
+        check_len("x0", self.lbx[0].len(), x0.len())?;
         self.lbx[0].copy_from_slice(x0);
         self.ubx[0].copy_from_slice(x0);
         Ok(())
@@ -246,7 +246,7 @@ impl OcpQp {
             ("B", self.B.len()),
             ("b", self.b.len()),
         ] {
-            check(n, len, what)?;
+            check_len(what, n, len)?;
         }
         for (what, len) in [
             ("Q", self.Q.len()),
@@ -266,11 +266,11 @@ impl OcpQp {
             ("l1", self.l1.len()),
             ("l2", self.l2.len()),
         ] {
-            check(n + 1, len, what)?;
+            check_len(what, n + 1, len)?;
         }
         let mat = |what: &'static str, m: &DMatrix<f64>, r: usize, c: usize| {
-            check(r, m.nrows(), what)?;
-            check(c, m.ncols(), what)?;
+            check_len(what, r, m.nrows())?;
+            check_len(what, c, m.ncols())?;
             if m.iter().all(|v| v.is_finite()) {
                 Ok(())
             } else {
@@ -278,7 +278,7 @@ impl OcpQp {
             }
         };
         let vec = |what: &'static str, v: &DVector<f64>, len: usize, bound: bool| {
-            check(len, v.len(), what)?;
+            check_len(what, len, v.len())?;
             if v.iter()
                 .all(|x| if bound { !x.is_nan() } else { x.is_finite() })
             {
@@ -308,7 +308,7 @@ impl OcpQp {
             vec("ubx", &self.ubx[k], nx, true)?;
             vec("lbu", &self.lbu[k], nu, true)?;
             vec("ubu", &self.ubu[k], nu, true)?;
-            check(ng, self.soft[k].len(), "soft")?;
+            check_len("soft", ng, self.soft[k].len())?;
             vec("l1", &self.l1[k], ng, false)?;
             vec("l2", &self.l2[k], ng, false)?;
             for i in 0..ng {
@@ -369,17 +369,5 @@ impl OcpQpSolution {
             lam_g: z(&dims.ng),
             s: z(&dims.ng),
         }
-    }
-}
-
-fn check(expected: usize, found: usize, what: &'static str) -> Result<(), QpError> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(QpError::DimensionMismatch {
-            what,
-            expected,
-            found,
-        })
     }
 }
