@@ -1,5 +1,5 @@
-//! Runs the chain's real-time iteration (M = 5, N = 80) many times, for a profiler:
-//! `perf record target/release/examples/profile_chain [iterations] [m3]` (`m3` for M = 3).
+//! Runs the chain's real-time iteration (M = 5, N = 80 by default) many times, for a profiler:
+//! `perf record target/release/examples/profile_chain [iterations] [m3n20 … m5n80]`.
 
 use ocp_benches::chain::*;
 use ocp_runtime::{Problem, Solver, SqpOptions};
@@ -29,19 +29,21 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(200);
-    if std::env::args().nth(2).as_deref() == Some("m3") {
-        run(
-            3,
-            ChainM3N80::solver_with,
-            ChainM3N80::discrete_dynamics,
-            iterations,
-        );
-    } else {
-        run(
-            5,
-            ChainM5N80::solver_with,
-            ChainM5N80::discrete_dynamics,
-            iterations,
-        );
+    let config = std::env::args().nth(2).unwrap_or_else(|| "m5n80".into());
+    macro_rules! dispatch {
+        ($($name:literal => $m:literal, $p:ident;)*) => {
+            match config.as_str() {
+                $($name => run($m, $p::solver_with, $p::discrete_dynamics, iterations),)*
+                other => eprintln!("unknown configuration {other}: m3n20 … m5n80"),
+            }
+        };
+    }
+    dispatch! {
+        "m3n20" => 3, ChainM3N20;
+        "m3n40" => 3, ChainM3N40;
+        "m3n80" => 3, ChainM3N80;
+        "m5n20" => 5, ChainM5N20;
+        "m5n40" => 5, ChainM5N40;
+        "m5n80" => 5, ChainM5N80;
     }
 }

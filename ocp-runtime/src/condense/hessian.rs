@@ -15,6 +15,21 @@
 //! born inside the block go stage by stage. That divides the quadratic term by about
 //! `p (NX + NU) / (NX + p NU)`; `p` is the length that minimises the multiply-adds of the
 //! horizon (1 for short horizons, 8 for the chain of masses at `N = 80`).
+//!
+//! # The factor instead of the Hessian
+//!
+//! The same pass gives the Cholesky factor of `H` in the reverse stage order, which the dense
+//! solver would otherwise compute in `(N NU)^3 / 3` flops. With `P_N = Q_N`,
+//! `R_k + B_k' P_{k+1} B_k = D_k D_k'` (Cholesky, `NU x NU`),
+//! `K_k = D_k^{-1} (B_k' P_{k+1} A_k + S_k)` and `P_k = Q_k + A_k' P_{k+1} A_k - K_k' K_k` (the
+//! Riccati recursion), the control steps' quadratic form is `sum_k |D_k' du_k + K_k dx_k|^2`,
+//! so `H = C'C` with `C` block lower triangular, `C_{k,k} = D_k'` and
+//! `C_{i,j} = K_i A_{i-1} .. A_{j+1} B_j` for `i > j`: the rows of the stacks above with `F_i`
+//! replaced by `K_i`. In the QP's order (within a group, stage `N - 1` first) `C'` is the lower
+//! triangular `L` of `H = L L'`: block `(j, i)` of `L` is `C_{i,j}'` and its diagonal blocks
+//! are the `D_k`. The recursion adds `NU^3 / 6 + NU^2 NX / 2 + NU NX^2` multiply-adds per stage
+//! (the factor and `K_k' K_k`), a few percent of the pass; it needs every `R_k + B_k' P_{k+1} B_k`
+//! positive definite, which holds exactly when `H` is.
 #![allow(non_snake_case)]
 
 use crate::qp::DenseQp;
@@ -28,9 +43,12 @@ struct Group {
     xs: Vec<usize>,
     us: Vec<usize>,
     /// Whether the group is the whole model in its own order (every state and control, QP
-    /// variable `k NU + c` for control `c` of stage `k`, every control pair coupled): then the
-    /// blocks are copied whole instead of gathered and scattered entry by entry.
+    /// variable `(N - 1 - k) NU + c` for control `c` of stage `k`, every control pair
+    /// coupled): then the blocks are copied whole instead of gathered and scattered entry by
+    /// entry.
     whole: bool,
+    /// `R_k + B_k' P_{k+1} B_k` and then its Cholesky factor `D_k`, `nu x nu` (factor only).
+    D: Mat<f64>,
     /// Entries `(a, b)` (group indices) of a Hessian block that can be nonzero.
     nz: Vec<(usize, usize)>,
     /// `W_{k+1}`, `nx x nx`.
@@ -60,6 +78,9 @@ struct Group {
 /// Work memory of the backward passes, allocated once.
 pub(super) struct HessianWork {
     groups: Vec<Group>,
+    /// Whether each group's controls are QP variables `offset + (N - 1 - k) nu + a` of their
+    /// own (control `us[a]` of stage `k`), so that the group's factor is lower triangular.
+    factor_ready: bool,
 }
 
 impl HessianWork {
@@ -75,7 +96,19 @@ impl HessianWork {
         hp: impl Fn(usize, usize) -> bool,
         block: Option<usize>,
     ) -> Self {
-        let identity = col.iter().enumerate().all(|(i, &c)| i == c);
+        let reversed = (0..n * NU).all(|i| col[i] == (n - 1 - i / NU) * NU + i % NU);
+        let contiguous = |us: &[usize]| {
+            let offset = (0..n * us.len())
+                .map(|i| col[(i / us.len()) * NU + us[i % us.len()]])
+                .min()
+                .unwrap_or(0);
+            (0..n).all(|k| {
+                us.iter()
+                    .enumerate()
+                    .all(|(a, &c)| col[k * NU + c] == offset + (n - 1 - k) * us.len() + a)
+            })
+        };
+        let factor_ready = groups.iter().all(|(_, us)| contiguous(us));
         let groups = groups
             .iter()
             .map(|(xs, us)| {
@@ -84,7 +117,7 @@ impl HessianWork {
                     .flat_map(|a| (0..nu).map(move |b| (a, b)))
                     .filter(|&(a, b)| hp(us[a], us[b]))
                     .collect();
-                let whole = identity
+                let whole = reversed
                     && nx == NX
                     && nu == NU
                     && nz.len() == nu * nu
@@ -96,6 +129,7 @@ impl HessianWork {
                     us: us.clone(),
                     whole,
                     nz,
+                    D: Mat::zeros(nu, nu),
                     W: Mat::zeros(nx, nx),
                     AB: Mat::zeros(nx, nx + nu),
                     M: Mat::zeros(nx, nx + nu),
@@ -111,7 +145,16 @@ impl HessianWork {
                 }
             })
             .collect();
-        Self { groups }
+        Self {
+            groups,
+            factor_ready,
+        }
+    }
+
+    /// Whether [`factor`](Self::factor) can be used: each group's controls have QP variables
+    /// of their own, stage `N - 1` first.
+    pub fn factor_ready(&self) -> bool {
+        self.factor_ready
     }
 
     /// Writes the condensed Hessian of `lin` into `qp.H`, control `c` of stage `k` at the QP
@@ -127,7 +170,7 @@ impl HessianWork {
         qp: &mut DenseQp,
     ) {
         for g in &mut self.groups {
-            g.run(lin, col, qp);
+            g.run(lin, col, &mut qp.H, false);
         }
         if !full {
             return;
@@ -138,15 +181,33 @@ impl HessianWork {
             start += size;
         }
     }
+
+    /// Writes the lower triangular `L` with `H = L L'` of the condensed Hessian of `lin` into
+    /// `l`, in the QP's order (see the module docs); nothing outside the diagonal blocks and
+    /// nothing above the diagonal is written. Returns `false` if `H` is not positive definite
+    /// (to rounding error) or not finite; `l` is then partly written.
+    pub fn factor<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
+        &mut self,
+        lin: &Linearization<NX, NU, NC, NT>,
+        col: &[usize],
+        l: &mut Mat<f64>,
+    ) -> bool {
+        debug_assert!(self.factor_ready);
+        self.groups.iter_mut().all(|g| g.run(lin, col, l, true))
+    }
 }
 
 impl Group {
+    /// The pass of the group: the blocks of `H` into `out` (both triangles of the diagonal
+    /// blocks, the lower triangle elsewhere), or if `factor` those of `L`. Returns `false` if
+    /// the factor does not exist.
     fn run<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
         &mut self,
         lin: &Linearization<NX, NU, NC, NT>,
         col: &[usize],
-        qp: &mut DenseQp,
-    ) {
+        out: &mut Mat<f64>,
+        factor: bool,
+    ) -> bool {
         let n = lin.A.len();
         let (nx, nu, p) = (self.xs.len(), self.us.len(), self.p);
         let (xs, us) = (&self.xs[..], &self.us[..]);
@@ -154,8 +215,10 @@ impl Group {
         let put = Put {
             whole,
             nz: &self.nz,
+            factor,
             us,
             nu,
+            n,
             col,
             stride: NU,
         };
@@ -180,6 +243,9 @@ impl Group {
                 1.0,
                 Par::Seq,
             );
+            // All of it, though symmetric: at these sizes the lower triangle alone
+            // (faer's triangular product) is no faster, and the full `W` it gives needs no
+            // mirroring.
             matmul(
                 self.T.as_mut().submatrix_mut(all, all, w, w),
                 Accum::Replace,
@@ -189,12 +255,31 @@ impl Group {
                 Par::Seq,
             );
             let T = self.T.as_ref();
-            // H_{j,j} = R_j + B_j' W_{j+1} B_j, symmetrised.
-            for &(a, b) in &self.nz {
-                let v =
-                    lin.R[j][(us[a], us[b])] + 0.5 * (T[(nx + a, nx + b)] + T[(nx + b, nx + a)]);
-                let (ia, jb) = (col[j * NU + us[a]], col[j * NU + us[b]]);
-                qp.H[(ia, jb)] = v;
+            if factor {
+                // D_j D_j' = R_j + B_j' P_{j+1} B_j, symmetrised.
+                let D = &mut self.D;
+                for b in 0..nu {
+                    for a in b..nu {
+                        D[(a, b)] = lin.R[j][(us[a], us[b])]
+                            + 0.5 * (T[(nx + a, nx + b)] + T[(nx + b, nx + a)]);
+                    }
+                }
+                if !cholesky_small(D) {
+                    return false;
+                }
+                for b in 0..nu {
+                    for a in b..nu {
+                        out[(col[j * NU + us[a]], col[j * NU + us[b]])] = D[(a, b)];
+                    }
+                }
+            } else {
+                // H_{j,j} = R_j + B_j' W_{j+1} B_j.
+                for &(a, b) in &self.nz {
+                    let v = lin.R[j][(us[a], us[b])]
+                        + 0.5 * (T[(nx + a, nx + b)] + T[(nx + b, nx + a)]);
+                    let (ia, jb) = (col[j * NU + us[a]], col[j * NU + us[b]]);
+                    out[(ia, jb)] = v;
+                }
             }
             // E = [A_top .. A_j | B_top | A_top B_{top-1} | .. | A_top .. A_{j+1} B_j].
             // A block of one stage (its last) uses [A_j B_j] itself.
@@ -231,24 +316,62 @@ impl Group {
                     1.0,
                     Par::Seq,
                 );
-                put.block(&mut qp.H, dst, nx, j, r0, m);
+                put.block::<NU>(out, dst, nx, j, r0, m);
             }
             if j > 0 {
-                // F_j = B_j' W_{j+1} A_j + S_j heads the next stack; W_j = Q_j + A_j' W_{j+1} A_j.
-                for (x, &sx) in xs.iter().enumerate() {
-                    let (t, s) = (&T.col(x), lin.S[j].column(sx));
-                    let f = &mut dst.col_as_slice_mut(x)[j * nu..(j + 1) * nu];
-                    for (a, &sa) in us.iter().enumerate() {
-                        f[a] = t[nx + a] + s[sa];
+                // F_j = B_j' W_{j+1} A_j + S_j heads the next stack (K_j = D_j^{-1} F_j for
+                // the factor); W_j = Q_j + A_j' W_{j+1} A_j (P_j, less K_j' K_j).
+                // D_j, for the forward substitutions.
+                let mut d = [[0.0; NU]; NU];
+                if factor {
+                    for (a, row) in d.iter_mut().enumerate().take(nu) {
+                        for (b, v) in row.iter_mut().enumerate().take(a + 1) {
+                            *v = self.D[(a, b)];
+                        }
                     }
                 }
-                load(&mut self.W, 0, &lin.Q[j], xs, xs, whole);
-                for y in 0..nx {
-                    let t = T.col(y);
-                    let w = self.W.col_as_slice_mut(y);
-                    for x in 0..nx {
-                        w[x] += t[x];
+                let S = &lin.S[j];
+                for (x, &sx) in xs.iter().enumerate() {
+                    let t = &self.T.col_as_slice(x)[nx..nx + nu];
+                    let f = &mut dst.col_as_slice_mut(x)[j * nu..(j + 1) * nu];
+                    for (a, &sa) in us.iter().enumerate() {
+                        f[a] = t[a] + S[(sa, sx)];
                     }
+                    if factor {
+                        for a in 0..nu {
+                            let mut v = f[a];
+                            for b in 0..a {
+                                v -= d[a][b] * f[b];
+                            }
+                            f[a] = v / d[a][a];
+                        }
+                    }
+                }
+                let Q = &lin.Q[j];
+                for y in 0..nx {
+                    let t = &self.T.col_as_slice(y)[..nx];
+                    let w = &mut self.W.col_as_slice_mut(y)[..nx];
+                    if whole {
+                        let q = &Q.as_slice()[y * NX..(y + 1) * NX];
+                        for ((w, &q), &t) in w.iter_mut().zip(q).zip(t) {
+                            *w = q + t;
+                        }
+                    } else {
+                        for (x, (w, &t)) in w.iter_mut().zip(t).enumerate() {
+                            *w = Q[(xs[x], xs[y])] + t;
+                        }
+                    }
+                }
+                if factor {
+                    let K = dst.as_ref().submatrix(j * nu, 0, nu, nx);
+                    matmul(
+                        self.W.as_mut(),
+                        Accum::Add,
+                        K.transpose(),
+                        K,
+                        -1.0,
+                        Par::Seq,
+                    );
                 }
             }
             yc = 1 - yc;
@@ -270,7 +393,7 @@ impl Group {
                     Par::Seq,
                 );
                 for b in 0..=l {
-                    put.block(&mut qp.H, dst, nx + b * nu, top - b, r0, m);
+                    put.block::<NU>(out, dst, nx + b * nu, top - b, r0, m);
                 }
             }
             if j > 0 {
@@ -282,15 +405,46 @@ impl Group {
             }
             oc = 1 - oc;
         }
+        true
     }
 }
 
-/// Where the blocks of a group's stacks go in `H`.
+/// Cholesky factorisation `M = D D'` in place (lower triangle read and written) of a small
+/// matrix; `false` if `M` is not positive definite to rounding error or not finite.
+fn cholesky_small(m: &mut Mat<f64>) -> bool {
+    let n = m.nrows();
+    for j in 0..n {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= m[(j, k)] * m[(j, k)];
+        }
+        // Also false for NaN.
+        if !(d > f64::EPSILON * m[(j, j)].abs()) || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        m[(j, j)] = d;
+        for i in j + 1..n {
+            let mut v = m[(i, j)];
+            for k in 0..j {
+                v -= m[(i, k)] * m[(j, k)];
+            }
+            m[(i, j)] = v / d;
+        }
+    }
+    true
+}
+
+/// Where the blocks of a group's stacks go in `H` or `L`.
 struct Put<'a> {
     whole: bool,
     nz: &'a [(usize, usize)],
+    /// Whether the stacks hold rows of the factor (every entry of a block can be nonzero).
+    factor: bool,
     us: &'a [usize],
     nu: usize,
+    /// The horizon.
+    n: usize,
     col: &'a [usize],
     /// The model's `NU`.
     stride: usize,
@@ -298,22 +452,48 @@ struct Put<'a> {
 
 impl Put<'_> {
     /// Rows `r0..r0 + m` (the blocks of stages `i > j`, `nu` rows each) of the `nu` columns
-    /// from `c0` of `src` are the blocks `H_{i,j}`: written below the diagonal.
-    fn block(&self, h: &mut Mat<f64>, src: &Mat<f64>, c0: usize, j: usize, r0: usize, m: usize) {
+    /// from `c0` of `src` are the blocks `H_{i,j}` (or `C_{i,j}`): written, transposed, below
+    /// the diagonal, where the QP's order (stage `j` after the later stages `i`) puts them.
+    fn block<const NU: usize>(
+        &self,
+        h: &mut Mat<f64>,
+        src: &Mat<f64>,
+        c0: usize,
+        j: usize,
+        r0: usize,
+        m: usize,
+    ) {
         let nu = self.nu;
         if self.whole {
-            // QP rows `i NU + a` are the stack's rows.
-            for b in 0..nu {
-                let v = &src.col_as_slice(c0 + b)[r0..r0 + m];
-                h.col_as_slice_mut(j * nu + b)[r0..r0 + m].copy_from_slice(v);
+            // Block (j, i) of the output: column `(N - 1 - i) NU + a`, rows from
+            // `(N - 1 - j) NU`, is row `i NU + a` of the stack.
+            let row = (self.n - 1 - j) * NU;
+            let cols: [&[f64]; NU] = core::array::from_fn(|b| &src.col_as_slice(c0 + b)[..]);
+            for si in r0..r0 + m {
+                let (i, a) = (si / NU, si % NU);
+                let dst = &mut h.col_as_slice_mut((self.n - 1 - i) * NU + a)[row..row + NU];
+                for (d, c) in dst.iter_mut().zip(&cols) {
+                    *d = c[si];
+                }
             }
             return;
         }
-        for &(a, b) in self.nz {
+        let mut put = |a: usize, b: usize| {
             let v = &src.col_as_slice(c0 + b)[r0..r0 + m];
-            let hc = h.col_as_slice_mut(self.col[j * self.stride + self.us[b]]);
+            let row = self.col[j * self.stride + self.us[b]];
             for (i, &x) in (r0 / nu..).zip(v.iter().skip(a).step_by(nu)) {
-                hc[self.col[i * self.stride + self.us[a]]] = x;
+                h[(row, self.col[i * self.stride + self.us[a]])] = x;
+            }
+        };
+        if self.factor {
+            for a in 0..nu {
+                for b in 0..nu {
+                    put(a, b);
+                }
+            }
+        } else {
+            for &(a, b) in self.nz {
+                put(a, b);
             }
         }
     }

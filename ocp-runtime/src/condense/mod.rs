@@ -6,8 +6,10 @@
 //!                                          xi_{k+1} = A_k xi_k + c_k,  xi_0 = dx_0
 //! ```
 //!
-//! leaving a dense QP in the control steps only. The Hessian comes from one backward pass
-//! ([`hessian`]): with `W_N = Q_N`, `W_k = Q_k + A_k' W_{k+1} A_k` and
+//! leaving a dense QP in the control steps only, its variables stage `N - 1` first. The
+//! Hessian, or for the dense solver directly its Cholesky factor (the Riccati recursion on the
+//! same pass, which saves the solver the `(N NU)^3 / 3` flops of factorising it), comes from one
+//! backward pass ([`hessian`]): with `W_N = Q_N`, `W_k = Q_k + A_k' W_{k+1} A_k` and
 //! `F_k = B_k' W_{k+1} A_k + S_k`, `H_{j,j} = R_j + B_j' W_{j+1} B_j` and, for `i > j`,
 //! `H_{i,j} = F_i A_{i-1} .. A_{j+1} B_j`, the rows `F_i A_{i-1} .. A_{j+1}` of all `i > j`
 //! stacked and multiplied by `[A_j B_j]` once per stage. Each group of states and controls that
@@ -30,6 +32,14 @@
 //! 7 M for the Hessian in 46 ms (0.3 Gflop/s); the backward pass stage by stage did 36 Mflop in
 //! 2.6-3.4 ms on one core, 10-14 Gflop/s, a third of the core's AVX2 peak (2.45 GHz x 16 flop
 //! per cycle = 39 Gflop/s). The gradient for `dx_0`, `O(N NX^2)`, is part of the feedback.
+//!
+//! The factor costs the pass `N (NU^3 / 6 + NU^2 NX / 2 + NU NX^2)` multiply-adds more (0.3 M
+//! on the chain above) and saves the dense solver its Cholesky factorisation of `H`,
+//! `(N NU)^3 / 6` = 2.3 M multiply-adds there, in every QP of the feedback or of a full SQP
+//! iteration. Measured per real-time iteration (CPU time, best of four on a shared machine):
+//! 1.49 to 1.41 ms at `M = 5`, `N = 80`, 0.80 to 0.70 ms at `M = 3`, `N = 80`, unchanged at
+//! `N = 20` (0.15 and 0.29 ms), where the factorisation was small; the instructions executed
+//! fell by 7 % and 15 % at `N = 80` and rose by 0.1-1.2 % at `N = 20`.
 
 mod hessian;
 mod numeric;

@@ -6,6 +6,7 @@ use super::hessian::HessianWork;
 use super::symbolic::{Patterns, Symbolic};
 use crate::qp::DenseQp;
 use crate::stage::{Layout, Linearization, Row};
+use faer::Mat;
 use nalgebra::{SMatrix, SVector};
 
 /// Work memory of the condensing, allocated once.
@@ -68,13 +69,19 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
 
     /// Sensitivities `G` (if needed), the Hessian and the constraint matrix of the rows `rows`
     /// (global indices, in the QP's order): everything that does not depend on `dx_0`.
+    ///
+    /// Given `factor`, the Hessian's Cholesky factor `L` (`H = L L'`, lower triangular, in the
+    /// QP's order) goes there instead of the Hessian into `qp.H`, when the ordering allows it
+    /// and `H` is positive definite; the return value says whether it did (else `qp.H` holds
+    /// the Hessian, as without `factor`).
     pub fn prepare(
         &mut self,
         lin: &Linearization<NX, NU, NC, NT>,
         layout: &Layout,
         rows: &[usize],
         qp: &mut DenseQp,
-    ) {
+        factor: Option<&mut Mat<f64>>,
+    ) -> bool {
         let n = self.n;
         // Sensitivities of the states to the control steps, only for the rows that need them.
         if self.sym.needs_g {
@@ -90,9 +97,15 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
                 self.G[Self::gi(k, k - 1)] = lin.B[k - 1];
             }
         }
-        let full = self.full_hessian;
-        self.hess
-            .run(lin, &self.sym.col, &self.sym.blocks, full, qp);
+        let factored = match factor {
+            Some(l) if self.hess.factor_ready() && !self.full_hessian => {
+                self.hess.factor(lin, &self.sym.col, l)
+            }
+            _ => false,
+        };
+        if !factored {
+            self.hessian_into(lin, qp);
+        }
         // Constraint rows: the selected ones, in the QP's order, on a zeroed matrix.
         let nv = qp.n();
         qp.A.resize_with(0, nv, |_, _| 0.0);
@@ -102,6 +115,15 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         for (i, &row) in rows.iter().enumerate() {
             self.condense_row(lin, layout, layout.all[row], i, qp);
         }
+        factored
+    }
+
+    /// The condensed Hessian of `lin` into `qp.H`: its lower triangle, and both if
+    /// [`full_hessian`](Self::full_hessian).
+    pub fn hessian_into(&mut self, lin: &Linearization<NX, NU, NC, NT>, qp: &mut DenseQp) {
+        let full = self.full_hessian;
+        self.hess
+            .run(lin, &self.sym.col, &self.sym.blocks, full, qp);
     }
 
     /// The condensed Hessian of `lin` into `qp.H`, both triangles.
@@ -109,6 +131,13 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
     pub fn hessian(&mut self, lin: &Linearization<NX, NU, NC, NT>, qp: &mut DenseQp) {
         self.hess
             .run(lin, &self.sym.col, &self.sym.blocks, true, qp);
+    }
+
+    /// The Hessian's factor of `lin` into `l` (see [`prepare`](Self::prepare)); `false` if
+    /// there is none.
+    #[cfg(test)]
+    pub fn factor(&mut self, lin: &Linearization<NX, NU, NC, NT>, l: &mut Mat<f64>) -> bool {
+        self.hess.factor_ready() && self.hess.factor(lin, &self.sym.col, l)
     }
 
     /// Appends the rows `rows` (global indices) to the QP after its current ones, once the

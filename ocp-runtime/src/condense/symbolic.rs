@@ -32,8 +32,10 @@ pub(crate) struct Symbolic {
     /// Control columns of each path row's `Cx G`.
     pub row_cols: Vec<Vec<usize>>,
     /// QP variable of control `c` at stage `k`, at `k * NU + c`: the controls are ordered by
-    /// groups that the Hessian does not couple (one robot each, say), stage by stage within a
-    /// group, so the condensed Hessian is block diagonal.
+    /// groups that the Hessian does not couple (one robot each, say), so the condensed Hessian
+    /// is block diagonal, and within a group stage by stage from the last stage to the first,
+    /// so that the backward recursion's factor of each block is lower triangular
+    /// ([`hessian`](super::hessian)).
     pub col: Vec<usize>,
     /// Sizes of the diagonal blocks of the condensed Hessian, in QP order.
     pub blocks: Vec<usize>,
@@ -176,7 +178,7 @@ impl Symbolic {
             let members: Vec<usize> = (0..NU).filter(|&a| roots[a] == g).collect();
             for k in 0..n {
                 for (pos, &c) in members.iter().enumerate() {
-                    col[k * NU + c] = offset + k * members.len() + pos;
+                    col[k * NU + c] = offset + (n - 1 - k) * members.len() + pos;
                 }
             }
             blocks.push(n * members.len());

@@ -5,6 +5,7 @@ use super::{Condenser, Patterns};
 use crate::pattern::Pattern;
 use crate::qp::DenseQp;
 use crate::stage::Linearization;
+use faer::Mat;
 use nalgebra::SMatrix;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -111,6 +112,58 @@ fn check_blocks<const NX: usize, const NU: usize>(
         }
         start += size;
     }
+    // The backward recursion's factor: lower triangular, L L' = H.
+    let nv = n * NU;
+    let mut l = Mat::<f64>::zeros(nv, nv);
+    assert!(
+        cond.factor(&lin, &mut l),
+        "blocks {block:?}, N = {n}: no factor"
+    );
+    let llt = &l * l.transpose();
+    let scale = 1.0 + (0..nv).map(|i| qp.H[(i, i)]).fold(0.0, f64::max);
+    let mut worst: f64 = 0.0;
+    for c in 0..nv {
+        for r in 0..nv {
+            if r < c {
+                assert_eq!(l[(r, c)], 0.0, "L[({r}, {c})] above the diagonal");
+            }
+            worst = worst.max((llt[(r, c)] - qp.H[(r, c)]).abs() / scale);
+        }
+    }
+    assert!(
+        worst <= 1e-12,
+        "blocks {block:?}, N = {n}: L L' differs from H by {worst:e}"
+    );
+}
+
+#[test]
+fn no_factor_of_an_indefinite_hessian() {
+    let (nx, nu) = (4, 2);
+    let p = Patterns {
+        A: Pattern::full(nx, nx),
+        B: Pattern::full(nx, nu),
+        Q: Pattern::full(nx, nx),
+        S: Pattern::full(nu, nx),
+        R: Pattern::full(nu, nu),
+        QN: Pattern::full(nx, nx),
+        Cx: Pattern::empty(0, nx),
+    };
+    let mut rng = StdRng::seed_from_u64(7);
+    let mut lin = random_lin::<4, 2>(5, &p, &mut rng);
+    let mut cond = Condenser::<4, 2, 0, 0>::new(5, &p);
+    let mut l = Mat::<f64>::zeros(10, 10);
+    assert!(cond.factor(&lin, &mut l));
+    // A control that only costs, negatively, at the first stage: H is indefinite.
+    for k in 0..5 {
+        lin.B[k].column_mut(1).fill(0.0);
+        lin.S[k].row_mut(1).fill(0.0);
+        lin.R[k][(0, 1)] = 0.0;
+        lin.R[k][(1, 0)] = 0.0;
+    }
+    lin.R[0][(1, 1)] = -1.0;
+    assert!(!cond.factor(&lin, &mut l));
+    lin.R[0][(1, 1)] = f64::NAN;
+    assert!(!cond.factor(&lin, &mut l));
 }
 
 #[test]

@@ -47,6 +47,12 @@ impl DenseQpSolver {
                 return Err(QpError::Infeasible);
             }
         }
+        if self.factor_given {
+            if !(0..n).all(|i| self.L[(i, i)].is_finite() && self.L[(i, i)] > 0.0) {
+                return Err(QpError::NotConvex);
+            }
+            return self.scaled_gradient(qp);
+        }
         for j in 0..n {
             let src = &qp.H.col_as_slice(j)[j..];
             let dst = self.L.col_as_slice_mut(j);
@@ -79,6 +85,11 @@ impl DenseQpSolver {
             }
             return Err(QpError::NotConvex);
         }
+        self.scaled_gradient(qp)
+    }
+
+    /// `gt = L^{-1} g`.
+    fn scaled_gradient(&mut self, qp: &DenseQp) -> Result<(), QpError> {
         self.gt.copy_from_slice(&qp.g);
         solve_blocks(
             self.L.as_ref(),

@@ -13,7 +13,8 @@
 //!
 //! # Factorisation
 //!
-//! With the Cholesky factor `H = L L'` and `N` the matrix of active normals, the solver keeps the
+//! With the Cholesky factor `H = L L'` (computed here, or given by the condensing, which gets it
+//! from its backward recursion) and `N` the matrix of active normals, the solver keeps the
 //! thin QR factorisation `L^{-1} N = Q1 R` (`Q1` orthonormal `n x q`, `R` upper triangular). This
 //! is Goldfarb–Idnani's `J = L^{-T} [Q1 Q2]` with the null-space part `Q2` left implicit: a new
 //! normal costs one triangular solve `w = L^{-1} n` (for a simple bound only the trailing part of
@@ -177,6 +178,9 @@ pub struct DenseQpSolver {
     settings: DenseQpSettings,
     /// Cholesky factor of `H` (lower triangle, strict upper part zero).
     L: Mat<f64>,
+    /// Whether `L` was given by the caller ([`factor_mut`](Self::factor_mut)) for the QPs to
+    /// come, so that `H` is neither read nor factorised.
+    factor_given: bool,
     /// First `q` columns: orthonormal `Q1` with `L^{-1} N = Q1 R`.
     Q: Mat<f64>,
     /// Leading `q x q` block: upper triangular `R`.
@@ -326,6 +330,7 @@ impl DenseQpSolver {
             rows: m,
             settings,
             L: Mat::zeros(n, n),
+            factor_given: false,
             Q: Mat::zeros(n, n),
             R: Mat::zeros(n, n),
             G: Mat::zeros(n, n),
@@ -409,6 +414,20 @@ impl DenseQpSolver {
             self.block_ends.push(end);
         }
         Ok(())
+    }
+
+    /// The Cholesky factor `L` of the Hessian (`H = L L'`) for the caller to write, which the
+    /// solves then use instead of factorising `qp.H` (which they do not read), until
+    /// [`forget_factor`](Self::forget_factor). Only the lower triangles of the diagonal blocks
+    /// may be written: the rest is zero and must stay so.
+    pub(crate) fn factor_mut(&mut self) -> &mut Mat<f64> {
+        self.factor_given = true;
+        &mut self.L
+    }
+
+    /// Back to factorising `qp.H` in every solve.
+    pub(crate) fn forget_factor(&mut self) {
+        self.factor_given = false;
     }
 
     /// The active set of the last successful solve (equalities first); empty after a failure.

@@ -27,6 +27,10 @@ pub(crate) struct Condensed<const NX: usize, const NU: usize, const NC: usize, c
     margin: f64,
     /// Whether every row is condensed, in its global order (no screening).
     all_rows: bool,
+    /// Whether `qp.H` holds the Hessian of the current linearisation: the condensing gives
+    /// the dense solver the Hessian's factor instead when it can, and the Hessian is formed
+    /// only for the QPs that extend it (elastic, slacks) or for inspection.
+    hessian_formed: bool,
 }
 
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condensed<NX, NU, NC, NT> {
@@ -68,6 +72,15 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
             screen,
             margin: options.screening,
             all_rows,
+            hessian_formed: false,
+        }
+    }
+
+    /// Forms `qp.H` if only its factor was computed.
+    fn form_hessian(&mut self, qp: &StageQp<'_, NX, NU, NC, NT>) {
+        if !self.hessian_formed {
+            self.cond.hessian_into(qp.lin, &mut self.qp);
+            self.hessian_formed = true;
         }
     }
 
@@ -169,8 +182,15 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Backend
     fn prepare(&mut self, qp: &StageQp<'_, NX, NU, NC, NT>) {
         self.screen.select(qp, self.all_rows, self.margin);
         self.dense.set_warm_start(&self.screen.warm);
-        self.cond
-            .prepare(qp.lin, qp.layout, &self.screen.sel, &mut self.qp);
+        // The factor serves the dense solver alone; the slacks' QP extends the Hessian.
+        let factor = self.slacks.is_none().then(|| self.dense.factor_mut());
+        let factored = self
+            .cond
+            .prepare(qp.lin, qp.layout, &self.screen.sel, &mut self.qp, factor);
+        if !factored {
+            self.dense.forget_factor();
+        }
+        self.hessian_formed = !factored;
     }
 
     fn solve(
@@ -211,6 +231,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Backend
             self.prepare(qp);
             self.feedback(qp);
         }
+        self.form_hessian(qp);
         // The rows left out are checked against the elastic step without slack, and added if
         // it violates them: then the step is the one of the elastic QP with every row.
         let mut total = 0;
