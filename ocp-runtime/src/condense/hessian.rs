@@ -418,8 +418,8 @@ fn cholesky_small(m: &mut Mat<f64>) -> bool {
         for k in 0..j {
             d -= m[(j, k)] * m[(j, k)];
         }
-        // Also false for NaN.
-        if !(d > f64::EPSILON * m[(j, j)].abs()) || !d.is_finite() {
+        // A NaN pivot fails the finiteness test.
+        if !d.is_finite() || d <= f64::EPSILON * m[(j, j)].abs() {
             return false;
         }
         let d = d.sqrt();
@@ -468,7 +468,7 @@ impl Put<'_> {
             // Block (j, i) of the output: column `(N - 1 - i) NU + a`, rows from
             // `(N - 1 - j) NU`, is row `i NU + a` of the stack.
             let row = (self.n - 1 - j) * NU;
-            let cols: [&[f64]; NU] = core::array::from_fn(|b| &src.col_as_slice(c0 + b)[..]);
+            let cols: [&[f64]; NU] = core::array::from_fn(|b| src.col_as_slice(c0 + b));
             for si in r0..r0 + m {
                 let (i, a) = (si / NU, si % NU);
                 let dst = &mut h.col_as_slice_mut((self.n - 1 - i) * NU + a)[row..row + NU];
