@@ -210,6 +210,39 @@ mod tests {
         assert!(large < 30.0 * small.max(0.01), "{small} s, {large} s");
     }
 
+    /// A body longer than one chunk is cut into nested functions of at most `CHUNK`
+    /// assignments each, which pass on through `w` what later chunks and the outputs read; a
+    /// short body stays one function.
+    #[test]
+    fn long_bodies_are_cut_into_chunks_of_bounded_size() {
+        use crate::emit::CHUNK;
+        let out = expand_str(
+            "problem P { const K = 1500; states [a, b]; controls [u]; horizon 2; dt 0.1; \
+             dynamics { dot(a) = b; dot(b) = u; } \
+             minimize { for i in 0..K { stage += 0.001 * sq(a - i * 0.001) * b; } stage += sq(u); } }",
+        );
+        let f = |name: &str| {
+            let body = &out[out.find(&format!("fn {name} (")).expect(name)..];
+            body[..body[1..].find("# [inline]").map_or(body.len(), |e| e + 1)].to_string()
+        };
+        let cost = f("stage_cost");
+        let chunks = cost.matches("# [inline (never)] fn chunk").count();
+        assert!(chunks >= 3, "{chunks} chunks");
+        for part in cost.split("fn chunk").skip(1) {
+            let part = &part[..part.find("chunk").unwrap_or(part.len())];
+            let assignments = part.matches("; t").count();
+            assert!(
+                assignments <= CHUNK + 1,
+                "{assignments} assignments in a chunk"
+            );
+        }
+        assert!(cost.contains("let mut w = [0.0 ;"), "{cost}");
+        // The dynamics are short: one function, no `w`.
+        let dynamics = f("dynamics");
+        assert!(!dynamics.contains("fn chunk"), "{dynamics}");
+        assert!(!dynamics.contains("w ["), "{dynamics}");
+    }
+
     /// The expansion of one small model, formatted by rustfmt, is `tests/golden/cart.rs`:
     /// a change of the generated code shows as a diff. `OCP_BLESS=1 cargo test -p ocp-macros
     /// golden` rewrites the file after a deliberate change.

@@ -18,6 +18,7 @@ mod infeasible;
 mod integrators;
 mod lets;
 mod lints;
+mod long;
 mod lsq;
 mod non_finite;
 mod param_bounds;

@@ -10,6 +10,9 @@ mod body;
 mod functions;
 mod signature;
 
+#[cfg(test)]
+pub use body::CHUNK;
+
 use crate::differentiate::Derived;
 use crate::lower::Model;
 use proc_macro2::TokenStream;
