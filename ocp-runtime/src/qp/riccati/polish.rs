@@ -47,13 +47,7 @@ impl RiccatiSolver {
         let rho = RHO * hmax;
         let mut lmax: f64 = 0.0;
         for s in &mut self.st {
-            s.bu.copy_from_slice(&s.u);
-            s.bx.copy_from_slice(&s.x);
-            s.bpi.copy_from_slice(&s.pi);
-            s.bll.copy_from_slice(&s.ll);
-            s.blh.copy_from_slice(&s.lh);
-            s.bss.copy_from_slice(&s.ss);
-            s.bls.copy_from_slice(&s.ls);
+            s.keep_iterate();
             for i in 0..s.act.len() {
                 let lo = s.mlo[i] != 0.0 && s.ll[i] > s.tl[i];
                 let hi = s.mhi[i] != 0.0 && s.lh[i] > s.th[i];
@@ -163,13 +157,7 @@ impl RiccatiSolver {
         };
         if !ok {
             for s in &mut self.st {
-                s.u.copy_from_slice(&s.bu);
-                s.x.copy_from_slice(&s.bx);
-                s.pi.copy_from_slice(&s.bpi);
-                s.ll.copy_from_slice(&s.bll);
-                s.lh.copy_from_slice(&s.blh);
-                s.ss.copy_from_slice(&s.bss);
-                s.ls.copy_from_slice(&s.bls);
+                s.restore_iterate();
             }
             self.residuals(qp, x0_fixed, ncomp);
         }

@@ -164,6 +164,34 @@ impl Stage {
         }
     }
 
+    /// The interior-point iterate (`u, x, pi`, the multipliers `ll, lh`, the slacks and their
+    /// multipliers `ss, ls`), each with its copy kept for polishing.
+    fn iterate_and_copy(&mut self) -> [(&mut Vec<f64>, &mut Vec<f64>); 7] {
+        [
+            (&mut self.u, &mut self.bu),
+            (&mut self.x, &mut self.bx),
+            (&mut self.pi, &mut self.bpi),
+            (&mut self.ll, &mut self.bll),
+            (&mut self.lh, &mut self.blh),
+            (&mut self.ss, &mut self.bss),
+            (&mut self.ls, &mut self.bls),
+        ]
+    }
+
+    /// Keeps a copy of the interior-point iterate.
+    pub(super) fn keep_iterate(&mut self) {
+        for (z, kept) in self.iterate_and_copy() {
+            kept.copy_from_slice(z);
+        }
+    }
+
+    /// Puts back the iterate kept by [`keep_iterate`](Self::keep_iterate).
+    pub(super) fn restore_iterate(&mut self) {
+        for (z, kept) in self.iterate_and_copy() {
+            z.copy_from_slice(kept);
+        }
+    }
+
     /// `out = G [du; dx]` for the constraint entries (`u`, `x`, `D u + C x`).
     pub(super) fn constraint_values(&self, u: &[f64], x: &[f64], out: &mut [f64]) {
         let (m, n, ng) = (self.nu, self.nx, self.ng);
