@@ -4,6 +4,7 @@
 //! bounds stay hard.
 #![allow(non_snake_case)]
 
+use super::sides::{copy_rows, copy_variables, push_sides, sum_sides};
 use crate::qp::{DenseQp, DenseQpSettings, DenseQpSolver, QpError, QpSolution};
 
 /// Penalty on the slack of the elastic QP: the elastic multipliers are bounded by it, so the
@@ -50,12 +51,7 @@ impl Elastic {
         // One elastic row per finite side: `a'z + tau >= lo`, `a'z - tau <= hi`.
         self.rows.clear();
         for i in 0..m {
-            if qp.lbA[i].is_finite() {
-                self.rows.push((i, 1.0));
-            }
-            if qp.ubA[i].is_finite() {
-                self.rows.push((i, -1.0));
-            }
+            push_sides(qp, i, &mut self.rows);
         }
         let me = self.rows.len();
         let e = &mut self.qp;
@@ -64,44 +60,22 @@ impl Elastic {
         e.ubA.resize(me, f64::INFINITY);
         self.sol.y_constraints.resize(me, 0.0);
         let rho = ELASTIC_PENALTY;
-        for j in 0..nv {
-            e.H.col_as_slice_mut(j)[..nv].copy_from_slice(qp.H.col_as_slice(j));
-        }
-        e.g[..nv].copy_from_slice(&qp.g);
-        e.lb[..nv].copy_from_slice(&qp.lb);
-        e.ub[..nv].copy_from_slice(&qp.ub);
+        copy_variables(qp, e);
         e.H[(nv, nv)] = 1.0;
         e.g[nv] = rho;
         e.lb[nv] = 0.0;
         e.ub[nv] = f64::INFINITY;
-        for j in 0..nv {
-            let (src, dst) = (qp.A.col_as_slice(j), e.A.col_as_slice_mut(j));
-            for (d, &(i, _)) in dst.iter_mut().zip(&self.rows) {
-                *d = src[i];
-            }
-        }
+        copy_rows(qp, &self.rows, e);
         let slack = e.A.col_as_slice_mut(nv);
-        for (l, &(i, sign)) in self.rows.iter().enumerate() {
+        for (l, &(_, sign)) in self.rows.iter().enumerate() {
             slack[l] = sign;
-            if sign > 0.0 {
-                e.lbA[l] = qp.lbA[i];
-                e.ubA[l] = f64::INFINITY;
-            } else {
-                e.lbA[l] = f64::NEG_INFINITY;
-                e.ubA[l] = qp.ubA[i];
-            }
         }
         let stats = if warm {
             self.solver.solve_warm(&self.qp, &mut self.sol)?
         } else {
             self.solver.solve(&self.qp, &mut self.sol)?
         };
-        sol.z[..nv].copy_from_slice(&self.sol.z[..nv]);
-        sol.y_bounds[..nv].copy_from_slice(&self.sol.y_bounds[..nv]);
-        sol.y_constraints.fill(0.0);
-        for (l, &(i, _)) in self.rows.iter().enumerate() {
-            sol.y_constraints[i] += self.sol.y_constraints[l];
-        }
+        sum_sides(&self.sol, &self.rows, nv, sol);
         Ok(stats.iterations)
     }
 }

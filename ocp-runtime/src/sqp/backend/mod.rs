@@ -22,6 +22,7 @@ mod condensed;
 mod elastic;
 mod riccati;
 mod screening;
+mod sides;
 mod slacks;
 mod sparse;
 

@@ -14,6 +14,7 @@
 //! variable of zero cost gradient, hence zero.
 #![allow(non_snake_case)]
 
+use super::sides::{copy_rows, copy_variables, push_sides, sum_sides};
 use crate::qp::{
     ActiveConstraint, ActiveSide, DenseQp, DenseQpSettings, DenseQpSolver, QpError, QpSolution,
 };
@@ -84,12 +85,7 @@ impl Slacks {
     ) {
         let (nv, n) = (self.nv, self.qp.n());
         let e = &mut self.qp;
-        for j in 0..nv {
-            e.H.col_as_slice_mut(j)[..nv].copy_from_slice(qp.H.col_as_slice(j));
-        }
-        e.g[..nv].copy_from_slice(&qp.g);
-        e.lb[..nv].copy_from_slice(&qp.lb);
-        e.ub[..nv].copy_from_slice(&qp.ub);
+        copy_variables(qp, e);
         // Slacks of rows left out: free, zero cost.
         for j in nv..n {
             e.H[(j, j)] = 1.0;
@@ -112,12 +108,7 @@ impl Slacks {
             e.H[(j, j)] = h;
             e.g[j] = l1 - (h - l2) * s;
             e.lb[j] = 0.0;
-            if qp.lbA[i].is_finite() {
-                self.rows.push((i, 1.0));
-            }
-            if qp.ubA[i].is_finite() {
-                self.rows.push((i, -1.0));
-            }
+            push_sides(qp, i, &mut self.rows);
         }
         let me = self.rows.len();
         e.A.resize_with(0, n, |_, _| 0.0);
@@ -125,25 +116,10 @@ impl Slacks {
         e.lbA.resize(me, f64::NEG_INFINITY);
         e.ubA.resize(me, f64::INFINITY);
         self.sol.y_constraints.resize(me, 0.0);
-        for j in 0..nv {
-            let (src, dst) = (qp.A.col_as_slice(j), e.A.col_as_slice_mut(j));
-            for (d, &(i, _)) in dst.iter_mut().zip(&self.rows) {
-                *d = src[i];
-            }
-        }
+        copy_rows(qp, &self.rows, e);
         for (l, &(i, sign)) in self.rows.iter().enumerate() {
-            if sign == 0.0 {
-                e.lbA[l] = qp.lbA[i];
-                e.ubA[l] = qp.ubA[i];
-                continue;
-            }
-            e.A[(l, nv + self.col[sel[i]])] = sign;
-            if sign > 0.0 {
-                e.lbA[l] = qp.lbA[i];
-                e.ubA[l] = f64::INFINITY;
-            } else {
-                e.lbA[l] = f64::NEG_INFINITY;
-                e.ubA[l] = qp.ubA[i];
+            if sign != 0.0 {
+                e.A[(l, nv + self.col[sel[i]])] = sign;
             }
         }
     }
@@ -190,12 +166,7 @@ impl Slacks {
         }
         self.solver.set_warm_start(&self.warm);
         let stats = self.solver.solve_warm(&self.qp, &mut self.sol)?;
-        sol.z[..nv].copy_from_slice(&self.sol.z[..nv]);
-        sol.y_bounds[..nv].copy_from_slice(&self.sol.y_bounds[..nv]);
-        sol.y_constraints.fill(0.0);
-        for (l, &(i, _)) in self.rows.iter().enumerate() {
-            sol.y_constraints[i] += self.sol.y_constraints[l];
-        }
+        sum_sides(&self.sol, &self.rows, nv, sol);
         // The active set in the condensed QP's indices (slack bounds dropped).
         self.cond_warm.clear();
         for c in self.solver.warm_start() {
