@@ -68,6 +68,23 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         }
     }
 
+    /// Bounds of `C_k dx_k + D_k du_k` for path row `r` at stage `k`; at stage 0, where `dx_0`
+    /// is `dx0` and no variable, of `D_0 du_0`.
+    pub fn row_bounds(&self, k: usize, r: usize) -> (f64, f64) {
+        let lin = self.lin;
+        let mut shift = lin.g[k][r];
+        if k == 0 {
+            shift += (lin.Cx[0].row(r) * self.dx0)[0];
+        }
+        (lin.lo[k][r] - shift, lin.hi[k][r] - shift)
+    }
+
+    /// Whether general row `g` (global index) with the QP bounds `(l, h)` is a soft row of the
+    /// QP: soft, with a finite side.
+    pub fn is_soft(&self, g: usize, (l, h): (f64, f64)) -> bool {
+        self.layout.soft[g] && (l.is_finite() || h.is_finite())
+    }
+
     /// Bounds of `Ct dx_N` for terminal row `r`.
     pub fn terminal_bounds(&self, r: usize) -> (f64, f64) {
         let lin = self.lin;
@@ -132,8 +149,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Step<NX
 /// A QP solver for the stage-wise QP.
 pub(crate) trait Backend<const NX: usize, const NU: usize, const NC: usize, const NT: usize> {
     /// Everything that does not depend on `dx0` (the real-time preparation); `qp.dx0` is not
-    /// read. `solve` calls it itself when the data changed since.
-    fn prepare(&mut self, qp: &StageQp<'_, NX, NU, NC, NT>);
+    /// read. `solve` calls it itself when the data changed since. By default nothing: for a
+    /// backend whose work all depends on `dx0` or on its own iterates.
+    fn prepare(&mut self, _qp: &StageQp<'_, NX, NU, NC, NT>) {}
 
     /// Solves the QP (prepared for this data if `prepared`) into `step`. Returns the QP
     /// iterations.

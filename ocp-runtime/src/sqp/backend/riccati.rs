@@ -79,38 +79,33 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 o.q[k].copy_from_slice(lin.q[k].as_slice());
             }
             for (i, &r) in layout.rows[k].iter().enumerate() {
-                let mut shift = lin.g[k][r];
                 if k > 0 {
                     for j in 0..NX {
                         o.C[k][(i, j)] = lin.Cx[k][(r, j)];
                     }
-                } else {
-                    shift += (lin.Cx[0].row(r) * dx0)[0];
                 }
                 if k < n {
                     for j in 0..NU {
                         o.D[k][(i, j)] = lin.Cu[k][(r, j)];
                     }
                 }
-                o.lg[k][i] = lin.lo[k][r] - shift;
-                o.ug[k][i] = lin.hi[k][r] - shift;
-                let soft = layout.soft[layout.row_at[k * NC + r]];
-                o.soft[k][i] = soft && (o.lg[k][i].is_finite() || o.ug[k][i].is_finite());
+                let bounds = sq.row_bounds(k, r);
+                (o.lg[k][i], o.ug[k][i]) = bounds;
+                o.soft[k][i] = sq.is_soft(layout.row_at[k * NC + r], bounds);
                 o.l1[k][i] = lin.l1[k][r];
                 o.l2[k][i] = lin.l2[k][r];
             }
         }
         let base = layout.rows[n].len();
+        // the terminal rows are the last of the layout's rows
+        let t0 = layout.m - layout.terminal_rows.len();
         for (i, &r) in layout.terminal_rows.iter().enumerate() {
             for j in 0..NX {
                 o.C[n][(base + i, j)] = lin.Ct[(r, j)];
             }
-            let (l, h) = sq.terminal_bounds(r);
-            o.lg[n][base + i] = l;
-            o.ug[n][base + i] = h;
-            // the terminal rows are the last of the layout's rows
-            let soft = layout.soft[layout.m - layout.terminal_rows.len() + i];
-            o.soft[n][base + i] = soft && (l.is_finite() || h.is_finite());
+            let bounds = sq.terminal_bounds(r);
+            (o.lg[n][base + i], o.ug[n][base + i]) = bounds;
+            o.soft[n][base + i] = sq.is_soft(t0 + i, bounds);
             o.l1[n][base + i] = lin.l1t[r];
             o.l2[n][base + i] = lin.l2t[r];
         }
@@ -120,9 +115,6 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Backend<NX, NU, NC, NT>
     for Structured<NX, NU, NC, NT>
 {
-    /// Nothing to prepare: the factorisations depend on the interior-point iterates.
-    fn prepare(&mut self, _qp: &StageQp<'_, NX, NU, NC, NT>) {}
-
     fn solve(
         &mut self,
         qp: &StageQp<'_, NX, NU, NC, NT>,

@@ -139,24 +139,20 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Sparse<
         for k in 0..=n {
             for &r in &layout.rows[k] {
                 let row = self.rows.len();
-                let mut shift = lin.g[k][r];
                 if k >= 1 {
                     for j in 0..NX {
                         G.push((row, ix(k) + j, lin.Cx[k][(r, j)]));
                     }
-                } else {
-                    shift += (lin.Cx[0].row(r) * dx0)[0];
                 }
                 if k < n {
                     for j in 0..NU {
                         G.push((row, iu(k) + j, lin.Cu[k][(r, j)]));
                     }
                 }
-                lo.push(lin.lo[k][r] - shift);
-                hi.push(lin.hi[k][r] - shift);
-                if layout.soft[layout.row_at[k * NC + r]]
-                    && (lo[row].is_finite() || hi[row].is_finite())
-                {
+                let bounds = qp.row_bounds(k, r);
+                lo.push(bounds.0);
+                hi.push(bounds.1);
+                if qp.is_soft(layout.row_at[k * NC + r], bounds) {
                     soft.push((row, lin.l1[k][r], lin.l2[k][r]));
                 }
                 self.rows.push(RowOf::Path(k, r));
@@ -180,10 +176,10 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Sparse<
             for j in 0..NX {
                 G.push((row, ix(n) + j, lin.Ct[(r, j)]));
             }
-            let (l, h) = qp.terminal_bounds(r);
-            lo.push(l);
-            hi.push(h);
-            if layout.soft[t0 + i] && (l.is_finite() || h.is_finite()) {
+            let bounds = qp.terminal_bounds(r);
+            lo.push(bounds.0);
+            hi.push(bounds.1);
+            if qp.is_soft(t0 + i, bounds) {
                 soft.push((row, lin.l1t[r], lin.l2t[r]));
             }
             self.rows.push(RowOf::Terminal(r));
@@ -203,8 +199,6 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Sparse<
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Backend<NX, NU, NC, NT>
     for Sparse<NX, NU, NC, NT>
 {
-    fn prepare(&mut self, _qp: &StageQp<'_, NX, NU, NC, NT>) {}
-
     /// Builds and solves the QP; writes the step and the multipliers.
     fn solve(
         &mut self,
