@@ -157,14 +157,36 @@ where
         }
     }
 
+    /// The caller's vector `v` of `what` (for stage `k` of `0..count` if `at` is
+    /// `Some((k, count))`) once it passes the checks, in this order: the options are valid, the
+    /// stage is in range, the length is `L`, every entry is finite.
+    pub(super) fn input<const L: usize>(
+        &self,
+        what: &'static str,
+        at: Option<(usize, usize)>,
+        v: &[f64],
+    ) -> Result<SVector<f64, L>, Error> {
+        self.usable()?;
+        if let Some((k, count)) = at {
+            let last = count - 1;
+            if k > last {
+                return Err(Error::StageOutOfRange {
+                    what,
+                    stage: k,
+                    last,
+                });
+            }
+        }
+        length(what, v, L)?;
+        finite(what, v)?;
+        Ok(SVector::from_column_slice(v))
+    }
+
     /// Sets the initial state `x_0` (the measured state). Once the solver has a trajectory
     /// (after a state guess, a solve, a real-time feedback or a shift) this replaces `x_0` only
     /// and keeps the warm start; a fresh solver holds `x_0` over the horizon (a cold start).
     pub fn set_initial_state(&mut self, x0: &[f64]) -> Result<(), Error> {
-        self.usable()?;
-        length("initial state", x0, NX)?;
-        finite("initial state", x0)?;
-        let x0 = SVector::from_column_slice(x0);
+        let x0 = self.input("initial state", None, x0)?;
         self.session.x0 = Some(x0);
         if self.session.has_trajectory {
             self.pt.x[0] = x0;
@@ -178,10 +200,7 @@ where
 
     /// Sets the params of every stage `0..=N`.
     pub fn set_params(&mut self, p: &[f64]) -> Result<(), Error> {
-        self.usable()?;
-        length("params", p, NP)?;
-        finite("params", p)?;
-        let p = SVector::from_column_slice(p);
+        let p = self.input("params", None, p)?;
         self.pt.p.iter_mut().for_each(|pk| *pk = p);
         self.session.prepared = false;
         Ok(())
@@ -189,34 +208,14 @@ where
 
     /// Sets the params of stage `k` (`0..=N`).
     pub fn set_stage_params(&mut self, k: usize, p: &[f64]) -> Result<(), Error> {
-        self.usable()?;
-        self.stage("params", k, P::N)?;
-        length("params", p, NP)?;
-        finite("params", p)?;
-        self.pt.p[k] = SVector::from_column_slice(p);
+        self.pt.p[k] = self.input("params", Some((k, P::N + 1)), p)?;
         self.session.prepared = false;
         Ok(())
     }
 
-    fn stage(&self, what: &'static str, k: usize, last: usize) -> Result<(), Error> {
-        if k > last {
-            Err(Error::StageOutOfRange {
-                what,
-                stage: k,
-                last,
-            })
-        } else {
-            Ok(())
-        }
-    }
-
     /// Sets the state guess at stage `k` (`0..=N`).
     pub fn set_state_guess(&mut self, k: usize, x: &[f64]) -> Result<(), Error> {
-        self.usable()?;
-        self.stage("state guess", k, P::N)?;
-        length("state guess", x, NX)?;
-        finite("state guess", x)?;
-        self.pt.x[k] = SVector::from_column_slice(x);
+        self.pt.x[k] = self.input("state guess", Some((k, P::N + 1)), x)?;
         self.session.has_trajectory = true;
         self.session.prepared = false;
         Ok(())
@@ -224,11 +223,7 @@ where
 
     /// Sets the control guess at stage `k` (`0..N`).
     pub fn set_control_guess(&mut self, k: usize, u: &[f64]) -> Result<(), Error> {
-        self.usable()?;
-        self.stage("control guess", k, P::N - 1)?;
-        length("control guess", u, NU)?;
-        finite("control guess", u)?;
-        self.pt.u[k] = SVector::from_column_slice(u);
+        self.pt.u[k] = self.input("control guess", Some((k, P::N)), u)?;
         self.session.prepared = false;
         Ok(())
     }

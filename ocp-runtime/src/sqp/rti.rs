@@ -4,7 +4,7 @@
 
 use super::backend::StageQp;
 use super::linearize::project_controls;
-use super::{SolveReport, SolveStatus, Solver, finite, length};
+use super::{SolveReport, SolveStatus, Solver};
 use crate::error::Error;
 use crate::problem::Problem;
 use nalgebra::SVector;
@@ -41,9 +41,7 @@ where
     /// `rti_prepare`. The report's KKT residual is the one of the point before the step.
     pub fn rti_feedback(&mut self, x0: &[f64]) -> Result<SolveReport, Error> {
         let start = Instant::now();
-        self.usable()?;
-        length("initial state", x0, NX)?;
-        finite("initial state", x0)?;
+        let x0: SVector<f64, NX> = self.input("initial state", None, x0)?;
         if let Some(e) = self.session.prepare_error.take() {
             return Err(e);
         }
@@ -51,7 +49,6 @@ where
             return Err(Error::NotPrepared);
         }
         let n = P::N;
-        let x0 = SVector::<f64, NX>::from_column_slice(x0);
         // The step of x_0 from the point the QP was prepared at: `set_initial_state` in between
         // moves `x_0` of the guess, not the linearisation.
         let dx0 = x0 - self.session.x_lin0;
