@@ -1,16 +1,21 @@
 //! The solver's integration tests, in one binary: linear-quadratic problems against the
 //! Riccati recursion, nonlinear problems with both backends, the real-time iteration, the
-//! exact Hessian, every error path, and the allocation-free solves. The paper's three-robot
-//! problem is tested in `ocp-tests` with the `formation` crate's declaration.
+//! exact Hessian, every error path, the allocation-free solves, the Riccati interior point as
+//! the SQP's QP backend, soft rows with every backend, and the dense QP on nearly parallel
+//! rows. The paper's three-robot problem is tested in `ocp-tests` with the `formation` crate's
+//! declaration.
 #![allow(non_snake_case)]
 
 mod counting;
 mod models;
 
 mod alloc;
+mod dense_parallel_rows;
 mod errors;
 mod exact_hessian;
 mod lq;
 mod nonlinear;
 mod qp_alloc;
+mod riccati;
 mod rti;
+mod soft_backends;

@@ -2,7 +2,6 @@
 //! solution meets every row to `1e-9` relative to the row's scale (`|a| + |b|`), or the solve
 //! reports that it could not. The minimiser computed from the active set's factorisation
 //! misses such rows by up to `5e-7`; a step of iterative refinement brings them back.
-#![allow(non_snake_case)]
 
 use ocp_runtime::qp::{DenseQp, DenseQpSettings, DenseQpSolver, QpError, QpSolution};
 

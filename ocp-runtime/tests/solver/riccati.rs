@@ -3,18 +3,12 @@
 //! bounds and general rows, so the polishing runs too; and with soft rows), and as the SQP's QP backend it gives
 //! the solutions of the dense backend, in full SQP and in the real-time iteration.
 
-#[allow(dead_code)]
-#[path = "solver/models.rs"]
-mod models;
-
-use models::{LqBox, UnicycleObs};
+use crate::counting;
+use crate::models::{LqBox, UnicycleObs};
 use ocp_runtime::{QpBackend, SolveStatus, SqpOptions};
 
 use ocp_runtime::nalgebra::DMatrix;
 use ocp_runtime::qp::{OcpQp, OcpQpDims, OcpQpSolution, RiccatiSettings, RiccatiSolver};
-#[allow(dead_code)]
-#[path = "solver/counting.rs"]
-mod counting;
 
 /// Allocations made by `f` on this thread, after its result.
 fn count<R>(f: impl FnOnce() -> R) -> (R, usize) {
