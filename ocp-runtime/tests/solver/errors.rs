@@ -1,7 +1,7 @@
 //! Every error path: wrong lengths, non-finite input, invalid options, the iteration limit, an
 //! infeasible constraint set. Never a panic, never a NaN control.
 
-use crate::models::{LqBox, UnicycleObs};
+use crate::models::UnicycleObs;
 use ocp_runtime::qp::QpError;
 use ocp_runtime::{Error, HessianApprox, QpBackend, SolveStatus, SqpOptions, ocp};
 
@@ -256,5 +256,4 @@ fn unreachable_state_constraint_is_a_status() {
     // The returned point is the least-violating one the elastic steps reached: full throttle.
     assert!((0..10).all(|k| s.control(k)[0].is_finite()));
     assert!(s.control(0)[0] > 0.99, "{:?}", s.control(0));
-    let _ = LqBox::N;
 }
