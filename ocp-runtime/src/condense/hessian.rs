@@ -33,6 +33,7 @@
 #![allow(non_snake_case)]
 
 use crate::qp::DenseQp;
+use crate::qp::kernels::{potrf, trsv_ln};
 use crate::stage::Linearization;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
@@ -47,8 +48,9 @@ struct Group {
     /// coupled): then the blocks are copied whole instead of gathered and scattered entry by
     /// entry.
     whole: bool,
-    /// `R_k + B_k' P_{k+1} B_k` and then its Cholesky factor `D_k`, `nu x nu` (factor only).
-    D: Mat<f64>,
+    /// `R_k + B_k' P_{k+1} B_k` and then its Cholesky factor `D_k`, `nu x nu`, column-major
+    /// (factor only).
+    D: Vec<f64>,
     /// Entries `(a, b)` (group indices) of a Hessian block that can be nonzero.
     nz: Vec<(usize, usize)>,
     /// `W_{k+1}`, `nx x nx`.
@@ -129,7 +131,7 @@ impl HessianWork {
                     us: us.clone(),
                     whole,
                     nz,
-                    D: Mat::zeros(nu, nu),
+                    D: vec![0.0; nu * nu],
                     W: Mat::zeros(nx, nx),
                     AB: Mat::zeros(nx, nx + nu),
                     M: Mat::zeros(nx, nx + nu),
@@ -256,20 +258,28 @@ impl Group {
             );
             let T = self.T.as_ref();
             if factor {
-                // D_j D_j' = R_j + B_j' P_{j+1} B_j, symmetrised.
+                // D_j D_j' = R_j + B_j' P_{j+1} B_j, symmetrised; a pivot that is not finite
+                // or lost to rounding (below `EPSILON` of its diagonal entry) means no factor.
                 let D = &mut self.D;
+                let mut diag = [0.0; NU];
                 for b in 0..nu {
                     for a in b..nu {
-                        D[(a, b)] = lin.R[j][(us[a], us[b])]
+                        D[b * nu + a] = lin.R[j][(us[a], us[b])]
                             + 0.5 * (T[(nx + a, nx + b)] + T[(nx + b, nx + a)]);
                     }
+                    diag[b] = D[b * nu + b];
                 }
-                if !cholesky_small(D) {
+                if !potrf(nu, D)
+                    || (0..nu).any(|a| {
+                        let d = D[a * nu + a];
+                        !d.is_finite() || d * d <= f64::EPSILON * diag[a].abs()
+                    })
+                {
                     return false;
                 }
                 for b in 0..nu {
                     for a in b..nu {
-                        out[(col[j * NU + us[a]], col[j * NU + us[b]])] = D[(a, b)];
+                        out[(col[j * NU + us[a]], col[j * NU + us[b]])] = D[b * nu + a];
                     }
                 }
             } else {
@@ -321,15 +331,6 @@ impl Group {
             if j > 0 {
                 // F_j = B_j' W_{j+1} A_j + S_j heads the next stack (K_j = D_j^{-1} F_j for
                 // the factor); W_j = Q_j + A_j' W_{j+1} A_j (P_j, less K_j' K_j).
-                // D_j, for the forward substitutions.
-                let mut d = [[0.0; NU]; NU];
-                if factor {
-                    for (a, row) in d.iter_mut().enumerate().take(nu) {
-                        for (b, v) in row.iter_mut().enumerate().take(a + 1) {
-                            *v = self.D[(a, b)];
-                        }
-                    }
-                }
                 let S = &lin.S[j];
                 for (x, &sx) in xs.iter().enumerate() {
                     let t = &self.T.col_as_slice(x)[nx..nx + nu];
@@ -338,13 +339,7 @@ impl Group {
                         f[a] = t[a] + S[(sa, sx)];
                     }
                     if factor {
-                        for a in 0..nu {
-                            let mut v = f[a];
-                            for b in 0..a {
-                                v -= d[a][b] * f[b];
-                            }
-                            f[a] = v / d[a][a];
-                        }
+                        trsv_ln(nu, &self.D, f);
                     }
                 }
                 let Q = &lin.Q[j];
@@ -407,32 +402,6 @@ impl Group {
         }
         true
     }
-}
-
-/// Cholesky factorisation `M = D D'` in place (lower triangle read and written) of a small
-/// matrix; `false` if `M` is not positive definite to rounding error or not finite.
-fn cholesky_small(m: &mut Mat<f64>) -> bool {
-    let n = m.nrows();
-    for j in 0..n {
-        let mut d = m[(j, j)];
-        for k in 0..j {
-            d -= m[(j, k)] * m[(j, k)];
-        }
-        // A NaN pivot fails the finiteness test.
-        if !d.is_finite() || d <= f64::EPSILON * m[(j, j)].abs() {
-            return false;
-        }
-        let d = d.sqrt();
-        m[(j, j)] = d;
-        for i in j + 1..n {
-            let mut v = m[(i, j)];
-            for k in 0..j {
-                v -= m[(i, k)] * m[(j, k)];
-            }
-            m[(i, j)] = v / d;
-        }
-    }
-    true
 }
 
 /// Where the blocks of a group's stacks go in `H` or `L`.

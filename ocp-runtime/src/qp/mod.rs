@@ -38,6 +38,8 @@ mod tests;
 
 pub use self::clarabel::{ClarabelQpSettings, ClarabelQpSolver, dense_to_sparse};
 pub use self::dense::{ActiveConstraint, ActiveSide, DenseQpSettings, DenseQpSolver};
+/// The small dense kernels of the Riccati recursion, shared by the condensing's factor.
+pub(crate) use self::riccati::kernels;
 pub use self::riccati::{
     Condenser, OcpQp, OcpQpDims, OcpQpSolution, RiccatiSettings, RiccatiSolver, prefers_riccati,
 };

@@ -4,7 +4,7 @@
 
 mod convert;
 mod ipm;
-mod kernels;
+pub(crate) mod kernels;
 mod lqr;
 mod polish;
 mod setup;
