@@ -2,12 +2,17 @@
 //! softened with a large `l1` has the hard solution), an infeasible start converges to the
 //! minimiser of cost plus penalty (the same problem written with the slacks as extra controls
 //! and hard rows has the same optimum), a soft equality with `l2` only is a quadratic penalty,
-//! and the slacks stay consistent through the real-time iteration and `shift`, without
-//! allocating.
+//! the slacks stay consistent through the real-time iteration and `shift`, without
+//! allocating, and the exported QPs of a soft problem (its slacks as extra variables) give the
+//! solver's step.
 
 use crate::fleet::counting::allocations;
 use ocp_runtime::nalgebra::SVector;
-use ocp_runtime::{Error, Problem, SolveStatus, SqpOptions, ocp};
+use ocp_runtime::qp::{
+    ClarabelQpSettings, ClarabelQpSolver, DenseQp, DenseQpSettings, DenseQpSolver, QpSolution,
+    SparseQp, SparseQpSolution,
+};
+use ocp_runtime::{Error, Problem, QpBackend, SolveStatus, SqpOptions, ocp};
 
 ocp! {
     /// A cart pushed towards `p = 2` but kept below `p = 1`, stopped at the end.
@@ -456,6 +461,232 @@ fn soft_weights_from_params_are_checked() {
             );
         } else {
             assert_eq!(r.unwrap().status, SolveStatus::Converged);
+        }
+    }
+}
+
+/// `1/2 z'Hz + g'z` of a dense QP.
+fn dense_objective(qp: &DenseQp, z: &[f64]) -> f64 {
+    let n = qp.n();
+    let mut f = 0.0;
+    for j in 0..n {
+        let hz: f64 = (0..n).map(|i| qp.H[(i, j)] * z[i]).sum();
+        f += (0.5 * hz + qp.g[j]) * z[j];
+    }
+    f
+}
+
+/// The objective of a sparse QP at `z`, each soft row's slack its violation.
+fn sparse_objective(qp: &SparseQp, z: &[f64]) -> f64 {
+    let mut f: f64 = qp.q.iter().zip(z).map(|(q, z)| q * z).sum();
+    for &(i, j, v) in &qp.P {
+        f += if i == j { 0.5 } else { 1.0 } * v * z[i] * z[j];
+    }
+    let mut gz = vec![0.0; qp.n_ineq];
+    for &(i, j, v) in &qp.G {
+        gz[i] += v * z[j];
+    }
+    for &(i, l1, l2) in &qp.soft {
+        let s = (qp.lo[i] - gz[i]).max(gz[i] - qp.hi[i]).max(0.0);
+        f += l1 * s + 0.5 * l2 * s * s;
+    }
+    f
+}
+
+/// The variables of the sparse QP (`dx_1..dx_N`, then `du_0..du_{N-1}`) for the control steps
+/// `du` (stage-major): the state steps by forward substitution in the dynamics rows.
+fn expand(qp: &SparseQp, du: &[f64]) -> Vec<f64> {
+    let states = qp.n - du.len();
+    let mut z = vec![0.0; qp.n];
+    z[states..].copy_from_slice(du);
+    let mut rows = vec![Vec::new(); qp.n_eq];
+    for &t in &qp.E {
+        rows[t.0].push(t);
+    }
+    // Row `k NX + i` is `dx_{k+1,i} - A_k dx_k - B_k du_k = c_k`, and `dx_{k+1,i}` is variable
+    // `k NX + i`: everything else in it is known once the rows before it are done.
+    for (row, entries) in rows.iter().enumerate() {
+        let rest: f64 = entries
+            .iter()
+            .filter(|t| t.1 != row)
+            .map(|t| t.2 * z[t.1])
+            .sum();
+        z[row] = qp.e[row] - rest;
+    }
+    z
+}
+
+/// The dense QP's variables for the control steps `du` (stage-major, at the columns `col`),
+/// each slack the largest violation of its rows.
+fn condense(qp: &DenseQp, nv: usize, col: impl Fn(usize) -> usize, du: &[f64]) -> Vec<f64> {
+    let mut z = vec![0.0; qp.n()];
+    for (i, &d) in du.iter().enumerate() {
+        z[col(i)] = d;
+    }
+    for l in 0..qp.m() {
+        let aw: f64 = (0..nv).map(|j| qp.A[(l, j)] * z[j]).sum();
+        for j in nv..qp.n() {
+            let sign = qp.A[(l, j)];
+            let v = if sign > 0.0 {
+                qp.lbA[l] - aw
+            } else if sign < 0.0 {
+                aw - qp.ubA[l]
+            } else {
+                continue;
+            };
+            z[j] = z[j].max(v);
+        }
+    }
+    z
+}
+
+fn close(what: &str, a: &[f64], b: &[f64], tol: f64) {
+    assert_eq!(a.len(), b.len(), "{what}: lengths");
+    let worst = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(worst <= tol, "{what}: largest difference {worst:e}");
+}
+
+/// The exported QPs of a soft problem, solved apart (the dense one by the dense solver, the
+/// sparse one by clarabel), give the solver's own QP step with every backend, and the same
+/// objective, at a start that violates the soft row (nonzero slacks).
+#[test]
+fn the_exported_qps_of_a_soft_problem_give_the_solvers_step() {
+    const N: usize = Escape::N;
+    const NX: usize = Escape::NX;
+    const NU: usize = Escape::NU;
+    let fresh = |qp| {
+        let mut s = Escape::solver_with(SqpOptions {
+            qp,
+            ..options(1e-8)
+        });
+        s.set_initial_state(&START).unwrap();
+        s
+    };
+    let mut s = fresh(QpBackend::Dense);
+    let (dense, sparse) = s.export_qp().unwrap();
+    // The controls of the two axes are not coupled: two blocks, `ax` then `ay`, each from
+    // stage N - 1 down to 0; one slack per stage after them.
+    assert_eq!(s.qp_blocks(), [N, N]);
+    let nv = N * NU;
+    assert_eq!((dense.n(), dense.m()), (nv + N, N));
+    let col = |i: usize| (i % NU) * N + (N - 1 - i / NU);
+    assert_eq!(sparse.n, N * (NX + NU));
+    assert_eq!(sparse.soft.len(), N);
+
+    let mut blocks = s.qp_blocks().to_vec();
+    blocks.extend([1; N]);
+    let mut native = DenseQpSolver::new(dense.n(), dense.m(), DenseQpSettings::default());
+    native.set_diagonal_blocks(&blocks).unwrap();
+    let mut dsol = QpSolution::new(dense.n(), dense.m());
+    native.solve(&dense, &mut dsol).unwrap();
+    let du_dense: Vec<f64> = (0..nv).map(|i| dsol.z[col(i)]).collect();
+
+    let mut ssol = SparseQpSolution::default();
+    ClarabelQpSolver::new(ClarabelQpSettings::default())
+        .solve(&sparse, &mut ssol)
+        .unwrap();
+    let (dx_sparse, du_sparse) = ssol.z.split_at(N * NX);
+
+    // The slacks: the same in both, and nonzero.
+    let slack_sparse: Vec<f64> = sparse.soft.iter().map(|&(i, ..)| ssol.slack[i]).collect();
+    close("slacks", &dsol.z[nv..], &slack_sparse, 1e-8);
+    let largest = slack_sparse.iter().fold(0.0, |a: f64, &b| a.max(b));
+    assert!(largest > 0.01, "the soft row is violated: {largest}");
+
+    close("du, dense against sparse", &du_dense, du_sparse, 1e-8);
+    // Each QP's optimum has the other's objective in its own form.
+    let f_sparse = sparse_objective(&sparse, &ssol.z);
+    let f_from_dense = sparse_objective(&sparse, &expand(&sparse, &du_dense));
+    assert!(
+        (f_sparse - f_from_dense).abs() <= 1e-8 * f_sparse.abs().max(1.0),
+        "sparse objective {f_sparse} vs {f_from_dense} at the dense QP's step"
+    );
+    let f_dense = dense_objective(&dense, &dsol.z);
+    let f_from_sparse = dense_objective(&dense, &condense(&dense, nv, col, du_sparse));
+    assert!(
+        (f_dense - f_from_sparse).abs() <= 1e-8 * f_dense.abs().max(1.0),
+        "dense objective {f_dense} vs {f_from_sparse} at the sparse QP's step"
+    );
+    // The objectives differ by the constant that condensing drops: the same decrease from
+    // the zero step.
+    let zero = vec![0.0; nv];
+    let drop_sparse = f_sparse - sparse_objective(&sparse, &expand(&sparse, &zero));
+    let drop_dense = f_dense - dense_objective(&dense, &condense(&dense, nv, col, &zero));
+    assert!(
+        (drop_sparse - drop_dense).abs() <= 1e-8 * drop_dense.abs().max(1.0),
+        "decrease {drop_sparse} vs {drop_dense}"
+    );
+
+    // The solver's own QP step: one real-time iteration takes it in full.
+    for qp in [QpBackend::Dense, QpBackend::Riccati, QpBackend::Clarabel] {
+        let mut s = fresh(qp);
+        s.rti_prepare();
+        s.rti_feedback(&START).unwrap();
+        let du: Vec<f64> = (0..N).flat_map(|k| s.control(k).to_vec()).collect();
+        let dx: Vec<f64> = (1..=N)
+            .flat_map(|k| (0..NX).map(move |i| (k, i)))
+            .map(|(k, i)| s.state(k)[i] - START[i])
+            .collect();
+        close(&format!("{qp:?}: du of the dense QP"), &du, &du_dense, 1e-8);
+        close(
+            &format!("{qp:?}: du of the sparse QP"),
+            &du,
+            du_sparse,
+            1e-8,
+        );
+        close(
+            &format!("{qp:?}: dx of the sparse QP"),
+            &dx,
+            dx_sparse,
+            1e-8,
+        );
+    }
+}
+
+/// The export of a hard problem has no slacks, and the soft problem's is the hard one with its
+/// slack columns (one side per soft row: the disc row has only a lower bound).
+#[test]
+fn the_export_of_a_hard_problem_has_no_slacks() {
+    let mut hard = EscapeHard::solver();
+    hard.set_initial_state(&START).unwrap();
+    let (hd, hs) = hard.export_qp().unwrap();
+    let mut soft = Escape::solver();
+    soft.set_initial_state(&START).unwrap();
+    let (sd, ss) = soft.export_qp().unwrap();
+    let nv = Escape::N * Escape::NU;
+    assert_eq!((hd.n(), hd.m()), (nv, Escape::N));
+    assert!(hs.soft.is_empty());
+    assert_eq!(
+        SparseQp {
+            soft: Vec::new(),
+            ..ss.clone()
+        },
+        hs
+    );
+    assert_eq!(ss.soft.len(), Escape::N);
+    assert_eq!(sd.m(), hd.m());
+    for j in 0..nv {
+        for i in 0..nv {
+            assert_eq!(sd.H[(i, j)], hd.H[(i, j)], "H[({i}, {j})]");
+        }
+        for l in 0..hd.m() {
+            assert_eq!(sd.A[(l, j)], hd.A[(l, j)], "A[({l}, {j})]");
+        }
+    }
+    assert_eq!(sd.g[..nv], hd.g[..]);
+    assert_eq!((&sd.lb[..nv], &sd.ub[..nv]), (&hd.lb[..], &hd.ub[..]));
+    assert_eq!((&sd.lbA, &sd.ubA), (&hd.lbA, &hd.ubA));
+    for l in 0..sd.m() {
+        for j in nv..sd.n() {
+            assert_eq!(
+                sd.A[(l, j)],
+                f64::from(u8::from(j - nv == l)),
+                "A[({l}, {j})]"
+            );
         }
     }
 }

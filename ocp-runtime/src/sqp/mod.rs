@@ -300,18 +300,40 @@ where
     }
 
     /// The QP of the next SQP iteration at the current point, both as the condensed dense QP
-    /// (what the native backend solves, in the control steps) and as the uncondensed sparse QP
-    /// (what clarabel solves, in the state and control steps). For inspection and benchmarks:
-    /// this allocates.
+    /// (what the native backend solves, with every row: no screening) and as the uncondensed
+    /// sparse QP (what clarabel solves). For inspection and benchmarks: this allocates.
+    ///
+    /// The dense QP's variables are `(w, s)`:
+    ///
+    /// * `w`, the `N * NU` control steps, grouped by the diagonal blocks of
+    ///   [`qp_blocks`](Self::qp_blocks) (controls that the condensed Hessian does not couple,
+    ///   the groups in the order of their first control); within a group stage by stage from
+    ///   stage `N - 1` down to 0, within a stage in declaration order. So control `c` of stage
+    ///   `k`, the `i`-th of a group of `g` controls starting at column `o`, is column
+    ///   `o + (N - 1 - k) g + i`; a simple bound of a control is a bound of its column;
+    /// * `s`, only for a problem with soft rows: one slack per soft general row of the problem,
+    ///   in the rows' global order (stage 0 to `N`, each stage's path rows in declaration order
+    ///   without the hard simple control bounds, then the terminal rows), each a 1x1 block of
+    ///   the Hessian after those of `qp_blocks`, with `s >= 0` and the cost
+    ///   `l1 s + l2/2 s^2` (with `l2 = 0` the cost `l1 s` plus the proximal term
+    ///   `eps/2 (s - s_k)^2` around the row's violation `s_k` at the point, `eps = 1e-6 max(1,
+    ///   l1)`, which keeps the Hessian positive definite and does not change the solution of
+    ///   the NLP).
+    ///
+    /// Its rows are the general rows in the same global order; a hard row is one row, a soft
+    /// row one row per finite side of its QP bounds, `a'w + s >= lo` before `a'w - s <= hi`.
+    ///
+    /// The sparse QP's variables are `(dx_1, ..., dx_N, du_0, ..., du_{N-1})` (`dx_0` is given:
+    /// zero), its equality rows the linearised dynamics stage by stage, its inequality rows per
+    /// stage `k = 0..=N` the general path rows in declaration order and then (`k < N`) the
+    /// simple control bounds, then the terminal rows. The soft rows are listed in
+    /// [`SparseQp::soft`] with their weights: each has its slack, a variable of the QP that
+    /// [`ClarabelQpSolver`](crate::qp::ClarabelQpSolver) places after these (one per entry of
+    /// `soft`, in its order) and returns per row in `SparseQpSolution::slack`; their cost is
+    /// exactly `l1 s + l2/2 s^2`.
     #[doc(hidden)]
     pub fn export_qp(&mut self) -> Result<(DenseQp, SparseQp), Error> {
         self.usable()?;
-        if self.layout.any_soft {
-            return Err(Error::InvalidOption {
-                field: "qp",
-                reason: "the QP of a problem with soft rows is not exported (its slacks are not in it)",
-            });
-        }
         let Some(x0) = self.session.x0 else {
             return Err(Error::MissingInitialState);
         };
@@ -335,7 +357,8 @@ where
 
     /// Sizes of the diagonal blocks of the condensed Hessian in the variable order of
     /// [`export_qp`](Self::export_qp): one block per group of controls that the model does not
-    /// couple (one per robot for independent robots). For benchmarks.
+    /// couple (one per robot for independent robots); the slacks of a problem with soft rows
+    /// follow as blocks of size 1, not listed here. For benchmarks.
     #[doc(hidden)]
     pub fn qp_blocks(&self) -> &[usize] {
         self.backend.blocks()

@@ -167,12 +167,20 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
         }
     }
 
-    /// The condensed QP of `qp` (for inspection), both triangles of its Hessian.
+    /// The dense QP that `solve` solves for `qp` (for inspection), both triangles of its
+    /// Hessian: the condensed QP, and for a problem with soft rows that QP with their slacks
+    /// ([`Slacks`]).
     pub fn condensed_qp(&mut self, qp: &StageQp<'_, NX, NU, NC, NT>) -> &DenseQp {
         self.cond.full_hessian = true;
         self.prepare(qp);
         self.feedback(qp);
-        &self.qp
+        match &mut self.slacks {
+            Some(slacks) => {
+                slacks.build(&self.qp, &self.screen.sel, qp.layout, qp.lin);
+                slacks.qp()
+            }
+            None => &self.qp,
+        }
     }
 }
 

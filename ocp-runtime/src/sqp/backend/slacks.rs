@@ -76,7 +76,7 @@ impl Slacks {
 
     /// Writes the QP of the condensed QP `qp` (rows `sel`, global) with the slacks, weights and
     /// slack values from `lin`.
-    fn build<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
+    pub fn build<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
         &mut self,
         qp: &DenseQp,
         sel: &[usize],
@@ -122,6 +122,13 @@ impl Slacks {
                 e.A[(l, nv + self.col[sel[i]])] = sign;
             }
         }
+    }
+
+    /// The QP of the last `build`: the condensed QP's variables, then one slack per soft row of
+    /// the problem (in the rows' global order); per row of the condensed QP, the row itself if
+    /// it is hard, else one row per finite side.
+    pub fn qp(&self) -> &DenseQp {
+        &self.qp
     }
 
     /// Solves the condensed QP `qp` (rows `sel`) with the slacks, from the active set `warm`
