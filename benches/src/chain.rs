@@ -12,12 +12,15 @@
 //! pulls with `D (1 - L / |d|) d` along its vector `d`.
 
 use ocp_runtime::nalgebra::{DMatrix, DVector};
-use ocp_runtime::{Problem, Solver, SqpOptions};
+use ocp_runtime::{Problem, QpBackend, Solver, SqpOptions};
 
-/// Declares the chain problem `$name` with `$m` free masses (at least 2) and horizon `$n`.
+/// Declares the chain problem `$name` with `$m` free masses (at least 2) and horizon `$n`;
+/// with `wall = [y0], soft(l1 = a, l2 = b)`, also the soft wall `py_i >= y0` on every free mass
+/// (acados' chain example has one), `soft(l1 = a, l2 = b)`.
 #[macro_export]
 macro_rules! chain_problem {
-    ($(#[$doc:meta])* $name:ident, $m:tt, $n:tt) => {
+    ($(#[$doc:meta])* $name:ident, $m:tt, $n:tt
+     $(, wall = [$($wall:tt)+], soft(l1 = $l1:tt, l2 = $l2:tt))?) => {
         ::ocp_runtime::ocp! {
             $(#[$doc])*
             pub problem $name {
@@ -100,6 +103,11 @@ macro_rules! chain_problem {
                     ux in -UMAX..=UMAX;
                     uy in -UMAX..=UMAX;
                     uz in -UMAX..=UMAX;
+                    $(
+                        for i in 0..NF {
+                            py[i] >= $($wall)+, soft(l1 = $l1, l2 = $l2);
+                        }
+                    )?
                 }
             }
         }
@@ -129,6 +137,37 @@ chain_problem!(
 chain_problem!(
     /// The chain with 5 free masses (NX = 33), horizon 80.
     ChainM5N80, 5, 80
+);
+
+// The soft chains: the wall of acados' chain example (`yPosWall = -0.05`) on every free mass,
+// with our weights.
+chain_problem!(
+    /// `ChainM3N20` with the soft wall `py_i >= -0.05` on its free masses.
+    SoftChainM3N20, 3, 20, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0)
+);
+chain_problem!(
+    /// `ChainM3N40` with the soft wall.
+    SoftChainM3N40, 3, 40, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0)
+);
+chain_problem!(
+    /// `ChainM3N80` with the soft wall.
+    SoftChainM3N80, 3, 80, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0)
+);
+chain_problem!(
+    /// The chain with 3 free masses, horizon 160, with the soft wall.
+    SoftChainM3N160, 3, 160, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0)
+);
+chain_problem!(
+    /// `ChainM5N20` with the soft wall.
+    SoftChainM5N20, 5, 20, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0)
+);
+chain_problem!(
+    /// `ChainM5N40` with the soft wall.
+    SoftChainM5N40, 5, 40, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0)
+);
+chain_problem!(
+    /// `ChainM5N80` with the soft wall.
+    SoftChainM5N80, 5, 80, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0)
 );
 
 /// A generated function of a stage point on plain arrays (`ode`, `discrete_dynamics`).
@@ -234,9 +273,30 @@ pub fn cold_solver<
 where
     P: Problem<NX, NU, NP, NC, NT>,
 {
+    cold_solver_with(make, QpBackend::Auto, rest, x0)
+}
+
+/// [`cold_solver`] with the QP backend `qp`.
+pub fn cold_solver_with<
+    P,
+    const NX: usize,
+    const NU: usize,
+    const NP: usize,
+    const NC: usize,
+    const NT: usize,
+>(
+    make: fn(SqpOptions) -> Solver<P, NX, NU, NP, NC, NT>,
+    qp: QpBackend,
+    rest: &[f64; NX],
+    x0: &[f64; NX],
+) -> Solver<P, NX, NU, NP, NC, NT>
+where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
     let mut s = make(SqpOptions {
         tol: 1e-6,
         max_iter: 100,
+        qp,
         ..Default::default()
     });
     s.set_params(&params::<NX, NP>(rest)).expect("params");

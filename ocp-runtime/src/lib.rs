@@ -60,9 +60,10 @@
 //! the infeasibility and the merit function leave the row out, and the KKT conditions bound its
 //! multiplier by `a + b s`. In the condensed QP each soft row it keeps has its slack as an extra
 //! variable (a 1x1 block of the Hessian). [`Solver::slack`] gives the slacks of a stage and
-//! [`SolveReport::max_slack`] the largest. Soft problems are solved with the dense backend
-//! ([`QpBackend::Auto`] picks it; [`QpBackend::Riccati`] and [`QpBackend::Clarabel`] refuse
-//! them with an error).
+//! [`SolveReport::max_slack`] the largest. Every backend solves soft problems (the Riccati
+//! interior point eliminates each slack in its stage's Newton system, clarabel has them as
+//! variables of the sparse QP); [`QpBackend::Auto`] chooses by the rule measured on soft
+//! problems, [`qp::prefers_riccati_soft`].
 //!
 //! # Example
 //!

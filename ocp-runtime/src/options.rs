@@ -26,6 +26,11 @@ pub enum QpBackend {
     /// | M = 5, N = 80 | 4.14 | 28.6 | 1.21 | 4.21 |
     ///
     /// (the cold first full solve at M = 5, N = 80: 21 ms `Dense`, 172 ms `Riccati`).
+    ///
+    /// A problem with soft rows has a rule of its own,
+    /// [`qp::prefers_riccati_soft`](crate::qp::prefers_riccati_soft), measured per update on
+    /// soft problems: the slack columns make the dense QP dearer, and `Riccati` wins from
+    /// about half the hard rule's horizon (see [`resolve_for`](Self::resolve_for)).
     #[default]
     Auto,
     /// The native dense solver on the condensed QP (dual active set, warm-started).
@@ -38,9 +43,10 @@ pub enum QpBackend {
 }
 
 impl QpBackend {
-    /// As [`resolve`](Self::resolve), for a problem with soft rows if `soft`: `Auto` picks
-    /// the dense backend for them (every backend solves them; the rule that chooses Riccati
-    /// was measured on hard problems).
+    /// As [`resolve`](Self::resolve), for a problem with soft rows if `soft`: then `Auto`
+    /// follows the rule measured on soft problems,
+    /// [`qp::prefers_riccati_soft`](crate::qp::prefers_riccati_soft) (`rows` counting each
+    /// soft row once); with [`HessianApprox::Exact`] it is `Dense`.
     pub fn resolve_for(
         self,
         n: usize,
@@ -51,7 +57,13 @@ impl QpBackend {
         soft: bool,
     ) -> QpBackend {
         match self {
-            QpBackend::Auto if soft => QpBackend::Dense,
+            QpBackend::Auto if soft && hessian == HessianApprox::GaussNewton => {
+                if crate::qp::prefers_riccati_soft(n, nx, nu, rows) {
+                    QpBackend::Riccati
+                } else {
+                    QpBackend::Dense
+                }
+            }
             other => other.resolve(n, nx, nu, rows, hessian),
         }
     }

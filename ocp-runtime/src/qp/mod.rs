@@ -42,6 +42,7 @@ pub use self::dense::{ActiveConstraint, ActiveSide, DenseQpSettings, DenseQpSolv
 pub(crate) use self::riccati::kernels;
 pub use self::riccati::{
     Condenser, OcpQp, OcpQpDims, OcpQpSolution, RiccatiSettings, RiccatiSolver, prefers_riccati,
+    prefers_riccati_soft,
 };
 
 /// The condensed dense QP

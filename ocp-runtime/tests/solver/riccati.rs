@@ -311,6 +311,32 @@ fn auto_resolves_by_the_dimensions_and_every_choice_can_be_forced() {
     assert_eq!(auto(50, 12, 4, 51), QpBackend::Riccati);
     // the paper's problem stays dense
     assert_eq!(auto(30, 9, 6, 450), QpBackend::Dense);
+    // soft problems: the measured points of `prefers_riccati_soft` (the chain with its soft
+    // wall, one row per free mass and stage; the paper's soft problems)
+    let soft = |n, nx, nu, rows| QpBackend::Auto.resolve_for(n, nx, nu, rows, GaussNewton, true);
+    for (n, nx, rows, want) in [
+        (20, 21, 60, QpBackend::Dense),
+        (40, 21, 120, QpBackend::Dense),
+        (80, 21, 240, QpBackend::Riccati),
+        (160, 21, 480, QpBackend::Riccati),
+        (20, 33, 100, QpBackend::Dense),
+        (40, 33, 200, QpBackend::Dense),
+        (80, 33, 400, QpBackend::Riccati),
+    ] {
+        assert_eq!(soft(n, nx, 3, rows), want, "chain N = {n}, NX = {nx}");
+    }
+    assert_eq!(soft(30, 9, 6, 450), QpBackend::Dense, "Centralized3Soft");
+    assert_eq!(soft(30, 3, 2, 180), QpBackend::Dense, "RobotSoft");
+    // where the hard rule differs: the chain at N = 80 is dense when hard
+    assert_eq!(auto(80, 21, 3, 0), QpBackend::Dense);
+    assert_eq!(
+        QpBackend::Auto.resolve_for(160, 21, 3, 480, Exact, true),
+        QpBackend::Dense
+    );
+    assert_eq!(
+        QpBackend::Auto.resolve_for(160, 21, 3, 0, GaussNewton, false),
+        QpBackend::Riccati
+    );
     let bad = SqpOptions {
         qp: QpBackend::Riccati,
         hessian: Exact,

@@ -53,6 +53,46 @@ pub fn prefers_riccati(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
     nu > 0 && rows <= n + 1 && nf * nuf >= 3.3 * (3.0 * nxf + 5.0 * nuf)
 }
 
+/// The rule of [`QpBackend::Auto`](crate::QpBackend::Auto) for a problem with soft rows
+/// (arguments as [`prefers_riccati`], `rows` counting each soft row once):
+///
+/// ```text
+/// Riccati  iff  N NU >= 1.6 (3 NX + 5 NU)  and  rows <= N NX / 2
+/// ```
+///
+/// Soft rows cost the dense backend more than hard ones: each kept row brings its slack as a
+/// column of the dense QP (which then forms its Hessian instead of reusing the condensing's
+/// factor), and the crossover comes about half as early as for hard problems, at about
+/// `N = 40` on the chain. Many rows per stage still favour the dense backend (screening,
+/// warm-started active set; the paper's problems, 6 and 15 rows per stage for 3 and 9 states).
+/// Measured per update, both backends forced, alternately in one run (criterion medians, bench
+/// `soft`, one core; RTI: one real-time iteration repeated at the first update's state; SQP:
+/// the first update's full solve from the cold start); the chains carry the soft wall
+/// `py_i >= -0.05` of acados' chain example on every free mass (not reached in these updates,
+/// but every wall row is near enough to its bound to be in the QP):
+///
+/// | problem | N | NX | rows | RTI Dense ms | RTI Riccati ms | SQP Dense ms | SQP Riccati ms | rule |
+/// |---|---|---|---|---|---|---|---|---|
+/// | chain M = 3 | 20 | 21 | 60 | 1.04 | 2.19 | 4.10 | 9.44 | Dense |
+/// | chain M = 3 | 40 | 21 | 120 | 4.38 | 4.49 | 16.4 | 18.7 | Dense |
+/// | chain M = 3 | 80 | 21 | 240 | 20.6 | 9.55 | 73.4 | 38.3 | Riccati |
+/// | chain M = 3 | 160 | 21 | 480 | 157 | 22.7 | 391 | 98.9 | Riccati |
+/// | chain M = 5 | 20 | 33 | 100 | 2.19 | 4.77 | 12.5 | 26.9 | Dense |
+/// | chain M = 5 | 40 | 33 | 200 | 9.80 | 9.16 | 55.6 | 56.1 | Dense |
+/// | chain M = 5 | 80 | 33 | 400 | 52.1 | 19.4 | 290 | 127 | Riccati |
+/// | `Centralized3Soft` | 30 | 9 | 450 | 1.44 | 3.79 | 130 | 247 | Dense |
+/// | `RobotSoft` | 30 | 3 | 180 | 0.32 | 1.10 | 13.4 | 39.4 | Dense |
+///
+/// The crossovers on the chain (RTI: `N` = 41 for M = 3, 38 for M = 5) give `kappa` = 1.6 and
+/// 1.0 in `N NU = kappa (3 NX + 5 NU)`; with 1.6 every case falls on the faster side or, at
+/// `N = 40`, within 7% of it. The Riccati time grows like `N^1.0` to `N^1.25`, the dense one
+/// like `N^2.1` to `N^2.9`. The row bound lies between the chain's 0.15 and the paper's 1.7 rows per state
+/// and stage (nothing was measured in between).
+pub fn prefers_riccati_soft(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
+    let (nf, nxf, nuf) = (n as f64, nx as f64, nu as f64);
+    nu > 0 && 2 * rows <= n * nx && nf * nuf >= 1.6 * (3.0 * nxf + 5.0 * nuf)
+}
+
 /// Stage sizes of an [`OcpQp`]: `nx`, `nu`, `ng` per stage `0..=N`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct OcpQpDims {
