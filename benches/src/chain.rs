@@ -16,11 +16,15 @@ use ocp_runtime::{Problem, QpBackend, Solver, SqpOptions};
 
 /// Declares the chain problem `$name` with `$m` free masses (at least 2) and horizon `$n`;
 /// with `wall = [y0], soft(l1 = a, l2 = b)`, also the soft wall `py_i >= y0` on every free mass
-/// (acados' chain example has one), `soft(l1 = a, l2 = b)`.
+/// (acados' chain example has one), `soft(l1 = a, l2 = b)`; with `box = [bp]` after it, also
+/// the soft box `|p_i - r_i| <= bp` on every free mass's position about its rest position
+/// (3 two-sided rows per mass, each one row), and with `box = [bp, bv]` also `|v_i| <= bv` on
+/// its velocity (3 more), with the wall's weights.
 #[macro_export]
 macro_rules! chain_problem {
     ($(#[$doc:meta])* $name:ident, $m:tt, $n:tt
-     $(, wall = [$($wall:tt)+], soft(l1 = $l1:tt, l2 = $l2:tt))?) => {
+     $(, wall = [$($wall:tt)+], soft(l1 = $l1:tt, l2 = $l2:tt)
+       $(, box = [$bp:tt $(, $bv:tt)?])?)?) => {
         ::ocp_runtime::ocp! {
             $(#[$doc])*
             pub problem $name {
@@ -107,6 +111,20 @@ macro_rules! chain_problem {
                         for i in 0..NF {
                             py[i] >= $($wall)+, soft(l1 = $l1, l2 = $l2);
                         }
+                        $(
+                            for i in 0..NF {
+                                px[i] - rx[i] in -$bp..=$bp, soft(l1 = $l1, l2 = $l2);
+                                py[i] - ry[i] in -$bp..=$bp, soft(l1 = $l1, l2 = $l2);
+                                pz[i] - rz[i] in -$bp..=$bp, soft(l1 = $l1, l2 = $l2);
+                            }
+                            $(
+                                for i in 0..NF {
+                                    vx[i] in -$bv..=$bv, soft(l1 = $l1, l2 = $l2);
+                                    vy[i] in -$bv..=$bv, soft(l1 = $l1, l2 = $l2);
+                                    vz[i] in -$bv..=$bv, soft(l1 = $l1, l2 = $l2);
+                                }
+                            )?
+                        )?
                     )?
                 }
             }
@@ -168,6 +186,36 @@ chain_problem!(
 chain_problem!(
     /// `ChainM5N80` with the soft wall.
     SoftChainM5N80, 5, 80, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0)
+);
+
+// The soft chains with many rows per stage: the wall and a soft box on each free mass's
+// position (4 M rows per stage, 0.57 per state and stage at M = 3), or on its position and
+// velocity (7 M rows, 1.0 per state and stage): bounds just beyond the first update's largest
+// excursions (|p - r| <= 0.93, |v| <= 1.40), so that no box row is violated but those of the
+// disturbed masses come near their bounds.
+chain_problem!(
+    /// `SoftChainM3N20` with the soft box on the positions.
+    BoxChainM3N20, 3, 20, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0), box = [1.0]
+);
+chain_problem!(
+    /// `SoftChainM3N40` with the soft box on the positions.
+    BoxChainM3N40, 3, 40, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0), box = [1.0]
+);
+chain_problem!(
+    /// `SoftChainM3N80` with the soft box on the positions.
+    BoxChainM3N80, 3, 80, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0), box = [1.0]
+);
+chain_problem!(
+    /// `SoftChainM3N20` with the soft box on the positions and velocities.
+    BoxVChainM3N20, 3, 20, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0), box = [1.0, 1.5]
+);
+chain_problem!(
+    /// `SoftChainM3N40` with the soft box on the positions and velocities.
+    BoxVChainM3N40, 3, 40, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0), box = [1.0, 1.5]
+);
+chain_problem!(
+    /// `SoftChainM3N80` with the soft box on the positions and velocities.
+    BoxVChainM3N80, 3, 80, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0), box = [1.0, 1.5]
 );
 
 /// A generated function of a stage point on plain arrays (`ode`, `discrete_dynamics`).

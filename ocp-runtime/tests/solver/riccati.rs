@@ -325,6 +325,20 @@ fn auto_resolves_by_the_dimensions_and_every_choice_can_be_forced() {
     ] {
         assert_eq!(soft(n, nx, 3, rows), want, "chain N = {n}, NX = {nx}");
     }
+    // the chain M = 3 with the soft box on its positions (12 rows per stage) and on its
+    // positions and velocities (21 rows per stage), and just beyond the row bound
+    for (n, rows, want) in [
+        (20, 240, QpBackend::Dense),
+        (40, 480, QpBackend::Dense),
+        (80, 960, QpBackend::Riccati),
+        (20, 420, QpBackend::Dense),
+        (40, 840, QpBackend::Dense),
+        (80, 1680, QpBackend::Riccati),
+        (80, 2100, QpBackend::Riccati),
+        (80, 2101, QpBackend::Dense),
+    ] {
+        assert_eq!(soft(n, 21, 3, rows), want, "box chain N = {n}, {rows} rows");
+    }
     assert_eq!(soft(30, 9, 6, 450), QpBackend::Dense, "Centralized3Soft");
     assert_eq!(soft(30, 3, 2, 180), QpBackend::Dense, "RobotSoft");
     // where the hard rule differs: the chain at N = 80 is dense when hard

@@ -57,7 +57,7 @@ pub fn prefers_riccati(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
 /// (arguments as [`prefers_riccati`], `rows` counting each soft row once):
 ///
 /// ```text
-/// Riccati  iff  N NU >= 1.6 (3 NX + 5 NU)  and  rows <= N NX / 2
+/// Riccati  iff  N NU >= 1.6 (3 NX + 5 NU)  and  rows <= 1.25 N NX
 /// ```
 ///
 /// Soft rows cost the dense backend more than hard ones: each kept row brings its slack as a
@@ -86,11 +86,37 @@ pub fn prefers_riccati(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
 /// The crossovers on the chain (RTI: `N` = 41 for M = 3, 38 for M = 5) give `kappa` = 1.6 and
 /// 1.0 in `N NU = kappa (3 NX + 5 NU)`; with 1.6 every case falls on the faster side or, at
 /// `N = 40`, within 7% of it. The Riccati time grows like `N^1.0` to `N^1.25`, the dense one
-/// like `N^2.1` to `N^2.9`. The row bound lies between the chain's 0.15 and the paper's 1.7 rows per state
-/// and stage (nothing was measured in between).
+/// like `N^2.1` to `N^2.9`.
+///
+/// The row bound, from the chain M = 3 with more soft rows per stage, all two-sided rows
+/// counted once: the wall and a box `|p_i - r_i| <= 1` on each free mass's position about its
+/// rest position (`box`, 12 rows per stage: 0.57 per state and stage), or also `|v_i| <= 1.5`
+/// on its velocity (`box+v`, 21 rows per stage: 1.0 per state and stage); the bounds lie just
+/// beyond the first update's largest excursions (0.93, 1.40), so that no row is violated but
+/// those of the disturbed masses come near their bounds (measured as above, one run):
+///
+/// | problem | N | rows per state and stage | rows | RTI Dense ms | RTI Riccati ms | SQP Dense ms | SQP Riccati ms | rule |
+/// |---|---|---|---|---|---|---|---|---|
+/// | chain M = 3, `box` | 20 | 0.57 | 240 | 1.52 | 2.82 | 6.15 | 11.1 | Dense |
+/// | chain M = 3, `box` | 40 | 0.57 | 480 | 6.43 | 5.70 | 29.7 | 23.2 | Dense |
+/// | chain M = 3, `box` | 80 | 0.57 | 960 | 33.8 | 11.5 | 141 | 46.5 | Riccati |
+/// | chain M = 3, `box+v` | 20 | 1.0 | 420 | 2.15 | 3.79 | 8.80 | 14.9 | Dense |
+/// | chain M = 3, `box+v` | 40 | 1.0 | 840 | 9.84 | 7.37 | 41.1 | 30.0 | Dense |
+/// | chain M = 3, `box+v` | 80 | 1.0 | 1680 | 50.1 | 15.2 | 211 | 71.8 | Riccati |
+///
+/// Where the horizon condition holds (here `N = 80`), more rows on the chain do not move it
+/// towards the dense backend: `Riccati` is faster by 2.2x at 0.15 rows per state and stage,
+/// 2.9x at 0.57 and 3.3x at 1.0 (RTI; full SQP 1.9x, 3.0x, 2.9x). The paper's problems, where
+/// it also holds, are faster with `Dense` (RTI 2.6x at 1.7 rows per state and stage,
+/// `Centralized3Soft`; 3.4x at 2.0, `RobotSoft`). So the crossover lies between 1.0 and 1.7
+/// rows per state and stage; the bound, 1.25, is about midway on a log scale (25% above the
+/// chain's 1.0, 26% below the paper's 1.7). More rows also bring the chain's horizon
+/// crossover earlier, below `N = 40` (at `N = 40`, `Riccati` takes 11% less time per RTI at
+/// 0.57 rows per state and stage and 25% less at 1.0, where the rule, fitted at 0.15, keeps
+/// `Dense`).
 pub fn prefers_riccati_soft(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
     let (nf, nxf, nuf) = (n as f64, nx as f64, nu as f64);
-    nu > 0 && 2 * rows <= n * nx && nf * nuf >= 1.6 * (3.0 * nxf + 5.0 * nuf)
+    nu > 0 && 4 * rows <= 5 * n * nx && nf * nuf >= 1.6 * (3.0 * nxf + 5.0 * nuf)
 }
 
 /// Stage sizes of an [`OcpQp`]: `nx`, `nu`, `ng` per stage `0..=N`.
