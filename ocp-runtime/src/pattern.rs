@@ -101,13 +101,18 @@ impl Pattern {
 }
 
 /// `C = op(X) Y` (or `C += op(X) Y`) on flat column-major storage, one term per structural
-/// nonzero, with `op(X)` either `X` or `X'`.
+/// nonzero, with `op(X)` either `X` or `X'`. A product `X Y` with at least half the terms of
+/// the dense product (the sensitivities of a chain of masses, say) is computed densely instead,
+/// a column of `X` at a time: indexing every term costs more than the zeros it skips. Both
+/// add the nonzero terms in the same order, so for finite values the results are the same.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Product {
     /// Output entries the product writes.
     out: Vec<u32>,
     /// `(output, x, y)` flat indices of every term.
     terms: Vec<(u32, u32, u32)>,
+    /// `(rows, inner, cols)` of a product computed densely.
+    dense: Option<(usize, usize, usize)>,
 }
 
 impl Product {
@@ -140,14 +145,20 @@ impl Product {
                 }
             }
         }
-        Self { out, terms }
+        let dense = (!tx && 2 * terms.len() >= r * inner * y.cols).then_some((r, inner, y.cols));
+        Self { out, terms, dense }
     }
 
-    /// `C = op(X) Y` on the product's pattern; other entries of `C` are left alone.
+    /// `C = op(X) Y` on the product's pattern; other entries of `C` are left alone (a product
+    /// computed densely writes them too, with the zeros that the patterns give them).
     #[inline]
     pub fn assign(&self, c: &mut [f64], x: &[f64], y: &[f64]) {
-        for &o in &self.out {
-            c[o as usize] = 0.0;
+        if let Some((r, _, cols)) = self.dense {
+            c[..r * cols].fill(0.0);
+        } else {
+            for &o in &self.out {
+                c[o as usize] = 0.0;
+            }
         }
         self.add(c, x, y);
     }
@@ -155,6 +166,19 @@ impl Product {
     /// `C += op(X) Y`.
     #[inline]
     pub fn add(&self, c: &mut [f64], x: &[f64], y: &[f64]) {
+        if let Some((r, inner, cols)) = self.dense {
+            for (cj, yj) in c[..r * cols].chunks_exact_mut(r).zip(y.chunks_exact(inner)) {
+                for (xl, &b) in x[..r * inner].chunks_exact(r).zip(yj) {
+                    // A zero of `Y` adds nothing (the sparse terms skip the structural ones).
+                    if b != 0.0 {
+                        for (ci, &a) in cj.iter_mut().zip(xl) {
+                            *ci += a * b;
+                        }
+                    }
+                }
+            }
+            return;
+        }
         for &(o, i, j) in &self.terms {
             c[o as usize] += x[i as usize] * y[j as usize];
         }
@@ -190,5 +214,35 @@ mod tests {
             pa.times(&pb),
             Pattern::from_values(4, 3, (a * b).as_slice()).union(&pa.times(&pb))
         );
+    }
+
+    #[test]
+    fn dense_and_sparse_products_give_the_same_values() {
+        // `X` with every second entry (dense product) or every fifth (sparse terms) nonzero.
+        for (every, dense) in [(2, true), (5, false)] {
+            let x = SMatrix::<f64, 6, 6>::from_fn(|i, j| {
+                if (i + 6 * j) % every == 0 {
+                    0.3 * i as f64 - 0.7 * j as f64 + 0.1
+                } else {
+                    0.0
+                }
+            });
+            let y = SMatrix::<f64, 6, 3>::from_fn(|i, j| 2.0 + (i as f64 - 1.5 * j as f64).sin());
+            let p = Product::new(
+                &Pattern::from_values(6, 6, x.as_slice()),
+                false,
+                &Pattern::from_values(6, 3, y.as_slice()),
+            );
+            assert_eq!(p.dense.is_some(), dense);
+            let mut c = SMatrix::<f64, 6, 3>::zeros();
+            p.assign(c.as_mut_slice(), x.as_slice(), y.as_slice());
+            assert!(
+                (c - x * y).amax() < 1e-14,
+                "every {every}: {c} against {}",
+                x * y
+            );
+            p.add(c.as_mut_slice(), x.as_slice(), y.as_slice());
+            assert!((c - 2.0 * x * y).amax() < 1e-14, "every {every}");
+        }
     }
 }
