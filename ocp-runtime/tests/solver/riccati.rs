@@ -322,6 +322,11 @@ fn auto_resolves_by_the_dimensions_and_every_choice_can_be_forced() {
         (20, 33, 100, QpBackend::Dense),
         (40, 33, 200, QpBackend::Dense),
         (80, 33, 400, QpBackend::Riccati),
+        // either side of the horizon bound, N NU = 1.8 (3 NX + 5 NU)
+        (46, 21, 138, QpBackend::Dense),
+        (47, 21, 141, QpBackend::Riccati),
+        (68, 33, 340, QpBackend::Dense),
+        (69, 33, 345, QpBackend::Riccati),
     ] {
         assert_eq!(soft(n, nx, 3, rows), want, "chain N = {n}, NX = {nx}");
     }

@@ -57,14 +57,15 @@ pub fn prefers_riccati(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
 /// (arguments as [`prefers_riccati`], `rows` counting each soft row once):
 ///
 /// ```text
-/// Riccati  iff  N NU >= 1.6 (3 NX + 5 NU)  and  rows <= 1.25 N NX
+/// Riccati  iff  N NU >= 1.8 (3 NX + 5 NU)  and  rows <= 1.25 N NX
 /// ```
 ///
 /// Soft rows cost the dense backend more than hard ones: each kept row brings its slack as a
 /// column of the dense QP (which then forms its Hessian instead of reusing the condensing's
-/// factor), and the crossover comes about half as early as for hard problems, at about
-/// `N = 40` on the chain. Many rows per stage still favour the dense backend (screening,
-/// warm-started active set; the paper's problems, 6 and 15 rows per stage for 3 and 9 states).
+/// factor), and the crossover comes about half as early as for hard problems, at `N` = 52 to
+/// 60 on the chain (hard: 98 and 117). Many rows per stage still favour the dense backend
+/// (screening, warm-started active set; the paper's problems, 6 and 15 rows per stage for 3
+/// and 9 states).
 /// Measured per update, both backends forced, alternately in one run (criterion medians, bench
 /// `soft`, one core; RTI: one real-time iteration repeated at the first update's state; SQP:
 /// the first update's full solve from the cold start); the chains carry the soft wall
@@ -73,20 +74,23 @@ pub fn prefers_riccati(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
 ///
 /// | problem | N | NX | rows | RTI Dense ms | RTI Riccati ms | SQP Dense ms | SQP Riccati ms | rule |
 /// |---|---|---|---|---|---|---|---|---|
-/// | chain M = 3 | 20 | 21 | 60 | 1.04 | 2.19 | 4.10 | 9.44 | Dense |
-/// | chain M = 3 | 40 | 21 | 120 | 4.38 | 4.49 | 16.4 | 18.7 | Dense |
-/// | chain M = 3 | 80 | 21 | 240 | 20.6 | 9.55 | 73.4 | 38.3 | Riccati |
-/// | chain M = 3 | 160 | 21 | 480 | 157 | 22.7 | 391 | 98.9 | Riccati |
-/// | chain M = 5 | 20 | 33 | 100 | 2.19 | 4.77 | 12.5 | 26.9 | Dense |
-/// | chain M = 5 | 40 | 33 | 200 | 9.80 | 9.16 | 55.6 | 56.1 | Dense |
-/// | chain M = 5 | 80 | 33 | 400 | 52.1 | 19.4 | 290 | 127 | Riccati |
-/// | `Centralized3Soft` | 30 | 9 | 450 | 1.44 | 3.79 | 130 | 247 | Dense |
-/// | `RobotSoft` | 30 | 3 | 180 | 0.32 | 1.10 | 13.4 | 39.4 | Dense |
+/// | chain M = 3 | 20 | 21 | 60 | 0.557 | 2.07 | 2.13 | 8.35 | Dense |
+/// | chain M = 3 | 40 | 21 | 120 | 2.43 | 4.21 | 8.17 | 16.6 | Dense |
+/// | chain M = 3 | 80 | 21 | 240 | 12.5 | 8.40 | 39.5 | 34.9 | Riccati |
+/// | chain M = 3 | 160 | 21 | 480 | 74.3 | 19.4 | 249 | 74.2 | Riccati |
+/// | chain M = 5 | 20 | 33 | 100 | 1.23 | 4.36 | 7.15 | 26.6 | Dense |
+/// | chain M = 5 | 40 | 33 | 200 | 6.16 | 8.89 | 32.8 | 54.2 | Dense |
+/// | chain M = 5 | 80 | 33 | 400 | 33.2 | 18.4 | 188 | 113 | Riccati |
+/// | `Centralized3Soft` | 30 | 9 | 450 | 1.25 | 3.52 | 115 | 229 | Dense |
+/// | `RobotSoft` | 30 | 3 | 180 | 0.305 | 0.940 | 12.2 | 30.3 | Dense |
 ///
-/// The crossovers on the chain (RTI: `N` = 41 for M = 3, 38 for M = 5) give `kappa` = 1.6 and
-/// 1.0 in `N NU = kappa (3 NX + 5 NU)`; with 1.6 every case falls on the faster side or, at
-/// `N = 40`, within 7% of it. The Riccati time grows like `N^1.0` to `N^1.25`, the dense one
-/// like `N^2.1` to `N^2.9`.
+/// The crossovers on the chain (RTI: `N` = 60 for M = 3, 52 for M = 5, interpolated between
+/// `N = 40` and 80) give `kappa` = 2.3 and 1.4 in `N NU = kappa (3 NX + 5 NU)`; the rule takes
+/// 1.8, about their geometric mean (switching at `N` = 47 for M = 3, 69 for M = 5): every
+/// case falls on the faster side, and between the measured points the backend it picks is
+/// never more than about 45% slower than the other (the larger 2.3 would keep M = 5, `N = 80`
+/// dense, where `Riccati` is 1.8x faster). The Riccati time grows like `N^1.0` to `N^1.2`, the
+/// dense one like `N^2.1` to `N^2.6`.
 ///
 /// The row bound, from the chain M = 3 with more soft rows per stage, all two-sided rows
 /// counted once: the wall and a box `|p_i - r_i| <= 1` on each free mass's position about its
@@ -97,26 +101,26 @@ pub fn prefers_riccati(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
 ///
 /// | problem | N | rows per state and stage | rows | RTI Dense ms | RTI Riccati ms | SQP Dense ms | SQP Riccati ms | rule |
 /// |---|---|---|---|---|---|---|---|---|
-/// | chain M = 3, `box` | 20 | 0.57 | 240 | 1.52 | 2.82 | 6.15 | 11.1 | Dense |
-/// | chain M = 3, `box` | 40 | 0.57 | 480 | 6.43 | 5.70 | 29.7 | 23.2 | Dense |
-/// | chain M = 3, `box` | 80 | 0.57 | 960 | 33.8 | 11.5 | 141 | 46.5 | Riccati |
-/// | chain M = 3, `box+v` | 20 | 1.0 | 420 | 2.15 | 3.79 | 8.80 | 14.9 | Dense |
-/// | chain M = 3, `box+v` | 40 | 1.0 | 840 | 9.84 | 7.37 | 41.1 | 30.0 | Dense |
-/// | chain M = 3, `box+v` | 80 | 1.0 | 1680 | 50.1 | 15.2 | 211 | 71.8 | Riccati |
+/// | chain M = 3, `box` | 20 | 0.57 | 240 | 1.10 | 2.74 | 4.80 | 11.0 | Dense |
+/// | chain M = 3, `box` | 40 | 0.57 | 480 | 4.70 | 5.70 | 21.2 | 22.8 | Dense |
+/// | chain M = 3, `box` | 80 | 0.57 | 960 | 28.3 | 11.8 | 112 | 47.5 | Riccati |
+/// | chain M = 3, `box+v` | 20 | 1.0 | 420 | 1.64 | 3.75 | 6.92 | 14.9 | Dense |
+/// | chain M = 3, `box+v` | 40 | 1.0 | 840 | 8.22 | 7.35 | 33.4 | 29.0 | Dense |
+/// | chain M = 3, `box+v` | 80 | 1.0 | 1680 | 41.6 | 14.9 | 181 | 71.2 | Riccati |
 ///
 /// Where the horizon condition holds (here `N = 80`), more rows on the chain do not move it
-/// towards the dense backend: `Riccati` is faster by 2.2x at 0.15 rows per state and stage,
-/// 2.9x at 0.57 and 3.3x at 1.0 (RTI; full SQP 1.9x, 3.0x, 2.9x). The paper's problems, where
-/// it also holds, are faster with `Dense` (RTI 2.6x at 1.7 rows per state and stage,
-/// `Centralized3Soft`; 3.4x at 2.0, `RobotSoft`). So the crossover lies between 1.0 and 1.7
+/// towards the dense backend: `Riccati` is faster by 1.5x at 0.15 rows per state and stage,
+/// 2.4x at 0.57 and 2.8x at 1.0 (RTI; full SQP 1.1x, 2.4x, 2.5x). The paper's problems, where
+/// it also holds, are faster with `Dense` (RTI 2.8x at 1.7 rows per state and stage,
+/// `Centralized3Soft`; 3.1x at 2.0, `RobotSoft`). So the crossover lies between 1.0 and 1.7
 /// rows per state and stage; the bound, 1.25, is about midway on a log scale (25% above the
 /// chain's 1.0, 26% below the paper's 1.7). More rows also bring the chain's horizon
-/// crossover earlier, below `N = 40` (at `N = 40`, `Riccati` takes 11% less time per RTI at
-/// 0.57 rows per state and stage and 25% less at 1.0, where the rule, fitted at 0.15, keeps
-/// `Dense`).
+/// crossover earlier, to below `N = 40` at 1.0 rows per state and stage (at `N = 40`, `Dense`
+/// takes 42% less time per RTI than `Riccati` at 0.15 rows per state and stage, 17% less at
+/// 0.57, and `Riccati` 11% less at 1.0, where the rule, fitted at 0.15, keeps `Dense`).
 pub fn prefers_riccati_soft(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
     let (nf, nxf, nuf) = (n as f64, nx as f64, nu as f64);
-    nu > 0 && 4 * rows <= 5 * n * nx && nf * nuf >= 1.6 * (3.0 * nxf + 5.0 * nuf)
+    nu > 0 && 4 * rows <= 5 * n * nx && nf * nuf >= 1.8 * (3.0 * nxf + 5.0 * nuf)
 }
 
 /// Stage sizes of an [`OcpQp`]: `nx`, `nu`, `ng` per stage `0..=N`.
