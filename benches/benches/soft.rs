@@ -151,21 +151,41 @@ fn chain_named<
     let x0 = initial_state(&rest, step);
     describe(&name, cold_solver_with(make, QpBackend::Auto, &rest, &x0));
     excursions(&name, m, make, &rest, &x0);
-    let mut g = c.benchmark_group(&name);
+    backends(c, &name, |qp| cold_solver_with(make, qp, &rest, &x0), &x0);
+}
+
+/// The group `name`: one RTI at `x0` and the cold full solve, with each backend, the solver
+/// made by `make`.
+fn backends<
+    P,
+    const NX: usize,
+    const NU: usize,
+    const NP: usize,
+    const NC: usize,
+    const NT: usize,
+>(
+    c: &mut Criterion,
+    name: &str,
+    make: impl Fn(QpBackend) -> Solver<P, NX, NU, NP, NC, NT>,
+    x0: &[f64],
+) where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
+    let mut g = c.benchmark_group(name);
     g.sample_size(20);
     for (label, qp) in BACKENDS {
-        let mut s = cold_solver_with(make, qp, &rest, &x0);
+        let mut s = make(qp);
         g.bench_function(format!("rti_{label}"), |b| {
             b.iter(|| {
                 s.rti_prepare();
-                black_box(s.rti_feedback(&x0).unwrap())
+                black_box(s.rti_feedback(x0).unwrap())
             })
         });
     }
     for (label, qp) in BACKENDS {
         g.bench_function(format!("solve_{label}"), |b| {
             b.iter_batched(
-                || cold_solver_with(make, qp, &rest, &x0),
+                || make(qp),
                 |mut s| black_box(s.solve().unwrap()),
                 BatchSize::LargeInput,
             )
@@ -195,28 +215,8 @@ fn formation<
         ..Default::default()
     };
     describe(name, make(options(QpBackend::Auto)));
-    let mut g = c.benchmark_group(name);
-    g.sample_size(20);
-    for (label, qp) in BACKENDS {
-        let mut s = make(options(qp));
-        let x0 = s.state(0).to_vec();
-        g.bench_function(format!("rti_{label}"), |b| {
-            b.iter(|| {
-                s.rti_prepare();
-                black_box(s.rti_feedback(&x0).unwrap())
-            })
-        });
-    }
-    for (label, qp) in BACKENDS {
-        g.bench_function(format!("solve_{label}"), |b| {
-            b.iter_batched(
-                || make(options(qp)),
-                |mut s| black_box(s.solve().unwrap()),
-                BatchSize::LargeInput,
-            )
-        });
-    }
-    g.finish();
+    let x0 = make(options(QpBackend::Auto)).state(0).to_vec();
+    backends(c, name, |qp| make(options(qp)), &x0);
 }
 
 fn soft(c: &mut Criterion) {
