@@ -214,8 +214,9 @@ fn formation<
         qp,
         ..Default::default()
     };
-    describe(name, make(options(QpBackend::Auto)));
-    let x0 = make(options(QpBackend::Auto)).state(0).to_vec();
+    let s = make(options(QpBackend::Auto));
+    let x0 = s.state(0).to_vec();
+    describe(name, s);
     backends(c, name, |qp| make(options(qp)), &x0);
 }
 

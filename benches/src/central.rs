@@ -4,29 +4,30 @@ pub use formation::problems::{Centralized3, Centralized3Soft, Centralized3Solver
 pub use formation::problems::{Centralized3SoftSolver, RobotSoft, RobotSoftSolver};
 use formation::scenario::{REFS, STARTS};
 use formation::sim::straight_line;
-use ocp_runtime::SqpOptions;
+use ocp_runtime::{Problem, Solver, SqpOptions};
 
 /// A solver at the first update: initial poses, references, docs/scenario.md's straight-line state
 /// guess.
 pub fn first_update(options: SqpOptions) -> Centralized3Solver {
-    let (x0, xr) = poses();
-    let mut s = Centralized3::solver_with(options);
-    s.set_params(&xr).expect("nine params");
-    s.set_initial_state(&x0).expect("nine states");
-    for k in 0..=Centralized3::N {
-        s.set_state_guess(k, &straight_line(&x0, &xr, k))
-            .expect("nine states");
-    }
-    s
+    at_first_update(Centralized3::solver_with(options))
 }
 
 /// [`first_update`] of [`Centralized3Soft`], the problem with soft distance and obstacle rows.
 pub fn first_update_soft(options: SqpOptions) -> Centralized3SoftSolver {
+    at_first_update(Centralized3Soft::solver_with(options))
+}
+
+/// `s`, a solver of a centralized three-robot problem, at the first update.
+fn at_first_update<P, const NC: usize>(
+    mut s: Solver<P, 9, 6, 9, NC, 0>,
+) -> Solver<P, 9, 6, 9, NC, 0>
+where
+    P: Problem<9, 6, 9, NC, 0>,
+{
     let (x0, xr) = poses();
-    let mut s = Centralized3Soft::solver_with(options);
     s.set_params(&xr).expect("nine params");
     s.set_initial_state(&x0).expect("nine states");
-    for k in 0..=Centralized3Soft::N {
+    for k in 0..=P::N {
         s.set_state_guess(k, &straight_line(&x0, &xr, k))
             .expect("nine states");
     }
