@@ -32,7 +32,7 @@ pub fn expand(model: &mut Model) {
         out.push(node);
         for j in 1..m {
             let steps = (model.steps * j).div_ceil(m).max(1);
-            let h = model.dt * j as f64 / m as f64;
+            let h = model.interval.part(g, j, m);
             let x = discretize(g, &model.ode, nu_np, model.method, steps, h);
             let row = at_point(g, &c, j as f64 / m as f64, Some(&x), dims);
             out.push(Constraint {
@@ -66,11 +66,16 @@ fn at_point(g: &mut Graph, c: &Constraint, tau: f64, x: Option<&[Id]>, dims: Dim
     };
     let mut memo = HashMap::new();
     let mut sub = |id: Id| g.substitute(id, &map, &mut memo);
+    let text = match x {
+        None => c.text.clone(),
+        Some(_) => format!("{}, at tau = {tau}", c.text),
+    };
     Constraint {
         g: sub(c.g),
         lo: sub(c.lo),
         hi: sub(c.hi),
-        ..*c
+        text,
+        ..c.clone()
     }
 }
 

@@ -18,6 +18,7 @@ pub fn check(m: &Model, cx: &Ctxt) {
     let g = &m.graph;
     let path = rows(g, &m.constraints, cx);
     let terminal = rows(g, &m.terminal_constraints, cx);
+    rows(g, &m.initial_constraints, cx);
     // State rows of `subject_to` also hold at the last stage, beside the terminal rows.
     for (id, (lo, hi)) in &terminal {
         if let Some(&(plo, phi)) = path.get(id) {

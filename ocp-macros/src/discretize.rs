@@ -1,20 +1,63 @@
 //! Discretisation: the integrator map `F(x, u, p)` over one interval, built in the graph from
-//! the ODE nodes, so that its exact Jacobian is the symbolic derivative of the map itself.
+//! the ODE nodes, so that its exact Jacobian is the symbolic derivative of the map itself. With
+//! free final time the interval is `T / N`, a node of the graph, so the map's derivatives with
+//! respect to `T` are exact too; a discrete map is its own `F`.
 
 use crate::graph::{Graph, Id, Var};
 use crate::lower::Method;
 use std::collections::HashMap;
 
-/// Nodes of `F(x, u, p)`: `steps` steps of `method` with `h = dt / steps`.
+/// The length of the time an integrator covers: a number, or a node of the graph (free final
+/// time).
+#[derive(Clone, Copy)]
+pub enum Interval {
+    Fixed(f64),
+    Free(Id),
+}
+
+impl Interval {
+    /// `self / d` as a node: for a fixed interval the constant computed as before, so that the
+    /// generated code of a fixed-time problem is unchanged to the last bit.
+    fn over(self, g: &mut Graph, d: f64) -> Id {
+        match self {
+            Interval::Fixed(h) => g.constant(h / d),
+            Interval::Free(h) if d == 1.0 => h,
+            Interval::Free(h) => {
+                let c = g.constant(1.0 / d);
+                g.mul(c, h)
+            }
+        }
+    }
+
+    /// `self * j / m` (the `j`-th of `m` sub-intervals).
+    pub fn part(self, g: &mut Graph, j: usize, m: usize) -> Interval {
+        match self {
+            Interval::Fixed(dt) => Interval::Fixed(dt * j as f64 / m as f64),
+            Interval::Free(h) => {
+                let c = g.constant(j as f64 / m as f64);
+                Interval::Free(g.mul(c, h))
+            }
+        }
+    }
+}
+
+/// Nodes of `F(x, u, p)`: `steps` steps of `method` with `h = dt / steps`, or the map `ode`
+/// itself for [`Method::Discrete`].
 pub fn discretize(
     g: &mut Graph,
     ode: &[Id],
     (nu, np): (usize, usize),
     method: Method,
     steps: usize,
-    dt: f64,
+    dt: Interval,
 ) -> Vec<Id> {
-    let h = dt / steps as f64;
+    if method == Method::Discrete {
+        return ode.to_vec();
+    }
+    let h = match dt {
+        Interval::Fixed(dt) => Interval::Fixed(dt / steps as f64),
+        free => Interval::Free(free.over(g, steps as f64)),
+    };
     let u: Vec<Id> = (0..nu).map(|i| g.var(Var::U(i))).collect();
     let p: Vec<Id> = (0..np).map(|i| g.var(Var::P(i))).collect();
     let zero = g.constant(0.0);
@@ -34,17 +77,20 @@ pub fn discretize(
     };
     for _ in 0..steps {
         x = match method {
+            Method::Discrete => unreachable!("a map is not integrated"),
             Method::Euler => {
                 let k1 = f(g, &x);
-                axpy(g, &x, h, &k1)
+                let a = h.over(g, 1.0);
+                axpy(g, &x, a, &k1)
             }
             Method::Rk4 => {
+                let (half, whole, sixth) = (h.over(g, 2.0), h.over(g, 1.0), h.over(g, 6.0));
                 let k1 = f(g, &x);
-                let x2 = axpy(g, &x, h / 2.0, &k1);
+                let x2 = axpy(g, &x, half, &k1);
                 let k2 = f(g, &x2);
-                let x3 = axpy(g, &x, h / 2.0, &k2);
+                let x3 = axpy(g, &x, half, &k2);
                 let k3 = f(g, &x3);
-                let x4 = axpy(g, &x, h, &k3);
+                let x4 = axpy(g, &x, whole, &k3);
                 let k4 = f(g, &x4);
                 let two = g.constant(2.0);
                 let sum: Vec<Id> = (0..x.len())
@@ -56,7 +102,7 @@ pub fn discretize(
                         g.add(s, k4[i])
                     })
                     .collect();
-                axpy(g, &x, h / 6.0, &sum)
+                axpy(g, &x, sixth, &sum)
             }
         };
     }
@@ -64,8 +110,7 @@ pub fn discretize(
 }
 
 /// `x + a * k`, elementwise.
-fn axpy(g: &mut Graph, x: &[Id], a: f64, k: &[Id]) -> Vec<Id> {
-    let a = g.constant(a);
+fn axpy(g: &mut Graph, x: &[Id], a: Id, k: &[Id]) -> Vec<Id> {
     x.iter()
         .zip(k)
         .map(|(&xi, &ki)| {

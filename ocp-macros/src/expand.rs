@@ -60,6 +60,7 @@ pub fn expand(input: TokenStream) -> TokenStream {
             out.extend(emit::emit(&model, None));
             continue;
         }
+        model.merge_initial();
         between::expand(&mut model);
         let nu_np = (model.controls.len(), model.params.len());
         let f = discretize::discretize(
@@ -68,7 +69,7 @@ pub fn expand(input: TokenStream) -> TokenStream {
             nu_np,
             model.method,
             model.steps,
-            model.dt,
+            model.interval,
         );
         let derived = differentiate::differentiate(&mut model, f);
         out.extend(emit::emit(&model, Some(&derived)));

@@ -18,6 +18,11 @@ syn::custom_keyword!(steps);
 syn::custom_keyword!(ocp);
 syn::custom_keyword!(soft);
 syn::custom_keyword!(between);
+syn::custom_keyword!(discrete);
+syn::custom_keyword!(globals);
+syn::custom_keyword!(time);
+syn::custom_keyword!(free);
+syn::custom_keyword!(initial_constraints);
 
 /// Names with a meaning inside a section, which no variable may take.
 pub const RESERVED: &[&str] = &["dot", "stage", "terminal"];
@@ -36,13 +41,16 @@ pub enum Section {
     States,
     Controls,
     Params,
+    Globals,
     Horizon,
+    Time,
     Dt,
     Integrator,
     Hessian,
     Dynamics,
     Minimize,
     SubjectTo,
+    InitialConstraints,
     TerminalConstraints,
 }
 
@@ -54,13 +62,18 @@ pub const SECTIONS: &[(Section, &str, Peek)] = &[
     (Section::States, "states", |i| i.peek(states)),
     (Section::Controls, "controls", |i| i.peek(controls)),
     (Section::Params, "params", |i| i.peek(params)),
+    (Section::Globals, "globals", |i| i.peek(globals)),
     (Section::Horizon, "horizon", |i| i.peek(horizon)),
+    (Section::Time, "time", |i| i.peek(time)),
     (Section::Dt, "dt", |i| i.peek(dt)),
     (Section::Integrator, "integrator", |i| i.peek(integrator)),
     (Section::Hessian, "hessian", |i| i.peek(hessian)),
     (Section::Dynamics, "dynamics", |i| i.peek(dynamics)),
     (Section::Minimize, "minimize", |i| i.peek(minimize)),
     (Section::SubjectTo, "subject_to", |i| i.peek(subject_to)),
+    (Section::InitialConstraints, "initial_constraints", |i| {
+        i.peek(initial_constraints)
+    }),
     (Section::TerminalConstraints, "terminal_constraints", |i| {
         i.peek(terminal_constraints)
     }),

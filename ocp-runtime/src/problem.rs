@@ -15,14 +15,19 @@ pub enum ConstraintKind {
     State,
     /// Depends on states and controls: holds for k = 0..N-1.
     Mixed,
+    /// A row of `initial_constraints`: holds at k = 0 only, on the initial state.
+    Initial,
 }
 
 impl ConstraintKind {
-    /// Whether a constraint of this kind holds at stage `k` of a horizon of `n` steps.
+    /// Whether a constraint of this kind holds at stage `k` of a horizon of `n` steps. (With
+    /// free initial states, the interior point also imposes a state row at `k = 0` when it
+    /// depends on a free component of `x_0`.)
     pub const fn holds_at(self, k: usize, n: usize) -> bool {
         match self {
             Self::Control | Self::Mixed => k < n,
             Self::State => k >= 1 && k <= n,
+            Self::Initial => k == 0,
         }
     }
 }
@@ -114,6 +119,23 @@ pub trait Problem<
     const SOFT: [bool; NC] = [false; NC];
     /// Which terminal constraint rows are soft.
     const TERMINAL_SOFT: [bool; NT] = [false; NT];
+    /// Each path row as written in the model (loop variables' values in parentheses), for
+    /// failure reports.
+    const CONSTRAINT_TEXT: [&'static str; NC] = [""; NC];
+    /// Each terminal row as written in the model.
+    const TERMINAL_CONSTRAINT_TEXT: [&'static str; NT] = [""; NT];
+    /// Which components of `x_0` are variables of the optimisation rather than measured: all
+    /// of them for a problem with `initial_constraints`, else its globals and free final time.
+    /// A problem with any is a trajectory optimisation, solved by the interior point.
+    const FREE_INITIAL: [bool; NX] = [false; NX];
+    /// The states that carry the problem's globals (`globals [..]`): constant along the
+    /// horizon, their initial values free.
+    const GLOBALS: &'static [usize] = &[];
+    /// The state that carries the free final time `T` (`time free in lo..=hi;`), if any.
+    const TIME: Option<usize> = None;
+    /// Whether the dynamics are a discrete map (`dynamics discrete { … }`) rather than an
+    /// integrated ODE.
+    const DISCRETE: bool = false;
 
     /// Discrete dynamics `F(x, u, p)` over one interval with the declared integrator.
     fn dynamics(

@@ -13,6 +13,8 @@ pub enum VarKind {
     State,
     Control,
     Param,
+    /// A decision variable with one value for the whole horizon (`globals [..]`).
+    Global,
 }
 
 impl VarKind {
@@ -22,6 +24,7 @@ impl VarKind {
             VarKind::State => "state",
             VarKind::Control => "control",
             VarKind::Param => "param",
+            VarKind::Global => "global",
         }
     }
 }
@@ -66,6 +69,18 @@ pub fn vars(input: ParseStream, kind: VarKind) -> syn::Result<VarDecl> {
         }
     }
     Ok(VarDecl { kind, names, count })
+}
+
+/// `free in lo..=hi` after `time`: the final time is a variable with these bounds.
+pub fn time(input: ParseStream, kw: Span) -> syn::Result<Item> {
+    input
+        .parse::<kw::free>()
+        .map_err(|e| syn::Error::new(e.span(), "expected `time free in lo..=hi;`"))?;
+    input
+        .parse::<Token![in]>()
+        .map_err(|e| syn::Error::new(e.span(), "expected `in lo..=hi` after `time free`"))?;
+    let range = expr::parse(input)?;
+    Ok(Item::Time { kw, range })
 }
 
 /// `rk4`, `euler`, with an optional `(steps = M)`.

@@ -55,14 +55,24 @@ pub enum Item {
         method: Ident,
         steps: Option<Expr>,
     },
+    /// `dynamics { … }`, or `dynamics discrete { … }` (a map, `discrete` the keyword's span).
     Dynamics {
         kw: Span,
+        discrete: Option<Span>,
         body: Body,
+    },
+    /// `time free in lo..=hi;`: the final time `T` is a variable with these bounds.
+    Time {
+        kw: Span,
+        range: Expr,
     },
     Minimize {
         body: Body,
     },
     SubjectTo {
+        body: Body,
+    },
+    InitialConstraints {
         body: Body,
     },
     TerminalConstraints {
@@ -143,6 +153,8 @@ impl Item {
             Section::States => Item::Vars(decl::vars(input, VarKind::State)?),
             Section::Controls => Item::Vars(decl::vars(input, VarKind::Control)?),
             Section::Params => Item::Vars(decl::vars(input, VarKind::Param)?),
+            Section::Globals => Item::Vars(decl::vars(input, VarKind::Global)?),
+            Section::Time => decl::time(input, kw)?,
             Section::Horizon => Item::Horizon {
                 kw,
                 value: expr::parse(input)?,
@@ -157,8 +169,14 @@ impl Item {
                 method: input.parse()?,
             },
             Section::Dynamics => {
+                let discrete = if input.peek(kw::discrete) {
+                    Some(input.parse::<kw::discrete>()?.span)
+                } else {
+                    None
+                };
                 return Ok(Item::Dynamics {
                     kw,
+                    discrete,
                     body: Body::parse_braced(input, cx)?,
                 });
             }
@@ -169,6 +187,11 @@ impl Item {
             }
             Section::SubjectTo => {
                 return Ok(Item::SubjectTo {
+                    body: Body::parse_braced(input, cx)?,
+                });
+            }
+            Section::InitialConstraints => {
+                return Ok(Item::InitialConstraints {
                     body: Body::parse_braced(input, cx)?,
                 });
             }

@@ -106,6 +106,7 @@ fn kinds(rt: &TokenStream, cs: &[Constraint]) -> TokenStream {
         Kind::Control => quote!(#rt::ConstraintKind::Control),
         Kind::State => quote!(#rt::ConstraintKind::State),
         Kind::Mixed => quote!(#rt::ConstraintKind::Mixed),
+        Kind::Initial => quote!(#rt::ConstraintKind::Initial),
     });
     quote!([#(#k),*])
 }
@@ -156,6 +157,42 @@ pub fn problem_consts(
             simple(rt, g, &m.terminal_constraints),
         ),
     ];
+    let texts = |cs: &[Constraint]| {
+        let t = cs.iter().map(|c| c.text.as_str());
+        quote!([#(#t),*])
+    };
+    out.push((
+        "CONSTRAINT_TEXT",
+        quote!([#str_; #nc]),
+        texts(&m.constraints),
+    ));
+    out.push((
+        "TERMINAL_CONSTRAINT_TEXT",
+        quote!([#str_; #nt]),
+        texts(&m.terminal_constraints),
+    ));
+    if m.free_initial.contains(&true) {
+        let f = &m.free_initial;
+        out.push(("FREE_INITIAL", quote!([#bool_; #nx]), quote!([#(#f),*])));
+    }
+    if !m.globals.is_empty() {
+        let g = &m.globals;
+        out.push((
+            "GLOBALS",
+            quote!(&'static [::core::primitive::usize]),
+            quote!(&[#(#g),*]),
+        ));
+    }
+    if let Some(t) = m.time {
+        out.push((
+            "TIME",
+            quote!(::core::option::Option<::core::primitive::usize>),
+            quote!(::core::option::Option::Some(#t)),
+        ));
+    }
+    if m.method == crate::lower::Method::Discrete {
+        out.push(("DISCRETE", bool_.clone(), quote!(true)));
+    }
     let Some(d) = d else {
         out.extend([
             ("A_PATTERN", pat(nx, nx), no_pattern(nx, nx)),

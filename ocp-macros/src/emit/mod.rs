@@ -65,7 +65,7 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
                 pub const #c: #ty = #v;
             }
         });
-    let inherent = signature::inherent(&t, &n).into_iter().map(|s| {
+    let inherent = signature::inherent(&t, &n, m.method == crate::lower::Method::Discrete).into_iter().map(|s| {
         let (doc, f, params, ret) = (s.doc, format_ident!("{}", s.name), s.params, s.ret);
         let b = body(s.name);
         // `#[inline]`: compiled only in the crates that call it, so a library that declares

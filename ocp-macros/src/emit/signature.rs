@@ -140,8 +140,9 @@ impl Names {
     }
 }
 
-/// The inherent functions of the problem's type, on plain arrays.
-pub fn inherent(t: &Types, n: &Names) -> Vec<Sig> {
+/// The inherent functions of the problem's type, on plain arrays (without `ode` for a
+/// discrete map).
+pub fn inherent(t: &Types, n: &Names, discrete: bool) -> Vec<Sig> {
     let Types {
         f64_, rt, solver, ..
     } = t;
@@ -150,7 +151,12 @@ pub fn inherent(t: &Types, n: &Names) -> Vec<Sig> {
         x, u, p, options, ..
     } = n;
     let args = quote!(#x: &[#f64_; #nx], #u: &[#f64_; #nu], #p: &[#f64_; #np]);
-    vec![
+    let step = if discrete {
+        " The next state: the declared map `next(x, u, p)`."
+    } else {
+        " The state after one interval `DT` with the declared integrator."
+    };
+    let mut out = vec![
         sig(
             " The continuous-time dynamics `dx/dt = f(x, u, p)`.",
             "ode",
@@ -158,7 +164,7 @@ pub fn inherent(t: &Types, n: &Names) -> Vec<Sig> {
             quote!([#f64_; #nx]),
         ),
         sig(
-            " The state after one interval `DT` with the declared integrator.",
+            step,
             "discrete_dynamics",
             args.clone(),
             quote!([#f64_; #nx]),
@@ -181,7 +187,11 @@ pub fn inherent(t: &Types, n: &Names) -> Vec<Sig> {
             quote!(#options: #rt::SqpOptions),
             solver.clone(),
         ),
-    ]
+    ];
+    if discrete {
+        out.retain(|s| s.name != "ode");
+    }
+    out
 }
 
 /// The functions of the `Problem` implementation, on nalgebra types; with `exact`, also the
@@ -397,7 +407,7 @@ pub fn constants(t: &Types, m: &Model) -> Vec<(String, syn::Ident, TokenStream, 
     ];
     let mut taken: Vec<String> = out.iter().map(|(_, c, _, _)| c.to_string()).collect();
     taken.extend(
-        inherent(t, &Names::new())
+        inherent(t, &Names::new(), m.method == crate::lower::Method::Discrete)
             .iter()
             .map(|s| s.name.to_string()),
     );

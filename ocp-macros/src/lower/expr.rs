@@ -63,6 +63,14 @@ pub const TERMINAL_COST: Role = Role {
     verb: "use",
     why: ": it is evaluated at the last state x_N, where there is no control",
 };
+pub const INITIAL_CONSTRAINT: Role = Role {
+    states: true,
+    controls: false,
+    params: true,
+    what: "an initial constraint",
+    verb: "use",
+    why: ": it holds at the initial state x_0; constrain u_0 in `subject_to`",
+};
 pub const TERMINAL_CONSTRAINT: Role = Role {
     states: true,
     controls: false,
@@ -412,7 +420,7 @@ impl Lower<'_> {
             }
         };
         let allowed = match kind {
-            VarKind::State => role.states,
+            VarKind::State | VarKind::Global => role.states,
             VarKind::Control => role.controls,
             VarKind::Param => role.params,
         };
@@ -427,7 +435,7 @@ impl Lower<'_> {
             ))));
         }
         let var = match kind {
-            VarKind::State => Var::X(slot),
+            VarKind::State | VarKind::Global => Var::X(slot),
             VarKind::Control => Var::U(slot),
             VarKind::Param => Var::P(slot),
         };

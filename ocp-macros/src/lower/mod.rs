@@ -17,7 +17,8 @@ mod sections;
 use crate::ast::expr::Spans;
 use crate::ast::{Item, ProblemDef};
 use crate::ctxt::Ctxt;
-use crate::graph::{Graph, Id};
+use crate::discretize::Interval;
+use crate::graph::{Graph, Id, Var};
 use names::Scope;
 use proc_macro2::TokenStream;
 use syn::{Ident, Visibility};
@@ -27,6 +28,8 @@ use syn::{Ident, Visibility};
 pub enum Method {
     Rk4,
     Euler,
+    /// `dynamics discrete { next(s) = …; }`: the model is the map itself.
+    Discrete,
 }
 
 /// Where a path constraint holds (mirrors the runtime's `ConstraintKind`).
@@ -35,10 +38,12 @@ pub enum Kind {
     Control,
     State,
     Mixed,
+    /// A row of `initial_constraints`: holds at k = 0 only.
+    Initial,
 }
 
 /// One constraint row `lo <= g <= hi`.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct Constraint {
     pub g: Id,
     pub lo: Id,
@@ -52,6 +57,8 @@ pub struct Constraint {
     /// `between(M)`: M sub-intervals, the row also holding at the M - 1 points inside each
     /// interval (`g`, `lo` and `hi` may then use `tau`).
     pub between: Option<usize>,
+    /// The statement as written (with the loop variables' values), for failure reports.
+    pub text: String,
 }
 
 /// A cost, `plain + 1/2 sum lsq_i^2`: the terms as written and the residuals of the
@@ -102,9 +109,19 @@ pub struct Model {
     pub horizon: usize,
     /// The value of `horizon`, for errors about the problem's size.
     pub horizon_spans: Option<Spans>,
+    /// The interval length: `dt`, or with free final time that of the first guess of `T`.
     pub dt: f64,
+    /// What the integrator covers per interval: `dt`, or the node `T / N`.
+    pub interval: Interval,
     pub method: Method,
     pub steps: usize,
+    /// The states that are globals (`globals [..]`), and the state that is the free final
+    /// time `T`: states constant along the horizon, after the declared states.
+    pub globals: Vec<usize>,
+    pub time: Option<usize>,
+    /// Which components of `x_0` are variables of the optimisation: all of them with
+    /// `initial_constraints`, else the globals and `T`.
+    pub free_initial: Vec<bool>,
     /// Whether to generate the exact Hessians of the Lagrangian (`hessian exact;`).
     pub exact_hessian: bool,
     /// `dx/dt`, one node per state.
@@ -115,10 +132,19 @@ pub struct Model {
     pub stage: Cost,
     pub terminal: Cost,
     pub constraints: Vec<Constraint>,
+    /// The rows of `initial_constraints` (moved to the end of `constraints` after the checks).
+    pub initial_constraints: Vec<Constraint>,
     pub terminal_constraints: Vec<Constraint>,
 }
 
 impl Model {
+    /// Moves the initial constraints behind the path rows: they are path rows of kind
+    /// [`Kind::Initial`] for the solver.
+    pub fn merge_initial(&mut self) {
+        let initial = std::mem::take(&mut self.initial_constraints);
+        self.constraints.extend(initial);
+    }
+
     /// Whether any path or terminal row is soft.
     pub fn has_soft(&self) -> bool {
         let soft = |c: &Constraint| c.soft.is_some();
@@ -135,6 +161,8 @@ struct Lower<'a> {
     controls: Vec<String>,
     params: Vec<String>,
     state_spans: Vec<proc_macro2::Span>,
+    /// The state slots that are globals or `T`.
+    constant_slots: Vec<usize>,
     /// Loop iterations unrolled so far, against [`names::MAX_UNROLL`].
     unrolled: i64,
     unroll_reported: bool,
@@ -161,14 +189,18 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         controls: Vec::new(),
         params: Vec::new(),
         state_spans: Vec::new(),
+        constant_slots: Vec::new(),
         unrolled: 0,
         unroll_reported: false,
         tau_ok: false,
         in_let: false,
         skipped: 0,
     };
-    // Declarations first, so that sections may come in any order.
+    // Declarations first, so that sections may come in any order. Globals and `T` are states
+    // of the solver, constant along the horizon, in the order they are declared.
     let mut consts = Vec::new();
+    let mut time = None;
+    let mut time_slot = None;
     for item in &def.items {
         match item {
             Item::Const { name, value } => {
@@ -178,6 +210,14 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
             }
             Item::Vars(decl) => l.declare_vars(decl),
             Item::Let(stmt) => l.problem_let(stmt),
+            Item::Time { kw, range } => {
+                if time.is_some() {
+                    cx.error_at(*kw, "`time` is given twice");
+                    continue;
+                }
+                time = Some((*kw, range));
+                time_slot = l.declare_time(*kw);
+            }
             _ => {}
         }
     }
@@ -195,7 +235,7 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
 
     let mut s = Settings::default();
     let mut ode: Vec<Option<Id>> = vec![None; l.states.len()];
-    let mut seen_dynamics = false;
+    let mut dynamics: Option<(proc_macro2::Span, Option<proc_macro2::Span>)> = None;
     let mut dynamics_skipped = false;
     let zero = l.g.constant(0.0);
     let mut stage = Cost {
@@ -204,24 +244,27 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
     };
     let mut terminal = stage.clone();
     let mut constraints = Vec::new();
+    let mut initial_constraints = Vec::new();
     let mut terminal_constraints = Vec::new();
+    let mut has_initial = false;
     for item in &def.items {
         match item {
-            Item::Const { .. } | Item::Vars(_) | Item::Let(_) => {}
+            Item::Const { .. } | Item::Vars(_) | Item::Let(_) | Item::Time { .. } => {}
             Item::Horizon { .. } | Item::Dt { .. } | Item::Hessian { .. } => {
                 l.setting(item, &mut s);
             }
             Item::Integrator { .. } => l.setting(item, &mut s),
-            Item::Dynamics { kw, body } => {
-                if seen_dynamics {
+            Item::Dynamics { kw, discrete, body } => {
+                if dynamics.is_some() {
                     cx.error_at(
                         *kw,
                         "`dynamics` is given twice; put every equation in one block",
                     );
                 }
-                seen_dynamics = true;
+                dynamics = Some((*kw, *discrete));
                 let before = l.skipped;
-                l.walk(body, &mut |l, stmt| l.dynamics_stmt(stmt, &mut ode));
+                let discrete = discrete.is_some();
+                l.walk(body, &mut |l, stmt| l.dynamics_stmt(stmt, &mut ode, discrete));
                 dynamics_skipped |= l.skipped > before;
             }
             Item::Minimize { body, .. } => {
@@ -231,20 +274,29 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
             }
             Item::SubjectTo { body, .. } => {
                 l.walk(body, &mut |l, stmt| {
-                    if let Some(c) = l.constraint_stmt(stmt, false) {
+                    if let Some(c) = l.constraint_stmt(stmt, Block::Path) {
                         constraints.push(c);
+                    }
+                });
+            }
+            Item::InitialConstraints { body } => {
+                has_initial = true;
+                l.walk(body, &mut |l, stmt| {
+                    if let Some(c) = l.constraint_stmt(stmt, Block::Initial) {
+                        initial_constraints.push(c);
                     }
                 });
             }
             Item::TerminalConstraints { body, .. } => {
                 l.walk(body, &mut |l, stmt| {
-                    if let Some(c) = l.constraint_stmt(stmt, true) {
+                    if let Some(c) = l.constraint_stmt(stmt, Block::Terminal) {
                         terminal_constraints.push(c);
                     }
                 });
             }
         }
     }
+    let discrete = dynamics.and_then(|(_, d)| d);
     let given = |f: fn(&Item) -> bool| def.items.iter().any(f);
     if s.horizon.is_none() && !given(|i| matches!(i, Item::Horizon { .. })) {
         cx.error(
@@ -252,29 +304,84 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
             format!("problem `{}` has no `horizon N;`", def.name),
         );
     }
-    if s.dt.is_none() && !given(|i| matches!(i, Item::Dt { .. })) {
+    let has_dt = s.dt.is_some() || given(|i| matches!(i, Item::Dt { .. }));
+    if !has_dt && discrete.is_none() && time.is_none() {
         cx.error(
             &def.name,
             format!("problem `{}` has no `dt seconds;`", def.name),
         );
     }
-    if !seen_dynamics {
+    if time.is_some()
+        && let Some(dt) = def.items.iter().find_map(dt_keyword)
+    {
+        cx.error_at(
+            dt,
+            "with `time free` the interval is `T / N`: remove `dt`",
+        );
+    }
+    if discrete.is_some() {
+        if let Some(kw) = def.items.iter().find_map(integrator_keyword) {
+            cx.error_at(
+                kw,
+                "a discrete map is not integrated: remove `integrator` (or write `dot(…)` equations in a `dynamics` block without `discrete`)",
+            );
+        }
+        for c in &constraints {
+            if c.between.is_some() {
+                cx.push(c.spans.error(
+                    "`between(…)` needs a continuous model: with `dynamics discrete` there is nothing between the samples",
+                ));
+            }
+        }
+    }
+    if dynamics.is_none() {
         cx.error(
             &def.name,
             format!("problem `{}` has no `dynamics {{ … }}` block", def.name),
         );
     } else if !dynamics_skipped {
+        let eq = if discrete.is_some() { "next" } else { "dot" };
         for (i, d) in ode.iter().enumerate() {
-            if d.is_none() {
+            if d.is_none() && !l.constant_slots.contains(&i) {
                 let name = &l.states[i];
                 cx.error_at(
                     l.state_spans[i],
-                    format!("state `{name}` has no dynamics: add `dot({name}) = …;` to `dynamics`"),
+                    format!("state `{name}` has no dynamics: add `{eq}({name}) = …;` to `dynamics`"),
                 );
             }
         }
     }
-    let (method, steps) = s.integrator.unwrap_or((Method::Rk4, 1));
+    // Globals and `T` stay what they are over an interval.
+    for &i in &l.constant_slots {
+        ode[i] = Some(if discrete.is_some() {
+            l.g.var(Var::X(i))
+        } else {
+            zero
+        });
+    }
+    let (method, steps) = match discrete {
+        Some(_) => (Method::Discrete, 1),
+        None => s.integrator.unwrap_or((Method::Rk4, 1)),
+    };
+    let horizon = s.horizon.map_or(1, |(n, _)| n);
+    let mut dt = s.dt.unwrap_or(1.0);
+    let mut interval = Interval::Fixed(dt);
+    if let (Some((_, range)), Some(t)) = (time, time_slot) {
+        if let Some((row, guess)) = l.time_row(range, t) {
+            constraints.push(row);
+            dt = guess / horizon as f64;
+        }
+        let tv = l.g.var(Var::X(t));
+        let n = l.g.constant(horizon as f64);
+        interval = Interval::Free(l.g.div(tv, n));
+    }
+    let nx = l.states.len();
+    let globals: Vec<usize> = (0..nx)
+        .filter(|i| l.constant_slots.contains(i) && Some(*i) != time_slot)
+        .collect();
+    let free_initial = (0..nx)
+        .map(|i| has_initial || l.constant_slots.contains(&i))
+        .collect();
     let stage_cost = stage.total(&mut l.g);
     let terminal_cost = terminal.total(&mut l.g);
     Model {
@@ -289,18 +396,45 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         states: l.states,
         controls: l.controls,
         params: l.params,
-        horizon: s.horizon.map_or(1, |(n, _)| n),
+        horizon,
         horizon_spans: s.horizon.map(|(_, sp)| sp),
-        dt: s.dt.unwrap_or(1.0),
+        dt,
+        interval,
         method,
         steps,
+        globals,
+        time: time_slot,
+        free_initial,
         exact_hessian: s.hessian.unwrap_or(false),
         stage_cost,
         terminal_cost,
         stage,
         terminal,
         constraints,
+        initial_constraints,
         terminal_constraints,
+    }
+}
+
+/// Which block a constraint is written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Block {
+    Path,
+    Initial,
+    Terminal,
+}
+
+fn dt_keyword(item: &Item) -> Option<proc_macro2::Span> {
+    match item {
+        Item::Dt { kw, .. } => Some(*kw),
+        _ => None,
+    }
+}
+
+fn integrator_keyword(item: &Item) -> Option<proc_macro2::Span> {
+    match item {
+        Item::Integrator { kw, .. } => Some(*kw),
+        _ => None,
     }
 }
 

@@ -158,7 +158,7 @@ impl Lower<'_> {
             },
         };
         let list = match decl.kind {
-            VarKind::State => &self.states,
+            VarKind::State | VarKind::Global => &self.states,
             VarKind::Control => &self.controls,
             VarKind::Param => &self.params,
         };
@@ -207,15 +207,51 @@ impl Lower<'_> {
                     }
                     VarKind::Control => self.controls.push(label),
                     VarKind::Param => self.params.push(label),
+                    VarKind::Global => {
+                        self.constant_slots.push(self.states.len());
+                        self.states.push(label);
+                        self.state_spans.push(name.span());
+                    }
                 }
             }
         }
     }
 
+    /// Declares the final time `T` of `time free` (at `time`), a state constant along the
+    /// horizon; returns its slot.
+    pub(super) fn declare_time(&mut self, time: proc_macro2::Span) -> Option<usize> {
+        if self.scope.known("T") {
+            let what = match self.scope.syms.get("T") {
+                Some(Sym::Var { kind, .. }) => kind.noun(),
+                Some(Sym::Const { .. }) => "constant",
+                None => "`let` binding",
+            };
+            self.cx.error_at(
+                time,
+                format!("`time free` names the final time `T`, but `T` is already a {what}"),
+            );
+            return None;
+        }
+        let slot = self.states.len();
+        self.scope.syms.insert(
+            "T".to_string(),
+            Sym::Var {
+                kind: VarKind::Global,
+                first: slot,
+                stride: 1,
+                family: None,
+            },
+        );
+        self.states.push("T".to_string());
+        self.state_spans.push(time);
+        self.constant_slots.push(slot);
+        Some(slot)
+    }
+
     /// The names of the variables of `kind`, in layout order.
     pub(super) fn var_names(&self, kind: VarKind) -> &[String] {
         match kind {
-            VarKind::State => &self.states,
+            VarKind::State | VarKind::Global => &self.states,
             VarKind::Control => &self.controls,
             VarKind::Param => &self.params,
         }

@@ -2,8 +2,8 @@
 //! `terminal += e;` in `minimize` (a whole term may be `lsq(r1, r2, …)`), constraints in `subject_to`
 //! and `terminal_constraints` (where a trailing `, soft(…)` belongs).
 
-use super::expr::{BOUND, FREE, SOFT_WEIGHT, TERMINAL_CONSTRAINT, TERMINAL_COST};
-use super::{Constraint, Cost, Kind, Lower};
+use super::expr::{BOUND, FREE, INITIAL_CONSTRAINT, SOFT_WEIGHT, TERMINAL_CONSTRAINT, TERMINAL_COST};
+use super::{Block, Constraint, Cost, Kind, Lower};
 use crate::ast::expr::{BinOp, Kind as E};
 use crate::ast::{Expr, Soft, Stmt};
 use crate::graph::{Graph, Id, Node, Var};
@@ -13,11 +13,17 @@ use proc_macro2::Span;
 const MAX_BETWEEN: i64 = 64;
 
 impl Lower<'_> {
-    pub(super) fn dynamics_stmt(&mut self, stmt: &Stmt, ode: &mut [Option<Id>]) {
+    /// `dot(s) = e;`, or `next(s) = e;` in `dynamics discrete`.
+    pub(super) fn dynamics_stmt(&mut self, stmt: &Stmt, ode: &mut [Option<Id>], discrete: bool) {
         let stmt = self.misplaced_soft(stmt);
+        let (eq, other) = if discrete {
+            ("next", "dot")
+        } else {
+            ("dot", "next")
+        };
         let Stmt::Assign { lhs, rhs, .. } = stmt else {
             self.cx
-                .push(stmt.spans().error("expected `dot(state) = expression;`"));
+                .push(stmt.spans().error(format!("expected `{eq}(state) = expression;`")));
             return;
         };
         let target = match &lhs.top().kind {
@@ -26,17 +32,41 @@ impl Lower<'_> {
                 args,
                 method: false,
                 ..
-            } if func == "dot" && args.len() == 1 => lhs.at(args[0]),
+            } if func == eq && args.len() == 1 => lhs.at(args[0]),
+            E::Call {
+                func, method: false, ..
+            } if func == other => {
+                self.skipped += 1;
+                let why = if discrete {
+                    "`dynamics discrete` gives the next state: write `next(state) = …;`, or drop `discrete` for a continuous model"
+                } else {
+                    "`next(state) = …` belongs to a discrete map: write `dynamics discrete { … }`, or give `dot(state) = …;`"
+                };
+                self.cx.push(lhs.error(why));
+                return;
+            }
             _ => {
                 self.skipped += 1;
                 self.cx
-                    .push(lhs.error("expected `dot(state)` on the left of `=`"));
+                    .push(lhs.error(format!("expected `{eq}(state)` on the left of `=`")));
                 return;
             }
         };
         let rhs = self.expr(rhs, FREE);
         let slot = match self.try_expr(&target, FREE) {
             Ok(id) => match self.g.node(id) {
+                Node::Var(Var::X(i)) if self.constant_slots.contains(&i) => {
+                    let what = if self.states[i] == "T" {
+                        "the final time of `time free`"
+                    } else {
+                        "a global"
+                    };
+                    self.cx.push(target.error(format!(
+                        "`{}` is {what}, one value for the whole horizon: it has no dynamics",
+                        target.text()
+                    )));
+                    return;
+                }
                 Node::Var(Var::X(i)) => i,
                 Node::Var(v) => {
                     let noun = match v {
@@ -44,13 +74,13 @@ impl Lower<'_> {
                         _ => "param",
                     };
                     self.cx.push(target.error(format!(
-                        "`dot(…)` takes a state, but `{}` is a {noun}",
+                        "`{eq}(…)` takes a state, but `{}` is a {noun}",
                         target.text()
                     )));
                     return;
                 }
                 _ => {
-                    self.cx.push(target.error("`dot(…)` takes a state"));
+                    self.cx.push(target.error(format!("`{eq}(…)` takes a state")));
                     return;
                 }
             },
@@ -64,7 +94,7 @@ impl Lower<'_> {
         };
         if ode[slot].is_some() {
             self.cx.push(lhs.error(format!(
-                "state `{}` has two `dot` equations; give each state exactly one",
+                "state `{}` has two `{eq}` equations; give each state exactly one",
                 self.states[slot]
             )));
             return;
@@ -155,7 +185,7 @@ impl Lower<'_> {
     fn between_stmt(
         &mut self,
         (stmt, kw, m): (&Stmt, Span, &Expr),
-        terminal: bool,
+        block: Block,
     ) -> Option<Constraint> {
         let before = self.cx.count();
         let n = match self.int(m) {
@@ -168,14 +198,19 @@ impl Lower<'_> {
             }
             None => None,
         };
-        if terminal {
-            self.cx.error_at(
+        match block {
+            Block::Terminal => self.cx.error_at(
                 kw,
                 "`between(…)` belongs to a path constraint: a terminal constraint holds at x_N only, after the last interval",
-            );
+            ),
+            Block::Initial => self.cx.error_at(
+                kw,
+                "`between(…)` belongs to a path constraint: an initial constraint holds at x_0 only",
+            ),
+            Block::Path => {}
         }
         let outer = std::mem::replace(&mut self.tau_ok, true);
-        let c = self.constraint_stmt(stmt, terminal);
+        let c = self.constraint_stmt(stmt, block);
         self.tau_ok = outer;
         let c = c?;
         if c.kind == Kind::Control {
@@ -216,16 +251,20 @@ impl Lower<'_> {
         w
     }
 
-    pub(super) fn constraint_stmt(&mut self, stmt: &Stmt, terminal: bool) -> Option<Constraint> {
+    pub(super) fn constraint_stmt(&mut self, stmt: &Stmt, block: Block) -> Option<Constraint> {
         if let Stmt::Between { stmt, kw, m } = stmt {
-            return self.between_stmt((stmt, *kw, m), terminal);
+            return self.between_stmt((stmt, *kw, m), block);
         }
         if let Stmt::Soft { stmt, soft } = stmt {
             let w = self.soft_weights(soft);
-            let c = self.constraint_stmt(stmt, terminal)?;
+            let c = self.constraint_stmt(stmt, block)?;
             return Some(Constraint { soft: Some(w), ..c });
         }
-        let role = if terminal { TERMINAL_CONSTRAINT } else { FREE };
+        let role = match block {
+            Block::Path => FREE,
+            Block::Initial => INITIAL_CONSTRAINT,
+            Block::Terminal => TERMINAL_CONSTRAINT,
+        };
         let inf = self.g.constant(f64::INFINITY);
         let ninf = self.g.constant(f64::NEG_INFINITY);
         let before = self.cx.count();
@@ -295,6 +334,7 @@ impl Lower<'_> {
         }
         let uses = self.g.uses(g);
         let kind = match (uses.states, uses.controls) {
+            (true, _) if block == Block::Initial => Kind::Initial,
             (true, true) => Kind::Mixed,
             (true, false) => Kind::State,
             (false, true) => Kind::Control,
@@ -314,7 +354,94 @@ impl Lower<'_> {
             bound_spans,
             soft: None,
             between: None,
+            text: self.source_text(stmt),
         })
+    }
+
+    /// The row `T in lo..=hi` of `time free in lo..=hi` for the state slot `t` of `T`, and the
+    /// first guess of `T`: the middle of constant bounds, else a finite bound (twice the
+    /// lower one), else 1.
+    pub(super) fn time_row(&mut self, range: &Expr, t: usize) -> Option<(Constraint, f64)> {
+        let r = range.unparen();
+        let E::Range {
+            closed, lo, hi, ..
+        } = r.top().kind
+        else {
+            self.cx.push(range.error(
+                "expected the range of the final time, as in `time free in 0.5..=20.0`",
+            ));
+            return None;
+        };
+        if !closed && hi.is_some() {
+            self.cx.push(range.error(
+                "the range of the final time must include its upper end: write `lo..=hi`",
+            ));
+            return None;
+        }
+        let before = self.cx.count();
+        let inf = self.g.constant(f64::INFINITY);
+        let lo_id = lo.map_or(self.g.constant(0.0), |e| self.expr(&r.at(e), BOUND));
+        let hi_id = hi.map_or(inf, |e| self.expr(&r.at(e), BOUND));
+        if self.cx.count() > before {
+            return None;
+        }
+        let (clo, chi) = (self.g.as_const(lo_id), self.g.as_const(hi_id));
+        if let Some(v) = clo
+            && !(v >= 0.0)
+        {
+            self.cx.push(range.error(format!(
+                "the final time cannot be negative: its lower bound is {v}"
+            )));
+            return None;
+        }
+        if let Some(v) = chi
+            && !(v > 0.0)
+        {
+            self.cx.push(range.error(format!(
+                "the final time must be allowed above 0: its upper bound is {v}"
+            )));
+            return None;
+        }
+        let guess = match (clo, chi) {
+            (Some(a), Some(b)) if b.is_finite() => 0.5 * (a + b),
+            (Some(a), _) if a > 0.0 => 2.0 * a,
+            (_, Some(b)) if b.is_finite() => 0.5 * b,
+            _ => 1.0,
+        };
+        let g = self.g.var(Var::X(t));
+        let row = Constraint {
+            g,
+            lo: lo_id,
+            hi: hi_id,
+            kind: Kind::State,
+            spans: range.spans(),
+            bound_spans: range.spans(),
+            soft: None,
+            between: None,
+            text: format!("T in {}", range.text()),
+        };
+        Some((row, guess))
+    }
+
+    /// The source text of a constraint, for reports: the statement as written, with the values
+    /// of the loop variables it is unrolled at.
+    fn source_text(&self, stmt: &Stmt) -> String {
+        let text = match stmt {
+            Stmt::In { expr, range } => format!("{} in {}", expr.full_text(), range.full_text()),
+            Stmt::Expr(e) => e.full_text(),
+            Stmt::Soft { stmt, .. } | Stmt::Between { stmt, .. } => return self.source_text(stmt),
+            _ => String::new(),
+        };
+        if self.scope.loops.is_empty() {
+            return text;
+        }
+        let at: Vec<String> = self
+            .scope
+            .loops
+            .iter()
+            .map(|(name, v)| format!("{name} = {v}"))
+            .collect();
+        format!("{text} ({})", at.join(", "))
     }
 
     fn not_a_constraint(&mut self, stmt: &Stmt) -> Option<Constraint> {

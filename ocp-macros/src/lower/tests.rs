@@ -113,10 +113,10 @@ fn constraints_are_classified_by_what_they_use() {
         [Kind::Control, Kind::State, Kind::Mixed, Kind::State]
     );
     // `2.0 <= s` is flipped to `s >= 2.0`.
-    let flipped = m.constraints[3];
+    let flipped = &m.constraints[3];
     assert_eq!(m.graph.as_const(flipped.lo), Some(2.0));
     assert_eq!(m.graph.as_const(flipped.hi), Some(f64::INFINITY));
-    let t = m.terminal_constraints[0];
+    let t = &m.terminal_constraints[0];
     assert_eq!(t.lo, t.hi, "an equality has one bound node");
 }
 

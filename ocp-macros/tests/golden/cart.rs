@@ -133,6 +133,10 @@ mod __ocp_Cart_3_24 {
             ];
             const TERMINAL_SIMPLE_BOUNDS: [::ocp_runtime::SimpleBound; 1usize] =
                 [::ocp_runtime::SimpleBound::State(1usize)];
+            const CONSTRAINT_TEXT: [&'static ::core::primitive::str; 2usize] =
+                ["f in -1.0..=1.0", "p * v <= 2.0"];
+            const TERMINAL_CONSTRAINT_TEXT: [&'static ::core::primitive::str; 1usize] =
+                ["v == 0.0"];
             const A_PATTERN: [[::core::primitive::bool; 2usize]; 2usize] =
                 [[true, true], [false, true]];
             const B_PATTERN: [[::core::primitive::bool; 1usize]; 2usize] = [[false], [true]];

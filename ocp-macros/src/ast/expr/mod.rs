@@ -207,10 +207,17 @@ impl Expr {
 
     /// The expression as written, for messages (long ones shortened).
     pub fn text(&self) -> String {
-        let range = self.range();
-        if range.end() - range.start() > 40 {
+        if self.range().end() - self.range().start() > 40 {
             return "…".to_string();
         }
+        self.full_text()
+    }
+
+    /// The expression as written, however long (spacing normalised; up to 200 characters,
+    /// then `…`).
+    pub fn full_text(&self) -> String {
+        const MAX: usize = 200;
+        let range = self.range();
         let base = *range.start();
         let mut out: Vec<String> = Vec::new();
         for i in range {
@@ -239,8 +246,19 @@ impl Expr {
                 }
                 Kind::Paren(a) => format!("({})", s(*a)),
             };
+            // Each node's text is bounded, so that a long expression costs linear time.
+            let t = if t.len() > 2 * MAX {
+                let cut = (0..=2 * MAX).rev().find(|&i| t.is_char_boundary(i)).unwrap_or(0);
+                t[..cut].to_string()
+            } else {
+                t
+            };
             out.push(t);
         }
-        out.pop().unwrap_or_default()
+        let mut text = out.pop().unwrap_or_default();
+        if text.chars().count() > MAX {
+            text = text.chars().take(MAX - 1).collect::<String>() + "…";
+        }
+        text
     }
 }
