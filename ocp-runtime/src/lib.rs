@@ -165,6 +165,7 @@
 //! `::my_crate::…`, `crate::…`, `self::…` or `super::…` (also as a string).
 
 mod error;
+mod ip;
 mod options;
 mod problem;
 pub mod qp;
@@ -178,6 +179,6 @@ pub use error::Error;
 /// The linear algebra of the stage functions, re-exported for generated code and users.
 pub use nalgebra;
 pub use ocp_macros::ocp;
-pub use options::{HessianApprox, QpBackend, SqpOptions};
+pub use options::{Algorithm, HessianApprox, QpBackend, SqpOptions};
 pub use problem::{ConstraintKind, Problem, SimpleBound};
 pub use sqp::{Kkt, SolveReport, SolveStatus, Solver};

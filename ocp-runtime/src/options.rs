@@ -88,6 +88,34 @@ impl QpBackend {
     }
 }
 
+/// The method of [`Solver::solve`](crate::Solver::solve).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Algorithm {
+    /// SQP for problems whose initial state is measured (MPC), the interior point for those
+    /// with free initial components (`initial_constraints`, globals, free final time): the
+    /// default.
+    #[default]
+    Auto,
+    /// Multiple-shooting SQP with condensed QPs: fast from a warm start; needs a measured
+    /// initial state.
+    Sqp,
+    /// The primal-dual interior point on the OCP structure (IPOPT's filter line search, a
+    /// Riccati recursion that eliminates the stage equalities): robust from cold starts, the
+    /// method for trajectory optimisation.
+    InteriorPoint,
+}
+
+impl Algorithm {
+    /// The method used for a problem with free initial components if `free_initial`.
+    pub fn resolve(self, free_initial: bool) -> Algorithm {
+        match self {
+            Algorithm::Auto if free_initial => Algorithm::InteriorPoint,
+            Algorithm::Auto => Algorithm::Sqp,
+            other => other,
+        }
+    }
+}
+
 /// How the QP Hessian of full SQP treats the curvature of the dynamics and constraints.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum HessianApprox {
@@ -141,8 +169,12 @@ pub struct SqpOptions {
     /// checked against the QP's solution; a violated row is added and the QP solved again from
     /// its active set, so the step is the same. `f64::INFINITY` keeps every row (default 0.3).
     pub screening: f64,
-    /// QP Hessian of full SQP (default: Gauss-Newton).
+    /// QP Hessian of full SQP (default: Gauss-Newton); with the interior point, `Exact` takes
+    /// the exact Lagrangian Hessian (the problem must declare `hessian exact;`), inertia
+    /// corrected, and `GaussNewton` the cost Hessian.
     pub hessian: HessianApprox,
+    /// The method of `solve` (default: [`Algorithm::Auto`]).
+    pub algorithm: Algorithm,
 }
 
 impl Default for SqpOptions {
@@ -158,11 +190,32 @@ impl Default for SqpOptions {
             qp_max_iter: 0,
             screening: 0.3,
             hessian: HessianApprox::GaussNewton,
+            algorithm: Algorithm::Auto,
         }
     }
 }
 
 impl SqpOptions {
+    /// The options for trajectory optimisation from a cold start: the interior point with the
+    /// exact Hessian (declare `hessian exact;` in the problem), tolerance `1e-8`, up to 1000
+    /// iterations.
+    ///
+    /// ```
+    /// use ocp_runtime::{Algorithm, SqpOptions};
+    /// let o = SqpOptions::trajectory();
+    /// assert_eq!(o.algorithm, Algorithm::InteriorPoint);
+    /// assert!(o.validate().is_ok());
+    /// ```
+    pub fn trajectory() -> Self {
+        Self {
+            tol: 1e-8,
+            max_iter: 1000,
+            hessian: HessianApprox::Exact,
+            algorithm: Algorithm::InteriorPoint,
+            ..Self::default()
+        }
+    }
+
     /// Checks every field (see the [type's docs](Self) for when the solver calls it).
     pub fn validate(&self) -> Result<(), Error> {
         let bad =
@@ -189,6 +242,7 @@ impl SqpOptions {
             return bad("screening", "must be non-negative");
         }
         if self.hessian == HessianApprox::Exact
+            && self.algorithm != Algorithm::InteriorPoint
             && matches!(self.qp, QpBackend::Clarabel | QpBackend::Riccati)
         {
             return bad("hessian", "the exact Hessian needs the dense QP backend");

@@ -113,17 +113,19 @@ def split_solution(p, wopt):
 # ------------------------------------------------------------------------------------------------
 # Solver options
 # ------------------------------------------------------------------------------------------------
-def jit_options(cache_dir):
+def jit_options(cache_dir, name):
+    """JIT through gcc -O3 with a fixed source name (CasADi's default name has a random suffix
+    that ends up in the symbols, which would defeat the object cache of jit_cc.py)."""
     cc = os.path.join(HERE, "jit_cc.py")
     os.environ["FATROP_SUITE_JIT_CACHE"] = cache_dir
-    return {"jit": True, "compiler": "shell",
+    return {"jit": True, "compiler": "shell", "jit_name": name, "jit_temp_suffix": False,
             "jit_options": {"compiler": cc, "linker": "gcc", "flags": ["-O3"], "verbose": False}}
 
 
 def solver_options(kind, p, built, jit, cache_dir, verbose):
-    common = {"print_time": False}
+    common = {"print_time": False, "record_time": True}
     if jit:
-        common.update(jit_options(cache_dir))
+        common.update(jit_options(cache_dir, f"jit_{kind}_{p.name.replace('-', '_')}"))
     if kind == "fatrop":
         return dict(common, **{
             "structure_detection": "auto",
@@ -190,7 +192,8 @@ def solve_one(p, kind, repeats=7, jit=True, cache_dir=None, verbose=False):
         "time_ms": statistics.median(times) if times else float("nan"),
         "time_ms_min": min(times) if times else float("nan"),
         "time_ms_samples": [round(t, 4) for t in times],
-        "solver_wall_ms": 1e3 * float(stats.get("t_wall_total", float("nan"))),
+        "solver_ms": 1e3 * _solver_seconds(kind, stats),
+        "eval_ms": 1e3 * sum(v for key, v in stats.items() if key.startswith("t_wall_nlp_")),
         "max_violation": max_violation(built, g_fun, wopt),
         "build_s": round(build_s, 2),
     }
@@ -200,6 +203,13 @@ def solve_one(p, kind, repeats=7, jit=True, cache_dir=None, verbose=False):
         result["structure"] = {"N": int(stats["N"]), "nx": list(map(int, stats["nx"])),
                                "nu": list(map(int, stats["nu"])), "ng": list(map(int, stats["ng"]))}
     return result, split_solution(p, wopt), built
+
+
+def _solver_seconds(kind, stats):
+    """The solver's own total time of the last solve (FATROP's timer; CasADi's for IPOPT)."""
+    if kind == "fatrop":
+        return float(stats.get("fatrop", {}).get("time_total", float("nan")))
+    return float(stats.get("t_wall_total", float("nan")))
 
 
 def problem_row(p, built):

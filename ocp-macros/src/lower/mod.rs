@@ -264,7 +264,9 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
                 dynamics = Some((*kw, *discrete));
                 let before = l.skipped;
                 let discrete = discrete.is_some();
-                l.walk(body, &mut |l, stmt| l.dynamics_stmt(stmt, &mut ode, discrete));
+                l.walk(body, &mut |l, stmt| {
+                    l.dynamics_stmt(stmt, &mut ode, discrete)
+                });
                 dynamics_skipped |= l.skipped > before;
             }
             Item::Minimize { body, .. } => {
@@ -314,10 +316,7 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
     if time.is_some()
         && let Some(dt) = def.items.iter().find_map(dt_keyword)
     {
-        cx.error_at(
-            dt,
-            "with `time free` the interval is `T / N`: remove `dt`",
-        );
+        cx.error_at(dt, "with `time free` the interval is `T / N`: remove `dt`");
     }
     if discrete.is_some() {
         if let Some(kw) = def.items.iter().find_map(integrator_keyword) {
@@ -346,7 +345,9 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
                 let name = &l.states[i];
                 cx.error_at(
                     l.state_spans[i],
-                    format!("state `{name}` has no dynamics: add `{eq}({name}) = …;` to `dynamics`"),
+                    format!(
+                        "state `{name}` has no dynamics: add `{eq}({name}) = …;` to `dynamics`"
+                    ),
                 );
             }
         }

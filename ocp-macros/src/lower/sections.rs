@@ -2,7 +2,9 @@
 //! `terminal += e;` in `minimize` (a whole term may be `lsq(r1, r2, …)`), constraints in `subject_to`
 //! and `terminal_constraints` (where a trailing `, soft(…)` belongs).
 
-use super::expr::{BOUND, FREE, INITIAL_CONSTRAINT, SOFT_WEIGHT, TERMINAL_CONSTRAINT, TERMINAL_COST};
+use super::expr::{
+    BOUND, FREE, INITIAL_CONSTRAINT, SOFT_WEIGHT, TERMINAL_CONSTRAINT, TERMINAL_COST,
+};
 use super::{Block, Constraint, Cost, Kind, Lower};
 use crate::ast::expr::{BinOp, Kind as E};
 use crate::ast::{Expr, Soft, Stmt};
@@ -22,8 +24,10 @@ impl Lower<'_> {
             ("dot", "next")
         };
         let Stmt::Assign { lhs, rhs, .. } = stmt else {
-            self.cx
-                .push(stmt.spans().error(format!("expected `{eq}(state) = expression;`")));
+            self.cx.push(
+                stmt.spans()
+                    .error(format!("expected `{eq}(state) = expression;`")),
+            );
             return;
         };
         let target = match &lhs.top().kind {
@@ -34,7 +38,9 @@ impl Lower<'_> {
                 ..
             } if func == eq && args.len() == 1 => lhs.at(args[0]),
             E::Call {
-                func, method: false, ..
+                func,
+                method: false,
+                ..
             } if func == other => {
                 self.skipped += 1;
                 let why = if discrete {
@@ -80,7 +86,8 @@ impl Lower<'_> {
                     return;
                 }
                 _ => {
-                    self.cx.push(target.error(format!("`{eq}(…)` takes a state")));
+                    self.cx
+                        .push(target.error(format!("`{eq}(…)` takes a state")));
                     return;
                 }
             },
@@ -363,19 +370,19 @@ impl Lower<'_> {
     /// lower one), else 1.
     pub(super) fn time_row(&mut self, range: &Expr, t: usize) -> Option<(Constraint, f64)> {
         let r = range.unparen();
-        let E::Range {
-            closed, lo, hi, ..
-        } = r.top().kind
-        else {
-            self.cx.push(range.error(
-                "expected the range of the final time, as in `time free in 0.5..=20.0`",
-            ));
+        let E::Range { closed, lo, hi, .. } = r.top().kind else {
+            self.cx
+                .push(range.error(
+                    "expected the range of the final time, as in `time free in 0.5..=20.0`",
+                ));
             return None;
         };
         if !closed && hi.is_some() {
-            self.cx.push(range.error(
-                "the range of the final time must include its upper end: write `lo..=hi`",
-            ));
+            self.cx.push(
+                range.error(
+                    "the range of the final time must include its upper end: write `lo..=hi`",
+                ),
+            );
             return None;
         }
         let before = self.cx.count();

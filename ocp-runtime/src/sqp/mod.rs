@@ -25,7 +25,8 @@ use hessian::CostHessian;
 use line_search::Merit;
 
 use crate::error::Error;
-use crate::options::{HessianApprox, SqpOptions};
+use crate::ip::InteriorPoint;
+use crate::options::{Algorithm, HessianApprox, SqpOptions};
 use crate::problem::Problem;
 use crate::qp::{DenseQp, SparseQp};
 use crate::stage::{Layout, Linearization, Point};
@@ -79,6 +80,9 @@ pub struct Solver<
     /// Slacks of the soft rows at the point (path rows per stage, terminal rows).
     slack: Vec<SVector<f64, NC>>,
     slack_t: SVector<f64, NT>,
+    /// The interior point, for `Algorithm::InteriorPoint` (and `Auto` on a problem with free
+    /// initial components).
+    ip: Option<Box<InteriorPoint<NX, NU, NC, NT>>>,
     _problem: PhantomData<P>,
 }
 
@@ -111,15 +115,34 @@ where
         let n = P::N;
         let layout = Layout::new::<P, NX, NU, NP, NC, NT>();
         let patterns = Self::patterns(&options);
+        let free = P::FREE_INITIAL.contains(&true);
+        let algorithm = options.algorithm.resolve(free);
+        let ip = (algorithm == Algorithm::InteriorPoint)
+            .then(|| Box::new(InteriorPoint::new::<P, NP>(options.max_iter)));
         Self {
             invalid: options.validate().err().or_else(|| {
-                (options.hessian == HessianApprox::Exact && !P::EXACT_HESSIAN).then_some(
-                    Error::InvalidOption {
+                if options.hessian == HessianApprox::Exact && !P::EXACT_HESSIAN {
+                    Some(Error::InvalidOption {
                         field: "hessian",
                         reason: "the exact Hessian needs a problem that declares `hessian exact;`",
-                    },
-                )
+                    })
+                } else if free && algorithm == Algorithm::Sqp {
+                    Some(Error::InvalidOption {
+                        field: "algorithm",
+                        reason: "a problem with free initial states (initial constraints, globals, free final time) is solved by the interior point",
+                    })
+                } else if P::SOFT.contains(&true) | P::TERMINAL_SOFT.contains(&true)
+                    && algorithm == Algorithm::InteriorPoint
+                {
+                    Some(Error::InvalidOption {
+                        field: "algorithm",
+                        reason: "the interior point does not take soft rows yet: use the SQP",
+                    })
+                } else {
+                    None
+                }
             }),
+            ip,
             backend: backend::new_backend(n, &layout, &patterns, &options),
             options,
             pt: Point::new(n),

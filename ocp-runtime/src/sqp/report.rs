@@ -16,6 +16,11 @@ pub enum SolveStatus {
     /// violation of the dynamics and the hard rows, stopped reducing it. The solver holds the
     /// point they reached and [`SolveReport::violation`] the violation left.
     Infeasible,
+    /// The method could not make progress from the returned point (the interior point's line
+    /// search found no acceptable step, or no shift of the Newton system made it solvable):
+    /// neither optimal nor shown infeasible. [`SolveReport::kkt`] and
+    /// [`SolveReport::violation`] say how far from optimal and feasible it is.
+    Stalled,
 }
 
 /// What a solve did.

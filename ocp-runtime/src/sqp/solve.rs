@@ -16,10 +16,14 @@ impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, cons
 where
     P: Problem<NX, NU, NP, NC, NT>,
 {
-    /// Full SQP from the current guess until the KKT conditions hold to `tol`.
+    /// Solves from the current guess until the KKT conditions hold to `tol`: full SQP, or the
+    /// interior point (see [`Algorithm`](crate::Algorithm)).
     pub fn solve(&mut self) -> Result<SolveReport, Error> {
         let start = Instant::now();
         self.usable()?;
+        if self.ip.is_some() {
+            return self.solve_interior_point();
+        }
         let Some(x0) = self.session.x0 else {
             return Err(Error::MissingInitialState);
         };
@@ -92,6 +96,41 @@ where
                 self.linearize()?;
             }
         }
+    }
+
+    /// The interior point from the current guess; the components of `x_0` that are not free
+    /// are the measured state.
+    fn solve_interior_point(&mut self) -> Result<SolveReport, Error> {
+        let free = P::FREE_INITIAL;
+        match self.session.x0 {
+            Some(x0) => {
+                for i in (0..NX).filter(|&i| !free[i]) {
+                    self.pt.x[0][i] = x0[i];
+                }
+            }
+            None if free.iter().all(|&f| f) => {}
+            None => return Err(Error::MissingInitialState),
+        }
+        self.session.prepared = false;
+        self.session.has_trajectory = true;
+        let settings = crate::ip::IpSettings {
+            tol: self.options.tol,
+            max_iter: self.options.max_iter,
+            exact: self.options.hessian == HessianApprox::Exact,
+        };
+        let ip = self.ip.as_mut().expect("the interior point is allocated");
+        let pt = &mut self.pt;
+        let report = ip.solve::<P, NP>(
+            &mut pt.x,
+            &mut pt.u,
+            &pt.p,
+            &mut pt.lam,
+            &mut pt.mu,
+            &mut pt.mu_t,
+            settings,
+        )?;
+        self.lam.copy_from_slice(&self.pt.lam);
+        Ok(report)
     }
 
     /// The QP of one SQP iteration; with the exact Hessian, one that is not positive definite

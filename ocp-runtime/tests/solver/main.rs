@@ -13,6 +13,7 @@ mod alloc;
 mod dense_parallel_rows;
 mod errors;
 mod exact_hessian;
+mod interior_point;
 mod lq;
 mod nonlinear;
 mod qp_alloc;

@@ -248,7 +248,10 @@ impl Expr {
             };
             // Each node's text is bounded, so that a long expression costs linear time.
             let t = if t.len() > 2 * MAX {
-                let cut = (0..=2 * MAX).rev().find(|&i| t.is_char_boundary(i)).unwrap_or(0);
+                let cut = (0..=2 * MAX)
+                    .rev()
+                    .find(|&i| t.is_char_boundary(i))
+                    .unwrap_or(0);
                 t[..cut].to_string()
             } else {
                 t
