@@ -246,7 +246,9 @@ def environment():
         affinity = None
     return {"casadi": ca.__version__, "numpy": np.__version__, "python": platform.python_version(),
             "gcc": gcc_version(), "machine": platform.machine(), "processor": _cpu_name(),
-            "cpu_affinity": affinity, "date": datetime.datetime.now().isoformat(timespec="seconds")}
+            "cpu_affinity": affinity, "nproc": os.cpu_count(),
+            "loadavg_at_start": [round(v, 2) for v in os.getloadavg()],
+            "date": datetime.datetime.now().isoformat(timespec="seconds")}
 
 
 def _cpu_name():
@@ -304,6 +306,7 @@ def run(names=None, solvers=SOLVERS, repeats=7, jit=True, cache_dir="/tmp/fatrop
     finally:
         os.chdir(cwd)
         shutil.rmtree(scratch, ignore_errors=True)
+    out["meta"]["environment"]["loadavg_at_end"] = [round(v, 2) for v in os.getloadavg()]
     return out
 
 
