@@ -7,8 +7,9 @@
 //! on `x` alone, handed to the previous stage. `E` is accumulated, so that the multipliers of
 //! the transformed rows map back to those of the rows as given (`omega = E' omega~`).
 
-/// Relative size below which a pivot counts as zero.
-pub(super) const PIVOT_TOL: f64 = 1e-10;
+/// Size below which a pivot counts as zero, relative to the largest entry when that is above 1
+/// (FATROP's threshold).
+pub(super) const PIVOT_TOL: f64 = 1e-5;
 
 /// Work memory of one elimination: `rows x cols` entries of `[M_u | M_x]`, `rows x rows` of
 /// `E`, the pivot column of each of the first `rank` rows.
@@ -22,6 +23,8 @@ pub(super) struct Elimination {
     pub e: Vec<f64>,
     pub pivots: Vec<usize>,
     used: Vec<bool>,
+    /// The largest entry the last run set to zero in the rows past the rank.
+    pub dropped: f64,
 }
 
 impl Elimination {
@@ -36,6 +39,7 @@ impl Elimination {
             e: vec![0.0; cap * cap],
             pivots: vec![0; cols],
             used: vec![false; cols],
+            dropped: 0.0,
         }
     }
 
@@ -116,8 +120,11 @@ impl Elimination {
             self.pivots[rank] = b;
             rank += 1;
         }
+        self.dropped = 0.0;
         for r in rank..rows {
-            self.m[r * c..r * c + ucols].fill(0.0);
+            let row = &mut self.m[r * c..r * c + ucols];
+            self.dropped = row.iter().fold(self.dropped, |a, v| a.max(v.abs()));
+            row.fill(0.0);
         }
         self.rank = rank;
         rank

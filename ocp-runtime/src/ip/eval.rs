@@ -1,13 +1,17 @@
 //! The model at an iterate: values (for trial points), derivatives (for the Newton system), and
 //! the measures the algorithm decides by: constraint violation, barrier objective, dual
-//! infeasibility, complementarity.
+//! infeasibility, complementarity. In the restoration phase the objective is the
+//! restoration's (`rho sum (p + n)` plus a proximal term) and every row is elastic.
 #![allow(non_snake_case)]
 
 use super::InteriorPoint;
 use super::iterate::{Iterate, Row};
 use crate::error::Error;
 use crate::problem::Problem;
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
+
+/// IPOPT's damping of single-bounded slacks in the barrier objective.
+pub(super) const KAPPA_D: f64 = 1e-5;
 
 /// How far an iterate is from optimal for one barrier parameter.
 #[derive(Clone, Copy, Debug, Default)]
@@ -24,9 +28,6 @@ pub(super) struct Measures {
     pub pd: f64,
 }
 
-/// IPOPT's damping of single-bounded slacks in the barrier objective.
-pub(super) const KAPPA_D: f64 = 1e-5;
-
 fn finite(v: &[f64]) -> bool {
     v.iter().fold(true, |ok, x| ok & x.is_finite())
 }
@@ -34,35 +35,66 @@ fn finite(v: &[f64]) -> bool {
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     InteriorPoint<NX, NU, NC, NT>
 {
-    /// Objective, defects and row values of `it` (the trial point's, or the current one's).
-    /// Returns `false` if any is not finite.
+    /// The residual of row `j` at `it`: `g - lo` (equality) or `g - s` (inequality), plus
+    /// `p - n` in the restoration phase; `orig` leaves the elastic pair out.
+    #[inline]
+    pub(super) fn row_resid(&self, it: &Iterate<NX, NU>, j: usize, orig: bool) -> f64 {
+        let v = match self.class[j] {
+            Row::Off => return 0.0,
+            Row::Eq => it.g[j] - self.lo[j],
+            Row::Ineq { .. } => it.g[j] - it.rows.s[j],
+        };
+        if self.in_resto && !orig {
+            v + it.rows.p[j] - it.rows.n[j]
+        } else {
+            v
+        }
+    }
+
+    /// Objective, defects and row values of `it`. Returns `false` if any is not finite.
     pub(super) fn values<P, const NP: usize>(
-        n: usize,
-        it: &mut Iterate<NX, NU, NC, NT>,
+        &self,
+        it: &mut Iterate<NX, NU>,
         p: &[SVector<f64, NP>],
     ) -> bool
     where
         P: Problem<NX, NU, NP, NC, NT>,
     {
+        let n = self.n;
         let mut f = 0.0;
         let mut ok = true;
+        let mut g = SVector::<f64, NC>::zeros();
         for k in 0..n {
             let next = P::dynamics(&it.x[k], &it.u[k], &p[k]);
             it.c[k] = next - it.x[k + 1];
             f += P::stage_cost(&it.x[k], &it.u[k], &p[k]);
-            P::constraints(&it.x[k], &it.u[k], &p[k], &mut it.g[k]);
-            ok &= finite(it.c[k].as_slice()) & finite(it.g[k].as_slice());
+            P::constraints(&it.x[k], &it.u[k], &p[k], &mut g);
+            it.g[k * NC..(k + 1) * NC].copy_from_slice(g.as_slice());
+            ok &= finite(it.c[k].as_slice());
         }
         let zero = SVector::<f64, NU>::zeros();
         f += P::terminal_cost(&it.x[n], &p[n]);
-        P::constraints(&it.x[n], &zero, &p[n], &mut it.g[n]);
-        P::terminal_constraints(&it.x[n], &p[n], &mut it.gt);
-        it.f = f;
-        ok & f.is_finite() & finite(it.g[n].as_slice()) & finite(it.gt.as_slice())
+        P::constraints(&it.x[n], &zero, &p[n], &mut g);
+        it.g[n * NC..(n + 1) * NC].copy_from_slice(g.as_slice());
+        let mut gt = SVector::<f64, NT>::zeros();
+        P::terminal_constraints(&it.x[n], &p[n], &mut gt);
+        it.g[(n + 1) * NC..].copy_from_slice(gt.as_slice());
+        for j in 0..self.m {
+            if self.class[j] == Row::Off {
+                it.g[j] = 0.0;
+            }
+        }
+        it.cost = f;
+        it.f = match self.resto() {
+            None => f,
+            Some(r) => r.objective(it, &self.class),
+        };
+        ok & f.is_finite() & finite(&it.g)
     }
 
     /// Values and derivatives at the current iterate, with the Lagrangian Hessian if `exact`
-    /// (else the cost Hessian).
+    /// (else the cost Hessian); in the restoration phase the restoration's gradient and
+    /// Hessian (the constraints' curvature, plus the proximal term).
     pub(super) fn derivatives<P, const NP: usize>(
         &mut self,
         p: &[SVector<f64, NP>],
@@ -72,10 +104,26 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     {
         let n = self.n;
         let exact = self.exact;
+        let resto = self.in_resto;
         let mut f = 0.0;
+        let excusable = |what: &str| what == "constraints" || what == "constraint Jacobian";
         let mut next = SVector::<f64, NX>::zeros();
-        let it = &mut self.cur;
-        let d = &mut self.d;
+        let mut g = SVector::<f64, NC>::zeros();
+        let (it, d) = (&mut self.cur, &mut self.d);
+        let mut hq = SMatrix::<f64, NX, NX>::zeros();
+        let mut hs = SMatrix::<f64, NU, NX>::zeros();
+        let mut hr = SMatrix::<f64, NU, NU>::zeros();
+        // The generated functions write only the structurally nonzero entries, and the
+        // restoration phase writes the others: start from zero.
+        for k in 0..=n {
+            d.q[k].fill(0.0);
+            d.Q[k].fill(0.0);
+            if k < n {
+                d.r[k].fill(0.0);
+                d.S[k].fill(0.0);
+                d.R[k].fill(0.0);
+            }
+        }
         for k in 0..n {
             P::dynamics_sens(
                 &it.x[k],
@@ -91,21 +139,34 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 &it.x[k],
                 &it.u[k],
                 &p[k],
-                &mut it.g[k],
+                &mut g,
                 &mut d.Cx[k],
                 &mut d.Cu[k],
             );
+            it.g[k * NC..(k + 1) * NC].copy_from_slice(g.as_slice());
             if exact {
+                let y = SVector::<f64, NC>::from_column_slice(&it.rows.y[k * NC..(k + 1) * NC]);
                 P::stage_lagrangian_hess(
                     &it.x[k],
                     &it.u[k],
                     &p[k],
                     &it.lam[k + 1],
-                    &it.y[k],
+                    &y,
                     &mut d.Q[k],
                     &mut d.S[k],
                     &mut d.R[k],
                 );
+                if resto {
+                    // The constraints' curvature only: the Lagrangian's less the cost's.
+                    P::stage_cost_hess(&it.x[k], &it.u[k], &p[k], &mut hq, &mut hs, &mut hr);
+                    d.Q[k] -= hq;
+                    d.S[k] -= hs;
+                    d.R[k] -= hr;
+                }
+            } else if resto {
+                d.Q[k].fill(0.0);
+                d.S[k].fill(0.0);
+                d.R[k].fill(0.0);
             } else {
                 P::stage_cost_hess(
                     &it.x[k],
@@ -122,7 +183,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                     finite(d.q[k].as_slice()) & finite(d.r[k].as_slice()),
                     "stage cost gradient",
                 ),
-                (finite(it.g[k].as_slice()), "constraints"),
+                (finite(g.as_slice()), "constraints"),
                 (
                     finite(d.A[k].as_slice()) & finite(d.B[k].as_slice()),
                     "dynamics Jacobian",
@@ -138,41 +199,53 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                     "Hessian",
                 ),
             ];
-            if let Some(&(_, what)) = checks.iter().find(|(ok, _)| !ok) {
-                return Err(Error::ModelNonFinite { what, stage: k });
+            // Rows that do not hold at stage 0 (state rows at a fixed x_0) may be anything.
+            for &(ok, what) in &checks {
+                let off_rows_only = k == 0
+                    && excusable(what)
+                    && only_off_rows_bad(&self.class[..NC], &g, &d.Cx[0], &d.Cu[0]);
+                if !ok && !off_rows_only {
+                    return Err(Error::ModelNonFinite { what, stage: k });
+                }
             }
         }
         let zero = SVector::<f64, NU>::zeros();
         f += P::terminal_cost_grad(&it.x[n], &p[n], &mut d.q[n]);
-        P::constraints_jac(
-            &it.x[n],
-            &zero,
-            &p[n],
-            &mut it.g[n],
-            &mut d.Cx[n],
-            &mut d.Cu[n],
-        );
-        P::terminal_constraints_jac(&it.x[n], &p[n], &mut it.gt, &mut d.Ct);
+        P::constraints_jac(&it.x[n], &zero, &p[n], &mut g, &mut d.Cx[n], &mut d.Cu[n]);
+        it.g[n * NC..(n + 1) * NC].copy_from_slice(g.as_slice());
+        let mut gt = SVector::<f64, NT>::zeros();
+        P::terminal_constraints_jac(&it.x[n], &p[n], &mut gt, &mut d.Ct);
+        it.g[(n + 1) * NC..].copy_from_slice(gt.as_slice());
         if exact {
-            P::terminal_lagrangian_hess(&it.x[n], &p[n], &it.y[n], &it.yt, &mut d.Q[n]);
+            let y = SVector::<f64, NC>::from_column_slice(&it.rows.y[n * NC..(n + 1) * NC]);
+            let yt = SVector::<f64, NT>::from_column_slice(&it.rows.y[(n + 1) * NC..]);
+            P::terminal_lagrangian_hess(&it.x[n], &p[n], &y, &yt, &mut d.Q[n]);
+            if resto {
+                P::terminal_cost_hess(&it.x[n], &p[n], &mut hq);
+                d.Q[n] -= hq;
+            }
+        } else if resto {
+            d.Q[n].fill(0.0);
         } else {
             P::terminal_cost_hess(&it.x[n], &p[n], &mut d.Q[n]);
         }
-        // The rows that do not hold at a stage take no part: their derivatives, which may not
-        // be finite there, are not read.
+        // The rows that do not hold at a stage take no part.
         for k in [0, n] {
             for r in 0..NC {
-                if self.rows[k][r] == Row::Off {
-                    it.g[k][r] = 0.0;
+                if self.class[k * NC + r] == Row::Off {
+                    it.g[k * NC + r] = 0.0;
                     d.Cx[k].row_mut(r).fill(0.0);
                     d.Cu[k].row_mut(r).fill(0.0);
                 }
             }
         }
-        it.f = f;
+        for j in 0..self.m {
+            if self.class[j] == Row::Off {
+                it.g[j] = 0.0;
+            }
+        }
         let ok = finite(d.q[n].as_slice())
-            & finite(it.g[n].as_slice())
-            & finite(it.gt.as_slice())
+            & finite(&it.g)
             & finite(d.Cx[n].as_slice())
             & finite(d.Ct.as_slice())
             & finite(d.Q[n].as_slice());
@@ -188,67 +261,50 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 stage: n,
             });
         }
+        it.cost = f;
+        it.f = f;
+        if self.in_resto {
+            it.f = self.rs.objective(it, &self.class);
+            self.rs.gradient_and_hessian(it, d);
+        }
         Ok(())
     }
 
-    /// The l1 norm of the constraint violation of `it`: defects, equality rows `g - lo`,
-    /// inequality rows `g - s` (its values must be current).
-    pub(super) fn theta(&self, it: &Iterate<NX, NU, NC, NT>) -> f64 {
+    /// The l1 norm of the constraint violation of `it` (of the phase; the problem's own with
+    /// `orig`).
+    pub(super) fn theta(&self, it: &Iterate<NX, NU>, orig: bool) -> f64 {
         let mut t = 0.0;
         for c in &it.c {
             t += c.iter().map(|v| v.abs()).sum::<f64>();
         }
-        for k in 0..=self.n {
-            for r in 0..NC {
-                t += match self.rows[k][r] {
-                    Row::Off => 0.0,
-                    Row::Eq => (it.g[k][r] - self.lo[k][r]).abs(),
-                    Row::Ineq { .. } => (it.g[k][r] - it.s[k][r]).abs(),
-                };
-            }
-        }
-        for r in 0..NT {
-            t += match self.trow[r] {
-                Row::Off => 0.0,
-                Row::Eq => (it.gt[r] - self.lot[r]).abs(),
-                Row::Ineq { .. } => (it.gt[r] - it.st[r]).abs(),
-            };
+        for j in 0..self.m {
+            t += self.row_resid(it, j, orig).abs();
         }
         t
     }
 
-    /// The largest constraint violation of `it`.
-    pub(super) fn theta_max(&self, it: &Iterate<NX, NU, NC, NT>) -> f64 {
+    /// The largest constraint violation of `it` (of the phase, or the problem's own).
+    pub(super) fn theta_max(&self, it: &Iterate<NX, NU>, orig: bool) -> f64 {
         let mut t = 0.0_f64;
         for c in &it.c {
             t = t.max(c.amax());
         }
-        for k in 0..=self.n {
-            for r in 0..NC {
-                t = t.max(match self.rows[k][r] {
-                    Row::Off => 0.0,
-                    Row::Eq => (it.g[k][r] - self.lo[k][r]).abs(),
-                    Row::Ineq { .. } => (it.g[k][r] - it.s[k][r]).abs(),
-                });
-            }
-        }
-        for r in 0..NT {
-            t = t.max(match self.trow[r] {
-                Row::Off => 0.0,
-                Row::Eq => (it.gt[r] - self.lot[r]).abs(),
-                Row::Ineq { .. } => (it.gt[r] - it.st[r]).abs(),
-            });
+        for j in 0..self.m {
+            t = t.max(self.row_resid(it, j, orig).abs());
         }
         t
     }
 
     /// The barrier terms of `it` for `mu` (to add to the objective): `-mu sum ln(s - lo)
-    /// - mu sum ln(hi - s)`, plus the damping of single-bounded slacks. Infinite (NaN) when a
-    /// slack is not strictly inside its bounds.
-    pub(super) fn barrier(&self, it: &Iterate<NX, NU, NC, NT>, mu: f64) -> f64 {
+    /// - mu sum ln(hi - s)`, the damping of single-bounded slacks, and in the restoration
+    /// phase `-mu sum (ln p + ln n)`. NaN when a slack is not strictly inside its bounds.
+    pub(super) fn barrier(&self, it: &Iterate<NX, NU>, mu: f64) -> f64 {
         let mut b = 0.0;
-        let mut row = |row: Row, s: f64, lo: f64, hi: f64| {
+        let rv = &it.rows;
+        for j in 0..self.m {
+            let row = self.class[j];
             if let Row::Ineq { lo: l, hi: h } = row {
+                let (s, lo, hi) = (rv.s[j], self.lo[j], self.hi[j]);
                 if l {
                     b -= (s - lo).ln();
                     if !h {
@@ -262,14 +318,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                     }
                 }
             }
-        };
-        for k in 0..=self.n {
-            for r in 0..NC {
-                row(self.rows[k][r], it.s[k][r], self.lo[k][r], self.hi[k][r]);
+            if self.in_resto && row != Row::Off {
+                b -= rv.p[j].ln() + rv.n[j].ln();
             }
-        }
-        for r in 0..NT {
-            row(self.trow[r], it.st[r], self.lot[r], self.hit[r]);
         }
         mu * b
     }
@@ -279,92 +330,66 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         let it = &self.cur;
         let d = &self.d;
         let n = self.n;
-        let mut dual = 0.0_f64;
-        let mut compl = 0.0_f64;
+        let rv = &it.rows;
+        let (mut dual, mut compl) = (0.0_f64, 0.0_f64);
         let (mut z1, mut nz, mut y1, mut ny) = (0.0, 0usize, 0.0, 0usize);
-        // l1 sums and counts of the dual infeasibility, the complementarity, for `pd`.
         let (mut dual1, mut ndual, mut compl1) = (0.0, 0usize, 0.0);
         let mut du = |v: f64| {
             dual = dual.max(v.abs());
             dual1 += v.abs();
             ndual += 1;
         };
-        let mut co = |v: f64| {
-            compl = compl.max(v.abs());
-            compl1 += v.abs();
-        };
         for k in 0..=n {
-            // Stationarity in u_k and x_k.
-            let y = &it.y[k];
-            let mut gx = d.q[k] + d.Cx[k].tr_mul(y) - it.lam[k];
+            let y = SVector::<f64, NC>::from_column_slice(&rv.y[k * NC..(k + 1) * NC]);
+            let mut gx = d.q[k] + d.Cx[k].tr_mul(&y) - it.lam[k];
             if k < n {
                 gx += d.A[k].tr_mul(&it.lam[k + 1]);
-                let gu = d.r[k] + d.B[k].tr_mul(&it.lam[k + 1]) + d.Cu[k].tr_mul(y);
+                let gu = d.r[k] + d.B[k].tr_mul(&it.lam[k + 1]) + d.Cu[k].tr_mul(&y);
                 gu.iter().for_each(|&v| du(v));
                 y1 += it.lam[k + 1].iter().map(|v| v.abs()).sum::<f64>();
                 ny += NX;
             } else {
-                gx += d.Ct.tr_mul(&it.yt);
+                let yt = SVector::<f64, NT>::from_column_slice(&rv.y[(n + 1) * NC..]);
+                gx += d.Ct.tr_mul(&yt);
             }
             for i in 0..NX {
                 if k > 0 || self.free0[i] {
                     du(gx[i]);
                 }
             }
-            for r in 0..NC {
-                let (zl, zu) = (it.zl[k][r], it.zu[k][r]);
-                match self.rows[k][r] {
-                    Row::Off => {}
-                    Row::Eq => {
-                        y1 += y[r].abs();
-                        ny += 1;
-                    }
-                    Row::Ineq { lo, hi } => {
-                        y1 += y[r].abs();
-                        ny += 1;
-                        du(-y[r] - zl + zu);
-                        let s = it.s[k][r];
-                        if lo {
-                            co((s - self.lo[k][r]) * zl - mu);
-                            z1 += zl;
-                            nz += 1;
-                        }
-                        if hi {
-                            co((self.hi[k][r] - s) * zu - mu);
-                            z1 += zu;
-                            nz += 1;
-                        }
-                    }
+        }
+        let mut co = |v: f64, z: f64| {
+            compl = compl.max(v.abs());
+            compl1 += v.abs();
+            z1 += z;
+            nz += 1;
+        };
+        for j in 0..self.m {
+            let row = self.class[j];
+            if row == Row::Off {
+                continue;
+            }
+            y1 += rv.y[j].abs();
+            ny += 1;
+            if let Row::Ineq { lo, hi } = row {
+                let s = rv.s[j];
+                let gs = self.resto().map_or(0.0, |r| r.slack_gradient(j, s));
+                du(gs - rv.y[j] - rv.zl[j] + rv.zu[j]);
+                if lo {
+                    co((s - self.lo[j]) * rv.zl[j] - mu, rv.zl[j]);
+                }
+                if hi {
+                    co((self.hi[j] - s) * rv.zu[j] - mu, rv.zu[j]);
                 }
             }
-        }
-        for r in 0..NT {
-            let (zl, zu) = (it.zlt[r], it.zut[r]);
-            match self.trow[r] {
-                Row::Off => {}
-                Row::Eq => {
-                    y1 += it.yt[r].abs();
-                    ny += 1;
-                }
-                Row::Ineq { lo, hi } => {
-                    y1 += it.yt[r].abs();
-                    ny += 1;
-                    du(-it.yt[r] - zl + zu);
-                    let s = it.st[r];
-                    if lo {
-                        co((s - self.lot[r]) * zl - mu);
-                        z1 += zl;
-                        nz += 1;
-                    }
-                    if hi {
-                        co((self.hit[r] - s) * zu - mu);
-                        z1 += zu;
-                        nz += 1;
-                    }
-                }
+            if let Some(r) = self.resto() {
+                du(r.rho + rv.y[j] - rv.zp[j]);
+                du(r.rho - rv.y[j] - rv.zn[j]);
+                co(rv.p[j] * rv.zp[j] - mu, rv.zp[j]);
+                co(rv.n[j] * rv.zn[j] - mu, rv.zn[j]);
             }
         }
-        let primal = self.theta_max(it);
+        let primal = self.theta_max(it, false);
         const SMAX: f64 = 100.0;
         let lam_mean = (z1 + y1) / ((nz + ny).max(1) as f64);
         let z_mean = z1 / (nz.max(1) as f64);
@@ -380,7 +405,23 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             dual,
             primal,
             compl,
-            pd: per(dual1, ndual) + per(self.theta(it), ny) + per(compl1, nz),
+            pd: per(dual1, ndual) + per(self.theta(it, false), ny) + per(compl1, nz),
         }
     }
+}
+
+/// Whether every non-finite value and derivative of stage 0's rows is in a row that does not
+/// hold there.
+fn only_off_rows_bad<const NX: usize, const NU: usize, const NC: usize>(
+    class: &[Row],
+    g: &SVector<f64, NC>,
+    cx: &SMatrix<f64, NC, NX>,
+    cu: &SMatrix<f64, NC, NU>,
+) -> bool {
+    (0..NC).all(|r| {
+        class[r] == Row::Off
+            || (g[r].is_finite()
+                && cx.row(r).iter().all(|v| v.is_finite())
+                && cu.row(r).iter().all(|v| v.is_finite()))
+    })
 }

@@ -8,9 +8,13 @@
 //! f + sum_k lam_{k+1}' (F(x_k, u_k) - x_{k+1}) + sum y' (g - s) - zl' (s - lo) - zu' (hi - s)
 //! ```
 //!
-//! (`y` of an equality row multiplies `g - lo`), which is the Lagrangian of the SQP solver's
+//! (`y` of an equality row multiplies `g - lo`), the Lagrangian of the SQP solver's
 //! multipliers too: `y` is what [`Solver::constraint_multipliers`](crate::Solver::constraint_multipliers)
-//! reports.
+//! reports. In the restoration phase each row also has the elastic pair `p, n >= 0`: the row
+//! reads `g - s + p - n = 0` (`g - lo + p - n = 0`).
+//!
+//! The rows are held flat: row `k * NC + r` is path row `r` at stage `k`, row
+//! `(N + 1) * NC + r` terminal row `r`.
 #![allow(non_snake_case)]
 
 use nalgebra::SVector;
@@ -39,100 +43,109 @@ impl Row {
     }
 }
 
-/// The primal-dual point and the values of the model at it.
+/// The per-row variables of an iterate (or their steps).
 #[derive(Clone)]
-pub(super) struct Iterate<const NX: usize, const NU: usize, const NC: usize, const NT: usize> {
-    pub x: Vec<SVector<f64, NX>>,
-    pub u: Vec<SVector<f64, NU>>,
-    /// Slacks of the inequality rows (stage rows, terminal rows).
-    pub s: Vec<SVector<f64, NC>>,
-    pub st: SVector<f64, NT>,
-    /// Multipliers of the slacks' lower and upper bounds (0 for a side without a bound).
-    pub zl: Vec<SVector<f64, NC>>,
-    pub zu: Vec<SVector<f64, NC>>,
-    pub zlt: SVector<f64, NT>,
-    pub zut: SVector<f64, NT>,
-    /// Multipliers of the dynamics (`lam[k + 1]` of `F(x_k, u_k) - x_{k+1}`) and of the rows.
-    pub lam: Vec<SVector<f64, NX>>,
-    pub y: Vec<SVector<f64, NC>>,
-    pub yt: SVector<f64, NT>,
-    /// The objective, the defects `F(x_k, u_k) - x_{k+1}` and the rows' values.
-    pub f: f64,
-    pub c: Vec<SVector<f64, NX>>,
-    pub g: Vec<SVector<f64, NC>>,
-    pub gt: SVector<f64, NT>,
+pub(super) struct RowVars {
+    /// Slacks of the inequality rows.
+    pub s: Vec<f64>,
+    /// Multipliers of the slacks' lower and upper bounds (0 on a side without a bound).
+    pub zl: Vec<f64>,
+    pub zu: Vec<f64>,
+    /// Multipliers of the rows.
+    pub y: Vec<f64>,
+    /// The restoration phase's elastic variables and their bounds' multipliers.
+    pub p: Vec<f64>,
+    pub n: Vec<f64>,
+    pub zp: Vec<f64>,
+    pub zn: Vec<f64>,
 }
 
-impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Iterate<NX, NU, NC, NT> {
-    pub fn new(n: usize) -> Self {
+impl RowVars {
+    pub fn new(m: usize) -> Self {
         Self {
-            x: vec![SVector::zeros(); n + 1],
-            u: vec![SVector::zeros(); n],
-            s: vec![SVector::zeros(); n + 1],
-            st: SVector::zeros(),
-            zl: vec![SVector::zeros(); n + 1],
-            zu: vec![SVector::zeros(); n + 1],
-            zlt: SVector::zeros(),
-            zut: SVector::zeros(),
-            lam: vec![SVector::zeros(); n + 1],
-            y: vec![SVector::zeros(); n + 1],
-            yt: SVector::zeros(),
-            f: 0.0,
-            c: vec![SVector::zeros(); n],
-            g: vec![SVector::zeros(); n + 1],
-            gt: SVector::zeros(),
+            s: vec![0.0; m],
+            zl: vec![0.0; m],
+            zu: vec![0.0; m],
+            y: vec![0.0; m],
+            p: vec![0.0; m],
+            n: vec![0.0; m],
+            zp: vec![0.0; m],
+            zn: vec![0.0; m],
         }
     }
 
-    /// Copies `other` into `self` without allocating.
-    pub fn assign(&mut self, other: &Self) {
-        self.x.copy_from_slice(&other.x);
-        self.u.copy_from_slice(&other.u);
-        self.s.copy_from_slice(&other.s);
-        self.st = other.st;
-        self.zl.copy_from_slice(&other.zl);
-        self.zu.copy_from_slice(&other.zu);
-        self.zlt = other.zlt;
-        self.zut = other.zut;
-        self.lam.copy_from_slice(&other.lam);
-        self.y.copy_from_slice(&other.y);
-        self.yt = other.yt;
-        self.f = other.f;
-        self.c.copy_from_slice(&other.c);
-        self.g.copy_from_slice(&other.g);
-        self.gt = other.gt;
+    pub fn assign(&mut self, o: &Self) {
+        self.s.copy_from_slice(&o.s);
+        self.zl.copy_from_slice(&o.zl);
+        self.zu.copy_from_slice(&o.zu);
+        self.y.copy_from_slice(&o.y);
+        self.p.copy_from_slice(&o.p);
+        self.n.copy_from_slice(&o.n);
+        self.zp.copy_from_slice(&o.zp);
+        self.zn.copy_from_slice(&o.zn);
+    }
+}
+
+/// The primal-dual point and the values of the model at it.
+#[derive(Clone)]
+pub(super) struct Iterate<const NX: usize, const NU: usize> {
+    pub x: Vec<SVector<f64, NX>>,
+    pub u: Vec<SVector<f64, NU>>,
+    /// Multipliers of the dynamics: `lam[k + 1]` of `F(x_k, u_k) - x_{k+1}`.
+    pub lam: Vec<SVector<f64, NX>>,
+    pub rows: RowVars,
+    /// The problem's objective, and the objective of the phase (the restoration's there).
+    pub cost: f64,
+    pub f: f64,
+    /// The defects `F(x_k, u_k) - x_{k+1}` and the rows' values.
+    pub c: Vec<SVector<f64, NX>>,
+    pub g: Vec<f64>,
+}
+
+impl<const NX: usize, const NU: usize> Iterate<NX, NU> {
+    pub fn new(n: usize, m: usize) -> Self {
+        Self {
+            x: vec![SVector::zeros(); n + 1],
+            u: vec![SVector::zeros(); n],
+            lam: vec![SVector::zeros(); n + 1],
+            rows: RowVars::new(m),
+            cost: 0.0,
+            f: 0.0,
+            c: vec![SVector::zeros(); n],
+            g: vec![0.0; m],
+        }
+    }
+
+    /// An iterate without memory, to stand in while the real one is borrowed.
+    pub fn empty() -> Self {
+        Self {
+            x: Vec::new(),
+            u: Vec::new(),
+            lam: Vec::new(),
+            rows: RowVars::new(0),
+            cost: 0.0,
+            f: 0.0,
+            c: Vec::new(),
+            g: Vec::new(),
+        }
     }
 }
 
 /// The step of every variable of the iterate.
-pub(super) struct Direction<const NX: usize, const NU: usize, const NC: usize, const NT: usize> {
+pub(super) struct Direction<const NX: usize, const NU: usize> {
     pub dx: Vec<SVector<f64, NX>>,
     pub du: Vec<SVector<f64, NU>>,
-    pub ds: Vec<SVector<f64, NC>>,
-    pub dst: SVector<f64, NT>,
-    pub dzl: Vec<SVector<f64, NC>>,
-    pub dzu: Vec<SVector<f64, NC>>,
-    pub dzlt: SVector<f64, NT>,
-    pub dzut: SVector<f64, NT>,
     pub dlam: Vec<SVector<f64, NX>>,
-    pub dy: Vec<SVector<f64, NC>>,
-    pub dyt: SVector<f64, NT>,
+    pub rows: RowVars,
 }
 
-impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Direction<NX, NU, NC, NT> {
-    pub fn new(n: usize) -> Self {
+impl<const NX: usize, const NU: usize> Direction<NX, NU> {
+    pub fn new(n: usize, m: usize) -> Self {
         Self {
             dx: vec![SVector::zeros(); n + 1],
             du: vec![SVector::zeros(); n],
-            ds: vec![SVector::zeros(); n + 1],
-            dst: SVector::zeros(),
-            dzl: vec![SVector::zeros(); n + 1],
-            dzu: vec![SVector::zeros(); n + 1],
-            dzlt: SVector::zeros(),
-            dzut: SVector::zeros(),
             dlam: vec![SVector::zeros(); n + 1],
-            dy: vec![SVector::zeros(); n + 1],
-            dyt: SVector::zeros(),
+            rows: RowVars::new(m),
         }
     }
 
@@ -140,14 +153,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Directi
     pub fn assign(&mut self, other: &Self) {
         self.dx.copy_from_slice(&other.dx);
         self.du.copy_from_slice(&other.du);
-        self.ds.copy_from_slice(&other.ds);
-        self.dst = other.dst;
-        self.dzl.copy_from_slice(&other.dzl);
-        self.dzu.copy_from_slice(&other.dzu);
-        self.dzlt = other.dzlt;
-        self.dzut = other.dzut;
         self.dlam.copy_from_slice(&other.dlam);
-        self.dy.copy_from_slice(&other.dy);
-        self.dyt = other.dyt;
+        self.rows.assign(&other.rows);
     }
 }

@@ -7,8 +7,10 @@
 //! measured components of `x_0` are kept exactly by the Newton steps. Each iteration updates
 //! the barrier parameter (monotone, IPOPT's rule), computes the Newton direction with the
 //! inertia corrected (a primal shift until the reduced Hessian is positive definite), and
-//! searches along it. The iterate starts from the solver's guess with its slacks pushed inside
-//! their bounds, bound multipliers at 1 and least-squares equality multipliers.
+//! searches along it ([`search`]); when no step is acceptable, the restoration phase
+//! ([`resto`]) minimises the violation of the rows until the problem can go on, or shows it
+//! locally infeasible. The iterate starts from the solver's guess with its slacks pushed
+//! inside their bounds, bound multipliers at 1 and least-squares equality multipliers.
 //!
 //! It solves problems whose initial state is partly or wholly free (`initial_constraints`,
 //! globals, free final time) as well as those with a measured `x_0`, from guesses far from the
@@ -20,16 +22,17 @@ mod eliminate;
 mod eval;
 mod iterate;
 mod newton;
+mod resto;
 mod riccati;
 mod search;
 
 use crate::error::Error;
 use crate::problem::{ConstraintKind, Problem};
 use crate::sqp::{Kkt, SolveReport, SolveStatus};
-use eval::Measures;
 use iterate::{Direction, Iterate, Row};
 use nalgebra::{SMatrix, SVector};
-use newton::Resid;
+use newton::{Resid, Weights};
+use resto::Resto;
 use riccati::Riccati;
 use search::{LineSearch, Outcome};
 use std::time::Instant;
@@ -42,8 +45,10 @@ const BARRIER_TOL_FACTOR: f64 = 10.0;
 const BOUND_PUSH: f64 = 1e-2;
 const BOUND_FRAC: f64 = 1e-2;
 const LAM_MAX: f64 = 1e3;
+/// Bound multipliers above this are reset to 1 after the restoration phase.
+const BOUND_MULT_RESET: f64 = 1e3;
 
-/// The model's derivatives at an iterate.
+/// The model's derivatives at an iterate (of the phase's objective).
 pub(super) struct Derivs<const NX: usize, const NU: usize, const NC: usize, const NT: usize> {
     pub A: Vec<SMatrix<f64, NX, NX>>,
     pub B: Vec<SMatrix<f64, NX, NU>>,
@@ -75,46 +80,51 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Derivs<
     }
 }
 
-/// The interior point's memory, allocated once with the solver.
-pub(crate) struct InteriorPoint<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
-{
-    n: usize,
-    /// Whether the Hessian is the Lagrangian's (else the cost's).
-    exact: bool,
-    /// How each row takes part at each stage, and the bounds.
-    rows: Vec<[Row; NC]>,
-    trow: [Row; NT],
-    lo: Vec<SVector<f64, NC>>,
-    hi: Vec<SVector<f64, NC>>,
-    lot: SVector<f64, NT>,
-    hit: SVector<f64, NT>,
-    free0: [bool; NX],
-    cur: Iterate<NX, NU, NC, NT>,
-    trial: Iterate<NX, NU, NC, NT>,
-    d: Derivs<NX, NU, NC, NT>,
-    d_trial: Derivs<NX, NU, NC, NT>,
-    dir: Direction<NX, NU, NC, NT>,
-    dir_saved: Direction<NX, NU, NC, NT>,
-    res: Resid<NX, NC, NT>,
-    /// Per-row weights of the Newton system (see `newton`).
-    sigma: Vec<SVector<f64, NC>>,
-    w0: Vec<SVector<f64, NC>>,
-    sigmat: SVector<f64, NT>,
-    w0t: SVector<f64, NT>,
-    kkt: Riccati<NX, NU>,
-    search: LineSearch,
-    mu: f64,
-    delta_w: f64,
-    delta_w_last: f64,
-    delta_c: f64,
-}
-
 /// The options the interior point reads.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct IpSettings {
     pub tol: f64,
     pub max_iter: usize,
     pub exact: bool,
+}
+
+/// Where a solve ended.
+enum End {
+    Status(SolveStatus),
+    Error(Error),
+}
+
+/// The interior point's memory, allocated once with the solver.
+pub(crate) struct InteriorPoint<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
+{
+    n: usize,
+    /// Rows in all: `(N + 1) NC + NT`.
+    m: usize,
+    /// Whether the Hessian is the Lagrangian's (else the cost's).
+    exact: bool,
+    /// How each row takes part, and its bounds.
+    class: Vec<Row>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    free0: [bool; NX],
+    cur: Iterate<NX, NU>,
+    trial: Iterate<NX, NU>,
+    d: Derivs<NX, NU, NC, NT>,
+    d_trial: Derivs<NX, NU, NC, NT>,
+    dir: Direction<NX, NU>,
+    dir_saved: Direction<NX, NU>,
+    res: Resid<NX>,
+    wt: Weights,
+    kkt: Riccati<NX, NU>,
+    /// The line search of the phase, and of the other phase while in restoration.
+    search: LineSearch,
+    search_other: LineSearch,
+    in_resto: bool,
+    rs: Resto<NX, NU>,
+    mu: f64,
+    delta_w: f64,
+    delta_w_last: f64,
+    delta_c: f64,
 }
 
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
@@ -126,36 +136,40 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         P: Problem<NX, NU, NP, NC, NT>,
     {
         let n = P::N;
+        let m = (n + 1) * NC + NT;
         // Every row may be an equality: room for all of them at every stage.
         let ne: Vec<usize> = (0..=n).map(|k| if k < n { NC } else { NC + NT }).collect();
         Self {
             n,
+            m,
             exact: false,
-            rows: vec![[Row::Off; NC]; n + 1],
-            trow: [Row::Off; NT],
-            lo: vec![SVector::zeros(); n + 1],
-            hi: vec![SVector::zeros(); n + 1],
-            lot: SVector::zeros(),
-            hit: SVector::zeros(),
+            class: vec![Row::Off; m],
+            lo: vec![0.0; m],
+            hi: vec![0.0; m],
             free0: P::FREE_INITIAL,
-            cur: Iterate::new(n),
-            trial: Iterate::new(n),
+            cur: Iterate::new(n, m),
+            trial: Iterate::new(n, m),
             d: Derivs::new(n),
             d_trial: Derivs::new(n),
-            dir: Direction::new(n),
-            dir_saved: Direction::new(n),
-            res: Resid::new(n),
-            sigma: vec![SVector::zeros(); n + 1],
-            w0: vec![SVector::zeros(); n + 1],
-            sigmat: SVector::zeros(),
-            w0t: SVector::zeros(),
+            dir: Direction::new(n, m),
+            dir_saved: Direction::new(n, m),
+            res: Resid::new(n, m),
+            wt: Weights::new(m),
             kkt: Riccati::new(n, &ne),
             search: LineSearch::new(2 * max_iter + 16),
+            search_other: LineSearch::new(2 * max_iter + 16),
+            in_resto: false,
+            rs: Resto::new(n, m),
             mu: MU_INIT,
             delta_w: 0.0,
             delta_w_last: 0.0,
             delta_c: 0.0,
         }
+    }
+
+    /// The restoration phase's data, while in it.
+    fn resto(&self) -> Option<&Resto<NX, NU>> {
+        self.in_resto.then_some(&self.rs)
     }
 
     /// Exchanges the current and the trial iterate with their derivatives.
@@ -175,33 +189,43 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             ConstraintKind::State => (0..NX).any(|j| P::CX_PATTERN[r][j] && P::FREE_INITIAL[j]),
             kind => kind.holds_at(0, n),
         };
+        let (mut lo, mut hi) = (SVector::<f64, NC>::zeros(), SVector::<f64, NC>::zeros());
         for k in 0..=n {
-            P::constraint_bounds(&p[k], &mut self.lo[k], &mut self.hi[k]);
+            P::constraint_bounds(&p[k], &mut lo, &mut hi);
             for r in 0..NC {
                 let on = if k == 0 {
                     at0(r)
                 } else {
                     P::CONSTRAINT_KINDS[r].holds_at(k, n)
                 };
-                self.rows[k][r] = Row::of(on, self.lo[k][r], self.hi[k][r]);
+                let j = k * NC + r;
+                (self.lo[j], self.hi[j]) = (lo[r], hi[r]);
+                self.class[j] = Row::of(on, lo[r], hi[r]);
             }
         }
-        P::terminal_constraint_bounds(&p[n], &mut self.lot, &mut self.hit);
+        let (mut lot, mut hit) = (SVector::<f64, NT>::zeros(), SVector::<f64, NT>::zeros());
+        P::terminal_constraint_bounds(&p[n], &mut lot, &mut hit);
         for r in 0..NT {
-            self.trow[r] = Row::of(true, self.lot[r], self.hit[r]);
+            let j = (n + 1) * NC + r;
+            (self.lo[j], self.hi[j]) = (lot[r], hit[r]);
+            self.class[j] = Row::of(true, lot[r], hit[r]);
         }
         self.kkt.free0 = P::FREE_INITIAL;
     }
 
-    /// Slacks inside their bounds (IPOPT's bound push), bound multipliers 1.
+    /// Slacks inside their bounds (IPOPT's bound push), bound multipliers 1, no multipliers.
     fn init_slacks(&mut self) {
-        let push = |v: f64, lo: f64, hi: f64, row: Row| -> f64 {
-            let Row::Ineq { lo: l, hi: h } = row else {
-                return 0.0;
+        let rv = &mut self.cur.rows;
+        for j in 0..self.m {
+            let (lo, hi) = (self.lo[j], self.hi[j]);
+            let (l, h) = match self.class[j] {
+                Row::Ineq { lo, hi } => (lo, hi),
+                _ => (false, false),
             };
+            let v = self.cur.g[j];
             let pl = BOUND_PUSH * lo.abs().max(1.0);
             let pu = BOUND_PUSH * hi.abs().max(1.0);
-            match (l, h) {
+            rv.s[j] = match (l, h) {
                 (true, true) => {
                     let pl = pl.min(BOUND_FRAC * (hi - lo));
                     let pu = pu.min(BOUND_FRAC * (hi - lo));
@@ -209,40 +233,24 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 }
                 (true, false) => v.max(lo + pl),
                 (false, true) => v.min(hi - pu),
-                (false, false) => v,
-            }
-        };
-        let it = &mut self.cur;
-        for k in 0..=self.n {
-            for r in 0..NC {
-                let row = self.rows[k][r];
-                it.s[k][r] = push(it.g[k][r], self.lo[k][r], self.hi[k][r], row);
-                let (l, h) = match row {
-                    Row::Ineq { lo, hi } => (lo, hi),
-                    _ => (false, false),
-                };
-                it.zl[k][r] = if l { 1.0 } else { 0.0 };
-                it.zu[k][r] = if h { 1.0 } else { 0.0 };
-                it.y[k][r] = 0.0;
-            }
-        }
-        for r in 0..NT {
-            let row = self.trow[r];
-            it.st[r] = push(it.gt[r], self.lot[r], self.hit[r], row);
-            let (l, h) = match row {
-                Row::Ineq { lo, hi } => (lo, hi),
-                _ => (false, false),
+                (false, false) => 0.0,
             };
-            it.zlt[r] = if l { 1.0 } else { 0.0 };
-            it.zut[r] = if h { 1.0 } else { 0.0 };
-            it.yt[r] = 0.0;
+            rv.zl[j] = if l { 1.0 } else { 0.0 };
+            rv.zu[j] = if h { 1.0 } else { 0.0 };
+            rv.y[j] = 0.0;
+            rv.p[j] = 0.0;
+            rv.n[j] = 0.0;
+            rv.zp[j] = 0.0;
+            rv.zn[j] = 0.0;
         }
-        it.lam.iter_mut().for_each(|l| l.fill(0.0));
+        self.cur.lam.iter_mut().for_each(|l| l.fill(0.0));
     }
 
-    /// Least-squares equality multipliers at the start; zero if they come out large.
+    /// Least-squares equality multipliers at the current iterate; zero if they come out
+    /// large.
     fn init_multipliers(&mut self) {
-        self.delta_c = 0.0;
+        self.cur.lam.iter_mut().for_each(|l| l.fill(0.0));
+        self.cur.rows.y.iter_mut().for_each(|y| *y = 0.0);
         if !self.least_squares_multipliers() {
             return;
         }
@@ -250,18 +258,17 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         let big = dir
             .dlam
             .iter()
-            .chain(std::iter::once(&SVector::zeros()))
             .fold(0.0_f64, |a, v| a.max(v.amax()))
-            .max(dir.dy.iter().fold(0.0_f64, |a, v| a.max(v.amax())))
-            .max(dir.dyt.amax());
+            .max(dir.rows.y.iter().fold(0.0_f64, |a, v| a.max(v.abs())));
         if big > LAM_MAX {
             return;
         }
-        for k in 0..=self.n {
+        for k in 1..=self.n {
             it.lam[k] += dir.dlam[k];
-            it.y[k] += dir.dy[k];
         }
-        it.yt += dir.dyt;
+        for j in 0..self.m {
+            it.rows.y[j] += dir.rows.y[j];
+        }
     }
 
     /// IPOPT's monotone update: while the barrier problem is solved to `kappa_eps mu`,
@@ -285,6 +292,147 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         }
     }
 
+    /// One iteration: barrier parameter, direction, line search, new point. `Err` with the
+    /// status the solve ends with when no step is possible (the caller may restore).
+    fn iterate<P, const NP: usize>(
+        &mut self,
+        p: &[SVector<f64, NP>],
+        tol: f64,
+        tiny: &mut bool,
+    ) -> Result<(), End>
+    where
+        P: Problem<NX, NU, NP, NC, NT>,
+    {
+        self.update_mu(tol, *tiny);
+        if !self.direction(self.mu) {
+            return Err(End::Status(SolveStatus::Stalled));
+        }
+        let (outcome, alpha) = self.line_search::<P, NP>(p, self.mu);
+        if debug() {
+            let m = self.error(self.mu);
+            eprintln!(
+                "{} mu {:.1e} e {:.2e} dual {:.2e} primal {:.2e} compl {:.2e} dw {:.1e} \
+                 dc {:.1e} alpha {alpha:.2e} {outcome:?} f {:.8e}",
+                if self.in_resto { "r" } else { " " },
+                self.mu,
+                m.e,
+                m.dual,
+                m.primal,
+                m.compl,
+                self.delta_w,
+                self.delta_c,
+                self.cur.f
+            );
+        }
+        if outcome == Outcome::Failed {
+            return Err(End::Status(SolveStatus::Stalled));
+        }
+        *tiny = outcome == Outcome::Tiny;
+        self.swap_trial();
+        self.derivatives::<P, NP>(p).map_err(End::Error)
+    }
+
+    /// The restoration phase from the current point; `Ok` when the problem can go on from the
+    /// point it reached (which is then current, with fresh multipliers).
+    fn restore<P, const NP: usize>(
+        &mut self,
+        p: &[SVector<f64, NP>],
+        settings: IpSettings,
+        iterations: &mut usize,
+    ) -> Result<(), End>
+    where
+        P: Problem<NX, NU, NP, NC, NT>,
+    {
+        let theta0 = self.theta(&self.cur, true);
+        let mu_orig = self.mu;
+        let mu = mu_orig.max(self.theta_max(&self.cur, true));
+        self.rs.start(&self.cur, &self.class, mu, &self.free0);
+        self.rs.theta0 = theta0;
+        self.rs.mu_orig = mu_orig;
+        self.in_resto = true;
+        self.mu = mu;
+        std::mem::swap(&mut self.search, &mut self.search_other);
+        self.search.reset();
+        for j in 0..self.m {
+            if self.class[j] == Row::Off {
+                continue;
+            }
+            let c = self.row_resid(&self.cur, j, true);
+            let (pj, nj) = self.rs.elastic_start(c, mu);
+            let rv = &mut self.cur.rows;
+            (rv.p[j], rv.n[j]) = (pj, nj);
+            (rv.zp[j], rv.zn[j]) = (mu / pj, mu / nj);
+            rv.zl[j] = rv.zl[j].min(self.rs.rho);
+            rv.zu[j] = rv.zu[j].min(self.rs.rho);
+            rv.y[j] = 0.0;
+        }
+        self.cur.lam.iter_mut().for_each(|l| l.fill(0.0));
+        let end = self.restoration_iterations::<P, NP>(p, settings, iterations);
+        std::mem::swap(&mut self.search, &mut self.search_other);
+        self.in_resto = false;
+        self.mu = mu_orig;
+        let rv = &mut self.cur.rows;
+        for j in 0..self.m {
+            (rv.p[j], rv.n[j], rv.zp[j], rv.zn[j]) = (0.0, 0.0, 0.0, 0.0);
+        }
+        // The problem's own values and multipliers at the point reached.
+        self.derivatives::<P, NP>(p).map_err(End::Error)?;
+        let big = rv_max(&self.cur.rows.zl).max(rv_max(&self.cur.rows.zu));
+        if big > BOUND_MULT_RESET {
+            for j in 0..self.m {
+                if let Row::Ineq { lo, hi } = self.class[j] {
+                    self.cur.rows.zl[j] = if lo { 1.0 } else { 0.0 };
+                    self.cur.rows.zu[j] = if hi { 1.0 } else { 0.0 };
+                }
+            }
+        }
+        self.init_multipliers();
+        if self.exact {
+            self.derivatives::<P, NP>(p).map_err(End::Error)?;
+        }
+        end
+    }
+
+    fn restoration_iterations<P, const NP: usize>(
+        &mut self,
+        p: &[SVector<f64, NP>],
+        settings: IpSettings,
+        iterations: &mut usize,
+    ) -> Result<(), End>
+    where
+        P: Problem<NX, NU, NP, NC, NT>,
+    {
+        self.derivatives::<P, NP>(p).map_err(End::Error)?;
+        let mut tiny = false;
+        loop {
+            let m = self.error(0.0);
+            let theta = self.theta_max(&self.cur, true);
+            if m.e <= settings.tol {
+                // A stationary point of the violation: infeasible if the violation stays.
+                return Err(End::Status(if theta > settings.tol {
+                    SolveStatus::Infeasible
+                } else {
+                    SolveStatus::Stalled
+                }));
+            }
+            if *iterations >= settings.max_iter {
+                return Err(End::Status(SolveStatus::IterationLimit));
+            }
+            self.iterate::<P, NP>(p, settings.tol, &mut tiny)?;
+            *iterations += 1;
+            // Back to the problem once its violation is down and the filter takes the point.
+            let theta = self.theta(&self.cur, true);
+            if theta <= resto::KAPPA_RESTO * self.rs.theta0 {
+                self.in_resto = false;
+                let phi = self.cur.cost + self.barrier(&self.cur, self.rs.mu_orig);
+                self.in_resto = true;
+                if self.search_other.filter.acceptable(phi, theta) {
+                    return Ok(());
+                }
+            }
+        }
+    }
+
     /// Solves problem `P` from the guess `x`, `u` (`x[0]`'s fixed components are the measured
     /// state) with params `p`; writes the solution and its multipliers back.
     #[allow(clippy::too_many_arguments)]
@@ -302,16 +450,15 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         P: Problem<NX, NU, NP, NC, NT>,
     {
         let start = Instant::now();
-        let n = self.n;
         self.exact = settings.exact;
+        self.in_resto = false;
         self.classify::<P, NP>(p);
         self.cur.x.copy_from_slice(x);
         self.cur.u.copy_from_slice(u);
         self.mu = MU_INIT;
         self.delta_w_last = 0.0;
         self.search.reset();
-        self.cur.y.iter_mut().for_each(|y| y.fill(0.0));
-        self.cur.yt.fill(0.0);
+        self.cur.rows.y.iter_mut().for_each(|y| *y = 0.0);
         self.cur.lam.iter_mut().for_each(|l| l.fill(0.0));
         self.derivatives::<P, NP>(p)?;
         self.init_slacks();
@@ -330,26 +477,30 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             if iterations >= settings.max_iter {
                 break SolveStatus::IterationLimit;
             }
-            self.update_mu(settings.tol, tiny);
-            if !self.direction(self.mu) {
-                break SolveStatus::Stalled;
+            let step = match self.iterate::<P, NP>(p, settings.tol, &mut tiny) {
+                Err(End::Status(SolveStatus::Stalled)) => {
+                    self.restore::<P, NP>(p, settings, &mut iterations)
+                }
+                other => {
+                    iterations += 1;
+                    other
+                }
+            };
+            match step {
+                Ok(()) => {}
+                Err(End::Status(s)) => break s,
+                Err(End::Error(e)) => return Err(e),
             }
-            let (outcome, _) = self.line_search::<P, NP>(p, self.mu);
-            if outcome == Outcome::Failed {
-                break SolveStatus::Stalled;
-            }
-            tiny = outcome == Outcome::Tiny;
-            self.swap_trial();
-            iterations += 1;
-            self.derivatives::<P, NP>(p)?;
         };
-        let m: Measures = self.error(0.0);
+        let m = self.error(0.0);
         x.copy_from_slice(&self.cur.x);
         u.copy_from_slice(&self.cur.u);
         lam[1..].copy_from_slice(&self.cur.lam[1..]);
-        mu_rows.copy_from_slice(&self.cur.y);
-        *mu_t = self.cur.yt;
-        debug_assert_eq!(x.len(), n + 1);
+        let n = self.n;
+        for k in 0..=n {
+            mu_rows[k] = SVector::from_column_slice(&self.cur.rows.y[k * NC..(k + 1) * NC]);
+        }
+        *mu_t = SVector::from_column_slice(&self.cur.rows.y[(n + 1) * NC..]);
         Ok(SolveReport {
             status,
             iterations,
@@ -358,11 +509,21 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 feasibility: m.primal,
                 complementarity: m.compl,
             },
-            objective: self.cur.f,
+            objective: self.cur.cost,
             violation: m.primal,
             qp_iterations: 0,
             time: start.elapsed(),
             max_slack: 0.0,
         })
     }
+}
+
+fn rv_max(v: &[f64]) -> f64 {
+    v.iter().fold(0.0_f64, |a, x| a.max(*x))
+}
+
+/// Whether the iterations are printed (`OCP_IP_DEBUG` set when the first solve ran).
+fn debug() -> bool {
+    static DEBUG: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *DEBUG.get_or_init(|| std::env::var_os("OCP_IP_DEBUG").is_some())
 }

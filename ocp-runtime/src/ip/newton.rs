@@ -1,9 +1,15 @@
 //! The search direction: the primal-dual Newton system of the barrier problem, reduced stage by
-//! stage (slacks and bound multipliers eliminated, each inequality row adding
-//! `sigma c c'` to its stage Hessian) and solved by the generalised Riccati recursion, with
-//! IPOPT's inertia correction: a primal shift `delta_w I` until every reduced Hessian is
-//! positive definite, and a dual regularisation `delta_c` of the equality rows when they are
-//! dependent.
+//! stage and solved by the generalised Riccati recursion, with IPOPT's inertia correction: a
+//! primal shift `delta_w I` until every reduced Hessian is positive definite, and a dual
+//! regularisation `delta_c` of the equality rows when they are dependent.
+//!
+//! Each row's own variables are eliminated first: the slack `s` of an inequality row (Hessian
+//! `H_s = zl/(s - lo) + zu/(hi - s)`, gradient `a_s` of the barrier) and, in the restoration
+//! phase, the elastic pair `p, n` (`H_p = zp/p`, `a_p = rho - mu/p`, likewise `n`). What is
+//! left of the row is the penalty `W/2 (c'dz + r)^2 + w0 c'dz` on the stage step, with
+//! `1/W = 1/H_s + 1/H_p + 1/H_n` and `w0 = W (a_s/H_s - a_p/H_p + a_n/H_n)`; the row's new
+//! multiplier is `y+ = W (c'dz + r) + w0`. An equality row of the problem itself has no such
+//! variables and stays a constraint of the recursion.
 #![allow(non_snake_case)]
 
 use super::InteriorPoint;
@@ -21,20 +27,46 @@ pub(super) enum System {
     LeastSquares,
 }
 
-/// The residuals of the equalities the system's right-hand side is built from: the defects,
-/// and per row `g - lo` (equality) or `g - s` (inequality).
-pub(super) struct Resid<const NX: usize, const NC: usize, const NT: usize> {
-    pub c: Vec<SVector<f64, NX>>,
-    pub g: Vec<SVector<f64, NC>>,
-    pub gt: SVector<f64, NT>,
+/// Per row: how the row enters the Newton system (see the module docs).
+pub(super) struct Weights {
+    /// `W` (0 for a constraint of the recursion) and `w0`.
+    pub w: Vec<f64>,
+    pub w0: Vec<f64>,
+    /// The eliminated variables' Hessians and gradients (`hs = 0`: no slack).
+    pub hs: Vec<f64>,
+    pub a_s: Vec<f64>,
+    pub hp: Vec<f64>,
+    pub ap: Vec<f64>,
+    pub hn: Vec<f64>,
+    pub an: Vec<f64>,
 }
 
-impl<const NX: usize, const NC: usize, const NT: usize> Resid<NX, NC, NT> {
-    pub fn new(n: usize) -> Self {
+impl Weights {
+    pub fn new(m: usize) -> Self {
+        Self {
+            w: vec![0.0; m],
+            w0: vec![0.0; m],
+            hs: vec![0.0; m],
+            a_s: vec![0.0; m],
+            hp: vec![0.0; m],
+            ap: vec![0.0; m],
+            hn: vec![0.0; m],
+            an: vec![0.0; m],
+        }
+    }
+}
+
+/// The residuals of the equalities the right-hand side is built from.
+pub(super) struct Resid<const NX: usize> {
+    pub c: Vec<SVector<f64, NX>>,
+    pub r: Vec<f64>,
+}
+
+impl<const NX: usize> Resid<NX> {
+    pub fn new(n: usize, m: usize) -> Self {
         Self {
             c: vec![SVector::zeros(); n],
-            g: vec![SVector::zeros(); n + 1],
-            gt: SVector::zeros(),
+            r: vec![0.0; m],
         }
     }
 }
@@ -49,104 +81,101 @@ const KAPPA_W_PLUS_FIRST: f64 = 100.0;
 const DELTA_C_BAR: f64 = 1e-6;
 const KAPPA_C: f64 = 0.25;
 
-/// The barrier weight and damping of an inequality row: `(sigma, w0)` with `sigma = zl/(s-lo)
-/// + zu/(hi-s)` and `w0 = -mu/(s-lo) + mu/(hi-s) + damping`, the terms of `y+ = sigma ds + w0`.
-#[inline]
-fn barrier_terms(row: Row, s: f64, lo: f64, hi: f64, zl: f64, zu: f64, mu: f64) -> (f64, f64) {
-    let Row::Ineq { lo: l, hi: h } = row else {
-        return (0.0, 0.0);
-    };
-    let (mut sigma, mut w0) = (0.0, 0.0);
-    if l {
-        sigma += zl / (s - lo);
-        w0 -= mu / (s - lo);
-        if !h {
-            w0 += KAPPA_D * mu;
-        }
-    }
-    if h {
-        sigma += zu / (hi - s);
-        w0 += mu / (hi - s);
-        if !l {
-            w0 -= KAPPA_D * mu;
-        }
-    }
-    (sigma, w0)
-}
-
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     InteriorPoint<NX, NU, NC, NT>
 {
+    /// The stage of row `j`, and its Jacobian rows in `x` and `u` (zero `u` part at `N`).
+    #[inline]
+    pub(super) fn jacobian(&self, j: usize) -> (usize, SVector<f64, NX>, SVector<f64, NU>) {
+        let n = self.n;
+        if j < (n + 1) * NC {
+            let (k, r) = (j / NC, j % NC);
+            let cu = if k < n {
+                self.d.Cu[k].row(r).transpose()
+            } else {
+                SVector::zeros()
+            };
+            (k, self.d.Cx[k].row(r).transpose(), cu)
+        } else {
+            (
+                n,
+                self.d.Ct.row(j - (n + 1) * NC).transpose(),
+                SVector::zeros(),
+            )
+        }
+    }
+
     /// The residuals of the current iterate into `self.res`.
     pub(super) fn current_residuals(&mut self) {
-        let it = &self.cur;
-        let res = &mut self.res;
-        res.c.copy_from_slice(&it.c);
-        for k in 0..=self.n {
-            for r in 0..NC {
-                res.g[k][r] = match self.rows[k][r] {
-                    Row::Off => 0.0,
-                    Row::Eq => it.g[k][r] - self.lo[k][r],
-                    Row::Ineq { .. } => it.g[k][r] - it.s[k][r],
-                };
-            }
+        self.res.c.copy_from_slice(&self.cur.c);
+        for j in 0..self.m {
+            self.res.r[j] = self.row_resid(&self.cur, j, false);
         }
-        for r in 0..NT {
-            res.gt[r] = match self.trow[r] {
-                Row::Off => 0.0,
-                Row::Eq => it.gt[r] - self.lot[r],
-                Row::Ineq { .. } => it.gt[r] - it.st[r],
+    }
+
+    /// Each row's weights for the system, with the primal shift `delta_w`.
+    fn row_weights(&mut self, system: System, delta_w: f64, delta_c: f64, mu: f64) {
+        let rv = &self.cur.rows;
+        let wt = &mut self.wt;
+        let resto = self.in_resto;
+        for j in 0..self.m {
+            let row = self.class[j];
+            let (mut inv, mut acc) = (0.0, 0.0);
+            wt.hs[j] = 0.0;
+            if let Row::Ineq { lo: l, hi: h } = row {
+                let (hs, a) = if system == System::LeastSquares {
+                    (1.0, rv.zu[j] - rv.zl[j])
+                } else {
+                    let (s, lo, hi) = (rv.s[j], self.lo[j], self.hi[j]);
+                    let (mut hs, mut a) = (delta_w, 0.0);
+                    if l {
+                        hs += rv.zl[j] / (s - lo);
+                        a -= mu / (s - lo);
+                        if !h {
+                            a += KAPPA_D * mu;
+                        }
+                    }
+                    if h {
+                        hs += rv.zu[j] / (hi - s);
+                        a += mu / (hi - s);
+                        if !l {
+                            a -= KAPPA_D * mu;
+                        }
+                    }
+                    if resto {
+                        hs += self.rs.zeta * self.rs.ds2[j];
+                        a += self.rs.slack_gradient(j, s);
+                    }
+                    (hs, a)
+                };
+                wt.hs[j] = hs;
+                wt.a_s[j] = a;
+                inv += 1.0 / hs;
+                acc += a / hs;
+            }
+            if resto && row != Row::Off {
+                let (p, n) = (rv.p[j], rv.n[j]);
+                wt.hp[j] = rv.zp[j] / p + delta_w;
+                wt.ap[j] = self.rs.rho - mu / p;
+                wt.hn[j] = rv.zn[j] / n + delta_w;
+                wt.an[j] = self.rs.rho - mu / n;
+                inv += 1.0 / wt.hp[j] + 1.0 / wt.hn[j];
+                acc += -wt.ap[j] / wt.hp[j] + wt.an[j] / wt.hn[j];
+            }
+            (wt.w[j], wt.w0[j]) = match row {
+                Row::Off => (0.0, 0.0),
+                Row::Eq if inv == 0.0 && delta_c > 0.0 => (1.0 / delta_c, 0.0),
+                _ if inv == 0.0 => (0.0, 0.0),
+                _ => (1.0 / inv, acc / inv),
             };
         }
     }
 
-    /// The per-row weights `sigma` (with the shift `delta_w`) and `w0` of the system.
-    fn row_weights(&mut self, system: System, delta_w: f64, mu: f64) {
-        let it = &self.cur;
-        for k in 0..=self.n {
-            for r in 0..NC {
-                let row = self.rows[k][r];
-                let (sigma, w0) = match (system, row) {
-                    (_, Row::Off | Row::Eq) => (0.0, 0.0),
-                    (System::LeastSquares, _) => (1.0, it.zu[k][r] - it.zl[k][r]),
-                    (System::Newton, _) => {
-                        let (s, w) = barrier_terms(
-                            row,
-                            it.s[k][r],
-                            self.lo[k][r],
-                            self.hi[k][r],
-                            it.zl[k][r],
-                            it.zu[k][r],
-                            mu,
-                        );
-                        (s + delta_w, w)
-                    }
-                };
-                self.sigma[k][r] = sigma;
-                self.w0[k][r] = w0;
-            }
-        }
-        for r in 0..NT {
-            let row = self.trow[r];
-            let (sigma, w0) = match (system, row) {
-                (_, Row::Off | Row::Eq) => (0.0, 0.0),
-                (System::LeastSquares, _) => (1.0, it.zut[r] - it.zlt[r]),
-                (System::Newton, _) => {
-                    let (s, w) = barrier_terms(
-                        row,
-                        it.st[r],
-                        self.lot[r],
-                        self.hit[r],
-                        it.zlt[r],
-                        it.zut[r],
-                        mu,
-                    );
-                    (s + delta_w, w)
-                }
-            };
-            self.sigmat[r] = sigma;
-            self.w0t[r] = w0;
-        }
+    /// Whether row `j` is a constraint of the recursion (an equality without elastic pair or
+    /// regularisation).
+    #[inline]
+    fn hard(&self, j: usize) -> bool {
+        self.class[j] == Row::Eq && self.wt.w[j] == 0.0
     }
 
     /// Fills the Riccati recursion's matrices and factorises them.
@@ -157,120 +186,86 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         delta_c: f64,
         mu: f64,
     ) -> Result<(), Singular> {
-        self.row_weights(system, delta_w, mu);
+        self.row_weights(system, delta_w, delta_c, mu);
         let n = self.n;
-        let d = &self.d;
-        let kkt = &mut self.kkt;
         let shift_x = SMatrix::<f64, NX, NX>::identity() * delta_w;
         let shift_u = SMatrix::<f64, NU, NU>::identity() * delta_w;
         for k in 0..=n {
-            let (mut Q, mut S, mut R) = match system {
+            let d = &self.d;
+            let (Q, S, R) = match system {
                 System::Newton if k < n => (d.Q[k] + shift_x, d.S[k], d.R[k] + shift_u),
                 System::Newton => (d.Q[k] + shift_x, SMatrix::zeros(), SMatrix::zeros()),
                 System::LeastSquares => {
                     (SMatrix::identity(), SMatrix::zeros(), SMatrix::identity())
                 }
             };
-            // sigma c c' of the inequality rows; the equality rows as rows, or with delta_c
-            // as the penalty c c' / delta_c.
-            let eq = &mut kkt.eq[k];
-            eq.clear();
-            for r in 0..NC {
-                let row = self.rows[k][r];
-                let weight = match row {
-                    Row::Off => continue,
-                    Row::Ineq { .. } => self.sigma[k][r],
-                    Row::Eq if delta_c > 0.0 => 1.0 / delta_c,
-                    Row::Eq => {
-                        eq.push(d.Cu[k].row(r).transpose(), d.Cx[k].row(r).transpose(), 0.0);
-                        continue;
-                    }
-                };
-                let cx = d.Cx[k].row(r);
-                Q += weight * cx.transpose() * cx;
-                if k < n {
-                    let cu = d.Cu[k].row(r);
-                    S += weight * cu.transpose() * cx;
-                    R += weight * cu.transpose() * cu;
-                }
-            }
-            if k == n {
-                for r in 0..NT {
-                    let weight = match self.trow[r] {
-                        Row::Off => continue,
-                        Row::Ineq { .. } => self.sigmat[r],
-                        Row::Eq if delta_c > 0.0 => 1.0 / delta_c,
-                        Row::Eq => {
-                            eq.push(SVector::zeros(), d.Ct.row(r).transpose(), 0.0);
-                            continue;
-                        }
-                    };
-                    let ct = d.Ct.row(r);
-                    Q += weight * ct.transpose() * ct;
-                }
-            }
-            kkt.Q[k] = Q;
+            self.kkt.Q[k] = Q;
             if k < n {
-                kkt.S[k] = S;
-                kkt.R[k] = R;
+                self.kkt.S[k] = S;
+                self.kkt.R[k] = R;
+            }
+            self.kkt.eq[k].clear();
+        }
+        for j in 0..self.m {
+            if self.class[j] == Row::Off {
+                continue;
+            }
+            let (k, cx, cu) = self.jacobian(j);
+            if self.hard(j) {
+                self.kkt.eq[k].push(cu, cx, 0.0);
+                continue;
+            }
+            let w = self.wt.w[j];
+            self.kkt.Q[k] += w * cx * cx.transpose();
+            if k < n {
+                self.kkt.S[k] += w * cu * cx.transpose();
+                self.kkt.R[k] += w * cu * cu.transpose();
             }
         }
-        kkt.factor(&d.A, &d.B)
+        self.kkt.factor(&self.d.A, &self.d.B)
     }
 
-    /// Fills the right-hand side from the residuals `self.res` and solves; the primal step goes
-    /// to `dir.dx`, `dir.du`, the new equality multipliers to `kkt.out`.
-    fn solve_system(&mut self, system: System, delta_c: f64) -> bool {
+    /// Fills the right-hand side from the residuals `self.res` and solves; the primal step and
+    /// the new equality multipliers are left in `kkt.out`.
+    fn solve_system(&mut self, system: System) -> bool {
         let n = self.n;
-        let d = &self.d;
-        let res = &self.res;
-        let kkt = &mut self.kkt;
         let least_squares = system == System::LeastSquares;
         for k in 0..=n {
-            // The gradient: the cost's, plus c (sigma (g - s) + w0) of the inequality rows and
-            // c (g - lo) / delta_c of penalised equality rows.
-            let mut w = SVector::<f64, NC>::zeros();
-            let mut ei = 0;
-            for r in 0..NC {
-                let rr = if least_squares { 0.0 } else { res.g[k][r] };
-                match self.rows[k][r] {
-                    Row::Off => {}
-                    Row::Ineq { .. } => w[r] = self.sigma[k][r] * rr + self.w0[k][r],
-                    Row::Eq if delta_c > 0.0 => w[r] = rr / delta_c,
-                    Row::Eq => {
-                        kkt.eq[k].e[ei] = rr;
-                        ei += 1;
-                    }
-                }
-            }
-            let mut q = d.q[k] + d.Cx[k].tr_mul(&w);
+            self.kkt.q[k] = self.d.q[k];
             if k < n {
-                kkt.r[k] = d.r[k] + d.Cu[k].tr_mul(&w);
-                kkt.b[k] = if least_squares {
+                self.kkt.r[k] = self.d.r[k];
+                self.kkt.b[k] = if least_squares {
                     SVector::zeros()
                 } else {
-                    res.c[k]
+                    self.res.c[k]
                 };
-            } else {
-                let mut wt = SVector::<f64, NT>::zeros();
-                for r in 0..NT {
-                    let rr = if least_squares { 0.0 } else { res.gt[r] };
-                    match self.trow[r] {
-                        Row::Off => {}
-                        Row::Ineq { .. } => wt[r] = self.sigmat[r] * rr + self.w0t[r],
-                        Row::Eq if delta_c > 0.0 => wt[r] = rr / delta_c,
-                        Row::Eq => {
-                            kkt.eq[k].e[ei] = rr;
-                            ei += 1;
-                        }
-                    }
-                }
-                q += d.Ct.tr_mul(&wt);
             }
-            kkt.q[k] = q;
         }
-        kkt.d0 = SVector::zeros();
-        kkt.solve(&d.A, &d.B)
+        let mut ei = 0;
+        let mut stage = usize::MAX;
+        for j in 0..self.m {
+            if self.class[j] == Row::Off {
+                continue;
+            }
+            let rr = if least_squares { 0.0 } else { self.res.r[j] };
+            let (k, cx, cu) = self.jacobian(j);
+            if k != stage {
+                stage = k;
+                ei = 0;
+            }
+            if self.hard(j) {
+                self.kkt.eq[k].e[ei] = rr;
+                ei += 1;
+                continue;
+            }
+            let w = self.wt.w[j] * rr + self.wt.w0[j];
+            self.kkt.q[k] += w * cx;
+            if k < n {
+                self.kkt.r[k] += w * cu;
+            }
+        }
+        self.kkt.d0 = SVector::zeros();
+        self.kkt.solve(&self.d.A, &self.d.B)
     }
 
     /// The Newton direction of the barrier problem for `mu` into `dir`, with the inertia
@@ -280,7 +275,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         let (mut delta_w, mut delta_c) = (0.0, 0.0);
         let mut first = true;
         loop {
-            match self.factor_system(System::Newton, delta_w, delta_c, mu) {
+            let res = self.factor_system(System::Newton, delta_w, delta_c, mu);
+            match res {
                 Ok(()) => break,
                 Err(Singular::RankDeficient) if delta_c == 0.0 => {
                     delta_c = DELTA_C_BAR * mu.powf(KAPPA_C);
@@ -309,7 +305,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         }
         self.delta_w = delta_w;
         self.delta_c = delta_c;
-        if !self.solve_system(System::Newton, delta_c) {
+        if !self.solve_system(System::Newton) {
             return false;
         }
         self.recover(System::Newton, mu);
@@ -318,7 +314,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
 
     /// The second-order correction's direction: the same matrix, the residuals in `self.res`.
     pub(super) fn correction(&mut self, mu: f64) -> bool {
-        if !self.solve_system(System::Newton, self.delta_c) {
+        if !self.solve_system(System::Newton) {
             return false;
         }
         self.recover(System::Newton, mu);
@@ -326,7 +322,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     }
 
     /// Least-squares multipliers of the equalities at the current iterate (IPOPT's
-    /// initialisation); `false` if the system could not be solved.
+    /// initialisation) as the step `dir.dlam`, `dir.rows.y` from zero multipliers; `false` if
+    /// the system could not be solved.
     pub(super) fn least_squares_multipliers(&mut self) -> bool {
         self.delta_c = 0.0;
         if self
@@ -335,7 +332,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         {
             return false;
         }
-        if !self.solve_system(System::LeastSquares, 0.0) {
+        if !self.solve_system(System::LeastSquares) {
             return false;
         }
         self.recover(System::LeastSquares, 0.0);
@@ -345,108 +342,74 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     /// The full direction from the Riccati solution: slacks, multipliers, bound multipliers.
     fn recover(&mut self, system: System, mu: f64) {
         let n = self.n;
-        let it = &self.cur;
-        let d = &self.d;
-        let dir = &mut self.dir;
-        let out = &self.kkt.out;
         let least_squares = system == System::LeastSquares;
-        let delta_c = self.delta_c;
+        let out = &self.kkt.out;
+        let dir = &mut self.dir;
         dir.dx.copy_from_slice(&out.dx);
         dir.du.copy_from_slice(&out.du);
         for k in 1..=n {
-            dir.dlam[k] = out.lam[k] - it.lam[k];
+            dir.dlam[k] = out.lam[k] - self.cur.lam[k];
         }
-        let row_step = |row: Row,
-                        grad_dz: f64,
-                        res: f64,
-                        (s, lo, hi): (f64, f64, f64),
-                        (zl, zu, y): (f64, f64, f64),
-                        (sigma, w0): (f64, f64),
-                        y_eq: f64|
-         -> (f64, f64, f64, f64) {
-            match row {
-                Row::Off => (0.0, 0.0, 0.0, 0.0),
-                Row::Eq if delta_c > 0.0 && !least_squares => {
-                    (0.0, 0.0, 0.0, (grad_dz + res) / delta_c - y)
-                }
-                Row::Eq => (0.0, 0.0, 0.0, y_eq - y),
-                Row::Ineq { lo: l, hi: h } => {
-                    let ds = if least_squares {
-                        grad_dz
-                    } else {
-                        grad_dz + res
-                    };
-                    let y_new = sigma * ds + w0;
-                    if least_squares {
-                        return (0.0, 0.0, 0.0, y_new - y);
-                    }
-                    let dzl = if l {
-                        mu / (s - lo) - zl - zl / (s - lo) * ds
-                    } else {
-                        0.0
-                    };
-                    let dzu = if h {
-                        mu / (hi - s) - zu + zu / (hi - s) * ds
-                    } else {
-                        0.0
-                    };
-                    (ds, dzl, dzu, y_new - y)
-                }
+        let mut ei = 0;
+        let mut stage = usize::MAX;
+        for j in 0..self.m {
+            let row = self.class[j];
+            let (k, cx, cu) = self.jacobian(j);
+            if k != stage {
+                stage = k;
+                ei = 0;
             }
-        };
-        for k in 0..=n {
-            let cdz = if k < n {
-                d.Cx[k] * out.dx[k] + d.Cu[k] * out.du[k]
+            let dr = &mut self.dir.rows;
+            let rv = &self.cur.rows;
+            let wt = &self.wt;
+            if row == Row::Off {
+                dr.s[j] = 0.0;
+                dr.zl[j] = 0.0;
+                dr.zu[j] = 0.0;
+                dr.y[j] = 0.0;
+                dr.p[j] = 0.0;
+                dr.n[j] = 0.0;
+                dr.zp[j] = 0.0;
+                dr.zn[j] = 0.0;
+                continue;
+            }
+            let out = &self.kkt.out;
+            let y_new = if self.class[j] == Row::Eq && wt.w[j] == 0.0 {
+                ei += 1;
+                out.y[k][ei - 1]
             } else {
-                d.Cx[k] * out.dx[k]
+                let cdz = cx.dot(&out.dx[k]) + if k < n { cu.dot(&out.du[k]) } else { 0.0 };
+                let rr = if least_squares { 0.0 } else { self.res.r[j] };
+                wt.w[j] * (cdz + rr) + wt.w0[j]
             };
-            let mut ei = 0;
-            for r in 0..NC {
-                let row = self.rows[k][r];
-                let y_eq = if row == Row::Eq && (delta_c == 0.0 || least_squares) {
-                    ei += 1;
-                    out.y[k][ei - 1]
+            dr.y[j] = y_new - rv.y[j];
+            if least_squares {
+                continue;
+            }
+            if let Row::Ineq { lo: l, hi: h } = row {
+                let ds = (y_new - wt.a_s[j]) / wt.hs[j];
+                let s = rv.s[j];
+                dr.s[j] = ds;
+                dr.zl[j] = if l {
+                    let gap = s - self.lo[j];
+                    mu / gap - rv.zl[j] - rv.zl[j] / gap * ds
                 } else {
                     0.0
                 };
-                let (ds, dzl, dzu, dy) = row_step(
-                    row,
-                    cdz[r],
-                    self.res.g[k][r],
-                    (it.s[k][r], self.lo[k][r], self.hi[k][r]),
-                    (it.zl[k][r], it.zu[k][r], it.y[k][r]),
-                    (self.sigma[k][r], self.w0[k][r]),
-                    y_eq,
-                );
-                dir.ds[k][r] = ds;
-                dir.dzl[k][r] = dzl;
-                dir.dzu[k][r] = dzu;
-                dir.dy[k][r] = dy;
+                dr.zu[j] = if h {
+                    let gap = self.hi[j] - s;
+                    mu / gap - rv.zu[j] + rv.zu[j] / gap * ds
+                } else {
+                    0.0
+                };
             }
-            if k == n {
-                let cdz = d.Ct * out.dx[n];
-                for r in 0..NT {
-                    let row = self.trow[r];
-                    let y_eq = if row == Row::Eq && (delta_c == 0.0 || least_squares) {
-                        ei += 1;
-                        out.y[n][ei - 1]
-                    } else {
-                        0.0
-                    };
-                    let (ds, dzl, dzu, dy) = row_step(
-                        row,
-                        cdz[r],
-                        self.res.gt[r],
-                        (it.st[r], self.lot[r], self.hit[r]),
-                        (it.zlt[r], it.zut[r], it.yt[r]),
-                        (self.sigmat[r], self.w0t[r]),
-                        y_eq,
-                    );
-                    dir.dst[r] = ds;
-                    dir.dzlt[r] = dzl;
-                    dir.dzut[r] = dzu;
-                    dir.dyt[r] = dy;
-                }
+            if self.in_resto {
+                let dp = -(y_new + wt.ap[j]) / wt.hp[j];
+                let dn = (y_new - wt.an[j]) / wt.hn[j];
+                dr.p[j] = dp;
+                dr.n[j] = dn;
+                dr.zp[j] = mu / rv.p[j] - rv.zp[j] - rv.zp[j] / rv.p[j] * dp;
+                dr.zn[j] = mu / rv.n[j] - rv.zn[j] - rv.zn[j] / rv.n[j] * dn;
             }
         }
     }

@@ -139,7 +139,25 @@ pub(super) struct Riccati<const NX: usize, const NU: usize> {
     /// Multipliers of the constraints handed to stage `k` (on `dx_k`), in transformed order.
     eta: Vec<Vec<f64>>,
     pub out: Step<NX, NU>,
+    /// Whether the factorisation neglected small coupling terms (rows past an elimination's
+    /// rank with entries below the pivot tolerance): the solve then refines.
+    approximate: bool,
+    /// The right-hand side as given, and the solution being refined.
+    rhs0: Rhs<NX, NU>,
+    acc: Step<NX, NU>,
 }
+
+/// The vectors of a system's right-hand side.
+struct Rhs<const NX: usize, const NU: usize> {
+    q: Vec<SVector<f64, NX>>,
+    r: Vec<SVector<f64, NU>>,
+    b: Vec<SVector<f64, NX>>,
+    e: Vec<Vec<f64>>,
+    d0: SVector<f64, NX>,
+}
+
+/// Most refinement steps of one solve.
+const MAX_REFINE: usize = 5;
 
 /// `true` when every entry is finite.
 fn finite(v: &[f64]) -> bool {
@@ -196,6 +214,20 @@ impl<const NX: usize, const NU: usize> Riccati<NX, NU> {
                 lam: vec![SVector::zeros(); n + 1],
                 y: ne.iter().map(|&c| vec![0.0; c]).collect(),
             },
+            approximate: false,
+            rhs0: Rhs {
+                q: vec![SVector::zeros(); n + 1],
+                r: vec![SVector::zeros(); n],
+                b: vec![SVector::zeros(); n],
+                e: ne.iter().map(|&c| vec![0.0; c]).collect(),
+                d0: SVector::zeros(),
+            },
+            acc: Step {
+                dx: vec![SVector::zeros(); n + 1],
+                du: vec![SVector::zeros(); n],
+                lam: vec![SVector::zeros(); n + 1],
+                y: ne.iter().map(|&c| vec![0.0; c]).collect(),
+            },
         }
     }
 
@@ -230,6 +262,7 @@ impl<const NX: usize, const NU: usize> Riccati<NX, NU> {
             fa.el.run(eq.len(), 0);
             check_rows(&fa.el, NX)?;
         }
+        self.approximate = self.f[n].el.dropped > 0.0;
         for k in (0..n).rev() {
             self.factor_stage(k, &A[k], &B[k])?;
         }
@@ -291,6 +324,7 @@ impl<const NX: usize, const NU: usize> Riccati<NX, NU> {
             row[NU..].copy_from_slice(ha.as_slice());
         }
         let rank = fa.el.run(ne + mp, NU);
+        self.approximate |= fa.el.dropped > 0.0;
         check_rows(&fa.el, NX)?;
         // du = Z f + Tx dx + t: the pivot controls follow from the others and dx.
         let mut free = [true; NU];
@@ -348,6 +382,7 @@ impl<const NX: usize, const NU: usize> Riccati<NX, NU> {
             }
         }
         let rank = self.x0.run(mp, NX);
+        self.approximate |= self.x0.dropped > 0.0;
         if rank < mp {
             return Err(Singular::RankDeficient);
         }
@@ -386,9 +421,116 @@ impl<const NX: usize, const NU: usize> Riccati<NX, NU> {
         Ok(())
     }
 
-    /// Solves the factorised system for the vectors `q`, `r`, `b` and the equality residuals
-    /// `eq[k].e` into [`out`](Self::out). Returns `false` if the solution is not finite.
+    /// Solves the factorised system for the vectors `q`, `r`, `b`, `d0` and the equality
+    /// residuals `eq[k].e` into [`out`](Self::out), refined against the exact system when the
+    /// factorisation neglected small terms. Returns `false` if the solution is not finite.
     pub fn solve(&mut self, A: &[SMatrix<f64, NX, NX>], B: &[SMatrix<f64, NX, NU>]) -> bool {
+        if !self.solve_once(A, B) {
+            return false;
+        }
+        if !self.approximate {
+            return true;
+        }
+        self.save_rhs();
+        let mut last = f64::INFINITY;
+        for _ in 0..MAX_REFINE {
+            let res = self.residual(A, B);
+            if !(res < last) || res <= 1e-14 {
+                break;
+            }
+            last = res;
+            copy_step(&self.out, &mut self.acc);
+            if !self.solve_once(A, B) {
+                return false;
+            }
+            add_step(&self.acc, &mut self.out);
+        }
+        self.restore_rhs();
+        true
+    }
+
+    fn save_rhs(&mut self) {
+        let s = &mut self.rhs0;
+        s.q.copy_from_slice(&self.q);
+        s.r.copy_from_slice(&self.r);
+        s.b.copy_from_slice(&self.b);
+        for (k, e) in s.e.iter_mut().enumerate() {
+            e[..self.eq[k].len()].copy_from_slice(&self.eq[k].e);
+        }
+        s.d0 = self.d0;
+    }
+
+    fn restore_rhs(&mut self) {
+        let s = &self.rhs0;
+        self.q.copy_from_slice(&s.q);
+        self.r.copy_from_slice(&s.r);
+        self.b.copy_from_slice(&s.b);
+        for (k, e) in s.e.iter().enumerate() {
+            let m = self.eq[k].len();
+            self.eq[k].e.copy_from_slice(&e[..m]);
+        }
+        self.d0 = s.d0;
+    }
+
+    /// The residual of `out` in the exact system with the saved right-hand side, written as
+    /// the right-hand side of the correction; returns its largest entry relative to the
+    /// solution's size.
+    fn residual(&mut self, A: &[SMatrix<f64, NX, NX>], B: &[SMatrix<f64, NX, NU>]) -> f64 {
+        let n = self.n;
+        let (out, s) = (&self.out, &self.rhs0);
+        let mut big = 0.0_f64;
+        let mut scale = 1.0_f64;
+        for k in 0..=n {
+            let (gx, gu) = (&self.eq[k].gx, &self.eq[k].gu);
+            let y = &out.y[k];
+            let mut rx = self.Q[k] * out.dx[k] + s.q[k] - out.lam[k];
+            if k < n {
+                rx += self.S[k].tr_mul(&out.du[k]) + A[k].tr_mul(&out.lam[k + 1]);
+                let mut ru = self.R[k] * out.du[k]
+                    + self.S[k] * out.dx[k]
+                    + s.r[k]
+                    + B[k].tr_mul(&out.lam[k + 1]);
+                for (i, g) in gu.iter().enumerate() {
+                    ru += g * y[i];
+                }
+                let rb = A[k] * out.dx[k] + B[k] * out.du[k] + s.b[k] - out.dx[k + 1];
+                big = big.max(ru.amax()).max(rb.amax());
+                self.r[k] = ru;
+                self.b[k] = rb;
+                scale = scale.max(out.du[k].amax());
+            }
+            for (i, g) in gx.iter().enumerate() {
+                rx += g * y[i];
+            }
+            if k == 0 {
+                // The fixed components of x_0 have no stationarity condition.
+                for i in (0..NX).filter(|&i| !self.free0[i]) {
+                    rx[i] = 0.0;
+                }
+            }
+            big = big.max(rx.amax());
+            for i in 0..self.eq[k].len() {
+                let eq = &self.eq[k];
+                let mut v = eq.gx[i].dot(&out.dx[k]) + s.e[k][i];
+                if k < n {
+                    v += eq.gu[i].dot(&out.du[k]);
+                }
+                big = big.max(v.abs());
+                self.eq[k].e[i] = v;
+            }
+            self.q[k] = rx;
+            scale = scale.max(out.dx[k].amax()).max(out.lam[k].amax());
+        }
+        for i in (0..NX).filter(|&i| !self.free0[i]) {
+            let v = out.dx[0][i] - s.d0[i];
+            big = big.max(v.abs());
+            self.d0[i] = -v;
+        }
+        big / scale
+    }
+
+    /// One solve with the factorisation as it is.
+    fn solve_once(&mut self, A: &[SMatrix<f64, NX, NX>], B: &[SMatrix<f64, NX, NU>]) -> bool {
         let n = self.n;
         self.p[n] = self.q[n];
         let mp = self.pending(n);
@@ -511,6 +653,33 @@ impl<const NX: usize, const NU: usize> Riccati<NX, NU> {
     }
 }
 
+fn copy_step<const NX: usize, const NU: usize>(from: &Step<NX, NU>, to: &mut Step<NX, NU>) {
+    to.dx.copy_from_slice(&from.dx);
+    to.du.copy_from_slice(&from.du);
+    to.lam.copy_from_slice(&from.lam);
+    for (t, f) in to.y.iter_mut().zip(&from.y) {
+        t.copy_from_slice(f);
+    }
+}
+
+/// `to += from`.
+fn add_step<const NX: usize, const NU: usize>(from: &Step<NX, NU>, to: &mut Step<NX, NU>) {
+    for (t, f) in to.dx.iter_mut().zip(&from.dx) {
+        *t += f;
+    }
+    for (t, f) in to.du.iter_mut().zip(&from.du) {
+        *t += f;
+    }
+    for (t, f) in to.lam.iter_mut().zip(&from.lam) {
+        *t += f;
+    }
+    for (t, f) in to.y.iter_mut().zip(&from.y) {
+        for (a, b) in t.iter_mut().zip(f) {
+            *a += b;
+        }
+    }
+}
+
 /// `L L' x = b` for the lower Cholesky factor `L`.
 fn solve_chol<const M: usize>(L: &SMatrix<f64, M, M>, b: &SVector<f64, M>) -> SVector<f64, M> {
     let mut x = *b;
@@ -548,4 +717,188 @@ fn check_rows(el: &Elimination, nx: usize) -> Result<(), Singular> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+
+    const NX: usize = 3;
+    const NU: usize = 2;
+
+    fn spd<const M: usize>(rng: &mut StdRng) -> SMatrix<f64, M, M> {
+        let a = SMatrix::<f64, M, M>::from_fn(|_, _| rng.gen_range(-1.0..1.0));
+        a * a.transpose() + SMatrix::identity() * 0.5
+    }
+
+    /// The recursion against a dense solve of the same KKT system: random stage blocks,
+    /// equality rows at some stages (some that the stage's controls cannot meet, so that they
+    /// are handed back), terminal rows on all of x_N, and x_0 partly free.
+    #[test]
+    fn the_recursion_solves_the_kkt_system_with_stage_equalities() {
+        for seed in 0..40 {
+            let mut rng = StdRng::seed_from_u64(seed);
+            let n = 6;
+            let mut ne = vec![0; n + 1];
+            ne[2] = 1;
+            ne[4] = 2;
+            ne[n] = NX;
+            let mut ric = Riccati::<NX, NU>::new(n, &ne);
+            ric.free0 = [seed % 2 == 0, seed % 3 == 0, false];
+            ric.d0 = SVector::from_fn(|i, _| {
+                if ric.free0[i] {
+                    0.0
+                } else {
+                    rng.gen_range(-1.0..1.0)
+                }
+            });
+            let mut A = vec![SMatrix::<f64, NX, NX>::zeros(); n];
+            let mut B = vec![SMatrix::<f64, NX, NU>::zeros(); n];
+            for k in 0..n {
+                A[k] = SMatrix::from_fn(|_, _| rng.gen_range(-1.0..1.0));
+                B[k] = SMatrix::from_fn(|_, _| rng.gen_range(-1.0..1.0));
+                if seed % 4 == 1 && k == n - 1 {
+                    B[k].column_mut(1).fill(0.0); // the last control reaches less
+                }
+                if seed % 4 == 2 && k == n - 1 {
+                    // Nearly so: below the pivot tolerance, which the refinement makes up for.
+                    B[k].column_mut(1).scale_mut(1e-7);
+                }
+                let H = spd::<{ NX + NU }>(&mut rng);
+                ric.R[k] = H.fixed_view::<NU, NU>(0, 0).into();
+                ric.S[k] = H.fixed_view::<NU, NX>(0, NU).into();
+                ric.Q[k] = H.fixed_view::<NX, NX>(NU, NU).into();
+                ric.q[k] = SVector::from_fn(|_, _| rng.gen_range(-1.0..1.0));
+                ric.r[k] = SVector::from_fn(|_, _| rng.gen_range(-1.0..1.0));
+                ric.b[k] = SVector::from_fn(|_, _| rng.gen_range(-1.0..1.0));
+            }
+            ric.Q[n] = spd::<NX>(&mut rng);
+            ric.q[n] = SVector::from_fn(|_, _| rng.gen_range(-1.0..1.0));
+            for k in 0..=n {
+                ric.eq[k].clear();
+                for _ in 0..ne[k] {
+                    // At stage 2 a row on the state only: the stage before must meet it.
+                    let gu = if k == 2 || k == n {
+                        SVector::zeros()
+                    } else {
+                        SVector::from_fn(|_, _| rng.gen_range(-1.0..1.0))
+                    };
+                    let gx = SVector::from_fn(|_, _| rng.gen_range(-1.0..1.0));
+                    ric.eq[k].push(gu, gx, rng.gen_range(-1.0..1.0));
+                }
+            }
+            ric.factor(&A, &B).expect("a well-posed system");
+            assert!(ric.solve(&A, &B));
+
+            // The dense KKT system in (x_0..x_N, u_0..u_{N-1}) and the multipliers of the
+            // dynamics, the equality rows and the fixed components of x_0.
+            let nv = (n + 1) * NX + n * NU;
+            let xi = |k: usize| k * NX;
+            let ui = |k: usize| (n + 1) * NX + k * NU;
+            let neq: usize = ne.iter().sum();
+            let nfix = ric.free0.iter().filter(|&&f| !f).count();
+            let nc = n * NX + neq + nfix;
+            let mut K = DMatrix::<f64>::zeros(nv + nc, nv + nc);
+            let mut rhs = DVector::<f64>::zeros(nv + nc);
+            for k in 0..=n {
+                for i in 0..NX {
+                    for j in 0..NX {
+                        K[(xi(k) + i, xi(k) + j)] = ric.Q[k][(i, j)];
+                    }
+                    rhs[xi(k) + i] = -ric.q[k][i];
+                }
+                if k < n {
+                    for i in 0..NU {
+                        for j in 0..NU {
+                            K[(ui(k) + i, ui(k) + j)] = ric.R[k][(i, j)];
+                        }
+                        for j in 0..NX {
+                            K[(ui(k) + i, xi(k) + j)] = ric.S[k][(i, j)];
+                            K[(xi(k) + j, ui(k) + i)] = ric.S[k][(i, j)];
+                        }
+                        rhs[ui(k) + i] = -ric.r[k][i];
+                    }
+                }
+            }
+            let mut c = nv;
+            let mut put = |K: &mut DMatrix<f64>, row: &[(usize, f64)], c: usize| {
+                for &(v, a) in row {
+                    K[(c, v)] = a;
+                    K[(v, c)] = a;
+                }
+            };
+            let lam0 = c;
+            for k in 0..n {
+                for i in 0..NX {
+                    // A dx + B du - dx' = -b, multiplier lam_{k+1} of (... - dx').
+                    let mut row: Vec<(usize, f64)> =
+                        (0..NX).map(|j| (xi(k) + j, A[k][(i, j)])).collect();
+                    row.extend((0..NU).map(|j| (ui(k) + j, B[k][(i, j)])));
+                    row.push((xi(k + 1) + i, -1.0));
+                    put(&mut K, &row, c);
+                    rhs[c] = -ric.b[k][i];
+                    c += 1;
+                }
+            }
+            let y0 = c;
+            for k in 0..=n {
+                for e in 0..ne[k] {
+                    let mut row: Vec<(usize, f64)> =
+                        (0..NX).map(|j| (xi(k) + j, ric.eq[k].gx[e][j])).collect();
+                    if k < n {
+                        row.extend((0..NU).map(|j| (ui(k) + j, ric.eq[k].gu[e][j])));
+                    }
+                    put(&mut K, &row, c);
+                    rhs[c] = -ric.eq[k].e[e];
+                    c += 1;
+                }
+            }
+            for i in (0..NX).filter(|&i| !ric.free0[i]) {
+                put(&mut K, &[(xi(0) + i, 1.0)], c);
+                rhs[c] = ric.d0[i];
+                c += 1;
+            }
+            let z = K.lu().solve(&rhs).expect("a regular KKT matrix");
+            let out = &ric.out;
+            let tol = 1e-8 * z.amax().max(1.0);
+            for k in 0..=n {
+                for i in 0..NX {
+                    assert!(
+                        (out.dx[k][i] - z[xi(k) + i]).abs() < tol,
+                        "seed {seed}: dx[{k}][{i}]"
+                    );
+                }
+                if k < n {
+                    for i in 0..NU {
+                        assert!(
+                            (out.du[k][i] - z[ui(k) + i]).abs() < tol,
+                            "seed {seed}: du[{k}][{i}]"
+                        );
+                    }
+                    for i in 0..NX {
+                        let want = z[lam0 + k * NX + i];
+                        assert!(
+                            (out.lam[k + 1][i] - want).abs() < tol,
+                            "seed {seed}: lam[{}][{i}]",
+                            k + 1
+                        );
+                    }
+                }
+            }
+            let mut e = y0;
+            for k in 0..=n {
+                for i in 0..ne[k] {
+                    assert!(
+                        (out.y[k][i] - z[e]).abs() < tol,
+                        "seed {seed}: y[{k}][{i}]: {} vs {}",
+                        out.y[k][i],
+                        z[e]
+                    );
+                    e += 1;
+                }
+            }
+        }
+    }
 }

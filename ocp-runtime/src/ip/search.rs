@@ -7,7 +7,7 @@
 //! restoration" step that accepts a point reducing the primal-dual error.
 
 use super::InteriorPoint;
-use super::iterate::Row;
+use super::iterate::{Iterate, Row};
 use crate::problem::Problem;
 use nalgebra::SVector;
 
@@ -52,7 +52,7 @@ impl Filter {
         self.entries.clear();
     }
 
-    fn acceptable(&self, phi: f64, theta: f64) -> bool {
+    pub fn acceptable(&self, phi: f64, theta: f64) -> bool {
         self.entries
             .iter()
             .all(|&(p, t)| le(phi, p, p) || le(theta, t, t))
@@ -219,66 +219,58 @@ impl LineSearch {
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     InteriorPoint<NX, NU, NC, NT>
 {
-    /// The largest step in `[0, 1]` that keeps every slack a fraction `tau` of its distance
-    /// inside its bounds.
-    fn max_step_primal(&self, tau: f64) -> f64 {
-        let (it, dir) = (&self.cur, &self.dir);
+    /// The largest step in `[0, 1]` that keeps every slack (and elastic variable) a fraction
+    /// `tau` of its distance inside its bounds.
+    pub(super) fn max_step_primal(&self, tau: f64) -> f64 {
+        let (rv, dr) = (&self.cur.rows, &self.dir.rows);
         let mut a = 1.0_f64;
-        let mut check = |row: Row, s: f64, ds: f64, lo: f64, hi: f64| {
-            if let Row::Ineq { lo: l, hi: h } = row {
-                if l && ds < 0.0 {
-                    a = a.min(-tau * (s - lo) / ds);
-                }
-                if h && ds > 0.0 {
-                    a = a.min(tau * (hi - s) / ds);
-                }
+        let mut to = |gap: f64, d: f64| {
+            if d < 0.0 {
+                a = a.min(-tau * gap / d);
             }
         };
-        for k in 0..=self.n {
-            for r in 0..NC {
-                check(
-                    self.rows[k][r],
-                    it.s[k][r],
-                    dir.ds[k][r],
-                    self.lo[k][r],
-                    self.hi[k][r],
-                );
+        for j in 0..self.m {
+            let row = self.class[j];
+            if let Row::Ineq { lo, hi } = row {
+                if lo {
+                    to(rv.s[j] - self.lo[j], dr.s[j]);
+                }
+                if hi {
+                    to(self.hi[j] - rv.s[j], -dr.s[j]);
+                }
             }
-        }
-        for r in 0..NT {
-            check(self.trow[r], it.st[r], dir.dst[r], self.lot[r], self.hit[r]);
+            if self.in_resto && row != Row::Off {
+                to(rv.p[j], dr.p[j]);
+                to(rv.n[j], dr.n[j]);
+            }
         }
         a
     }
 
     /// The largest step in `[0, 1]` that keeps every bound multiplier a fraction `tau` of
     /// its value above 0.
-    fn max_step_dual(&self, tau: f64) -> f64 {
-        let (it, dir) = (&self.cur, &self.dir);
+    pub(super) fn max_step_dual(&self, tau: f64) -> f64 {
+        let (rv, dr) = (&self.cur.rows, &self.dir.rows);
         let mut a = 1.0_f64;
-        let mut check = |row: Row, zl: f64, dzl: f64, zu: f64, dzu: f64| {
-            if let Row::Ineq { lo: l, hi: h } = row {
-                if l && dzl < 0.0 {
-                    a = a.min(-tau * zl / dzl);
-                }
-                if h && dzu < 0.0 {
-                    a = a.min(-tau * zu / dzu);
-                }
+        let mut to = |z: f64, d: f64| {
+            if d < 0.0 {
+                a = a.min(-tau * z / d);
             }
         };
-        for k in 0..=self.n {
-            for r in 0..NC {
-                check(
-                    self.rows[k][r],
-                    it.zl[k][r],
-                    dir.dzl[k][r],
-                    it.zu[k][r],
-                    dir.dzu[k][r],
-                );
+        for j in 0..self.m {
+            let row = self.class[j];
+            if let Row::Ineq { lo, hi } = row {
+                if lo {
+                    to(rv.zl[j], dr.zl[j]);
+                }
+                if hi {
+                    to(rv.zu[j], dr.zu[j]);
+                }
             }
-        }
-        for r in 0..NT {
-            check(self.trow[r], it.zlt[r], dir.dzlt[r], it.zut[r], dir.dzut[r]);
+            if self.in_resto && row != Row::Off {
+                to(rv.zp[j], dr.zp[j]);
+                to(rv.zn[j], dr.zn[j]);
+            }
         }
         a
     }
@@ -293,50 +285,38 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 g += d.r[k].dot(&dir.du[k]);
             }
         }
-        let it = &self.cur;
-        let mut barrier = |row: Row, s: f64, ds: f64, lo: f64, hi: f64| {
+        let (rv, dr) = (&self.cur.rows, &dir.rows);
+        for j in 0..self.m {
+            let row = self.class[j];
             if let Row::Ineq { lo: l, hi: h } = row {
-                let mut gs = 0.0;
+                let s = rv.s[j];
+                let mut gs = self.resto().map_or(0.0, |r| r.slack_gradient(j, s));
                 if l {
-                    gs -= mu / (s - lo);
+                    gs -= mu / (s - self.lo[j]);
                     if !h {
                         gs += super::eval::KAPPA_D * mu;
                     }
                 }
                 if h {
-                    gs += mu / (hi - s);
+                    gs += mu / (self.hi[j] - s);
                     if !l {
                         gs -= super::eval::KAPPA_D * mu;
                     }
                 }
-                g += gs * ds;
+                g += gs * dr.s[j];
             }
-        };
-        for k in 0..=self.n {
-            for r in 0..NC {
-                barrier(
-                    self.rows[k][r],
-                    it.s[k][r],
-                    self.dir.ds[k][r],
-                    self.lo[k][r],
-                    self.hi[k][r],
-                );
+            if let Some(r) = self.resto()
+                && row != Row::Off
+            {
+                g += (r.rho - mu / rv.p[j]) * dr.p[j] + (r.rho - mu / rv.n[j]) * dr.n[j];
             }
-        }
-        for r in 0..NT {
-            barrier(
-                self.trow[r],
-                it.st[r],
-                self.dir.dst[r],
-                self.lot[r],
-                self.hit[r],
-            );
         }
         g
     }
 
-    /// The primal trial point `cur + alpha dir` with its values; `None` if they are not finite.
-    fn trial_point<P, const NP: usize>(
+    /// The primal trial point `cur + alpha dir` with its values, and its barrier objective and
+    /// violation; `None` if they are not finite.
+    pub(super) fn trial_point<P, const NP: usize>(
         &mut self,
         p: &[SVector<f64, NP>],
         alpha: f64,
@@ -349,60 +329,58 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         let (cur, dir, trial) = (&self.cur, &self.dir, &mut self.trial);
         for k in 0..=n {
             trial.x[k] = cur.x[k] + alpha * dir.dx[k];
-            trial.s[k] = cur.s[k] + alpha * dir.ds[k];
             if k < n {
                 trial.u[k] = cur.u[k] + alpha * dir.du[k];
             }
         }
-        trial.st = cur.st + alpha * dir.dst;
-        if !Self::values::<P, NP>(n, &mut self.trial, p) {
+        let (rv, dr, tr) = (&cur.rows, &dir.rows, &mut trial.rows);
+        for j in 0..self.m {
+            tr.s[j] = rv.s[j] + alpha * dr.s[j];
+            tr.p[j] = rv.p[j] + alpha * dr.p[j];
+            tr.n[j] = rv.n[j] + alpha * dr.n[j];
+        }
+        let mut trial = std::mem::replace(&mut self.trial, Iterate::empty());
+        let ok = self.values::<P, NP>(&mut trial, p);
+        self.trial = trial;
+        if !ok {
             return None;
         }
-        let theta = self.theta(&self.trial);
+        let theta = self.theta(&self.trial, false);
         let phi = self.trial.f + self.barrier(&self.trial, mu);
         (phi.is_finite() && theta.is_finite()).then_some((phi, theta))
     }
 
     /// The step of the duals with `alpha_primal` (equality multipliers) and `alpha_dual`
     /// (bound multipliers), the bound multipliers kept within `kappa_sigma` of `mu / s`.
-    fn dual_step(&mut self, alpha_primal: f64, alpha_dual: f64, mu: f64) {
+    pub(super) fn dual_step(&mut self, alpha_primal: f64, alpha_dual: f64, mu: f64) {
         let n = self.n;
         let (cur, dir, trial) = (&self.cur, &self.dir, &mut self.trial);
         for k in 0..=n {
             trial.lam[k] = cur.lam[k] + alpha_primal * dir.dlam[k];
-            trial.y[k] = cur.y[k] + alpha_primal * dir.dy[k];
-            trial.zl[k] = cur.zl[k] + alpha_dual * dir.dzl[k];
-            trial.zu[k] = cur.zu[k] + alpha_dual * dir.dzu[k];
         }
-        trial.yt = cur.yt + alpha_primal * dir.dyt;
-        trial.zlt = cur.zlt + alpha_dual * dir.dzlt;
-        trial.zut = cur.zut + alpha_dual * dir.dzut;
-        let clamp = |z: &mut f64, gap: f64| {
+        let (rv, dr, tr) = (&cur.rows, &dir.rows, &mut trial.rows);
+        let clamp = |z: f64, gap: f64| {
             let v = mu / gap;
-            *z = z.max(v / KAPPA_SIGMA).min(KAPPA_SIGMA * v);
+            z.max(v / KAPPA_SIGMA).min(KAPPA_SIGMA * v)
         };
-        for k in 0..=n {
-            for r in 0..NC {
-                if let Row::Ineq { lo, hi } = self.rows[k][r] {
-                    let s = trial.s[k][r];
-                    if lo {
-                        clamp(&mut trial.zl[k][r], s - self.lo[k][r]);
-                    }
-                    if hi {
-                        clamp(&mut trial.zu[k][r], self.hi[k][r] - s);
-                    }
-                }
-            }
-        }
-        for r in 0..NT {
-            if let Row::Ineq { lo, hi } = self.trow[r] {
-                let s = trial.st[r];
+        for j in 0..self.m {
+            let row = self.class[j];
+            tr.y[j] = rv.y[j] + alpha_primal * dr.y[j];
+            tr.zl[j] = rv.zl[j] + alpha_dual * dr.zl[j];
+            tr.zu[j] = rv.zu[j] + alpha_dual * dr.zu[j];
+            tr.zp[j] = rv.zp[j] + alpha_dual * dr.zp[j];
+            tr.zn[j] = rv.zn[j] + alpha_dual * dr.zn[j];
+            if let Row::Ineq { lo, hi } = row {
                 if lo {
-                    clamp(&mut trial.zlt[r], s - self.lot[r]);
+                    tr.zl[j] = clamp(tr.zl[j], tr.s[j] - self.lo[j]);
                 }
                 if hi {
-                    clamp(&mut trial.zut[r], self.hit[r] - s);
+                    tr.zu[j] = clamp(tr.zu[j], self.hi[j] - tr.s[j]);
                 }
+            }
+            if self.in_resto && row != Row::Off {
+                tr.zp[j] = clamp(tr.zp[j], tr.p[j]);
+                tr.zn[j] = clamp(tr.zn[j], tr.n[j]);
             }
         }
     }
@@ -410,27 +388,19 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     /// Whether the step is negligible relative to the iterate while it is nearly feasible.
     fn tiny_step(&self) -> bool {
         let (it, dir) = (&self.cur, &self.dir);
-        let rel = |v: f64, d: f64| d.abs() / (v.abs() + 1.0);
+        let small = |v: f64, d: f64| d.abs() / (v.abs() + 1.0) <= TINY_STEP_TOL;
         for k in 0..=self.n {
-            for i in 0..NX {
-                if rel(it.x[k][i], dir.dx[k][i]) > TINY_STEP_TOL {
-                    return false;
-                }
+            if !(0..NX).all(|i| small(it.x[k][i], dir.dx[k][i])) {
+                return false;
             }
-            if k < self.n {
-                for i in 0..NU {
-                    if rel(it.u[k][i], dir.du[k][i]) > TINY_STEP_TOL {
-                        return false;
-                    }
-                }
-            }
-            for r in 0..NC {
-                if rel(it.s[k][r], dir.ds[k][r]) > TINY_STEP_TOL {
-                    return false;
-                }
+            if k < self.n && !(0..NU).all(|i| small(it.u[k][i], dir.du[k][i])) {
+                return false;
             }
         }
-        self.theta(it) <= 1e-4
+        if !(0..self.m).all(|j| small(it.rows.s[j], dir.rows.s[j])) {
+            return false;
+        }
+        self.theta(it, false) <= 1e-4
     }
 
     /// The line search from the current iterate along `dir` for `mu`; on success the new
@@ -444,7 +414,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         P: Problem<NX, NU, NP, NC, NT>,
     {
         let tau = (1.0 - mu).max(0.99);
-        let theta = self.theta(&self.cur);
+        let theta = self.theta(&self.cur, false);
         let phi = self.cur.f + self.barrier(&self.cur, mu);
         let gd = self.grad_phi_d(mu);
         {
@@ -458,7 +428,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         if self.tiny_step() {
             let ok = self.trial_point::<P, NP>(p, alpha_max, mu).is_some();
             if ok {
-                let dy = self.dir.dy.iter().fold(0.0_f64, |a, v| a.max(v.amax()));
+                let dy = self.dir.rows.y.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
                 let tiny_flag = self.search.tiny_last;
                 self.search.tiny_last = dy >= TINY_STEP_Y_TOL;
                 self.dual_step(alpha_max, alpha_dual, mu);
@@ -516,8 +486,12 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             self.dual_step(alpha, alpha_dual, mu);
             return (Outcome::Accepted, alpha);
         }
-        // No acceptable point along the step: try the soft restoration step.
+        // No acceptable point along the step: the filter takes the current point, and the
+        // soft restoration step is tried (not inside the restoration phase itself).
         self.search.augment();
+        if self.in_resto {
+            return (Outcome::Failed, 0.0);
+        }
         match self.soft_restoration::<P, NP>(p, mu, tau) {
             Some(original) => {
                 if !original {
@@ -573,28 +547,11 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
 
     /// `res += alpha * residuals(trial)`.
     fn accumulate_residuals(&mut self, alpha: f64) {
-        let it = &self.trial;
-        let res = &mut self.res;
         for k in 0..self.n {
-            res.c[k] += alpha * it.c[k];
+            self.res.c[k] += alpha * self.trial.c[k];
         }
-        for k in 0..=self.n {
-            for r in 0..NC {
-                res.g[k][r] += alpha
-                    * match self.rows[k][r] {
-                        Row::Off => 0.0,
-                        Row::Eq => it.g[k][r] - self.lo[k][r],
-                        Row::Ineq { .. } => it.g[k][r] - it.s[k][r],
-                    };
-            }
-        }
-        for r in 0..NT {
-            res.gt[r] += alpha
-                * match self.trow[r] {
-                    Row::Off => 0.0,
-                    Row::Eq => it.gt[r] - self.lot[r],
-                    Row::Ineq { .. } => it.gt[r] - it.st[r],
-                };
+        for j in 0..self.m {
+            self.res.r[j] += alpha * self.row_resid(&self.trial, j, false);
         }
     }
 

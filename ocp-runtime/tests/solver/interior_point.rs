@@ -46,3 +46,140 @@ fn cart_pole_swing_up_reaches_the_published_optimum() {
     );
     let _ = Algorithm::Auto;
 }
+
+ocp! {
+    /// Rest to rest in minimum time with a bounded force: T* = 2 (bang-bang, switching at
+    /// T/2; exact on an even grid, since RK4 is exact for piecewise constant force).
+    problem DoubleIntegrator {
+        states [p, v];
+        controls [a];
+        time free in 0.1..=10.0;
+        horizon 20;
+        hessian exact;
+        dynamics {
+            dot(p) = v;
+            dot(v) = a;
+        }
+        minimize {
+            terminal += T;
+        }
+        subject_to {
+            a in -1.0..=1.0;
+        }
+        terminal_constraints {
+            p == 1.0;
+            v == 0.0;
+        }
+    }
+}
+
+#[test]
+fn minimum_time_double_integrator() {
+    let mut s = DoubleIntegrator::solver_with(SqpOptions::trajectory());
+    s.set_initial_state(&[0.0, 0.0, 1.0]).unwrap();
+    let r = s.solve().unwrap();
+    eprintln!("{r:?} T = {}", s.state(0)[2]);
+    assert_eq!(r.status, SolveStatus::Converged);
+    assert!((s.state(0)[2] - 2.0).abs() < 1e-6);
+}
+
+ocp! {
+    /// The brachistochrone from (0, 0) to (pi, -2) under unit gravity: the cycloid of radius
+    /// 1, T* = pi.
+    problem Brachistochrone {
+        states [x, y, v];
+        controls [th];
+        time free in 0.1..=10.0;
+        horizon 40;
+        hessian exact;
+        dynamics {
+            dot(x) = v * sin(th);
+            dot(y) = -v * cos(th);
+            dot(v) = cos(th);
+        }
+        minimize {
+            terminal += T;
+        }
+        subject_to {
+            th in 0.0..=3.1;
+        }
+        terminal_constraints {
+            x == 3.141592653589793;
+            y == -2.0;
+        }
+    }
+}
+
+#[test]
+fn brachistochrone_minimum_time() {
+    let mut s = Brachistochrone::solver_with(SqpOptions::trajectory());
+    s.set_initial_state(&[0.0, 0.0, 0.0, 3.0]).unwrap();
+    for k in 0..40 {
+        s.set_control_guess(k, &[1.5]).unwrap();
+    }
+    let r = s.solve().unwrap();
+    eprintln!("{r:?} T = {}", s.state(0)[3]);
+    assert_eq!(r.status, SolveStatus::Converged);
+    assert!((s.state(0)[3] - std::f64::consts::PI).abs() < 1e-3);
+}
+
+#[test]
+fn brachistochrone_lagrangian_hessian_matches_finite_differences() {
+    use ocp_runtime::Problem;
+    use ocp_runtime::nalgebra::{SMatrix, SVector};
+    type Pb = Brachistochrone;
+    let x = SVector::<f64, 4>::new(0.3, -0.4, 1.2, 3.1);
+    let u = SVector::<f64, 1>::new(0.7);
+    let p = SVector::<f64, 0>::zeros();
+    let lam = SVector::<f64, 4>::new(0.5, -1.5, 0.8, 0.3);
+    let mu = SVector::<f64, 2>::new(0.4, -0.2);
+    let grad = |x: &SVector<f64, 4>, u: &SVector<f64, 1>| {
+        let (mut gx, mut gu) = (SVector::<f64, 4>::zeros(), SVector::<f64, 1>::zeros());
+        <Pb as Problem<4, 1, 0, 2, 2>>::stage_cost_grad(x, u, &p, &mut gx, &mut gu);
+        let mut next = SVector::zeros();
+        let (mut a, mut b) = (SMatrix::<f64, 4, 4>::zeros(), SMatrix::<f64, 4, 1>::zeros());
+        <Pb as Problem<4, 1, 0, 2, 2>>::dynamics_sens(x, u, &p, &mut next, &mut a, &mut b);
+        let mut g = SVector::zeros();
+        let (mut cx, mut cu) = (SMatrix::<f64, 2, 4>::zeros(), SMatrix::<f64, 2, 1>::zeros());
+        <Pb as Problem<4, 1, 0, 2, 2>>::constraints_jac(x, u, &p, &mut g, &mut cx, &mut cu);
+        (
+            gx + a.tr_mul(&lam) + cx.tr_mul(&mu),
+            gu + b.tr_mul(&lam) + cu.tr_mul(&mu),
+        )
+    };
+    let (mut q, mut s, mut r) = (
+        SMatrix::<f64, 4, 4>::zeros(),
+        SMatrix::<f64, 1, 4>::zeros(),
+        SMatrix::<f64, 1, 1>::zeros(),
+    );
+    <Pb as Problem<4, 1, 0, 2, 2>>::stage_lagrangian_hess(
+        &x, &u, &p, &lam, &mu, &mut q, &mut s, &mut r,
+    );
+    let h = 1e-6;
+    for j in 0..4 {
+        let mut xp = x;
+        xp[j] += h;
+        let mut xm = x;
+        xm[j] -= h;
+        let ((gxp, gup), (gxm, gum)) = (grad(&xp, &u), grad(&xm, &u));
+        for i in 0..4 {
+            let fd = (gxp[i] - gxm[i]) / (2.0 * h);
+            assert!(
+                (q[(i, j)] - fd).abs() < 1e-6,
+                "Q[{i}][{j}] {} vs {fd}",
+                q[(i, j)]
+            );
+        }
+        let fd = (gup[0] - gum[0]) / (2.0 * h);
+        assert!(
+            (s[(0, j)] - fd).abs() < 1e-6,
+            "S[0][{j}] {} vs {fd}",
+            s[(0, j)]
+        );
+    }
+    let (mut up, mut um) = (u, u);
+    up[0] += h;
+    um[0] -= h;
+    let fd = (grad(&x, &up).1[0] - grad(&x, &um).1[0]) / (2.0 * h);
+    assert!((r[(0, 0)] - fd).abs() < 1e-6, "R {} vs {fd}", r[(0, 0)]);
+}
