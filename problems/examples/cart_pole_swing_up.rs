@@ -4,8 +4,8 @@
 //!
 //! Source: FATROP's benchmark suite, meco-group/fatrop `benchmarks/problems/cart_pole_swing_up.hpp`
 //! (commit 32a009ed). Published optimum (exact Hessian, `benchmarks/ocp_bfgs_report.md`):
-//! 113.624036098, 27 iterations. Options: `SqpOptions::trajectory()`. First guess: x_k = x_0,
-//! u_k = 0.
+//! 113.624036098, 27 iterations. Options: `SqpOptions::trajectory()`. First guess: x_k = x_0, u_k =
+//! 0.
 //!
 //! FATROP's stage cost at the last node (state weight 8, no control) is the terminal cost.
 
@@ -43,7 +43,7 @@ ocp! {
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> CartPoleSwingUpSolver {
     let mut s = CartPoleSwingUp::solver_with(SqpOptions::trajectory());
-    s.set_initial_state(&[0.0, 0.0, 3.141592653589793, 0.0])
+    s.set_initial_state(&[0.0, 0.0, std::f64::consts::PI, 0.0])
         .expect("4 finite entries");
     s
 }

@@ -1,0 +1,53 @@
+//! Minimum-time transfer: a double integrator with cubic drag moved from rest at 0 to rest at 1
+//! in least time; the last control is the step length h_k in [0.02, 0.2], so the time is
+//! sum h_k; 31 nodes.
+//!
+//! Source: FATROP's benchmark suite, meco-group/fatrop
+//! `benchmarks/problems/minimum_time_transfer.hpp` (commit 32a009ed). Published optimum (exact
+//! Hessian, `benchmarks/ocp_bfgs_report.md`): 1.937388422, 57 iterations. Options:
+//! `SqpOptions::trajectory()`. First guess: x_k = x_0 = 0, u_k = (0, 0.1).
+//!
+//! FATROP's minimum-time cost (problem_base.hpp, weight 0.001): h_k + 0.0005 a_k^2 at k < N,
+//! 0 at the last node.
+
+use ocp_runtime::{SqpOptions, ocp};
+
+ocp! {
+    /// FATROP's minimum-time transfer.
+    pub problem MinimumTimeTransfer {
+        states [p, v];
+        controls [a, h];
+        horizon 30;
+        hessian exact;
+        dynamics discrete {
+            next(p) = p + h * v;
+            next(v) = v + h * (a - 0.1 * v * v * v);
+        }
+        minimize {
+            stage += h + 0.5 * 0.001 * sq(a);
+        }
+        subject_to {
+            a in -1.0..=1.0;
+            h in 0.02..=0.2;
+        }
+        terminal_constraints {
+            p == 1.0;
+            v == 0.0;
+        }
+    }
+}
+
+/// The solver with the benchmark's options and FATROP's first guess.
+pub fn solver() -> MinimumTimeTransferSolver {
+    let mut s = MinimumTimeTransfer::solver_with(SqpOptions::trajectory());
+    s.set_initial_state(&[0.0, 0.0]).expect("2 finite entries");
+    for k in 0..MinimumTimeTransfer::N {
+        s.set_control_guess(k, &[0.0, 0.1])
+            .expect("2 finite entries");
+    }
+    s
+}
+
+fn main() -> std::process::ExitCode {
+    ocp_problems::run("minimum-time-transfer", solver)
+}
