@@ -26,5 +26,6 @@ mod primal_dual;
 mod random_models;
 mod repeated;
 mod soft;
+mod trajectory;
 mod unicycle;
 mod warm_start;

@@ -72,10 +72,14 @@ pub fn vars(input: ParseStream, kind: VarKind) -> syn::Result<VarDecl> {
 }
 
 /// `free in lo..=hi` after `time`: the final time is a variable with these bounds.
-pub fn time(input: ParseStream, kw: Span) -> syn::Result<Item> {
-    input
-        .parse::<kw::free>()
-        .map_err(|e| syn::Error::new(e.span(), "expected `time free in lo..=hi;`"))?;
+/// A missing `free` is reported and the rest read, so that the problem's other checks (no
+/// `dt` needed) still know the final time is free.
+pub fn time(input: ParseStream, kw: Span, cx: &crate::ctxt::Ctxt) -> syn::Result<Item> {
+    if input.peek(kw::free) {
+        input.parse::<kw::free>()?;
+    } else {
+        cx.push(input.error("expected `time free in lo..=hi;`"));
+    }
     input
         .parse::<Token![in]>()
         .map_err(|e| syn::Error::new(e.span(), "expected `in lo..=hi` after `time free`"))?;

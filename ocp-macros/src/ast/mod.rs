@@ -154,7 +154,7 @@ impl Item {
             Section::Controls => Item::Vars(decl::vars(input, VarKind::Control)?),
             Section::Params => Item::Vars(decl::vars(input, VarKind::Param)?),
             Section::Globals => Item::Vars(decl::vars(input, VarKind::Global)?),
-            Section::Time => decl::time(input, kw)?,
+            Section::Time => decl::time(input, kw, cx)?,
             Section::Horizon => Item::Horizon {
                 kw,
                 value: expr::parse(input)?,

@@ -163,6 +163,8 @@ struct Lower<'a> {
     state_spans: Vec<proc_macro2::Span>,
     /// The state slots that are globals or `T`.
     constant_slots: Vec<usize>,
+    /// Whether the dynamics are a discrete map (`dynamics discrete`).
+    discrete: bool,
     /// Loop iterations unrolled so far, against [`names::MAX_UNROLL`].
     unrolled: i64,
     unroll_reported: bool,
@@ -190,6 +192,15 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         params: Vec::new(),
         state_spans: Vec::new(),
         constant_slots: Vec::new(),
+        discrete: def.items.iter().any(|i| {
+            matches!(
+                i,
+                Item::Dynamics {
+                    discrete: Some(_),
+                    ..
+                }
+            )
+        }),
         unrolled: 0,
         unroll_reported: false,
         tau_ok: false,
@@ -324,13 +335,6 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
                 kw,
                 "a discrete map is not integrated: remove `integrator` (or write `dot(…)` equations in a `dynamics` block without `discrete`)",
             );
-        }
-        for c in &constraints {
-            if c.between.is_some() {
-                cx.push(c.spans.error(
-                    "`between(…)` needs a continuous model: with `dynamics discrete` there is nothing between the samples",
-                ));
-            }
         }
     }
     if dynamics.is_none() {

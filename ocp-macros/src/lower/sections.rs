@@ -214,6 +214,10 @@ impl Lower<'_> {
                 kw,
                 "`between(…)` belongs to a path constraint: an initial constraint holds at x_0 only",
             ),
+            Block::Path if self.discrete => self.cx.error_at(
+                kw,
+                "`between(…)` needs a continuous model: with `dynamics discrete` there is nothing between the samples",
+            ),
             Block::Path => {}
         }
         let outer = std::mem::replace(&mut self.tau_ok, true);

@@ -277,6 +277,29 @@ where
         self.pt.x.get(k).map(|x| x.as_slice())
     }
 
+    /// The final time of the current solution: `T` for a problem with `time free`, else
+    /// `N * DT`.
+    pub fn final_time(&self) -> f64 {
+        match P::TIME {
+            Some(i) => self.pt.x[0][i],
+            None => P::N as f64 * P::DT,
+        }
+    }
+
+    /// Global `i` (in the order of `globals [..]`) of the current solution: one value for
+    /// the whole horizon, carried as a state constant along it.
+    ///
+    /// # Panics
+    /// If the problem has no global `i` (see [`try_global`](Self::try_global)).
+    pub fn global(&self, i: usize) -> f64 {
+        self.pt.x[0][P::GLOBALS[i]]
+    }
+
+    /// Global `i`, or `None` if the problem has fewer globals.
+    pub fn try_global(&self, i: usize) -> Option<f64> {
+        P::GLOBALS.get(i).map(|&j| self.pt.x[0][j])
+    }
+
     /// The params of stage `k`.
     ///
     /// # Panics
