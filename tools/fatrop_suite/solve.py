@@ -246,9 +246,20 @@ def environment():
         affinity = None
     return {"casadi": ca.__version__, "numpy": np.__version__, "python": platform.python_version(),
             "gcc": gcc_version(), "machine": platform.machine(), "processor": _cpu_name(),
-            "cpu_affinity": affinity, "nproc": os.cpu_count(),
+            "cpu_affinity": affinity, "nproc": os.cpu_count(), "nice": os.nice(0),
+            "sched_policy": _sched_policy(),
             "loadavg_at_start": [round(v, 2) for v in os.getloadavg()],
             "date": datetime.datetime.now().isoformat(timespec="seconds")}
+
+
+def _sched_policy():
+    names = {getattr(os, n): n for n in ("SCHED_OTHER", "SCHED_FIFO", "SCHED_RR", "SCHED_BATCH",
+                                         "SCHED_IDLE") if hasattr(os, n)}
+    try:
+        pol = os.sched_getscheduler(0)
+        return f"{names.get(pol, pol)} priority {os.sched_getparam(0).sched_priority}"
+    except (AttributeError, OSError):
+        return None
 
 
 def _cpu_name():
