@@ -181,4 +181,4 @@ pub use nalgebra;
 pub use ocp_macros::ocp;
 pub use options::{Algorithm, HessianApprox, QpBackend, SqpOptions};
 pub use problem::{ConstraintKind, Problem, SimpleBound};
-pub use sqp::{Kkt, SolveReport, SolveStatus, Solver};
+pub use sqp::{Kkt, SolveReport, SolveStatus, Solver, Violation, Where};

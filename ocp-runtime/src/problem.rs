@@ -32,6 +32,30 @@ impl ConstraintKind {
     }
 }
 
+/// Whether path row `r` of problem `P` holds at stage `k`: as its kind says, and at `k = 0`
+/// also a state row that depends on a free component of `x_0` (which is then a variable).
+pub(crate) fn row_holds<
+    P,
+    const NX: usize,
+    const NU: usize,
+    const NP: usize,
+    const NC: usize,
+    const NT: usize,
+>(
+    r: usize,
+    k: usize,
+) -> bool
+where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
+    match P::CONSTRAINT_KINDS[r] {
+        ConstraintKind::State if k == 0 => {
+            (0..NX).any(|j| P::CX_PATTERN[r][j] && P::FREE_INITIAL[j])
+        }
+        kind => kind.holds_at(k, P::N),
+    }
+}
+
 /// A constraint that is a plain bound on one decision variable (`v in lo..=hi` with `v` a control
 /// or a state), which the QP treats as a simple bound rather than a general row.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

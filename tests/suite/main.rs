@@ -13,6 +13,7 @@ mod chain;
 mod constants;
 mod convex_qp;
 mod design_example;
+mod failures;
 mod fleet;
 mod infeasible;
 mod integrators;

@@ -329,13 +329,13 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
     {
         cx.error_at(dt, "with `time free` the interval is `T / N`: remove `dt`");
     }
-    if discrete.is_some() {
-        if let Some(kw) = def.items.iter().find_map(integrator_keyword) {
-            cx.error_at(
-                kw,
-                "a discrete map is not integrated: remove `integrator` (or write `dot(…)` equations in a `dynamics` block without `discrete`)",
-            );
-        }
+    if discrete.is_some()
+        && let Some(kw) = def.items.iter().find_map(integrator_keyword)
+    {
+        cx.error_at(
+            kw,
+            "a discrete map is not integrated: remove `integrator` (or write `dot(…)` equations in a `dynamics` block without `discrete`)",
+        );
     }
     if dynamics.is_none() {
         cx.error(

@@ -398,7 +398,7 @@ impl Lower<'_> {
         }
         let (clo, chi) = (self.g.as_const(lo_id), self.g.as_const(hi_id));
         if let Some(v) = clo
-            && !(v >= 0.0)
+            && (v < 0.0 || v.is_nan())
         {
             self.cx.push(range.error(format!(
                 "the final time cannot be negative: its lower bound is {v}"
@@ -406,7 +406,7 @@ impl Lower<'_> {
             return None;
         }
         if let Some(v) = chi
-            && !(v > 0.0)
+            && (v <= 0.0 || v.is_nan())
         {
             self.cx.push(range.error(format!(
                 "the final time must be allowed above 0: its upper bound is {v}"

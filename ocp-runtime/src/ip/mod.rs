@@ -27,7 +27,7 @@ mod riccati;
 mod search;
 
 use crate::error::Error;
-use crate::problem::{ConstraintKind, Problem};
+use crate::problem::{Problem, row_holds};
 use crate::sqp::{Kkt, SolveReport, SolveStatus};
 use iterate::{Direction, Iterate, Row};
 use nalgebra::{SMatrix, SVector};
@@ -45,6 +45,14 @@ const BARRIER_TOL_FACTOR: f64 = 10.0;
 const BOUND_PUSH: f64 = 1e-2;
 const BOUND_FRAC: f64 = 1e-2;
 const LAM_MAX: f64 = 1e3;
+/// The stationarity of the violation below which a restoration phase that can make no more
+/// progress shows the problem locally infeasible.
+const CERTIFICATE_TOL: f64 = 1e-4;
+/// Iterations near a stationary point of the violation (to `CERTIFICATE_TOL`) that reduce it by
+/// less than 1e-4 of itself, after which the restoration phase declares the problem locally
+/// infeasible: there the restoration problem is linear in the violation and degenerate, and
+/// the iterations no longer improve the certificate.
+const CERTIFICATE_ITERATIONS: usize = 1;
 /// Bound multipliers above this are reset to 1 after the restoration phase.
 const BOUND_MULT_RESET: f64 = 1e3;
 
@@ -184,20 +192,11 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         P: Problem<NX, NU, NP, NC, NT>,
     {
         let n = self.n;
-        // A state row holds at k = 0 where it depends on a free component of x_0.
-        let at0 = |r: usize| match P::CONSTRAINT_KINDS[r] {
-            ConstraintKind::State => (0..NX).any(|j| P::CX_PATTERN[r][j] && P::FREE_INITIAL[j]),
-            kind => kind.holds_at(0, n),
-        };
         let (mut lo, mut hi) = (SVector::<f64, NC>::zeros(), SVector::<f64, NC>::zeros());
         for k in 0..=n {
             P::constraint_bounds(&p[k], &mut lo, &mut hi);
             for r in 0..NC {
-                let on = if k == 0 {
-                    at0(r)
-                } else {
-                    P::CONSTRAINT_KINDS[r].holds_at(k, n)
-                };
+                let on = row_holds::<P, NX, NU, NP, NC, NT>(r, k);
                 let j = k * NC + r;
                 (self.lo[j], self.hi[j]) = (lo[r], hi[r]);
                 self.class[j] = Row::of(on, lo[r], hi[r]);
@@ -288,6 +287,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             }
             self.mu = new;
             self.search.reset_filter();
+            if self.in_resto {
+                self.rs.set_mu(new, &mut self.cur, &self.class, &mut self.d);
+            }
             tiny = false;
         }
     }
@@ -404,21 +406,39 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     {
         self.derivatives::<P, NP>(p).map_err(End::Error)?;
         let mut tiny = false;
+        // Iterations in a row near a stationary point of the violation without reducing it.
+        let (mut stuck, mut last) = (0, f64::INFINITY);
         loop {
             let m = self.error(0.0);
             let theta = self.theta_max(&self.cur, true);
-            if m.e <= settings.tol {
-                // A stationary point of the violation: infeasible if the violation stays.
-                return Err(End::Status(if theta > settings.tol {
-                    SolveStatus::Infeasible
-                } else {
-                    SolveStatus::Stalled
-                }));
+            let l1 = self.theta(&self.cur, true);
+            stuck = if m.e <= CERTIFICATE_TOL && l1 >= (1.0 - 1e-4) * last {
+                stuck + 1
+            } else {
+                0
+            };
+            last = l1;
+            // A stationary point of the violation: infeasible if the violation stays.
+            let stationary = End::Status(if theta > settings.tol {
+                SolveStatus::Infeasible
+            } else {
+                SolveStatus::Stalled
+            });
+            if m.e <= settings.tol || stuck >= CERTIFICATE_ITERATIONS {
+                return Err(stationary);
             }
             if *iterations >= settings.max_iter {
                 return Err(End::Status(SolveStatus::IterationLimit));
             }
-            self.iterate::<P, NP>(p, settings.tol, &mut tiny)?;
+            match self.iterate::<P, NP>(p, settings.tol, &mut tiny) {
+                // No progress near a stationary point of the violation (the restoration
+                // problem is degenerate there, linear in the violation): the certificate
+                // holds to the stationarity reached.
+                Err(End::Status(SolveStatus::Stalled)) if m.e <= CERTIFICATE_TOL => {
+                    return Err(stationary);
+                }
+                other => other?,
+            }
             *iterations += 1;
             // Back to the problem once its violation is down and the filter takes the point.
             let theta = self.theta(&self.cur, true);
@@ -514,6 +534,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             qp_iterations: 0,
             time: start.elapsed(),
             max_slack: 0.0,
+            worst_constraint: None,
+            worst_defect: None,
         })
     }
 }

@@ -80,6 +80,8 @@ const KAPPA_W_PLUS: f64 = 8.0;
 const KAPPA_W_PLUS_FIRST: f64 = 100.0;
 const DELTA_C_BAR: f64 = 1e-6;
 const KAPPA_C: f64 = 0.25;
+/// `1/W` below which a row is a constraint of the recursion rather than a penalty.
+const HARD: f64 = 1e-10;
 
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     InteriorPoint<NX, NU, NC, NT>
@@ -162,20 +164,24 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 inv += 1.0 / wt.hp[j] + 1.0 / wt.hn[j];
                 acc += -wt.ap[j] / wt.hp[j] + wt.an[j] / wt.hn[j];
             }
+            // A row whose penalty would be huge (an active bound near the solution, a met row
+            // of the restoration) is kept as a constraint of the recursion instead, which
+            // leaves out only the tiny dual regularisation 1/W: c'dz + r + acc = 0.
             (wt.w[j], wt.w0[j]) = match row {
                 Row::Off => (0.0, 0.0),
                 Row::Eq if inv == 0.0 && delta_c > 0.0 => (1.0 / delta_c, 0.0),
                 _ if inv == 0.0 => (0.0, 0.0),
+                _ if inv < HARD && delta_c == 0.0 => (0.0, acc),
                 _ => (1.0 / inv, acc / inv),
             };
         }
     }
 
-    /// Whether row `j` is a constraint of the recursion (an equality without elastic pair or
-    /// regularisation).
+    /// Whether row `j` is a constraint of the recursion (an equality of the problem, or a row
+    /// whose penalty would be huge).
     #[inline]
     fn hard(&self, j: usize) -> bool {
-        self.class[j] == Row::Eq && self.wt.w[j] == 0.0
+        self.class[j] != Row::Off && self.wt.w[j] == 0.0
     }
 
     /// Fills the Riccati recursion's matrices and factorises them.
@@ -254,7 +260,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 ei = 0;
             }
             if self.hard(j) {
-                self.kkt.eq[k].e[ei] = rr;
+                self.kkt.eq[k].e[ei] = rr + self.wt.w0[j];
                 ei += 1;
                 continue;
             }
@@ -374,7 +380,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 continue;
             }
             let out = &self.kkt.out;
-            let y_new = if self.class[j] == Row::Eq && wt.w[j] == 0.0 {
+            let y_new = if wt.w[j] == 0.0 {
                 ei += 1;
                 out.y[k][ei - 1]
             } else {

@@ -126,6 +126,29 @@ impl<const NX: usize, const NU: usize> Resto<NX, NU> {
         }
     }
 
+    /// Takes the proximal weight `zeta = sqrt(mu)` for a new barrier parameter, as IPOPT
+    /// does, updating the objective and derivatives of `it` held in `d`.
+    pub fn set_mu<const NC: usize, const NT: usize>(
+        &mut self,
+        mu: f64,
+        it: &mut Iterate<NX, NU>,
+        class: &[Row],
+        d: &mut Derivs<NX, NU, NC, NT>,
+    ) {
+        let old = self.zeta;
+        self.zeta = mu.sqrt();
+        let dz = self.zeta - old;
+        for k in 0..it.x.len() {
+            d.q[k] += dz * self.dx2[k].component_mul(&(it.x[k] - self.xr[k]));
+            d.Q[k] += SMatrix::from_diagonal(&(dz * self.dx2[k]));
+            if k < it.u.len() {
+                d.r[k] += dz * self.du2[k].component_mul(&(it.u[k] - self.ur[k]));
+                d.R[k] += SMatrix::from_diagonal(&(dz * self.du2[k]));
+            }
+        }
+        it.f = self.objective(it, class);
+    }
+
     /// The gradient of the restoration objective in the slack of row `j`.
     #[inline]
     pub fn slack_gradient(&self, j: usize, s: f64) -> f64 {

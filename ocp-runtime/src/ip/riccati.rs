@@ -435,7 +435,7 @@ impl<const NX: usize, const NU: usize> Riccati<NX, NU> {
         let mut last = f64::INFINITY;
         for _ in 0..MAX_REFINE {
             let res = self.residual(A, B);
-            if !(res < last) || res <= 1e-14 {
+            if res >= last || res.is_nan() || res <= 1e-14 {
                 break;
             }
             last = res;
@@ -823,7 +823,7 @@ mod tests {
                 }
             }
             let mut c = nv;
-            let mut put = |K: &mut DMatrix<f64>, row: &[(usize, f64)], c: usize| {
+            let put = |K: &mut DMatrix<f64>, row: &[(usize, f64)], c: usize| {
                 for &(v, a) in row {
                     K[(c, v)] = a;
                     K[(v, c)] = a;

@@ -16,8 +16,9 @@ mod report;
 mod rti;
 mod soft;
 mod solve;
+mod violation;
 
-pub use report::{Kkt, SolveReport, SolveStatus};
+pub use report::{Kkt, SolveReport, SolveStatus, Violation, Where};
 
 use backend::{Backend, Condensed, Sparse, StageQp, Step};
 use exact_hessian::ExactHessian;

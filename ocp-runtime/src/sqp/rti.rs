@@ -77,6 +77,8 @@ where
             qp_iterations,
             time: start.elapsed(),
             max_slack: self.update_slacks(),
+            worst_constraint: None,
+            worst_defect: None,
             violation: kkt.feasibility,
         })
     }

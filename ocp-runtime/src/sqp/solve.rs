@@ -51,6 +51,8 @@ where
                 time: start.elapsed(),
                 max_slack: 0.0,
                 violation: kkt.feasibility,
+                worst_constraint: None,
+                worst_defect: None,
             };
             if kkt.max() <= self.options.tol || iterations == self.options.max_iter {
                 let status = if kkt.max() <= self.options.tol {
@@ -60,6 +62,7 @@ where
                 };
                 let mut r = report(status, iterations, qp_iterations, self.lin.cost);
                 r.max_slack = self.update_slacks();
+                self.locate(&mut r);
                 return Ok(r);
             }
             let qp_it = self.sqp_qp(iterations)?;
@@ -86,6 +89,7 @@ where
                     objective,
                 );
                 r.max_slack = self.update_slacks();
+                self.locate(&mut r);
                 return Ok(r);
             }
             self.update_penalty();
@@ -120,7 +124,7 @@ where
         };
         let ip = self.ip.as_mut().expect("the interior point is allocated");
         let pt = &mut self.pt;
-        let report = ip.solve::<P, NP>(
+        let mut report = ip.solve::<P, NP>(
             &mut pt.x,
             &mut pt.u,
             &pt.p,
@@ -130,7 +134,23 @@ where
             settings,
         )?;
         self.lam.copy_from_slice(&self.pt.lam);
+        // The violation of the rows themselves (the interior point measures `g - s`).
+        let (row, defect) = super::violation::locate::<P, NX, NU, NP, NC, NT>(&self.pt);
+        let amount = |v: Option<super::Violation>| v.map_or(0.0, |v| v.amount);
+        report.violation = amount(row).max(amount(defect));
+        report.kkt.feasibility = report.violation;
+        if report.status != SolveStatus::Converged {
+            (report.worst_constraint, report.worst_defect) = (row, defect);
+        }
         Ok(report)
+    }
+
+    /// For a report of a solve that did not converge, where the point is least feasible.
+    fn locate(&self, report: &mut SolveReport) {
+        if report.status != SolveStatus::Converged {
+            (report.worst_constraint, report.worst_defect) =
+                super::violation::locate::<P, NX, NU, NP, NC, NT>(&self.pt);
+        }
     }
 
     /// The QP of one SQP iteration; with the exact Hessian, one that is not positive definite
