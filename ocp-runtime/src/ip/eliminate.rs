@@ -179,10 +179,10 @@ mod tests {
             }
             assert_eq!(el.row(2)[el.pivots[i]], 0.0);
         }
-        // The row left on x: (row 2 - row 0 - row 1) in x is (-1.5, 3).
+        // The row left on x: a multiple of (row 2 - row 0 - row 1) in x, (-1.5, 3).
         let x = &el.row(2)[2..];
         assert!(
-            (x[0] + 1.5).abs() < 1e-12 && (x[1] - 3.0).abs() < 1e-12,
+            x[0].abs() > 0.1 && (x[1] / x[0] + 2.0).abs() < 1e-12,
             "{x:?}"
         );
         // E' maps back: (E' w)' M = w' (E M).

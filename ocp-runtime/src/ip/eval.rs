@@ -28,8 +28,10 @@ pub(super) struct Measures {
     pub pd: f64,
 }
 
+/// Whether every entry is finite: a sum, which NaN and infinities reach (checked entry by
+/// entry only when the sum overflows).
 fn finite(v: &[f64]) -> bool {
-    v.iter().fold(true, |ok, x| ok & x.is_finite())
+    v.iter().sum::<f64>().is_finite() || v.iter().all(|x| x.is_finite())
 }
 
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
@@ -263,6 +265,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         }
         it.cost = f;
         it.f = f;
+        self.stat.set(None);
         if self.in_resto {
             it.f = self.rs.objective(it, &self.class);
             self.rs.gradient_and_hessian(it, d);
@@ -325,74 +328,42 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         mu * b
     }
 
-    /// The optimality measures of the barrier problem for `mu` at the current iterate.
+    /// The optimality measures of the barrier problem for `mu` at the current iterate: its
+    /// stationarity and violation are computed once per iterate, the complementarity per `mu`.
     pub(super) fn error(&self, mu: f64) -> Measures {
-        let it = &self.cur;
-        let d = &self.d;
-        let n = self.n;
-        let rv = &it.rows;
-        let (mut dual, mut compl) = (0.0_f64, 0.0_f64);
-        let (mut z1, mut nz, mut y1, mut ny) = (0.0, 0usize, 0.0, 0usize);
-        let (mut dual1, mut ndual, mut compl1) = (0.0, 0usize, 0.0);
-        let mut du = |v: f64| {
-            dual = dual.max(v.abs());
-            dual1 += v.abs();
-            ndual += 1;
+        let st = match self.stat.get() {
+            Some(st) => st,
+            None => {
+                let st = self.stationarity();
+                self.stat.set(Some(st));
+                st
+            }
         };
-        for k in 0..=n {
-            let y = SVector::<f64, NC>::from_column_slice(&rv.y[k * NC..(k + 1) * NC]);
-            let mut gx = d.q[k] + d.Cx[k].tr_mul(&y) - it.lam[k];
-            if k < n {
-                gx += d.A[k].tr_mul(&it.lam[k + 1]);
-                let gu = d.r[k] + d.B[k].tr_mul(&it.lam[k + 1]) + d.Cu[k].tr_mul(&y);
-                gu.iter().for_each(|&v| du(v));
-                y1 += it.lam[k + 1].iter().map(|v| v.abs()).sum::<f64>();
-                ny += NX;
-            } else {
-                let yt = SVector::<f64, NT>::from_column_slice(&rv.y[(n + 1) * NC..]);
-                gx += d.Ct.tr_mul(&yt);
-            }
-            for i in 0..NX {
-                if k > 0 || self.free0[i] {
-                    du(gx[i]);
-                }
-            }
-        }
-        let mut co = |v: f64, z: f64| {
+        let rv = &self.cur.rows;
+        let (mut compl, mut compl1) = (0.0_f64, 0.0);
+        let mut co = |v: f64| {
             compl = compl.max(v.abs());
             compl1 += v.abs();
-            z1 += z;
-            nz += 1;
         };
         for j in 0..self.m {
             let row = self.class[j];
-            if row == Row::Off {
-                continue;
-            }
-            y1 += rv.y[j].abs();
-            ny += 1;
             if let Row::Ineq { lo, hi } = row {
                 let s = rv.s[j];
-                let gs = self.resto().map_or(0.0, |r| r.slack_gradient(j, s));
-                du(gs - rv.y[j] - rv.zl[j] + rv.zu[j]);
                 if lo {
-                    co((s - self.lo[j]) * rv.zl[j] - mu, rv.zl[j]);
+                    co((s - self.lo[j]) * rv.zl[j] - mu);
                 }
                 if hi {
-                    co((self.hi[j] - s) * rv.zu[j] - mu, rv.zu[j]);
+                    co((self.hi[j] - s) * rv.zu[j] - mu);
                 }
             }
-            if let Some(r) = self.resto() {
-                du(r.rho + rv.y[j] - rv.zp[j]);
-                du(r.rho - rv.y[j] - rv.zn[j]);
-                co(rv.p[j] * rv.zp[j] - mu, rv.zp[j]);
-                co(rv.n[j] * rv.zn[j] - mu, rv.zn[j]);
+            if self.in_resto && row != Row::Off {
+                co(rv.p[j] * rv.zp[j] - mu);
+                co(rv.n[j] * rv.zn[j] - mu);
             }
         }
-        let primal = self.theta_max(it, false);
         const SMAX: f64 = 100.0;
-        let lam_mean = (z1 + y1) / ((nz + ny).max(1) as f64);
-        let z_mean = z1 / (nz.max(1) as f64);
+        let lam_mean = (st.z1 + st.y1) / ((st.nz + st.ny).max(1) as f64);
+        let z_mean = st.z1 / (st.nz.max(1) as f64);
         let sd = if lam_mean > SMAX {
             lam_mean / SMAX
         } else {
@@ -401,13 +372,88 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         let sc = if z_mean > SMAX { z_mean / SMAX } else { 1.0 };
         let per = |sum: f64, count: usize| sum / (count.max(1) as f64);
         Measures {
-            e: (dual / sd).max(primal).max(compl / sc),
-            dual,
-            primal,
+            e: (st.dual / sd).max(st.primal).max(compl / sc),
+            dual: st.dual,
+            primal: st.primal,
             compl,
-            pd: per(dual1, ndual) + per(self.theta(it, false), ny) + per(compl1, nz),
+            pd: per(st.dual1, st.ndual) + per(st.theta, st.ny) + per(compl1, st.nz),
         }
     }
+
+    /// The parts of the measures that do not depend on the barrier parameter.
+    fn stationarity(&self) -> Stationarity {
+        let it = &self.cur;
+        let d = &self.d;
+        let n = self.n;
+        let rv = &it.rows;
+        let mut st = Stationarity::default();
+        let du = |st: &mut Stationarity, v: f64| {
+            st.dual = st.dual.max(v.abs());
+            st.dual1 += v.abs();
+            st.ndual += 1;
+        };
+        for k in 0..=n {
+            let y = SVector::<f64, NC>::from_column_slice(&rv.y[k * NC..(k + 1) * NC]);
+            let mut gx = d.q[k] + d.Cx[k].tr_mul(&y) - it.lam[k];
+            if k < n {
+                gx += d.A[k].tr_mul(&it.lam[k + 1]);
+                let gu = d.r[k] + d.B[k].tr_mul(&it.lam[k + 1]) + d.Cu[k].tr_mul(&y);
+                gu.iter().for_each(|&v| du(&mut st, v));
+                st.y1 += it.lam[k + 1].iter().map(|v| v.abs()).sum::<f64>();
+                st.ny += NX;
+            } else {
+                let yt = SVector::<f64, NT>::from_column_slice(&rv.y[(n + 1) * NC..]);
+                gx += d.Ct.tr_mul(&yt);
+            }
+            for i in 0..NX {
+                if k > 0 || self.free0[i] {
+                    du(&mut st, gx[i]);
+                }
+            }
+        }
+        for j in 0..self.m {
+            let row = self.class[j];
+            if row == Row::Off {
+                continue;
+            }
+            st.y1 += rv.y[j].abs();
+            st.ny += 1;
+            if let Row::Ineq { lo, hi } = row {
+                let s = rv.s[j];
+                let gs = self.resto().map_or(0.0, |r| r.slack_gradient(j, s));
+                du(&mut st, gs - rv.y[j] - rv.zl[j] + rv.zu[j]);
+                for (on, z) in [(lo, rv.zl[j]), (hi, rv.zu[j])] {
+                    if on {
+                        st.z1 += z;
+                        st.nz += 1;
+                    }
+                }
+            }
+            if let Some(r) = self.resto() {
+                du(&mut st, r.rho + rv.y[j] - rv.zp[j]);
+                du(&mut st, r.rho - rv.y[j] - rv.zn[j]);
+                st.z1 += rv.zp[j] + rv.zn[j];
+                st.nz += 2;
+            }
+        }
+        st.primal = self.theta_max(it, false);
+        st.theta = self.theta(it, false);
+        st
+    }
+}
+
+/// The stationarity and violation of an iterate, and the multipliers' sizes for the scaling.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Stationarity {
+    dual: f64,
+    dual1: f64,
+    ndual: usize,
+    primal: f64,
+    theta: f64,
+    z1: f64,
+    nz: usize,
+    y1: f64,
+    ny: usize,
 }
 
 /// Whether every non-finite value and derivative of stage 0's rows is in a row that does not

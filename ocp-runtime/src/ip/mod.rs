@@ -20,6 +20,7 @@
 
 mod eliminate;
 mod eval;
+mod gemm;
 mod iterate;
 mod newton;
 mod resto;
@@ -31,7 +32,7 @@ use crate::problem::{Problem, row_holds};
 use crate::sqp::{Kkt, SolveReport, SolveStatus};
 use iterate::{Direction, Iterate, Row};
 use nalgebra::{SMatrix, SVector};
-use newton::{Resid, Weights};
+use newton::{Resid, RowPattern, Weights};
 use resto::Resto;
 use riccati::Riccati;
 use search::{LineSearch, Outcome};
@@ -123,6 +124,8 @@ pub(crate) struct InteriorPoint<const NX: usize, const NU: usize, const NC: usiz
     dir_saved: Direction<NX, NU>,
     res: Resid<NX>,
     wt: Weights,
+    /// The structure of each path row's Jacobian, then of each terminal row's.
+    patterns: Vec<RowPattern>,
     kkt: Riccati<NX, NU>,
     /// The line search of the phase, and of the other phase while in restoration.
     search: LineSearch,
@@ -133,6 +136,8 @@ pub(crate) struct InteriorPoint<const NX: usize, const NU: usize, const NC: usiz
     delta_w: f64,
     delta_w_last: f64,
     delta_c: f64,
+    /// The current iterate's stationarity and violation, once computed.
+    stat: std::cell::Cell<Option<eval::Stationarity>>,
 }
 
 impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
@@ -163,6 +168,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             dir_saved: Direction::new(n, m),
             res: Resid::new(n, m),
             wt: Weights::new(m),
+            patterns: RowPattern::of::<P, NX, NU, NP, NC, NT>(),
             kkt: Riccati::new(n, &ne),
             search: LineSearch::new(2 * max_iter + 16),
             search_other: LineSearch::new(2 * max_iter + 16),
@@ -172,6 +178,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             delta_w: 0.0,
             delta_w_last: 0.0,
             delta_c: 0.0,
+            stat: std::cell::Cell::new(None),
         }
     }
 
@@ -184,6 +191,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     fn swap_trial(&mut self) {
         std::mem::swap(&mut self.cur, &mut self.trial);
         std::mem::swap(&mut self.d, &mut self.d_trial);
+        self.stat.set(None);
     }
 
     /// Which rows take part where, for the params `p`.
@@ -268,6 +276,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         for j in 0..self.m {
             it.rows.y[j] += dir.rows.y[j];
         }
+        self.stat.set(None);
     }
 
     /// IPOPT's monotone update: while the barrier problem is solved to `kappa_eps mu`,
@@ -289,6 +298,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             self.search.reset_filter();
             if self.in_resto {
                 self.rs.set_mu(new, &mut self.cur, &self.class, &mut self.d);
+                self.stat.set(None);
             }
             tiny = false;
         }
@@ -369,6 +379,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             rv.y[j] = 0.0;
         }
         self.cur.lam.iter_mut().for_each(|l| l.fill(0.0));
+        self.stat.set(None);
         let end = self.restoration_iterations::<P, NP>(p, settings, iterations);
         std::mem::swap(&mut self.search, &mut self.search_other);
         self.in_resto = false;

@@ -16,7 +16,60 @@ use super::InteriorPoint;
 use super::eval::KAPPA_D;
 use super::iterate::Row;
 use super::riccati::Singular;
+use crate::problem::{Problem, SimpleBound};
 use nalgebra::{SMatrix, SVector};
+
+/// The structure of a row's Jacobian: its nonzero columns, or the variable it bounds.
+pub(super) struct RowPattern {
+    pub xs: Vec<usize>,
+    pub us: Vec<usize>,
+    pub simple: SimpleBound,
+}
+
+impl RowPattern {
+    /// The patterns of `P`'s path rows, then of its terminal rows.
+    pub fn of<
+        P,
+        const NX: usize,
+        const NU: usize,
+        const NP: usize,
+        const NC: usize,
+        const NT: usize,
+    >() -> Vec<RowPattern>
+    where
+        P: Problem<NX, NU, NP, NC, NT>,
+    {
+        let mut v: Vec<RowPattern> = (0..NC)
+            .map(|r| RowPattern {
+                xs: (0..NX).filter(|&c| P::CX_PATTERN[r][c]).collect(),
+                us: (0..NU).filter(|&c| P::CU_PATTERN[r][c]).collect(),
+                simple: P::SIMPLE_BOUNDS[r],
+            })
+            .collect();
+        v.extend((0..NT).map(|r| RowPattern {
+            xs: (0..NX).collect(),
+            us: Vec::new(),
+            simple: P::TERMINAL_SIMPLE_BOUNDS[r],
+        }));
+        v
+    }
+}
+
+/// Row `row` of a column-major matrix with `stride` rows.
+#[derive(Clone, Copy)]
+pub(super) struct RowView<'a> {
+    data: &'a [f64],
+    row: usize,
+    stride: usize,
+}
+
+impl std::ops::Index<usize> for RowView<'_> {
+    type Output = f64;
+    #[inline]
+    fn index(&self, c: usize) -> &f64 {
+        &self.data[c * self.stride + self.row]
+    }
+}
 
 /// Which Hessian the system carries.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -216,19 +269,63 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             if self.class[j] == Row::Off {
                 continue;
             }
-            let (k, cx, cu) = self.jacobian(j);
             if self.hard(j) {
+                let (k, cx, cu) = self.jacobian(j);
                 self.kkt.eq[k].push(cu, cx, 0.0);
                 continue;
             }
-            let w = self.wt.w[j];
-            self.kkt.Q[k] += w * cx * cx.transpose();
-            if k < n {
-                self.kkt.S[k] += w * cu * cx.transpose();
-                self.kkt.R[k] += w * cu * cu.transpose();
-            }
+            self.add_penalty(j, self.wt.w[j]);
         }
         self.kkt.factor(&self.d.A, &self.d.B)
+    }
+
+    /// `w c c'` of row `j` into its stage's Hessian blocks, over the row's nonzero columns.
+    fn add_penalty(&mut self, j: usize, w: f64) {
+        let n = self.n;
+        let (k, r, pat) = row_of::<NC>(n, &self.patterns, j);
+        let kkt = &mut self.kkt;
+        match pat.simple {
+            SimpleBound::State(i) => kkt.Q[k][(i, i)] += w,
+            SimpleBound::Control(i) => kkt.R[k][(i, i)] += w,
+            SimpleBound::No => {
+                let (cx, cu) = jacobian_rows(n, &self.d, k, r, j);
+                for &a in &pat.xs {
+                    let wa = w * cx[a];
+                    for &b in &pat.xs {
+                        kkt.Q[k][(a, b)] += wa * cx[b];
+                    }
+                }
+                if k < n {
+                    for &a in &pat.us {
+                        let wa = w * cu[a];
+                        for &b in &pat.xs {
+                            kkt.S[k][(a, b)] += wa * cx[b];
+                        }
+                        for &b in &pat.us {
+                            kkt.R[k][(a, b)] += wa * cu[b];
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// `c' (dx, du)` of row `j`, over its nonzero columns.
+    #[inline]
+    fn row_dot(&self, j: usize, dx: &SVector<f64, NX>, du: Option<&SVector<f64, NU>>) -> f64 {
+        let (k, r, pat) = row_of::<NC>(self.n, &self.patterns, j);
+        match pat.simple {
+            SimpleBound::State(i) => dx[i],
+            SimpleBound::Control(i) => du.map_or(0.0, |u| u[i]),
+            SimpleBound::No => {
+                let (cx, cu) = jacobian_rows(self.n, &self.d, k, r, j);
+                let mut v: f64 = pat.xs.iter().map(|&a| cx[a] * dx[a]).sum();
+                if let Some(u) = du {
+                    v += pat.us.iter().map(|&a| cu[a] * u[a]).sum::<f64>();
+                }
+                v
+            }
+        }
     }
 
     /// Fills the right-hand side from the residuals `self.res` and solves; the primal step and
@@ -254,7 +351,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 continue;
             }
             let rr = if least_squares { 0.0 } else { self.res.r[j] };
-            let (k, cx, cu) = self.jacobian(j);
+            let (k, r, pat) = row_of::<NC>(n, &self.patterns, j);
             if k != stage {
                 stage = k;
                 ei = 0;
@@ -265,9 +362,20 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 continue;
             }
             let w = self.wt.w[j] * rr + self.wt.w0[j];
-            self.kkt.q[k] += w * cx;
-            if k < n {
-                self.kkt.r[k] += w * cu;
+            match pat.simple {
+                SimpleBound::State(i) => self.kkt.q[k][i] += w,
+                SimpleBound::Control(i) => self.kkt.r[k][i] += w,
+                SimpleBound::No => {
+                    let (cx, cu) = jacobian_rows(n, &self.d, k, r, j);
+                    for &a in &pat.xs {
+                        self.kkt.q[k][a] += w * cx[a];
+                    }
+                    if k < n {
+                        for &a in &pat.us {
+                            self.kkt.r[k][a] += w * cu[a];
+                        }
+                    }
+                }
             }
         }
         self.kkt.d0 = SVector::zeros();
@@ -360,11 +468,18 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         let mut stage = usize::MAX;
         for j in 0..self.m {
             let row = self.class[j];
-            let (k, cx, cu) = self.jacobian(j);
+            let k = row_of::<NC>(n, &self.patterns, j).0;
             if k != stage {
                 stage = k;
                 ei = 0;
             }
+            // c' dz of a penalised row, before the direction is borrowed for writing.
+            let out = &self.kkt.out;
+            let cdz = if self.wt.w[j] == 0.0 || row == Row::Off {
+                0.0
+            } else {
+                self.row_dot(j, &out.dx[k], out.du.get(k))
+            };
             let dr = &mut self.dir.rows;
             let rv = &self.cur.rows;
             let wt = &self.wt;
@@ -384,7 +499,6 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 ei += 1;
                 out.y[k][ei - 1]
             } else {
-                let cdz = cx.dot(&out.dx[k]) + if k < n { cu.dot(&out.du[k]) } else { 0.0 };
                 let rr = if least_squares { 0.0 } else { self.res.r[j] };
                 wt.w[j] * (cdz + rr) + wt.w0[j]
             };
@@ -418,5 +532,58 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 dr.zn[j] = mu / rv.n[j] - rv.zn[j] - rv.zn[j] / rv.n[j] * dn;
             }
         }
+    }
+}
+
+/// The stage of row `j`, its index among its stage's rows (path or terminal), and its sparsity.
+#[inline]
+fn row_of<const NC: usize>(
+    n: usize,
+    patterns: &[RowPattern],
+    j: usize,
+) -> (usize, usize, &RowPattern) {
+    if j < (n + 1) * NC {
+        (j / NC, j % NC, &patterns[j % NC])
+    } else {
+        let r = j - (n + 1) * NC;
+        (n, r, &patterns[NC + r])
+    }
+}
+
+/// The Jacobian rows of row `j` (stage `k`, index `r`) in `x` and `u`, read in place.
+#[inline]
+fn jacobian_rows<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
+    n: usize,
+    d: &super::Derivs<NX, NU, NC, NT>,
+    k: usize,
+    r: usize,
+    j: usize,
+) -> (RowView<'_>, RowView<'_>) {
+    if j < (n + 1) * NC {
+        (
+            RowView {
+                data: d.Cx[k].as_slice(),
+                row: r,
+                stride: NC,
+            },
+            RowView {
+                data: d.Cu[k].as_slice(),
+                row: r,
+                stride: NC,
+            },
+        )
+    } else {
+        (
+            RowView {
+                data: d.Ct.as_slice(),
+                row: r,
+                stride: NT,
+            },
+            RowView {
+                data: &[],
+                row: 0,
+                stride: 1,
+            },
+        )
     }
 }

@@ -27,6 +27,7 @@
 #![allow(non_snake_case)]
 
 use super::eliminate::{Elimination, PIVOT_TOL};
+use super::gemm::{mul, mul_tn_add};
 use nalgebra::{Cholesky, SMatrix, SVector};
 
 /// Why the Newton system could not be solved as it is.
@@ -275,12 +276,15 @@ impl<const NX: usize, const NU: usize> Riccati<NX, NU> {
         A: &SMatrix<f64, NX, NX>,
         B: &SMatrix<f64, NX, NU>,
     ) -> Result<(), Singular> {
-        let P1 = self.P[k + 1];
-        let PA = P1 * A;
-        let PB = P1 * B;
-        let Ru = self.R[k] + B.tr_mul(&PB);
-        let Sx = self.S[k] + B.tr_mul(&PA);
-        let Qx = self.Q[k] + A.tr_mul(&PA);
+        let P1 = &self.P[k + 1];
+        let PA = mul(P1, A);
+        let PB = mul(P1, B);
+        let mut Ru = self.R[k];
+        mul_tn_add(&mut Ru, 1.0, B, &PB);
+        let mut Sx = self.S[k];
+        mul_tn_add(&mut Sx, 1.0, B, &PA);
+        let mut Qx = self.Q[k];
+        mul_tn_add(&mut Qx, 1.0, A, &PA);
         let mp = self.pending(k + 1);
         let ne = self.eq[k].len();
         let (left, right) = self.f.split_at_mut(k + 1);
@@ -298,7 +302,8 @@ impl<const NX: usize, const NU: usize> Riccati<NX, NU> {
             };
             fa.L = ch.l();
             fa.K = ch.solve(&Sx);
-            let P = Qx - Sx.tr_mul(&fa.K);
+            let mut P = Qx;
+            mul_tn_add(&mut P, -1.0, &Sx, &fa.K);
             self.P[k] = 0.5 * (P + P.transpose());
             return Ok(());
         }

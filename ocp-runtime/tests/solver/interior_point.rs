@@ -183,3 +183,16 @@ fn brachistochrone_lagrangian_hessian_matches_finite_differences() {
     let fd = (grad(&x, &up).1[0] - grad(&x, &um).1[0]) / (2.0 * h);
     assert!((r[(0, 0)] - fd).abs() < 1e-6, "R {} vs {fd}", r[(0, 0)]);
 }
+
+#[test]
+fn cart_pole_with_the_default_sqp() {
+    let mut s = CartPole::solver_with(SqpOptions {
+        tol: 1e-6,
+        max_iter: 1000,
+        ..Default::default()
+    });
+    s.set_initial_state(&[0.0, 0.0, std::f64::consts::PI, 0.0])
+        .unwrap();
+    let r = s.solve();
+    eprintln!("{r:?}");
+}
