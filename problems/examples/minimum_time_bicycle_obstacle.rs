@@ -1,7 +1,7 @@
-//! Minimum-time bicycle obstacle: a kinematic bicycle (position, heading, speed) driven from
-//! rest at (-1, 0) to rest at (1, 0), heading 0, in least time around a disc of radius 0.2 at
-//! the origin; controls acceleration in [-1, 1], steering angle in [-0.5, 0.5] and the step
-//! length h_k in [0.02, 0.15]; 61 nodes.
+//! Minimum-time bicycle obstacle: a kinematic bicycle (position, heading, speed) driven from rest
+//! at (-1, 0) to rest at (1, 0), heading 0, in least time around a disc of radius 0.2 at the
+//! origin; controls acceleration in [-1, 1], steering angle in [-0.5, 0.5] and the step length h_k
+//! in [0.02, 0.15]; 61 nodes.
 //!
 //! Source: FATROP's benchmark suite, meco-group/fatrop
 //! `benchmarks/problems/minimum_time_bicycle_obstacle.hpp` (commit 32a009ed). Published optimum
@@ -9,11 +9,11 @@
 //! `SqpOptions { max_iter: 3000, ..SqpOptions::trajectory() }` (FATROP's cap for this problem).
 //! First guess: u_k = (0, 0, 0.1) and, with s = k / 60, dx = 12 s (1 - s), dy = 0.45 pi sin(2 pi
 //! s), x_k = (-1 + 2 (3 s^2 - 2 s^3), 0.45 sin^2(pi s), atan2(dy, dx) (0 at s = 1), sqrt(dx^2 +
-//! dy^2) / 6) for k >= 1 (at k = 0 it is x_0).
+//! dy^2) / 6).
 //!
-//! FATROP's minimum-time cost (problem_base.hpp, weight 0.01): h_k + 0.005 (a_k^2 + delta_k^2)
-//! at k < N, 0 at the last node. The obstacle row holds at every node; at k = 0, where x_0 is
-//! fixed, it is a constant that holds (1 >= 0.04).
+//! FATROP's minimum-time cost (problem_base.hpp, weight 0.01): h_k + 0.005 (a_k^2 + delta_k^2) at k
+//! < N, 0 at the last node. The obstacle row holds at every node; at k = 0, where x_0 is fixed, it
+//! is a constant that holds (1 >= 0.04).
 
 use ocp_runtime::{SqpOptions, ocp};
 
@@ -76,7 +76,7 @@ pub fn solver() -> MinimumTimeBicycleObstacleSolver {
     });
     s.set_initial_state(&[-1.0, 0.0, 0.0, 0.0])
         .expect("4 finite entries");
-    for k in 1..=n {
+    for k in 0..=n {
         s.set_state_guess(k, &state_guess(k))
             .expect("4 finite entries");
     }

@@ -1,18 +1,18 @@
 //! Minimum-time moon lander obstacle: the planar lander of `moon_lander` landed at rest at the
-//! origin in least time around a disc of radius 0.2 about (0, 0.5), from a first guess that
-//! curves around it; the third control is the step length h_k in [0.01, 0.1]; 41 nodes.
+//! origin in least time around a disc of radius 0.2 about (0, 0.5), from a first guess that curves
+//! around it; the third control is the step length h_k in [0.01, 0.1]; 41 nodes.
 //!
 //! Source: FATROP's benchmark suite, meco-group/fatrop
 //! `benchmarks/problems/minimum_time_moon_lander_obstacle.hpp` and `moon_lander_model.hpp` (commit
 //! 32a009ed). Published optimum (exact Hessian, `benchmarks/ocp_bfgs_report.md`): 2.058927126, 134
 //! iterations. Options: `SqpOptions::trajectory()`. First guess: u_k = (0, 0, 0.1) and, with s = k
-//! / 40, x_k = (0.35 sin(pi s), 1 - s, 0.35 pi / 4 cos(pi s), -0.25, 1) for k >= 1.
+//! / 40, x_k = (0.35 sin(pi s), 1 - s, 0.35 pi / 4 cos(pi s), -0.25, 1).
 //!
-//! FATROP's minimum-time cost (problem_base.hpp, weight 0.01): h_k + 0.005 (ux_k^2 + uy_k^2) at
-//! k < N, 0 at the last node. The obstacle row holds at every node; at k = 0, where x_0 is
-//! fixed, it is a constant that holds. FATROP's guess of x_0, (0, 1, 0.35 pi / 4, -0.25, 1), is
-//! not the fixed x_0 = (0, 1, 0.2, -0.1, 1) (FATROP keeps x_0 = initial as an equality); here
-//! x_0 is the fixed one.
+//! FATROP's minimum-time cost (problem_base.hpp, weight 0.01): h_k + 0.005 (ux_k^2 + uy_k^2) at k <
+//! N, 0 at the last node. The obstacle row holds at every node; at k = 0, where x_0 is fixed, it is
+//! a constant that holds. FATROP's guess of x_0, (0, 1, 0.35 pi / 4, -0.25, 1), is not the measured
+//! x_0 = (0, 1, 0.2, -0.1, 1) (FATROP keeps x_0 = initial as an equality): the interior point
+//! starts from the guess too and its first steps close the gap.
 
 use ocp_runtime::{SqpOptions, ocp};
 
@@ -67,7 +67,7 @@ pub fn solver() -> MinimumTimeMoonLanderObstacleSolver {
     let mut s = MinimumTimeMoonLanderObstacle::solver_with(SqpOptions::trajectory());
     s.set_initial_state(&[0.0, 1.0, 0.2, -0.1, 1.0])
         .expect("5 finite entries");
-    for k in 1..=n {
+    for k in 0..=n {
         s.set_state_guess(k, &state_guess(k, n + 1))
             .expect("5 finite entries");
     }

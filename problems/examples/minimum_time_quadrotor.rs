@@ -6,12 +6,12 @@
 //! `benchmarks/problems/minimum_time_quadrotor.hpp` and `quadrotor_model.hpp` (commit 32a009ed).
 //! Published optimum (exact Hessian, `benchmarks/ocp_bfgs_report.md`): 5.078520055, 97 iterations.
 //! Options: `SqpOptions::trajectory()`. First guess: u_k = (0.25, 0.25, 0.1) and x_k = (-1 + 2 (3
-//! s^2 - 2 s^3), 0, 12 s (1 - s) / 6.4, 0, -0.5 sin(2 pi s), -pi cos(2 pi s) / 6.4) for k >= 1, s =
-//! k / 80.
+//! s^2 - 2 s^3), 0, 12 s (1 - s) / 6.4, 0, -0.5 sin(2 pi s), -pi cos(2 pi s) / 6.4), s = k / 80.
 //!
 //! FATROP's minimum-time cost (problem_base.hpp, weight 0.01): h_k + 0.005 (t1_k^2 + t2_k^2) at k <
-//! N, 0 at the last node. FATROP's guess of x_0, (-1, 0, 0, 0, 0, -pi / 6.4), is not the fixed x_0
-//! = (-1, 0, 0, 0, 0, 0) (FATROP keeps x_0 = initial as an equality); here x_0 is the fixed one.
+//! N, 0 at the last node. FATROP's guess of x_0, (-1, 0, 0, 0, 0, -pi / 6.4), is not the measured
+//! x_0 = (-1, 0, 0, 0, 0, 0) (FATROP keeps x_0 = initial as an equality): the interior point starts
+//! from the guess too and its first steps close the gap.
 
 use ocp_runtime::{SqpOptions, ocp};
 
@@ -71,7 +71,7 @@ pub fn solver() -> MinimumTimeQuadrotorSolver {
     let mut s = MinimumTimeQuadrotor::solver_with(SqpOptions::trajectory());
     s.set_initial_state(&[-1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         .expect("6 finite entries");
-    for k in 1..=n {
+    for k in 0..=n {
         s.set_state_guess(k, &state_guess(k))
             .expect("6 finite entries");
     }

@@ -6,14 +6,14 @@
 //! `benchmarks/problems/quadrotor_hourglass.hpp` and `quadrotor_model.hpp` (commit 32a009ed).
 //! Published optimum (exact Hessian, `benchmarks/ocp_bfgs_report.md`): 82.819969270, 52 iterations.
 //! Options: `SqpOptions::trajectory()`. First guess: u_k = (0.25, 0.25) and x_k = (-1 + 2 (3 s^2 -
-//! 2 s^3), 0, 12 s (1 - s) / 6.4, 0, -0.5 sin(2 pi s), -pi cos(2 pi s) / 6.4) for k >= 1, s = k /
-//! 80.
+//! 2 s^3), 0, 12 s (1 - s) / 6.4, 0, -0.5 sin(2 pi s), -pi cos(2 pi s) / 6.4), s = k / 80.
 //!
 //! FATROP's quadratic cost (problem_base.hpp): control weight 0.12, state weight 1, and 8 at the
 //! last node (the terminal cost, which has no control term). The corridor row pz^2 - (0.12 + 0.5
 //! px^2)^2 <= 0 holds at every node; at k = 0, where x_0 is fixed, it is a constant that holds.
-//! FATROP's guess of x_0, (-1, 0, 0, 0, 0, -pi / 6.4), is not the fixed x_0 = (-1, 0, 0, 0, 0, 0)
-//! (FATROP keeps x_0 = initial as an equality); here x_0 is the fixed one.
+//! FATROP's guess of x_0, (-1, 0, 0, 0, 0, -pi / 6.4), is not the measured x_0 = (-1, 0, 0, 0, 0,
+//! 0) (FATROP keeps x_0 = initial as an equality): the interior point starts from the guess too and
+//! its first steps close the gap.
 
 use ocp_runtime::{SqpOptions, ocp};
 
@@ -77,7 +77,7 @@ pub fn solver() -> QuadrotorHourglassSolver {
     let mut s = QuadrotorHourglass::solver_with(SqpOptions::trajectory());
     s.set_initial_state(&[-1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         .expect("6 finite entries");
-    for k in 1..=n {
+    for k in 0..=n {
         s.set_state_guess(k, &state_guess(k))
             .expect("6 finite entries");
     }

@@ -7,13 +7,14 @@
 //! `benchmarks/ocp_bfgs_report.md`): 83.843049108, 37 iterations. Options:
 //! `SqpOptions::trajectory()`. First guess: u_k = (0.25, 0.25) and x_k = (-1 + 2 (3 s^2 - 2 s^3),
 //! 0.8 sin(pi s), 12 s (1 - s) / 6.4, 0.8 pi cos(pi s) / 6.4, -0.5 sin(2 pi s), -pi cos(2 pi s) /
-//! 6.4) for k >= 1, s = k / 80.
+//! 6.4), s = k / 80.
 //!
 //! FATROP's quadratic cost (problem_base.hpp): control weight 0.12, state weight 1, and 8 at the
 //! last node (the terminal cost, which has no control term). The obstacle row (px - 0.15)^2 + (pz -
 //! 0.32)^2 >= 0.09 holds at every node; at k = 0, where x_0 is fixed, it is a constant that holds.
-//! FATROP's guess of x_0, (-1, 0, 0, 0.8 pi / 6.4, 0, -pi / 6.4), is not the fixed x_0 = (-1, 0, 0,
-//! 0, 0, 0) (FATROP keeps x_0 = initial as an equality); here x_0 is the fixed one.
+//! FATROP's guess of x_0, (-1, 0, 0, 0.8 pi / 6.4, 0, -pi / 6.4), is not the measured x_0 = (-1, 0,
+//! 0, 0, 0, 0) (FATROP keeps x_0 = initial as an equality): the interior point starts from the
+//! guess too and its first steps close the gap.
 
 use ocp_runtime::{SqpOptions, ocp};
 
@@ -77,7 +78,7 @@ pub fn solver() -> QuadrotorObstacleSolver {
     let mut s = QuadrotorObstacle::solver_with(SqpOptions::trajectory());
     s.set_initial_state(&[-1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         .expect("6 finite entries");
-    for k in 1..=n {
+    for k in 0..=n {
         s.set_state_guess(k, &state_guess(k))
             .expect("6 finite entries");
     }

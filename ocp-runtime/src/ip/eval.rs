@@ -280,6 +280,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         for c in &it.c {
             t += c.iter().map(|v| v.abs()).sum::<f64>();
         }
+        t += self.x0_gap(it).iter().map(|v| v.abs()).sum::<f64>();
         for j in 0..self.m {
             t += self.row_resid(it, j, orig).abs();
         }
@@ -288,7 +289,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
 
     /// The largest constraint violation of `it` (of the phase, or the problem's own).
     pub(super) fn theta_max(&self, it: &Iterate<NX, NU>, orig: bool) -> f64 {
-        let mut t = 0.0_f64;
+        let mut t = self.x0_gap(it).amax();
         for c in &it.c {
             t = t.max(c.amax());
         }
@@ -296,6 +297,19 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             t = t.max(self.row_resid(it, j, orig).abs());
         }
         t
+    }
+
+    /// `x_0 - x̄_0` in the measured components of `x_0` (zero in the free ones): the gap the
+    /// Newton steps close when the guess of `x_0` is not the measured state.
+    #[inline]
+    pub(super) fn x0_gap(&self, it: &Iterate<NX, NU>) -> SVector<f64, NX> {
+        SVector::from_fn(|i, _| {
+            if self.free0[i] {
+                0.0
+            } else {
+                it.x[0][i] - self.x0[i]
+            }
+        })
     }
 
     /// The barrier terms of `it` for `mu` (to add to the objective): `-mu sum ln(s - lo)

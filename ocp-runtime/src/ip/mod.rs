@@ -116,6 +116,8 @@ pub(crate) struct InteriorPoint<const NX: usize, const NU: usize, const NC: usiz
     lo: Vec<f64>,
     hi: Vec<f64>,
     free0: [bool; NX],
+    /// The measured initial state (in the components that are not free).
+    x0: SVector<f64, NX>,
     cur: Iterate<NX, NU>,
     trial: Iterate<NX, NU>,
     d: Derivs<NX, NU, NC, NT>,
@@ -160,6 +162,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             lo: vec![0.0; m],
             hi: vec![0.0; m],
             free0: P::FREE_INITIAL,
+            x0: SVector::zeros(),
             cur: Iterate::new(n, m),
             trial: Iterate::new(n, m),
             d: Derivs::new(n),
@@ -285,7 +288,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         let mut tiny = tiny;
         loop {
             let e = self.error(self.mu).e;
-            if e > BARRIER_TOL_FACTOR * self.mu && !tiny {
+            if e >= BARRIER_TOL_FACTOR * self.mu && !tiny {
                 return;
             }
             let new = (KAPPA_MU * self.mu)
@@ -464,11 +467,14 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         }
     }
 
-    /// Solves problem `P` from the guess `x`, `u` (`x[0]`'s fixed components are the measured
-    /// state) with params `p`; writes the solution and its multipliers back.
+    /// Solves problem `P` from the guess `x`, `u` with params `p`, the components of `x_0`
+    /// that are not free at the measured `x0` (the guess `x[0]` may differ: the Newton steps
+    /// close the gap, as they close the defects); writes the solution and its multipliers
+    /// back.
     #[allow(clippy::too_many_arguments)]
     pub fn solve<P, const NP: usize>(
         &mut self,
+        x0: &SVector<f64, NX>,
         x: &mut [SVector<f64, NX>],
         u: &mut [SVector<f64, NU>],
         p: &[SVector<f64, NP>],
@@ -484,6 +490,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         self.exact = settings.exact;
         self.in_resto = false;
         self.classify::<P, NP>(p);
+        self.x0 = *x0;
         self.cur.x.copy_from_slice(x);
         self.cur.u.copy_from_slice(u);
         self.mu = MU_INIT;

@@ -113,6 +113,8 @@ impl Weights {
 pub(super) struct Resid<const NX: usize> {
     pub c: Vec<SVector<f64, NX>>,
     pub r: Vec<f64>,
+    /// The gap of the measured components of `x_0`.
+    pub x0: SVector<f64, NX>,
 }
 
 impl<const NX: usize> Resid<NX> {
@@ -120,6 +122,7 @@ impl<const NX: usize> Resid<NX> {
         Self {
             c: vec![SVector::zeros(); n],
             r: vec![0.0; m],
+            x0: SVector::zeros(),
         }
     }
 }
@@ -163,6 +166,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     /// The residuals of the current iterate into `self.res`.
     pub(super) fn current_residuals(&mut self) {
         self.res.c.copy_from_slice(&self.cur.c);
+        self.res.x0 = self.x0_gap(&self.cur);
         for j in 0..self.m {
             self.res.r[j] = self.row_resid(&self.cur, j, false);
         }
@@ -378,7 +382,11 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 }
             }
         }
-        self.kkt.d0 = SVector::zeros();
+        self.kkt.d0 = if least_squares {
+            SVector::zeros()
+        } else {
+            -self.res.x0
+        };
         self.kkt.solve(&self.d.A, &self.d.B)
     }
 

@@ -550,6 +550,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         for k in 0..self.n {
             self.res.c[k] += alpha * self.trial.c[k];
         }
+        self.res.x0 += alpha * self.x0_gap(&self.trial);
         for j in 0..self.m {
             self.res.r[j] += alpha * self.row_resid(&self.trial, j, false);
         }

@@ -237,7 +237,10 @@ where
         Ok(())
     }
 
-    /// Sets the state guess at stage `k` (`0..=N`).
+    /// Sets the state guess at stage `k` (`0..=N`). At `k = 0`, after `set_initial_state`, the
+    /// interior point starts from this guess of `x_0` and its steps bring the measured
+    /// components to the measured state, as they close the defects (FATROP's and acados'
+    /// initial-state equality); the SQP always starts from the measured state.
     pub fn set_state_guess(&mut self, k: usize, x: &[f64]) -> Result<(), Error> {
         self.pt.x[k] = self.input("state guess", Some((k, P::N + 1)), x)?;
         self.session.has_trajectory = true;

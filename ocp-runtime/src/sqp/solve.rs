@@ -106,15 +106,11 @@ where
     /// are the measured state.
     fn solve_interior_point(&mut self) -> Result<SolveReport, Error> {
         let free = P::FREE_INITIAL;
-        match self.session.x0 {
-            Some(x0) => {
-                for i in (0..NX).filter(|&i| !free[i]) {
-                    self.pt.x[0][i] = x0[i];
-                }
-            }
-            None if free.iter().all(|&f| f) => {}
+        let x0 = match self.session.x0 {
+            Some(x0) => x0,
+            None if free.iter().all(|&f| f) => SVector::zeros(),
             None => return Err(Error::MissingInitialState),
-        }
+        };
         self.session.prepared = false;
         self.session.has_trajectory = true;
         let settings = crate::ip::IpSettings {
@@ -125,6 +121,7 @@ where
         let ip = self.ip.as_mut().expect("the interior point is allocated");
         let pt = &mut self.pt;
         let mut report = ip.solve::<P, NP>(
+            &x0,
             &mut pt.x,
             &mut pt.u,
             &pt.p,
