@@ -92,20 +92,46 @@ fn infeasibility_says_where() {
     }
 }
 
+ocp! {
+    /// A pendulum swung up: its dynamics are curved, so one step does not close a defect.
+    pub problem Swing {
+        states [th, w];
+        controls [f];
+        horizon 10;
+        dt 0.1;
+        hessian exact;
+        dynamics {
+            dot(th) = w;
+            dot(w) = -9.81 * sin(th) + f;
+        }
+        minimize {
+            stage += sq(f);
+        }
+        terminal_constraints {
+            th == 3.0;
+            w == 0.0;
+        }
+    }
+}
+
 /// A defect is named by its state and interval: a state guess off the dynamics, one
 /// iteration.
 #[test]
 fn a_defect_says_where() {
-    let mut s = solver(Algorithm::InteriorPoint, 10.0, 1);
-    for k in 0..=10 {
-        s.set_state_guess(k, &[0.1 * k as f64, if k == 4 { 3.0 } else { 1.0 }])
-            .unwrap();
+    let mut s = Swing::solver_with(SqpOptions {
+        max_iter: 1,
+        ..SqpOptions::trajectory()
+    });
+    s.set_initial_state(&[0.0, 0.0]).unwrap();
+    for k in 1..=10 {
+        let w = if k == 4 { 3.0 } else { 1.0 };
+        s.set_state_guess(k, &[0.3 * k as f64, w]).unwrap();
     }
     let r = s.solve().unwrap();
     assert_eq!(r.status, SolveStatus::IterationLimit);
     let d = r.worst_defect.expect("the guess breaks the dynamics");
     assert_eq!(d.at, Where::Dynamics);
-    assert!(d.what == "p" || d.what == "v", "{d}");
+    assert!(d.what == "th" || d.what == "w", "{d}");
     assert!(r.to_string().contains("the dynamics of"), "{r}");
 }
 
