@@ -49,6 +49,14 @@ struct Session<const NX: usize> {
     prepare_error: Option<Error>,
 }
 
+/// The points `Algorithm::Auto` keeps when the SQP fails: the guess the interior point starts
+/// from, and the point of the SQP's elastic steps when it found the constraints inconsistent.
+struct Fallback<const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
+{
+    guess: Point<NX, NU, NP, NC, NT>,
+    elastic: Point<NX, NU, NP, NC, NT>,
+}
+
 /// Multiple-shooting SQP solver for problem `P`, made by `P::solver()`.
 ///
 /// All work memory is allocated here; `solve`, `rti_prepare`, `rti_feedback` and `shift`
@@ -84,6 +92,9 @@ pub struct Solver<
     /// The interior point, for `Algorithm::InteriorPoint` (and `Auto` on a problem with free
     /// initial components).
     ip: Option<Box<InteriorPoint<NX, NU, NC, NT>>>,
+    /// With `Algorithm::Auto` on a problem with a measured initial state: the interior point's
+    /// memory for when the SQP fails.
+    fallback: Option<Box<Fallback<NX, NU, NP, NC, NT>>>,
     _problem: PhantomData<P>,
 }
 
@@ -118,8 +129,18 @@ where
         let patterns = Self::patterns(&options);
         let free = P::FREE_INITIAL.contains(&true);
         let algorithm = options.algorithm.resolve(free);
-        let ip = (algorithm == Algorithm::InteriorPoint)
+        let soft = P::SOFT.contains(&true) | P::TERMINAL_SOFT.contains(&true);
+        // Auto keeps the interior point for when the SQP fails (not yet for soft rows, which
+        // the interior point does not take).
+        let fallback = options.algorithm == Algorithm::Auto && algorithm == Algorithm::Sqp && !soft;
+        let ip = (algorithm == Algorithm::InteriorPoint || fallback)
             .then(|| Box::new(InteriorPoint::new::<P, NP>(options.max_iter)));
+        let fallback = fallback.then(|| {
+            Box::new(Fallback {
+                guess: Point::new(n),
+                elastic: Point::new(n),
+            })
+        });
         Self {
             invalid: options.validate().err().or_else(|| {
                 if options.hessian == HessianApprox::Exact && !P::EXACT_HESSIAN {
@@ -132,9 +153,7 @@ where
                         field: "algorithm",
                         reason: "a problem with free initial states (initial constraints, globals, free final time) is solved by the interior point",
                     })
-                } else if P::SOFT.contains(&true) | P::TERMINAL_SOFT.contains(&true)
-                    && algorithm == Algorithm::InteriorPoint
-                {
+                } else if soft && algorithm == Algorithm::InteriorPoint {
                     Some(Error::InvalidOption {
                         field: "algorithm",
                         reason: "the interior point does not take soft rows yet: use the SQP",
@@ -144,6 +163,7 @@ where
                 }
             }),
             ip,
+            fallback,
             backend: backend::new_backend(n, &layout, &patterns, &options),
             options,
             pt: Point::new(n),

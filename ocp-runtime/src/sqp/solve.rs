@@ -5,7 +5,7 @@ use super::exact_hessian::RHO_MAX;
 use super::linearize::project_controls;
 use super::{SolveReport, SolveStatus, Solver};
 use crate::error::Error;
-use crate::options::HessianApprox;
+use crate::options::{Algorithm, HessianApprox};
 use crate::problem::Problem;
 use crate::qp::QpError;
 use nalgebra::SVector;
@@ -17,13 +17,63 @@ where
     P: Problem<NX, NU, NP, NC, NT>,
 {
     /// Solves from the current guess until the KKT conditions hold to `tol`: full SQP, or the
-    /// interior point (see [`Algorithm`](crate::Algorithm)).
+    /// interior point (see [`Algorithm`](crate::Algorithm)). With `Algorithm::Auto` on a
+    /// problem with a measured initial state, an SQP that fails (a QP it cannot solve, or
+    /// linearised constraints it finds inconsistent, which is no proof of infeasibility) is
+    /// followed by the interior point from the same guess, whose verdict the report gives.
     pub fn solve(&mut self) -> Result<SolveReport, Error> {
-        let start = Instant::now();
         self.usable()?;
-        if self.ip.is_some() {
+        let method = self
+            .options
+            .algorithm
+            .resolve(P::FREE_INITIAL.contains(&true));
+        if method == Algorithm::InteriorPoint {
             return self.solve_interior_point();
         }
+        let Some(fallback) = self.fallback.as_mut() else {
+            return self.solve_sqp();
+        };
+        fallback.guess.assign(&self.pt);
+        let had_trajectory = self.session.has_trajectory;
+        let start = Instant::now();
+        let sqp = match self.solve_sqp() {
+            // An infeasible QP left to the caller has crossed simple bounds (bad input); a
+            // stall is at a feasible point where a derivative is infinite: the interior point
+            // would not do better.
+            Err(
+                e @ Error::Qp {
+                    source: QpError::Infeasible,
+                    ..
+                },
+            ) => return Err(e),
+            Err(Error::Qp { .. }) => None,
+            Ok(r) if r.status == SolveStatus::Infeasible => Some(r),
+            other => return other,
+        };
+        let fallback = self.fallback.as_mut().expect("kept above");
+        if sqp.is_some() {
+            fallback.elastic.assign(&self.pt);
+        }
+        self.pt.assign(&fallback.guess);
+        self.session.has_trajectory = had_trajectory;
+        let mut report = self.solve_interior_point()?;
+        report.time = start.elapsed();
+        match sqp {
+            // Both find the constraints inconsistent: the SQP's point is the one of least
+            // largest violation (its elastic steps), the interior point's the certificate.
+            Some(mut r) if report.status == SolveStatus::Infeasible => {
+                let fallback = self.fallback.as_ref().expect("kept above");
+                self.pt.assign(&fallback.elastic);
+                r.time = report.time;
+                Ok(r)
+            }
+            _ => Ok(report),
+        }
+    }
+
+    /// Full SQP from the current guess until the KKT conditions hold to `tol`.
+    fn solve_sqp(&mut self) -> Result<SolveReport, Error> {
+        let start = Instant::now();
         let Some(x0) = self.session.x0 else {
             return Err(Error::MissingInitialState);
         };
@@ -116,7 +166,10 @@ where
         let settings = crate::ip::IpSettings {
             tol: self.options.tol,
             max_iter: self.options.max_iter,
-            exact: self.options.hessian == HessianApprox::Exact,
+            // The interior point the user did not choose (Auto's, after a failed SQP) takes the
+            // exact Hessian whenever the problem declares it.
+            exact: P::EXACT_HESSIAN
+                && (self.options.hessian == HessianApprox::Exact || self.fallback.is_some()),
         };
         let ip = self.ip.as_mut().expect("the interior point is allocated");
         let pt = &mut self.pt;

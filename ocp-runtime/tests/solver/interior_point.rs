@@ -195,4 +195,26 @@ fn cart_pole_with_the_default_sqp() {
         .unwrap();
     let r = s.solve();
     eprintln!("{r:?}");
+    for it in 1..7 {
+        let mut s = CartPole::solver_with(SqpOptions {
+            tol: 1e-6,
+            max_iter: it,
+            ..Default::default()
+        });
+        s.set_initial_state(&[0.0, 0.0, std::f64::consts::PI, 0.0])
+            .unwrap();
+        let r = s.solve();
+        let (dense, _) = s.export_qp().unwrap();
+        let h = &dense.H;
+        let n = h.nrows();
+        let m =
+            ocp_runtime::nalgebra::DMatrix::<f64>::from_fn(n, n, |i, j| h[(i.max(j), i.min(j))]);
+        let e = m.symmetric_eigenvalues();
+        eprintln!(
+            "it {it}: {:?} min eig {:e} max {:e}",
+            r.map(|r| r.status),
+            e.min(),
+            e.max()
+        );
+    }
 }
