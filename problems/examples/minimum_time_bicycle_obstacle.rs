@@ -14,6 +14,11 @@
 //! FATROP's minimum-time cost (problem_base.hpp, weight 0.01): h_k + 0.005 (a_k^2 + delta_k^2) at k
 //! < N, 0 at the last node. The obstacle row holds at every node; at k = 0, where x_0 is fixed, it
 //! is a constant that holds (1 >= 0.04).
+//!
+//! Objective (case (b) of `tests/suite.rs`): 3.687579359, 3.1 % below the published value,
+//! confirmed as a local minimum by IPOPT started from our solution (`tools/fatrop_suite/confirm.py`:
+//! 3.687579005 after 4 iterations, no variable moved more than 3e-6). It is not FATROP 1.1.8's
+//! minimum from this guess, 3.684320351 (lower still; IPOPT from this guess: 3.720927719).
 
 use ocp_runtime::{SqpOptions, ocp};
 

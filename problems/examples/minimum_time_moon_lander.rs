@@ -8,6 +8,11 @@
 //!
 //! FATROP's minimum-time cost (problem_base.hpp, weight 0.01): h_k + 0.005 (ux_k^2 + uy_k^2) at
 //! k < N, 0 at the last node (no mass reward). Terminal equalities on the first four states.
+//!
+//! Objective (case (a) of `tests/suite.rs`): the published value, 2.007676910 (ours 2.007676947),
+//! also FATROP 1.1.8's; IPOPT started from our solution confirms it as a local minimum
+//! (`tools/fatrop_suite/confirm.py`: 2.007676824 after 4 iterations, no variable moved more than
+//! 4e-6).
 
 use ocp_runtime::{SqpOptions, ocp};
 

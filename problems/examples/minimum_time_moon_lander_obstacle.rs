@@ -13,6 +13,12 @@
 //! a constant that holds. FATROP's guess of x_0, (0, 1, 0.35 pi / 4, -0.25, 1), is not the measured
 //! x_0 = (0, 1, 0.2, -0.1, 1) (FATROP keeps x_0 = initial as an equality): the interior point
 //! starts from the guess too and its first steps close the gap.
+//!
+//! Objective (case (c) of `tests/suite.rs`): FATROP 1.1.8's local minimum, 2.073113080 (ours
+//! 2.073113144), 6.9e-3 above the published value, which is not reached by FATROP 1.1.8 or IPOPT
+//! from this guess either (IPOPT: 2.076224810). IPOPT started from our solution confirms it as a
+//! local minimum (`tools/fatrop_suite/confirm.py`: 2.073112999 after 4 iterations, no variable moved
+//! more than 2e-5).
 
 use ocp_runtime::{SqpOptions, ocp};
 

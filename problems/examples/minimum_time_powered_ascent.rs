@@ -9,6 +9,13 @@
 //!
 //! FATROP's minimum-time cost (problem_base.hpp, weight 0.01): h_k + 0.005 thrust_k^2 at k < N,
 //! 0 at the last node. Terminal equalities on the first two states only (m is free).
+//!
+//! Objective (case (c) of `tests/suite.rs`): FATROP 1.1.8's local minimum, 3.619665738 (ours
+//! 3.619665818), 4.7 % above the published value, which FATROP 1.1.8 does not reach from this guess
+//! either; IPOPT from the same guess ends at another minimum, 3.457869766, 7.2e-6 below the
+//! published value. IPOPT started from our solution confirms ours as a local minimum
+//! (`tools/fatrop_suite/confirm.py`: 3.619665670 after 4 iterations, no variable moved more than
+//! 6e-5).
 
 use ocp_runtime::{SqpOptions, ocp};
 

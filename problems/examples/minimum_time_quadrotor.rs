@@ -12,6 +12,16 @@
 //! N, 0 at the last node. FATROP's guess of x_0, (-1, 0, 0, 0, 0, -pi / 6.4), is not the measured
 //! x_0 = (-1, 0, 0, 0, 0, 0) (FATROP keeps x_0 = initial as an equality): the interior point starts
 //! from the guess too and its first steps close the gap.
+//!
+//! Objective (case (c) of `tests/suite.rs`): FATROP 1.1.8's point, 5.078504124 (ours 5.078504185),
+//! 3.1e-6 below the published value, which IPOPT reaches from this guess (5.078520358). Not
+//! confirmed by IPOPT under the thresholds of `tools/fatrop_suite/confirm.py`: started from our
+//! solution it ends at 5.078503687 (9.8e-8 lower, within the barrier gap; 43 iterations) after
+//! moving the step length h_41 by 1.6e-3. Eight of the steps of stages 38-46 sit at 0.09982, just
+//! inside the bound 0.1; IPOPT moves seven to the bound and h_41 to 0.0982, and with those eight
+//! constrained equal it ends at the same objective to 1e-14, so the move is along a flat
+//! direction; with its barrier held at 1e-9 it stays within 4e-5 of ours. The test therefore
+//! asserts FATROP 1.1.8's objective rather than case (b).
 
 use ocp_runtime::{SqpOptions, ocp};
 

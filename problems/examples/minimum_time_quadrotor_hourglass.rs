@@ -15,6 +15,12 @@
 //! k = 0, where x_0 is fixed, it is a constant that holds. FATROP's guess of x_0, (-1, 0, 0, 0, 0,
 //! -pi / 6.4), is not the measured x_0 = (-1, 0, 0, 0, 0, 0) (FATROP keeps x_0 = initial as an
 //! equality): the interior point starts from the guess too and its first steps close the gap.
+//!
+//! Objective (case (c) of `tests/suite.rs`): FATROP 1.1.8's local minimum, 5.250433773 (ours
+//! 5.250433877), 3.2e-4 above the published value, which is not reached by FATROP 1.1.8 or IPOPT
+//! from this guess either (IPOPT: 5.249118309). IPOPT started from our solution confirms it as a
+//! local minimum (`tools/fatrop_suite/confirm.py`: 5.250433724 after 3 iterations, no variable moved
+//! more than 3e-5).
 
 use ocp_runtime::{SqpOptions, ocp};
 

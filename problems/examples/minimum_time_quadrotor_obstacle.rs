@@ -16,6 +16,12 @@
 //! 0, 0.8 pi / 6.4, 0, -pi / 6.4), is not the measured x_0 = (-1, 0, 0, 0, 0, 0) (FATROP keeps x_0
 //! = initial as an equality): the interior point starts from the guess too and its first steps
 //! close the gap.
+//!
+//! Objective (case (c) of `tests/suite.rs`): FATROP 1.1.8's local minimum, 5.154098712 (ours
+//! 5.154098800), 4.1e-4 above the published value, which is not reached by FATROP 1.1.8 or IPOPT
+//! from this guess either (IPOPT: 5.152669363). IPOPT started from our solution confirms it as a
+//! local minimum (`tools/fatrop_suite/confirm.py`: 5.154098626 after 3 iterations, no variable moved
+//! more than 8e-5).
 
 use ocp_runtime::{SqpOptions, ocp};
 

@@ -10,6 +10,12 @@
 //! FATROP's minimum-time cost (problem_base.hpp, weight 0.01): h_k + 0.005 u_k^2 at k < N, 0 at
 //! the last node. One terminal equality (s = 1; the speed is free). The speed-limit row holds at
 //! every node; at k = 0, where x_0 is fixed, it is a constant that holds (-1 <= 0).
+//!
+//! Objective (case (b) of `tests/suite.rs`): 2.145128306, 7.9e-4 below the published value,
+//! confirmed as a local minimum by IPOPT started from our solution (`tools/fatrop_suite/confirm.py`:
+//! 2.145128244 after 4 iterations; the largest move, 5e-4, is the last acceleration going to its
+//! bound 0 as the barrier vanishes). FATROP 1.1.8 (2.145128241) and IPOPT (2.145128351) reach the
+//! same minimum from this guess.
 
 use ocp_runtime::{SqpOptions, ocp};
 

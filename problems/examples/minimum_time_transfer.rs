@@ -9,6 +9,12 @@
 //!
 //! FATROP's minimum-time cost (problem_base.hpp, weight 0.001): h_k + 0.0005 a_k^2 at k < N,
 //! 0 at the last node.
+//!
+//! Objective (case (c) of `tests/suite.rs`): FATROP 1.1.8's local minimum, 1.937939701 (ours
+//! 1.937939713), 2.8e-4 above the published value, which is not reached by FATROP 1.1.8 or IPOPT
+//! from this guess either (IPOPT: 1.937808274). IPOPT started from our solution confirms it as a
+//! local minimum (`tools/fatrop_suite/confirm.py`: 1.937939628 after 3 iterations, no variable moved
+//! more than 1e-6).
 
 use ocp_runtime::{SqpOptions, ocp};
 

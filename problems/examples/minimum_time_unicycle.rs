@@ -9,6 +9,12 @@
 //!
 //! FATROP's minimum-time cost (problem_base.hpp, weight 0.02): h_k + 0.01 (v_k^2 + w_k^2) at
 //! k < N, 0 at the last node.
+//!
+//! Objective (case (c) of `tests/suite.rs`): FATROP 1.1.8's local minimum, 2.074115258 (ours
+//! 2.074115347), 3.1e-3 above the published value, which is not reached by FATROP 1.1.8 or IPOPT
+//! from this guess either (IPOPT: 2.074586881). IPOPT started from our solution confirms it as a
+//! local minimum (`tools/fatrop_suite/confirm.py`: 2.074115241 after 4 iterations, no variable moved
+//! more than 1e-6).
 
 use ocp_runtime::{SqpOptions, ocp};
 

@@ -12,7 +12,7 @@ use ocp_runtime::qp::{
     ClarabelQpSettings, ClarabelQpSolver, DenseQp, DenseQpSettings, DenseQpSolver, QpSolution,
     SparseQp, SparseQpSolution,
 };
-use ocp_runtime::{Error, Problem, QpBackend, SolveStatus, SqpOptions, ocp};
+use ocp_runtime::{Algorithm, Error, Problem, QpBackend, SolveStatus, SqpOptions, ocp};
 
 ocp! {
     /// A cart pushed towards `p = 2` but kept below `p = 1`, stopped at the end.
@@ -689,4 +689,83 @@ fn the_export_of_a_hard_problem_has_no_slacks() {
             );
         }
     }
+}
+
+/// Solves `$problem` from `$x0` with the SQP and with the interior point (its soft rows as
+/// elastic pairs priced in the objective) and checks that they find the same optimum, slacks
+/// and multipliers.
+macro_rules! same_with_both_methods {
+    ($problem:ident, $x0:expr, $params:expr) => {{
+        let solve = |algorithm| {
+            let mut s = $problem::solver_with(SqpOptions {
+                algorithm,
+                ..options(1e-9)
+            });
+            s.set_initial_state(&$x0).unwrap();
+            let params: &[f64] = &$params;
+            if !params.is_empty() {
+                s.set_params(params).unwrap();
+            }
+            let r = s.solve().unwrap();
+            assert_eq!(r.status, SolveStatus::Converged, "{algorithm:?}: {r}");
+            (s, r)
+        };
+        let (sqp, a) = solve(Algorithm::Sqp);
+        let (ip, b) = solve(Algorithm::InteriorPoint);
+        for k in 0..=$problem::N {
+            for (x, y) in sqp.state(k).iter().zip(ip.state(k)) {
+                assert!((x - y).abs() < 1e-6, "state {k}: {x} vs {y}");
+            }
+            for (x, y) in sqp.slack(k).iter().zip(ip.slack(k)) {
+                assert!((x - y).abs() < 1e-6, "slack {k}: {x} vs {y}");
+            }
+        }
+        for k in 0..$problem::N {
+            for (x, y) in sqp.control(k).iter().zip(ip.control(k)) {
+                assert!((x - y).abs() < 1e-6, "control {k}: {x} vs {y}");
+            }
+        }
+        assert!(
+            (a.objective - b.objective).abs() < 1e-7 * a.objective.abs().max(1.0),
+            "{a} vs {b}"
+        );
+        assert!((a.max_slack - b.max_slack).abs() < 1e-6, "{a} vs {b}");
+        (a, b)
+    }};
+}
+
+#[test]
+fn the_interior_point_takes_soft_rows() {
+    // Soft rows violated at the optimum, with l1 and l2, l1 only, and l2 only (equalities).
+    let (a, _) = same_with_both_methods!(Escape, START, []);
+    assert!(a.max_slack > 0.1);
+    let (a, _) = same_with_both_methods!(EscapeL1, START, []);
+    assert!(a.max_slack > 0.1);
+    let (a, _) = same_with_both_methods!(SoftTrack, [0.0, 0.5], []);
+    assert!(a.max_slack > 1e-3);
+    // Soft rows met at the optimum (exact penalty): the hard solution.
+    let (a, _) = same_with_both_methods!(SoftCart, [0.0, 0.0], [1e3]);
+    assert!(a.max_slack < 1e-6, "{a}");
+}
+
+#[test]
+fn the_interior_point_checks_soft_weights() {
+    let mut s = SoftCart::solver_with(SqpOptions {
+        algorithm: Algorithm::InteriorPoint,
+        ..options(1e-8)
+    });
+    s.set_initial_state(&[0.0, 0.0]).unwrap();
+    s.set_params(&[-1.0]).unwrap();
+    let r = s.solve();
+    assert!(
+        matches!(
+            r,
+            Err(Error::InvalidSoftWeights {
+                row: 1,
+                terminal: false,
+                ..
+            })
+        ),
+        "{r:?}"
+    );
 }

@@ -9,11 +9,15 @@ use ocp_runtime::{ConstraintKind, Problem, SimpleBound, SolveStatus, SqpOptions,
 use rand::Rng;
 use std::f64::consts::PI;
 
+/// A discrete model's map `(x, u, p) -> x+`.
+type Map<const NX: usize, const NU: usize, const NP: usize> =
+    fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> [f64; NX];
+
 /// Checks `discrete_dynamics_jacobian` against central differences of `discrete_dynamics`
 /// at random points of `sample`.
 fn check_map_jacobians<const NX: usize, const NU: usize, const NP: usize>(
     label: &str,
-    map: fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> [f64; NX],
+    map: Map<NX, NU, NP>,
     jac: fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> oracle::Jacobians<NX, NU>,
     sample: fn(&mut rand::rngs::StdRng) -> oracle::Point<NX, NU, NP>,
     seed: u64,
@@ -96,7 +100,7 @@ mod discrete {
                 assert_close(&format!("next[{i}]"), next[i], want[i], VALUE_TOL);
             }
         }
-        assert!(<PendulumMap as Problem<2, 1, 1, 2, 0>>::DISCRETE);
+        const { assert!(<PendulumMap as Problem<2, 1, 1, 2, 0>>::DISCRETE) };
         assert_eq!(PendulumMap::DT, 1.0, "a map without `dt` counts steps");
     }
 

@@ -38,7 +38,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
     InteriorPoint<NX, NU, NC, NT>
 {
     /// The residual of row `j` at `it`: `g - lo` (equality) or `g - s` (inequality), plus
-    /// `p - n` in the restoration phase; `orig` leaves the elastic pair out.
+    /// `p - n` for a soft row and, in the restoration phase, for every row; `orig` leaves out
+    /// the restoration's pairs (a soft row's are the problem's own).
     #[inline]
     pub(super) fn row_resid(&self, it: &Iterate<NX, NU>, j: usize, orig: bool) -> f64 {
         let v = match self.class[j] {
@@ -46,11 +47,38 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             Row::Eq => it.g[j] - self.lo[j],
             Row::Ineq { .. } => it.g[j] - it.rows.s[j],
         };
-        if self.in_resto && !orig {
+        if self.soft[j] || (self.in_resto && !orig) {
             v + it.rows.p[j] - it.rows.n[j]
         } else {
             v
         }
+    }
+
+    /// Whether row `j` has its elastic pair `p, n`: a soft row, or any row in restoration.
+    #[inline]
+    pub(super) fn elastic(&self, j: usize) -> bool {
+        self.class[j] != Row::Off && (self.soft[j] || self.in_resto)
+    }
+
+    /// The price of row `j`'s elastic pair: `(c1, c2)` in `c1 (p + n) + c2/2 (p^2 + n^2)`, the
+    /// soft row's weights, or the restoration's penalty.
+    #[inline]
+    pub(super) fn elastic_price(&self, j: usize) -> (f64, f64) {
+        if self.soft[j] {
+            (self.l1[j], self.l2[j])
+        } else {
+            (self.rs.rho, 0.0)
+        }
+    }
+
+    /// The price of the soft rows' violation at `it`: `sum l1 (p + n) + l2/2 (p^2 + n^2)`.
+    pub(super) fn soft_penalty(&self, it: &Iterate<NX, NU>) -> f64 {
+        soft_price(
+            self.any_soft.then_some(&self.soft[..]),
+            &self.l1,
+            &self.l2,
+            it,
+        )
     }
 
     /// Objective, defects and row values of `it`. Returns `false` if any is not finite.
@@ -86,10 +114,10 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 it.g[j] = 0.0;
             }
         }
-        it.cost = f;
+        it.cost = f + self.soft_penalty(it);
         it.f = match self.resto() {
-            None => f,
-            Some(r) => r.objective(it, &self.class),
+            None => it.cost,
+            Some(r) => r.objective(it, &self.class, &self.soft) + self.soft_penalty(it),
         };
         ok & f.is_finite() & finite(&it.g)
     }
@@ -263,11 +291,17 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 stage: n,
             });
         }
-        it.cost = f;
-        it.f = f;
+        let soft = soft_price(
+            self.any_soft.then_some(&self.soft[..]),
+            &self.l1,
+            &self.l2,
+            it,
+        );
+        it.cost = f + soft;
+        it.f = it.cost;
         self.stat.set(None);
         if self.in_resto {
-            it.f = self.rs.objective(it, &self.class);
+            it.f = self.rs.objective(it, &self.class, &self.soft) + soft;
             self.rs.gradient_and_hessian(it, d);
         }
         Ok(())
@@ -335,7 +369,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                     }
                 }
             }
-            if self.in_resto && row != Row::Off {
+            if self.elastic(j) {
                 b -= rv.p[j].ln() + rv.n[j].ln();
             }
         }
@@ -370,7 +404,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                     co((self.hi[j] - s) * rv.zu[j] - mu);
                 }
             }
-            if self.in_resto && row != Row::Off {
+            if self.elastic(j) {
                 co(rv.p[j] * rv.zp[j] - mu);
                 co(rv.n[j] * rv.zn[j] - mu);
             }
@@ -443,9 +477,10 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                     }
                 }
             }
-            if let Some(r) = self.resto() {
-                du(&mut st, r.rho + rv.y[j] - rv.zp[j]);
-                du(&mut st, r.rho - rv.y[j] - rv.zn[j]);
+            if self.elastic(j) {
+                let (c1, c2) = self.elastic_price(j);
+                du(&mut st, c1 + c2 * rv.p[j] + rv.y[j] - rv.zp[j]);
+                du(&mut st, c1 + c2 * rv.n[j] - rv.y[j] - rv.zn[j]);
                 st.z1 += rv.zp[j] + rv.zn[j];
                 st.nz += 2;
             }
@@ -484,4 +519,24 @@ fn only_off_rows_bad<const NX: usize, const NU: usize, const NC: usize>(
                 && cx.row(r).iter().all(|v| v.is_finite())
                 && cu.row(r).iter().all(|v| v.is_finite()))
     })
+}
+
+/// The price `sum l1 (p + n) + l2/2 (p^2 + n^2)` of the soft rows (`None`: there are none).
+fn soft_price<const NX: usize, const NU: usize>(
+    soft: Option<&[bool]>,
+    l1: &[f64],
+    l2: &[f64],
+    it: &Iterate<NX, NU>,
+) -> f64 {
+    let Some(soft) = soft else {
+        return 0.0;
+    };
+    let rv = &it.rows;
+    (0..soft.len())
+        .filter(|&j| soft[j])
+        .map(|j| {
+            let (p, n) = (rv.p[j], rv.n[j]);
+            l1[j] * (p + n) + 0.5 * l2[j] * (p * p + n * n)
+        })
+        .sum()
 }

@@ -115,6 +115,12 @@ pub(crate) struct InteriorPoint<const NX: usize, const NU: usize, const NC: usiz
     class: Vec<Row>,
     lo: Vec<f64>,
     hi: Vec<f64>,
+    /// Which rows are soft (`g - s + p - n = 0`, the pair priced by `l1 (p + n) + l2/2 (p^2 +
+    /// n^2)` in the objective), with their weights.
+    soft: Vec<bool>,
+    l1: Vec<f64>,
+    l2: Vec<f64>,
+    any_soft: bool,
     free0: [bool; NX],
     /// The measured initial state (in the components that are not free).
     x0: SVector<f64, NX>,
@@ -161,6 +167,10 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             class: vec![Row::Off; m],
             lo: vec![0.0; m],
             hi: vec![0.0; m],
+            soft: vec![false; m],
+            l1: vec![0.0; m],
+            l2: vec![0.0; m],
+            any_soft: P::SOFT.contains(&true) || P::TERMINAL_SOFT.contains(&true),
             free0: P::FREE_INITIAL,
             x0: SVector::zeros(),
             cur: Iterate::new(n, m),
@@ -197,34 +207,59 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         self.stat.set(None);
     }
 
-    /// Which rows take part where, for the params `p`.
-    fn classify<P, const NP: usize>(&mut self, p: &[SVector<f64, NP>])
+    /// Which rows take part where, and the soft rows' weights, for the params `p`.
+    fn classify<P, const NP: usize>(&mut self, p: &[SVector<f64, NP>]) -> Result<(), Error>
     where
         P: Problem<NX, NU, NP, NC, NT>,
     {
         let n = self.n;
         let (mut lo, mut hi) = (SVector::<f64, NC>::zeros(), SVector::<f64, NC>::zeros());
+        let (mut l1, mut l2) = (SVector::<f64, NC>::zeros(), SVector::<f64, NC>::zeros());
         for k in 0..=n {
             P::constraint_bounds(&p[k], &mut lo, &mut hi);
+            if self.any_soft {
+                P::soft_weights(&p[k], &mut l1, &mut l2);
+            }
             for r in 0..NC {
                 let on = row_holds::<P, NX, NU, NP, NC, NT>(r, k);
                 let j = k * NC + r;
                 (self.lo[j], self.hi[j]) = (lo[r], hi[r]);
                 self.class[j] = Row::of(on, lo[r], hi[r]);
+                self.soft[j] = P::SOFT[r] && on;
+                if self.soft[j] {
+                    soft_weights((l1[r], l2[r]), k, r, false)?;
+                    (self.l1[j], self.l2[j]) = (l1[r], l2[r]);
+                }
             }
         }
         let (mut lot, mut hit) = (SVector::<f64, NT>::zeros(), SVector::<f64, NT>::zeros());
+        let (mut l1t, mut l2t) = (SVector::<f64, NT>::zeros(), SVector::<f64, NT>::zeros());
         P::terminal_constraint_bounds(&p[n], &mut lot, &mut hit);
+        if self.any_soft {
+            P::terminal_soft_weights(&p[n], &mut l1t, &mut l2t);
+        }
         for r in 0..NT {
             let j = (n + 1) * NC + r;
             (self.lo[j], self.hi[j]) = (lot[r], hit[r]);
             self.class[j] = Row::of(true, lot[r], hit[r]);
+            self.soft[j] = P::TERMINAL_SOFT[r];
+            if self.soft[j] {
+                soft_weights((l1t[r], l2t[r]), n, r, true)?;
+                (self.l1[j], self.l2[j]) = (l1t[r], l2t[r]);
+            }
+        }
+        for j in 0..self.m {
+            // A soft row without bounds is no row.
+            self.soft[j] &= self.class[j] != Row::Off;
         }
         self.kkt.free0 = P::FREE_INITIAL;
+        Ok(())
     }
 
     /// Slacks inside their bounds (IPOPT's bound push), bound multipliers 1, no multipliers.
     fn init_slacks(&mut self) {
+        // The objective was evaluated with the pairs of the last solve.
+        let stale = self.soft_penalty(&self.cur);
         let rv = &mut self.cur.rows;
         for j in 0..self.m {
             let (lo, hi) = (self.lo[j], self.hi[j]);
@@ -248,11 +283,18 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             rv.zl[j] = if l { 1.0 } else { 0.0 };
             rv.zu[j] = if h { 1.0 } else { 0.0 };
             rv.y[j] = 0.0;
-            rv.p[j] = 0.0;
-            rv.n[j] = 0.0;
-            rv.zp[j] = 0.0;
-            rv.zn[j] = 0.0;
+            (rv.p[j], rv.n[j], rv.zp[j], rv.zn[j]) = (0.0, 0.0, 0.0, 0.0);
         }
+        // A soft row's elastic pair: the minimiser of its price and barrier on the row.
+        for j in (0..self.m).filter(|&j| self.soft[j]) {
+            let c = self.row_resid(&self.cur, j, true);
+            let (p, n) = resto::elastic_start(c, self.l1[j].max(self.l2[j]), MU_INIT);
+            let rv = &mut self.cur.rows;
+            (rv.p[j], rv.n[j]) = (p, n);
+            (rv.zp[j], rv.zn[j]) = (MU_INIT / p, MU_INIT / n);
+        }
+        self.cur.cost += self.soft_penalty(&self.cur) - stale;
+        self.cur.f = self.cur.cost;
         self.cur.lam.iter_mut().for_each(|l| l.fill(0.0));
     }
 
@@ -300,7 +342,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             self.mu = new;
             self.search.reset_filter();
             if self.in_resto {
-                self.rs.set_mu(new, &mut self.cur, &self.class, &mut self.d);
+                let soft = self.soft_penalty(&self.cur);
+                let rows = (&self.class[..], &self.soft[..], soft);
+                self.rs.set_mu(new, &mut self.cur, rows, &mut self.d);
                 self.stat.set(None);
             }
             tiny = false;
@@ -369,11 +413,12 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         std::mem::swap(&mut self.search, &mut self.search_other);
         self.search.reset();
         for j in 0..self.m {
-            if self.class[j] == Row::Off {
+            // A soft row keeps its pair.
+            if self.class[j] == Row::Off || self.soft[j] {
                 continue;
             }
             let c = self.row_resid(&self.cur, j, true);
-            let (pj, nj) = self.rs.elastic_start(c, mu);
+            let (pj, nj) = resto::elastic_start(c, self.rs.rho, mu);
             let rv = &mut self.cur.rows;
             (rv.p[j], rv.n[j]) = (pj, nj);
             (rv.zp[j], rv.zn[j]) = (mu / pj, mu / nj);
@@ -388,7 +433,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         self.in_resto = false;
         self.mu = mu_orig;
         let rv = &mut self.cur.rows;
-        for j in 0..self.m {
+        for j in (0..self.m).filter(|&j| !self.soft[j]) {
             (rv.p[j], rv.n[j], rv.zp[j], rv.zn[j]) = (0.0, 0.0, 0.0, 0.0);
         }
         // The problem's own values and multipliers at the point reached.
@@ -489,7 +534,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         let start = Instant::now();
         self.exact = settings.exact;
         self.in_resto = false;
-        self.classify::<P, NP>(p);
+        self.classify::<P, NP>(p)?;
         self.x0 = *x0;
         self.cur.x.copy_from_slice(x);
         self.cur.u.copy_from_slice(u);
@@ -554,6 +599,24 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             max_slack: 0.0,
             worst_constraint: None,
             worst_defect: None,
+        })
+    }
+}
+
+/// A soft row's weights, checked: finite, non-negative, not both zero.
+fn soft_weights(
+    (l1, l2): (f64, f64),
+    stage: usize,
+    row: usize,
+    terminal: bool,
+) -> Result<(), Error> {
+    if l1.is_finite() && l2.is_finite() && l1 >= 0.0 && l2 >= 0.0 && l1 + l2 > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidSoftWeights {
+            stage,
+            row,
+            terminal,
         })
     }
 }

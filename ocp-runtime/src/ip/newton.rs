@@ -212,12 +212,17 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 inv += 1.0 / hs;
                 acc += a / hs;
             }
-            if resto && row != Row::Off {
+            if system == System::Newton && (resto || self.soft[j]) && row != Row::Off {
                 let (p, n) = (rv.p[j], rv.n[j]);
-                wt.hp[j] = rv.zp[j] / p + delta_w;
-                wt.ap[j] = self.rs.rho - mu / p;
-                wt.hn[j] = rv.zn[j] / n + delta_w;
-                wt.an[j] = self.rs.rho - mu / n;
+                let (c1, c2) = if self.soft[j] {
+                    (self.l1[j], self.l2[j])
+                } else {
+                    (self.rs.rho, 0.0)
+                };
+                wt.hp[j] = rv.zp[j] / p + c2 + delta_w;
+                wt.ap[j] = c1 + c2 * p - mu / p;
+                wt.hn[j] = rv.zn[j] / n + c2 + delta_w;
+                wt.an[j] = c1 + c2 * n - mu / n;
                 inv += 1.0 / wt.hp[j] + 1.0 / wt.hn[j];
                 acc += -wt.ap[j] / wt.hp[j] + wt.an[j] / wt.hn[j];
             }
@@ -488,6 +493,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             } else {
                 self.row_dot(j, &out.dx[k], out.du.get(k))
             };
+            let elastic = self.elastic(j);
             let dr = &mut self.dir.rows;
             let rv = &self.cur.rows;
             let wt = &self.wt;
@@ -531,9 +537,39 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                     0.0
                 };
             }
-            if self.in_resto {
-                let dp = -(y_new + wt.ap[j]) / wt.hp[j];
-                let dn = (y_new - wt.an[j]) / wt.hn[j];
+            if elastic {
+                let mut dp = -(y_new + wt.ap[j]) / wt.hp[j];
+                let mut dn = (y_new - wt.an[j]) / wt.hn[j];
+                if wt.w[j] != 0.0 {
+                    // The most compliant of s, p and n (the largest 1/h: an l1 pair far from
+                    // zero is nearly flat) comes from the linearised row instead, r + c'dz - ds
+                    // + dp - dn = 0, where its stationarity would divide a cancellation by a
+                    // tiny curvature.
+                    let r = self.res.r[j] + cdz;
+                    let ds = dr.s[j];
+                    let ip = 1.0 / wt.hp[j];
+                    let inn = 1.0 / wt.hn[j];
+                    let is = if wt.hs[j] > 0.0 { 1.0 / wt.hs[j] } else { 0.0 };
+                    if ip >= inn && ip >= is {
+                        dp = ds + dn - r;
+                    } else if inn >= is {
+                        dn = r - ds + dp;
+                    } else {
+                        dr.s[j] = r + dp - dn;
+                        let ds = dr.s[j];
+                        if let Row::Ineq { lo: l, hi: h } = row {
+                            let s = rv.s[j];
+                            if l {
+                                let gap = s - self.lo[j];
+                                dr.zl[j] = mu / gap - rv.zl[j] - rv.zl[j] / gap * ds;
+                            }
+                            if h {
+                                let gap = self.hi[j] - s;
+                                dr.zu[j] = mu / gap - rv.zu[j] + rv.zu[j] / gap * ds;
+                            }
+                        }
+                    }
+                }
                 dr.p[j] = dp;
                 dr.n[j] = dn;
                 dr.zp[j] = mu / rv.p[j] - rv.zp[j] - rv.zp[j] / rv.p[j] * dp;

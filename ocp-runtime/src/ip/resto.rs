@@ -87,12 +87,12 @@ impl<const NX: usize, const NU: usize> Resto<NX, NU> {
         }
     }
 
-    /// The restoration objective at `it`.
-    pub fn objective(&self, it: &Iterate<NX, NU>, class: &[Row]) -> f64 {
+    /// The restoration objective at `it`, without the soft rows' price (which the caller adds).
+    pub fn objective(&self, it: &Iterate<NX, NU>, class: &[Row], soft: &[bool]) -> f64 {
         let mut f = 0.0;
         let mut prox = 0.0;
         for (j, row) in class.iter().enumerate() {
-            if *row != Row::Off {
+            if *row != Row::Off && !soft[j] {
                 f += self.rho * (it.rows.p[j] + it.rows.n[j]);
             }
             let e = it.rows.s[j] - self.sr[j];
@@ -132,7 +132,7 @@ impl<const NX: usize, const NU: usize> Resto<NX, NU> {
         &mut self,
         mu: f64,
         it: &mut Iterate<NX, NU>,
-        class: &[Row],
+        (class, soft, soft_penalty): (&[Row], &[bool], f64),
         d: &mut Derivs<NX, NU, NC, NT>,
     ) {
         let old = self.zeta;
@@ -146,7 +146,7 @@ impl<const NX: usize, const NU: usize> Resto<NX, NU> {
                 d.R[k] += SMatrix::from_diagonal(&(dz * self.du2[k]));
             }
         }
-        it.f = self.objective(it, class);
+        it.f = self.objective(it, class, soft) + soft_penalty;
     }
 
     /// The gradient of the restoration objective in the slack of row `j`.
@@ -154,13 +154,13 @@ impl<const NX: usize, const NU: usize> Resto<NX, NU> {
     pub fn slack_gradient(&self, j: usize, s: f64) -> f64 {
         self.zeta * self.ds2[j] * (s - self.sr[j])
     }
+}
 
-    /// IPOPT's start of the elastic pair of a row with residual `c` (of `... + p - n = 0`):
-    /// the minimiser of `rho (p + n) - mu (ln p + ln n)` with `p - n = -c`.
-    pub fn elastic_start(&self, c: f64, mu: f64) -> (f64, f64) {
-        let a = -c;
-        let b = (mu - self.rho * a) / (2.0 * self.rho);
-        let n = b + (b * b + mu * a / (2.0 * self.rho)).sqrt();
-        (a + n, n)
-    }
+/// IPOPT's start of the elastic pair of a row with residual `c` (of `... + p - n = 0`): the
+/// minimiser of `rho (p + n) - mu (ln p + ln n)` with `p - n = -c`.
+pub(super) fn elastic_start(c: f64, rho: f64, mu: f64) -> (f64, f64) {
+    let a = -c;
+    let b = (mu - rho * a) / (2.0 * rho);
+    let n = b + (b * b + mu * a / (2.0 * rho)).sqrt();
+    (a + n, n)
 }

@@ -239,7 +239,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                     to(self.hi[j] - rv.s[j], -dr.s[j]);
                 }
             }
-            if self.in_resto && row != Row::Off {
+            if self.elastic(j) {
                 to(rv.p[j], dr.p[j]);
                 to(rv.n[j], dr.n[j]);
             }
@@ -267,7 +267,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                     to(rv.zu[j], dr.zu[j]);
                 }
             }
-            if self.in_resto && row != Row::Off {
+            if self.elastic(j) {
                 to(rv.zp[j], dr.zp[j]);
                 to(rv.zn[j], dr.zn[j]);
             }
@@ -305,10 +305,10 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 }
                 g += gs * dr.s[j];
             }
-            if let Some(r) = self.resto()
-                && row != Row::Off
-            {
-                g += (r.rho - mu / rv.p[j]) * dr.p[j] + (r.rho - mu / rv.n[j]) * dr.n[j];
+            if self.elastic(j) {
+                let (c1, c2) = self.elastic_price(j);
+                let (p, n) = (rv.p[j], rv.n[j]);
+                g += (c1 + c2 * p - mu / p) * dr.p[j] + (c1 + c2 * n - mu / n) * dr.n[j];
             }
         }
         g
@@ -378,7 +378,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                     tr.zu[j] = clamp(tr.zu[j], self.hi[j] - tr.s[j]);
                 }
             }
-            if self.in_resto && row != Row::Off {
+            if row != Row::Off && (self.soft[j] || self.in_resto) {
                 tr.zp[j] = clamp(tr.zp[j], tr.p[j]);
                 tr.zn[j] = clamp(tr.zn[j], tr.n[j]);
             }

@@ -129,10 +129,8 @@ where
         let patterns = Self::patterns(&options);
         let free = P::FREE_INITIAL.contains(&true);
         let algorithm = options.algorithm.resolve(free);
-        let soft = P::SOFT.contains(&true) | P::TERMINAL_SOFT.contains(&true);
-        // Auto keeps the interior point for when the SQP fails (not yet for soft rows, which
-        // the interior point does not take).
-        let fallback = options.algorithm == Algorithm::Auto && algorithm == Algorithm::Sqp && !soft;
+        // Auto keeps the interior point for when the SQP fails.
+        let fallback = options.algorithm == Algorithm::Auto && algorithm == Algorithm::Sqp;
         let ip = (algorithm == Algorithm::InteriorPoint || fallback)
             .then(|| Box::new(InteriorPoint::new::<P, NP>(options.max_iter)));
         let fallback = fallback.then(|| {
@@ -152,11 +150,6 @@ where
                     Some(Error::InvalidOption {
                         field: "algorithm",
                         reason: "a problem with free initial states (initial constraints, globals, free final time) is solved by the interior point",
-                    })
-                } else if soft && algorithm == Algorithm::InteriorPoint {
-                    Some(Error::InvalidOption {
-                        field: "algorithm",
-                        reason: "the interior point does not take soft rows yet: use the SQP",
                     })
                 } else {
                     None

@@ -184,6 +184,7 @@ where
             settings,
         )?;
         self.lam.copy_from_slice(&self.pt.lam);
+        report.max_slack = self.update_slacks();
         // The violation of the rows themselves (the interior point measures `g - s`).
         let (row, defect) = super::violation::locate::<P, NX, NU, NP, NC, NT>(&self.pt);
         let amount = |v: Option<super::Violation>| v.map_or(0.0, |v| v.amount);

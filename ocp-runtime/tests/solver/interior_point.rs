@@ -184,8 +184,11 @@ fn brachistochrone_lagrangian_hessian_matches_finite_differences() {
     assert!((r[(0, 0)] - fd).abs() < 1e-6, "R {} vs {fd}", r[(0, 0)]);
 }
 
+/// The default options (Gauss-Newton SQP, Auto) converge on the swing-up: the SQP's first QPs
+/// are not convex, so Auto hands over to the interior point with the exact Hessian, which ends at
+/// the published optimum.
 #[test]
-fn cart_pole_with_the_default_sqp() {
+fn cart_pole_with_the_default_options() {
     let mut s = CartPole::solver_with(SqpOptions {
         tol: 1e-6,
         max_iter: 1000,
@@ -193,28 +196,76 @@ fn cart_pole_with_the_default_sqp() {
     });
     s.set_initial_state(&[0.0, 0.0, std::f64::consts::PI, 0.0])
         .unwrap();
-    let r = s.solve();
-    eprintln!("{r:?}");
-    for it in 1..7 {
-        let mut s = CartPole::solver_with(SqpOptions {
-            tol: 1e-6,
-            max_iter: it,
-            ..Default::default()
-        });
-        s.set_initial_state(&[0.0, 0.0, std::f64::consts::PI, 0.0])
-            .unwrap();
-        let r = s.solve();
-        let (dense, _) = s.export_qp().unwrap();
-        let h = &dense.H;
-        let n = h.nrows();
-        let m =
-            ocp_runtime::nalgebra::DMatrix::<f64>::from_fn(n, n, |i, j| h[(i.max(j), i.min(j))]);
-        let e = m.symmetric_eigenvalues();
-        eprintln!(
-            "it {it}: {:?} min eig {:e} max {:e}",
-            r.map(|r| r.status),
-            e.min(),
-            e.max()
-        );
+    let r = s.solve().unwrap();
+    assert_eq!(r.status, SolveStatus::Converged, "{r}");
+    assert!(
+        (r.objective - 113.624036098).abs() < 1e-5 * 113.6,
+        "{}",
+        r.objective
+    );
+}
+
+ocp! {
+    /// A point mass driven to a target with a bounded speed.
+    problem PointMass {
+        states [px, py, vx, vy];
+        controls [ax, ay];
+        horizon 30;
+        dt 0.1;
+        dynamics {
+            dot(px) = vx;
+            dot(py) = vy;
+            dot(vx) = ax;
+            dot(vy) = ay;
+        }
+        minimize {
+            stage += sq(px - 2.0) + sq(py - 1.0) + 0.01 * (sq(ax) + sq(ay));
+            terminal += 10.0 * (sq(px - 2.0) + sq(py - 1.0));
+        }
+        subject_to {
+            ax in -2.0..=2.0;
+            ay in -2.0..=2.0;
+            sq(vx) + sq(vy) <= 1.0;
+        }
+    }
+}
+
+/// Every QP backend converges on a convex-constrained problem from three starts and two
+/// tolerances, to the same objective and with the speed limit met.
+#[test]
+fn point_mass_with_every_backend() {
+    use ocp_runtime::QpBackend;
+    for x0 in [
+        [0.0, 0.0, 0.0, 0.0],
+        [-3.0, 2.0, 0.9, -0.3],
+        [5.0, -4.0, 0.0, 0.0],
+    ] {
+        for tol in [1e-6, 1e-8] {
+            let mut objectives = Vec::new();
+            for qp in [QpBackend::Dense, QpBackend::Riccati, QpBackend::Clarabel] {
+                let mut s = PointMass::solver_with(SqpOptions {
+                    tol,
+                    qp,
+                    ..Default::default()
+                });
+                s.set_initial_state(&x0).unwrap();
+                let r = s.solve().unwrap();
+                assert_eq!(r.status, SolveStatus::Converged, "{x0:?} {tol} {qp:?}: {r}");
+                for k in 1..=30 {
+                    let x = s.state(k);
+                    assert!(
+                        x[2] * x[2] + x[3] * x[3] <= 1.0 + 1e-6,
+                        "{x0:?} {qp:?}: speed at {k}"
+                    );
+                }
+                objectives.push(r.objective);
+            }
+            for o in &objectives[1..] {
+                assert!(
+                    (o - objectives[0]).abs() <= 1e-5 * objectives[0].abs().max(1.0),
+                    "{x0:?} {tol}: {objectives:?}"
+                );
+            }
+        }
     }
 }
