@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Compile times of user crates that declare one `ocp!` problem (the README's "Compile times").
+"""Compile times of user crates that declare one `ocp!` problem (docs/performance.md, "Compile times").
 
 Writes one small binary crate per model into a scratch workspace (default: a new temporary
 directory; `--work DIR` to choose it), each depending on this repository's `ocp-runtime` by path
@@ -29,6 +29,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from stamp import stamp
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -303,6 +305,7 @@ def main():
                 (work / n / "src" / "main.rs").touch()
                 cpu, wall, peak, status = timed(cargo_args(mode, n), work, a.timeout, a.max_gb)
                 print(f"| {n} | {mode} | {cpu:.1f} | {wall:.1f} | {peak:.2f} | {status} |", flush=True)
+        print("\n" + stamp("python3 tools/compile_times.py " + " ".join(sys.argv[1:])))
     finally:
         if not a.keep:
             shutil.rmtree(work, ignore_errors=True)

@@ -58,11 +58,6 @@ pub mod scaling;
 pub mod scenario;
 pub mod sim;
 
-/// The workspace README, whose example is compiled and run as a doctest of this crate.
-#[cfg(doctest)]
-#[doc = include_str!("../../README.md")]
-pub struct Readme;
-
 use metrics::Summary;
 use scaling::Study;
 use sim::History;

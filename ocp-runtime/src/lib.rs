@@ -175,6 +175,11 @@ mod condense;
 mod pattern;
 mod stage;
 
+/// The workspace README, whose example is compiled and run as a doctest of this crate.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct Readme;
+
 pub use error::Error;
 /// The linear algebra of the stage functions, re-exported for generated code and users.
 pub use nalgebra;

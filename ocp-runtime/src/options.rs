@@ -7,30 +7,14 @@ use crate::error::Error;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum QpBackend {
     /// `Dense` or `Riccati`, whichever is faster for the problem's dimensions by the rule of
-    /// [`qp::prefers_riccati`](crate::qp::prefers_riccati), measured on
-    /// chain and quadrotor QPs (the default). With [`HessianApprox::Exact`] it is `Dense`.
-    ///
-    /// The rule's crossovers come from cold QPs (the table of `prefers_riccati`); in closed
-    /// loop the dense side gains more, since its active set is warm-started across updates (0
-    /// or 1 changes per update) where the interior point takes about ten Riccati recursions,
-    /// and the condensing goes in blocks of stages. On the chain of masses (50 closed-loop
-    /// updates from the disturbed state, mean ms per update, both backends forced, one run on
-    /// a loaded machine) `Dense` wins everywhere the rule picks it:
-    ///
-    /// | chain | RTI `Dense` | RTI `Riccati` | full SQP `Dense` | full SQP `Riccati` |
-    /// |---|---|---|---|---|
-    /// | M = 3, N = 20 | 0.39 | 2.35 | 0.33 | 1.88 |
-    /// | M = 3, N = 80 | 1.41 | 9.04 | | |
-    /// | M = 5, N = 20 | 0.79 | 6.00 | | |
-    /// | M = 5, N = 40 | 1.68 | 13.1 | | |
-    /// | M = 5, N = 80 | 4.14 | 28.6 | 1.21 | 4.21 |
-    ///
-    /// (the cold first full solve at M = 5, N = 80: 21 ms `Dense`, 172 ms `Riccati`).
-    ///
-    /// A problem with soft rows has a rule of its own,
-    /// [`qp::prefers_riccati_soft`](crate::qp::prefers_riccati_soft), measured per update on
-    /// soft problems: the slack columns make the dense QP dearer, and `Riccati` wins from
-    /// about half the hard rule's horizon (see [`resolve_for`](Self::resolve_for)).
+    /// [`qp::prefers_riccati`](crate::qp::prefers_riccati) (the default); with
+    /// [`HessianApprox::Exact`] it is `Dense`. The rule was fitted to cold QPs; in closed loop
+    /// the dense backend gains more, since its active set is warm-started across updates, so
+    /// the rule keeps `Dense` wherever the two are close. A problem with soft rows has a rule of
+    /// its own, [`qp::prefers_riccati_soft`](crate::qp::prefers_riccati_soft): the slack columns
+    /// make the dense QP dearer, and `Riccati` wins from about half the hard rule's horizon (see
+    /// [`resolve_for`](Self::resolve_for)). The measurements behind both rules are in the
+    /// repository's [`docs/performance.md`](../docs/performance.md#the-rules-of-qpbackendauto).
     #[default]
     Auto,
     /// The native dense solver on the condensed QP (dual active set, warm-started).

@@ -24,22 +24,11 @@
 //! pass `N (NX^2 NXU + NXU^2 NX)` for `W`, `F` and the diagonal blocks, and about
 //! `N^2 / 2 NU NX NXU` for the stacked rows and the blocks below the diagonal, divided by up to
 //! `p NXU / (NX + p NU)` when the stages go in blocks of `p` ([`hessian`]); `G`, when needed,
-//! one sparse `A_k G_{k,j}` per block. On the chain of masses with `M = 5`, `N = 80`
-//! (`NX = 33`, `NU = 3`, no state rows) that is 6.6 M multiply-adds for the backward pass and
-//! 5.8 M for the rows (blocks of 8 stages; 11.3 M stage by stage), 25 Mflop in all. The sparse
-//! sensitivity form this replaced (`G` for every block, then
-//! `P_{k,j} = Q_k G_{k,j} + A_k' P_{k+1,j}`) did 6.1 M multiply-adds for `G` in 39 ms and about
-//! 7 M for the Hessian in 46 ms (0.3 Gflop/s); the backward pass stage by stage did 36 Mflop in
-//! 2.6-3.4 ms on one core, 10-14 Gflop/s, a third of the core's AVX2 peak (2.45 GHz x 16 flop
-//! per cycle = 39 Gflop/s). The gradient for `dx_0`, `O(N NX^2)`, is part of the feedback.
-//!
-//! The factor costs the pass `N (NU^3 / 6 + NU^2 NX / 2 + NU NX^2)` multiply-adds more (0.3 M
-//! on the chain above) and saves the dense solver its Cholesky factorisation of `H`,
-//! `(N NU)^3 / 6` = 2.3 M multiply-adds there, in every QP of the feedback or of a full SQP
-//! iteration. Measured per real-time iteration (CPU time, best of four on a shared machine):
-//! 1.49 to 1.41 ms at `M = 5`, `N = 80`, 0.80 to 0.70 ms at `M = 3`, `N = 80`, unchanged at
-//! `N = 20` (0.15 and 0.29 ms), where the factorisation was small; the instructions executed
-//! fell by 7 % and 15 % at `N = 80` and rose by 0.1-1.2 % at `N = 20`.
+//! one sparse `A_k G_{k,j}` per block. The gradient for `dx_0`, `O(N NX^2)`, is part of the
+//! feedback. The factor costs the pass `N (NU^3 / 6 + NU^2 NX / 2 + NU NX^2)` multiply-adds more
+//! and saves the dense solver its Cholesky factorisation of `H`, `(N NU)^3 / 6`, in every QP of
+//! the feedback or of a full SQP iteration. The counts on the chain of masses and the timings
+//! are in the repository's [`docs/performance.md`](../docs/performance.md#condensing).
 
 mod hessian;
 mod numeric;

@@ -31,23 +31,12 @@ use nalgebra::{DMatrix, DVector};
 ///
 /// Per interior-point iteration the Riccati recursion costs about `N (3 NX^3 + 5 NX^2 NU)`
 /// flops; condensing costs about `2 N^2 NX^2 NU` once. The ratio of the two, times the about
-/// 11 iterations, crosses 1 at `N NU = kappa (3 NX + 5 NU)`; `kappa` is fitted to the measured
-/// crossovers (criterion medians, one run, bench `riccati`; cold QPs, Riccati / dense =
-/// interior point / condensing + dual active set):
-///
-/// | QP | N = 20 | 40 / 50 | 80 / 100 | 160 / 200 | crossover | rule's |
-/// |---|---|---|---|---|---|---|
-/// | chain M = 3 (NX 21, NU 3) | 4.4 / 1.1 ms | 9.4 / 4.2 | 22.2 / 18.1 | 44.6 / 73.2 | N = 98 | 86 |
-/// | chain M = 5 (NX 33, NU 3) | 8.7 / 1.9 | 20.6 / 7.4 | 39.7 / 29.6 | 86.2 / 110 | N = 117 | 125 |
-/// | quadrotor (NX 12, NU 4, 1 row per stage) | 2.3 / 1.2 | 9.7 / 11.4 | 21.8 / 49.9 | 50.9 / 280 | N = 42 | 46 |
-///
-/// (`kappa` = 3.8, 3.1, 3.0 from the three crossovers; with 3.3 every one of the twelve
-/// cases falls on the faster side, and near a crossover the two differ by less than 25%.)
-/// The Riccati time grows like `N^1.1`, the dense one like `N^1.9` (chain) to `N^2.3`
-/// (quadrotor). Many rows favour the dense backend, which screens distant rows out and
-/// warm-starts its active set from one SQP iteration to the next: on the paper's centralized
-/// three-robot problem (`N = 30`, `NX = 9`, `NU = 6`, 450 rows) the first full-SQP update
-/// takes 44 ms with `Dense` and 503 ms with `Riccati`; hence the bound on the rows.
+/// 11 iterations, crosses 1 at `N NU = kappa (3 NX + 5 NU)`, and `kappa = 3.3` is fitted to the
+/// crossovers measured on cold chain and quadrotor QPs. Many rows favour the dense backend,
+/// which screens distant rows out and warm-starts its active set (the paper's centralized
+/// problem, 450 rows, is ten times faster with it): hence the bound on the rows. The
+/// measurements are in the repository's
+/// [`docs/performance.md`](../docs/performance.md#hard-problems-qpprefers_riccati).
 pub fn prefers_riccati(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
     let (nf, nxf, nuf) = (n as f64, nx as f64, nu as f64);
     nu > 0 && rows <= n + 1 && nf * nuf >= 3.3 * (3.0 * nxf + 5.0 * nuf)
@@ -62,62 +51,13 @@ pub fn prefers_riccati(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
 ///
 /// Soft rows cost the dense backend more than hard ones: each kept row brings its slack as a
 /// column of the dense QP (which then forms its Hessian instead of reusing the condensing's
-/// factor), and the crossover comes about half as early as for hard problems, at `N` = 52 to
-/// 60 on the chain (hard: 98 and 117). Many rows per stage still favour the dense backend
-/// (screening, warm-started active set; the paper's problems, 6 and 15 rows per stage for 3
-/// and 9 states).
-/// Measured per update, both backends forced, alternately in one run (criterion medians, bench
-/// `soft`, one core; RTI: one real-time iteration repeated at the first update's state; SQP:
-/// the first update's full solve from the cold start); the chains carry the soft wall
-/// `py_i >= -0.05` of acados' chain example on every free mass (not reached in these updates,
-/// but every wall row is near enough to its bound to be in the QP):
-///
-/// | problem | N | NX | rows | RTI Dense ms | RTI Riccati ms | SQP Dense ms | SQP Riccati ms | rule |
-/// |---|---|---|---|---|---|---|---|---|
-/// | chain M = 3 | 20 | 21 | 60 | 0.557 | 2.07 | 2.13 | 8.35 | Dense |
-/// | chain M = 3 | 40 | 21 | 120 | 2.43 | 4.21 | 8.17 | 16.6 | Dense |
-/// | chain M = 3 | 80 | 21 | 240 | 12.5 | 8.40 | 39.5 | 34.9 | Riccati |
-/// | chain M = 3 | 160 | 21 | 480 | 74.3 | 19.4 | 249 | 74.2 | Riccati |
-/// | chain M = 5 | 20 | 33 | 100 | 1.23 | 4.36 | 7.15 | 26.6 | Dense |
-/// | chain M = 5 | 40 | 33 | 200 | 6.16 | 8.89 | 32.8 | 54.2 | Dense |
-/// | chain M = 5 | 80 | 33 | 400 | 33.2 | 18.4 | 188 | 113 | Riccati |
-/// | `Centralized3Soft` | 30 | 9 | 450 | 1.25 | 3.52 | 115 | 229 | Dense |
-/// | `RobotSoft` | 30 | 3 | 180 | 0.305 | 0.940 | 12.2 | 30.3 | Dense |
-///
-/// The crossovers on the chain (RTI: `N` = 60 for M = 3, 52 for M = 5, interpolated between
-/// `N = 40` and 80) give `kappa` = 2.3 and 1.4 in `N NU = kappa (3 NX + 5 NU)`; the rule takes
-/// 1.8, about their geometric mean (switching at `N` = 47 for M = 3, 69 for M = 5): every
-/// case falls on the faster side, and between the measured points the backend it picks is
-/// never more than about 45% slower than the other (the larger 2.3 would keep M = 5, `N = 80`
-/// dense, where `Riccati` is 1.8x faster). The Riccati time grows like `N^1.0` to `N^1.2`, the
-/// dense one like `N^2.1` to `N^2.6`.
-///
-/// The row bound, from the chain M = 3 with more soft rows per stage, all two-sided rows
-/// counted once: the wall and a box `|p_i - r_i| <= 1` on each free mass's position about its
-/// rest position (`box`, 12 rows per stage: 0.57 per state and stage), or also `|v_i| <= 1.5`
-/// on its velocity (`box+v`, 21 rows per stage: 1.0 per state and stage); the bounds lie just
-/// beyond the first update's largest excursions (0.93, 1.40), so that no row is violated but
-/// those of the disturbed masses come near their bounds (measured as above, one run):
-///
-/// | problem | N | rows per state and stage | rows | RTI Dense ms | RTI Riccati ms | SQP Dense ms | SQP Riccati ms | rule |
-/// |---|---|---|---|---|---|---|---|---|
-/// | chain M = 3, `box` | 20 | 0.57 | 240 | 1.10 | 2.74 | 4.80 | 11.0 | Dense |
-/// | chain M = 3, `box` | 40 | 0.57 | 480 | 4.70 | 5.70 | 21.2 | 22.8 | Dense |
-/// | chain M = 3, `box` | 80 | 0.57 | 960 | 28.3 | 11.8 | 112 | 47.5 | Riccati |
-/// | chain M = 3, `box+v` | 20 | 1.0 | 420 | 1.64 | 3.75 | 6.92 | 14.9 | Dense |
-/// | chain M = 3, `box+v` | 40 | 1.0 | 840 | 8.22 | 7.35 | 33.4 | 29.0 | Dense |
-/// | chain M = 3, `box+v` | 80 | 1.0 | 1680 | 41.6 | 14.9 | 181 | 71.2 | Riccati |
-///
-/// Where the horizon condition holds (here `N = 80`), more rows on the chain do not move it
-/// towards the dense backend: `Riccati` is faster by 1.5x at 0.15 rows per state and stage,
-/// 2.4x at 0.57 and 2.8x at 1.0 (RTI; full SQP 1.1x, 2.4x, 2.5x). The paper's problems, where
-/// it also holds, are faster with `Dense` (RTI 2.8x at 1.7 rows per state and stage,
-/// `Centralized3Soft`; 3.1x at 2.0, `RobotSoft`). So the crossover lies between 1.0 and 1.7
-/// rows per state and stage; the bound, 1.25, is about midway on a log scale (25% above the
-/// chain's 1.0, 26% below the paper's 1.7). More rows also bring the chain's horizon
-/// crossover earlier, to below `N = 40` at 1.0 rows per state and stage (at `N = 40`, `Dense`
-/// takes 42% less time per RTI than `Riccati` at 0.15 rows per state and stage, 17% less at
-/// 0.57, and `Riccati` 11% less at 1.0, where the rule, fitted at 0.15, keeps `Dense`).
+/// factor), so the horizon crossover comes about half as early as for hard problems (`kappa =
+/// 1.8`, fitted per update on the chain of masses with acados' soft wall). Many rows per state
+/// and stage still favour the dense backend (screening, warm-started active set): the row
+/// bound, 1.25 per state and stage, lies between the chain with soft boxes (1.0, where
+/// `Riccati` is faster) and the paper's soft problems (1.7, where `Dense` is). The
+/// measurements are in the repository's
+/// [`docs/performance.md`](../docs/performance.md#soft-problems-qpprefers_riccati_soft).
 pub fn prefers_riccati_soft(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
     let (nf, nxf, nuf) = (n as f64, nx as f64, nu as f64);
     nu > 0 && 4 * rows <= 5 * n * nx && nf * nuf >= 1.8 * (3.0 * nxf + 5.0 * nuf)
