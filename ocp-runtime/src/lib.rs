@@ -115,6 +115,10 @@
 //! # Ok::<(), ocp_runtime::Error>(())
 //! ```
 //!
+//! Every solver implements [`Mpc`], the same interface as an object-safe trait with slices
+//! for states, controls and params: code written once for any problem (a closed loop, a fleet
+//! of different robots, a test harness) takes `&mut dyn Mpc` or `impl Mpc`.
+//!
 //! # The language
 //!
 //! A problem declares `const NAME = value;` compile-time constants, `states [..];`,
@@ -166,6 +170,7 @@
 
 mod error;
 mod ip;
+mod mpc;
 mod options;
 mod problem;
 pub mod qp;
@@ -181,6 +186,7 @@ mod stage;
 pub struct Readme;
 
 pub use error::Error;
+pub use mpc::Mpc;
 /// The linear algebra of the stage functions, re-exported for generated code and users.
 pub use nalgebra;
 pub use ocp_macros::ocp;

@@ -320,10 +320,16 @@ fn an_l2_only_equality_is_a_quadratic_penalty() {
         let want = (soft.state(k)[0] - 1.0).abs();
         assert!((soft.slack(k)[0] - want).abs() < 1e-14, "stage {k}");
     }
-    assert!(
-        (soft.path_slack_at_end()[0] - (soft.state(SoftTrack::N)[0] - 1.0).abs()).abs() < 1e-14
-    );
+    #[allow(deprecated)]
+    let at_end = soft.path_slack_at_end();
+    assert!((at_end[0] - (soft.state(SoftTrack::N)[0] - 1.0).abs()).abs() < 1e-14);
     assert!((soft.slack(SoftTrack::N)[0] - soft.state(SoftTrack::N)[1].abs()).abs() < 1e-14);
+    // `path_slack` and `terminal_slack` hold the same rows at every stage, `N` included.
+    assert_eq!(soft.path_slack(SoftTrack::N), at_end);
+    assert_eq!(soft.terminal_slack(), soft.slack(SoftTrack::N));
+    for k in 0..SoftTrack::N {
+        assert_eq!(soft.path_slack(k), soft.slack(k), "stage {k}");
+    }
     assert!(
         soft.slack(SoftTrack::N)[0] > 1e-3,
         "the terminal row is violated"

@@ -47,6 +47,8 @@ struct Session<const NX: usize> {
     prepared: bool,
     /// The error of the last `rti_prepare`, reported by `rti_feedback`.
     prepare_error: Option<Error>,
+    /// The report of the last `solve` or `rti_feedback` (`None` if it failed).
+    last_report: Option<SolveReport>,
 }
 
 /// The points `Algorithm::Auto` keeps when the SQP fails: the guess the interior point starts
@@ -183,6 +185,7 @@ where
                 x_lin0: SVector::zeros(),
                 prepared: false,
                 prepare_error: None,
+                last_report: None,
             },
             layout,
             _problem: PhantomData,
@@ -360,6 +363,12 @@ where
     /// each soft row (its violation, see [`slack`](Self::slack)).
     pub fn objective(&self) -> f64 {
         self.objective_of(&self.pt)
+    }
+
+    /// The report of the last [`solve`](Self::solve) or [`rti_feedback`](Self::rti_feedback),
+    /// `None` if that call failed or there was none.
+    pub fn last_report(&self) -> Option<SolveReport> {
+        self.session.last_report
     }
 
     /// KKT residual of the current point with its multipliers.

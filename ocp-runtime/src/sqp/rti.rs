@@ -40,6 +40,12 @@ where
     /// and the full step. `Err(NotPrepared)` if the guess or the params changed since
     /// `rti_prepare`. The report's KKT residual is the one of the point before the step.
     pub fn rti_feedback(&mut self, x0: &[f64]) -> Result<SolveReport, Error> {
+        let r = self.feedback(x0);
+        self.session.last_report = r.as_ref().ok().copied();
+        r
+    }
+
+    fn feedback(&mut self, x0: &[f64]) -> Result<SolveReport, Error> {
         let start = Instant::now();
         let x0: SVector<f64, NX> = self.input("initial state", None, x0)?;
         if let Some(e) = self.session.prepare_error.take() {

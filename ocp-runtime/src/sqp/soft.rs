@@ -193,7 +193,9 @@ where
     /// which the point violates the row, which the objective prices with `l1 s + l2/2 s^2`
     /// (zero for hard rows and rows that do not hold at `k`). Path rows (length `NC`) for
     /// `k < N`; the terminal rows (length `NT`) for `k = N`. Kept consistent by `solve`,
-    /// `rti_feedback` and `shift`.
+    /// `rti_feedback` and `shift`. Its length and rows change at `k = N`: for the same rows at
+    /// every stage see [`path_slack`](Self::path_slack) and
+    /// [`terminal_slack`](Self::terminal_slack).
     ///
     /// # Panics
     /// If `k > N`.
@@ -207,8 +209,26 @@ where
 
     /// Slacks of the path rows at the last stage `N` (the state rows hold there), length
     /// `NC`; [`slack`](Self::slack)`(N)` gives the terminal rows'.
+    #[deprecated(note = "use `path_slack(N)`, which takes every stage `0..=N` alike")]
     pub fn path_slack_at_end(&self) -> &[f64] {
         self.slack[P::N].as_slice()
+    }
+
+    /// Slacks of the soft path rows at stage `k` (`0..=N`), length `NC`, one per path row: the
+    /// amount by which the current point violates the row (zero for hard rows and rows that do
+    /// not hold at `k`). Unlike [`slack`](Self::slack), the same rows at every stage, `N`
+    /// included; the terminal rows' are [`terminal_slack`](Self::terminal_slack).
+    ///
+    /// # Panics
+    /// If `k > N`.
+    pub fn path_slack(&self, k: usize) -> &[f64] {
+        self.slack[k].as_slice()
+    }
+
+    /// Slacks of the soft terminal rows at the current point, length `NT`, one per terminal row
+    /// (zero for hard rows).
+    pub fn terminal_slack(&self) -> &[f64] {
+        self.slack_t.as_slice()
     }
 }
 

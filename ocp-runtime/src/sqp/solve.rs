@@ -22,6 +22,12 @@ where
     /// linearised constraints it finds inconsistent, which is no proof of infeasibility) is
     /// followed by the interior point from the same guess, whose verdict the report gives.
     pub fn solve(&mut self) -> Result<SolveReport, Error> {
+        let r = self.solve_from_guess();
+        self.session.last_report = r.as_ref().ok().copied();
+        r
+    }
+
+    fn solve_from_guess(&mut self) -> Result<SolveReport, Error> {
         self.usable()?;
         let method = self
             .options

@@ -1,9 +1,9 @@
 //! The solver's integration tests, in one binary: linear-quadratic problems against the
 //! Riccati recursion, nonlinear problems with both backends, the real-time iteration, the
 //! exact Hessian, every error path, the allocation-free solves, the Riccati interior point as
-//! the SQP's QP backend, soft rows with every backend, and the dense QP on nearly parallel
-//! rows. The paper's three-robot problem is tested in `ocp-tests` with the `formation` crate's
-//! declaration.
+//! the SQP's QP backend, soft rows with every backend, the dense QP on nearly parallel rows,
+//! and the `Mpc` trait over two problems. The paper's three-robot problem is tested in
+//! `ocp-tests` with the `formation` crate's declaration.
 #![allow(non_snake_case)]
 
 mod counting;
@@ -15,6 +15,7 @@ mod errors;
 mod exact_hessian;
 mod interior_point;
 mod lq;
+mod mpc;
 mod nonlinear;
 mod qp_alloc;
 mod riccati;
