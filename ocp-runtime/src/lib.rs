@@ -99,7 +99,7 @@
 //!
 //! // The MPC loop: apply u_0, measure, move the solution one stage on, replace x_0, solve.
 //! for _ in 0..5 {
-//!     let x: [f64; 2] = s.state(1).try_into().unwrap(); // the plant: here the model itself
+//!     let x = s.state_array(1); // the plant: here the model itself
 //!     s.shift();
 //!     s.set_initial_state(&x)?; // x_0 only: the shifted trajectory is the warm start
 //!     let r = s.solve()?;
@@ -107,7 +107,7 @@
 //! }
 //!
 //! // The real-time iteration: prepare before the state is measured, then one QP for it.
-//! let x: [f64; 2] = s.state(1).try_into().unwrap();
+//! let x = s.state_array(1);
 //! s.shift();
 //! s.rti_prepare();
 //! s.rti_feedback(&x)?;

@@ -118,10 +118,10 @@ pub enum HessianApprox {
 
 /// Options of the SQP solver: a plain struct with public fields.
 ///
-/// The solver checks them with [`validate`](Self::validate) when it is made
-/// (`P::solver_with`, which cannot fail): an invalid option is then the `Err` of every call
-/// that can fail (`set_*`, `solve`, `rti_feedback`, `kkt`), and `rti_prepare` leaves it to
-/// `rti_feedback`.
+/// The solver checks them with [`validate`](Self::validate) when it is made:
+/// `P::try_solver_with` ([`Solver::try_new`](crate::Solver::try_new)) returns the error;
+/// `P::solver_with`, which cannot fail, keeps it as the `Err` of every call that can fail
+/// (`set_*`, `solve`, `rti_feedback`, `kkt`), and `rti_prepare` leaves it to `rti_feedback`.
 ///
 /// ```
 /// use ocp_runtime::SqpOptions;

@@ -322,6 +322,10 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> To
             let (rt, o) = (&m.runtime, &n.options);
             quote!(#rt::Solver::new(#o))
         }
+        "try_solver_with" => {
+            let (rt, o) = (&m.runtime, &n.options);
+            quote!(#rt::Solver::try_new(#o))
+        }
         "dynamics" => {
             let x = quote!(#f64_);
             body(g, &[], &d.f, false, |v| {

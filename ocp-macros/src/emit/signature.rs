@@ -187,6 +187,12 @@ pub fn inherent(t: &Types, n: &Names, discrete: bool) -> Vec<Sig> {
             quote!(#options: #rt::SqpOptions),
             solver.clone(),
         ),
+        sig(
+            " A solver with the given options, or the error of the first invalid one.",
+            "try_solver_with",
+            quote!(#options: #rt::SqpOptions),
+            quote!(::core::result::Result<#solver, #rt::Error>),
+        ),
     ];
     if discrete {
         out.retain(|s| s.name != "ode");

@@ -107,6 +107,16 @@ mod __ocp_Cart_3_24 {
             ) -> ::ocp_runtime::Solver<Self, 2usize, 1usize, 1usize, 2usize, 1usize> {
                 ::ocp_runtime::Solver::new(options)
             }
+            #[doc = " A solver with the given options, or the error of the first invalid one."]
+            #[inline]
+            pub fn try_solver_with(
+                options: ::ocp_runtime::SqpOptions,
+            ) -> ::core::result::Result<
+                ::ocp_runtime::Solver<Self, 2usize, 1usize, 1usize, 2usize, 1usize>,
+                ::ocp_runtime::Error,
+            > {
+                ::ocp_runtime::Solver::try_new(options)
+            }
         }
         #[allow(
             non_snake_case,

@@ -16,6 +16,7 @@ mod report;
 mod rti;
 mod soft;
 mod solve;
+mod typed;
 mod violation;
 
 pub use report::{Kkt, SolveReport, SolveStatus, Violation, Where};

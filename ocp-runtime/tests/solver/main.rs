@@ -2,8 +2,8 @@
 //! Riccati recursion, nonlinear problems with both backends, the real-time iteration, the
 //! exact Hessian, every error path, the allocation-free solves, the Riccati interior point as
 //! the SQP's QP backend, soft rows with every backend, the dense QP on nearly parallel rows,
-//! and the `Mpc` trait over two problems. The paper's three-robot problem is tested in
-//! `ocp-tests` with the `formation` crate's declaration.
+//! the `Mpc` trait over two problems, and the array forms and `try_solver_with`. The paper's
+//! three-robot problem is tested in `ocp-tests` with the `formation` crate's declaration.
 #![allow(non_snake_case)]
 
 mod counting;
@@ -21,3 +21,4 @@ mod qp_alloc;
 mod riccati;
 mod rti;
 mod soft_backends;
+mod typed;
