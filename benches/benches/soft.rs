@@ -25,7 +25,7 @@ use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use ocp_benches::central::{first_update_robot_soft, first_update_soft};
 use ocp_benches::chain::*;
 use ocp_runtime::{
-    ConstraintKind, HessianApprox, Problem, QpBackend, SimpleBound, Solver, SqpOptions,
+    ConstraintKind, HessianApprox, Mpc, Problem, QpBackend, SimpleBound, Solver, SqpOptions,
 };
 use std::hint::black_box;
 
@@ -80,25 +80,16 @@ fn describe<
 
 /// Prints the largest `|p_i - r_i|` and `|v_i|` of the free masses over the trajectories of the
 /// first real-time iteration and of the first solve (how near the box chains' boxes are).
-fn excursions<
-    P,
-    const NX: usize,
-    const NU: usize,
-    const NP: usize,
-    const NC: usize,
-    const NT: usize,
->(
+fn excursions<S: Mpc>(
     name: &str,
     m: usize,
-    make: fn(SqpOptions) -> Solver<P, NX, NU, NP, NC, NT>,
-    rest: &[f64; NX],
-    x0: &[f64; NX],
-) where
-    P: Problem<NX, NU, NP, NC, NT>,
-{
-    let largest = |s: &Solver<P, NX, NU, NP, NC, NT>| {
+    make: impl Fn(SqpOptions) -> S,
+    rest: &[f64],
+    x0: &[f64],
+) {
+    let largest = |s: &dyn Mpc| {
         let (mut p, mut v) = (0.0_f64, 0.0_f64);
-        for k in 0..=P::N {
+        for k in 0..=s.horizon() {
             let x = s.state(k);
             for i in 0..3 * m {
                 p = p.max((x[i] - rest[i]).abs());
@@ -107,11 +98,11 @@ fn excursions<
         }
         (p, v)
     };
-    let mut s = cold_solver_with(make, QpBackend::Auto, rest, x0);
+    let mut s = cold_solver_with(&make, QpBackend::Auto, rest, x0);
     s.rti_prepare();
     s.rti_feedback(x0).expect("one real-time iteration");
     let (rp, rv) = largest(&s);
-    let mut s = cold_solver_with(make, QpBackend::Auto, rest, x0);
+    let mut s = cold_solver_with(&make, QpBackend::Auto, rest, x0);
     s.solve().expect("the first solve");
     let (sp, sv) = largest(&s);
     eprintln!(
@@ -156,21 +147,7 @@ fn chain_named<
 
 /// The group `name`: one RTI at `x0` and the cold full solve, with each backend, the solver
 /// made by `make`.
-fn backends<
-    P,
-    const NX: usize,
-    const NU: usize,
-    const NP: usize,
-    const NC: usize,
-    const NT: usize,
->(
-    c: &mut Criterion,
-    name: &str,
-    make: impl Fn(QpBackend) -> Solver<P, NX, NU, NP, NC, NT>,
-    x0: &[f64],
-) where
-    P: Problem<NX, NU, NP, NC, NT>,
-{
+fn backends<S: Mpc>(c: &mut Criterion, name: &str, make: impl Fn(QpBackend) -> S, x0: &[f64]) {
     let mut g = c.benchmark_group(name);
     g.sample_size(20);
     for (label, qp) in BACKENDS {

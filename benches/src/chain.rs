@@ -12,7 +12,7 @@
 //! pulls with `D (1 - L / |d|) d` along its vector `d`.
 
 use ocp_runtime::nalgebra::{DMatrix, DVector};
-use ocp_runtime::{Problem, QpBackend, Solver, SqpOptions};
+use ocp_runtime::{Mpc, Problem, QpBackend, SqpOptions};
 
 /// Declares the chain problem `$name` with `$m` free masses (at least 2) and horizon `$n`;
 /// with `wall = [y0], soft(l1 = a, l2 = b)`, also the soft wall `py_i >= y0` on every free mass
@@ -306,54 +306,32 @@ pub fn params<const NX: usize, const NP: usize>(rest: &[f64; NX]) -> [f64; NP] {
 
 /// A solver at the cold start of the closed loop: the initial state held over the horizon
 /// (given as the state guess, so that later updates keep their shifted trajectory), u = 0.
-pub fn cold_solver<
-    P,
-    const NX: usize,
-    const NU: usize,
-    const NP: usize,
-    const NC: usize,
-    const NT: usize,
->(
-    make: fn(SqpOptions) -> Solver<P, NX, NU, NP, NC, NT>,
-    rest: &[f64; NX],
-    x0: &[f64; NX],
-) -> Solver<P, NX, NU, NP, NC, NT>
-where
-    P: Problem<NX, NU, NP, NC, NT>,
-{
+pub fn cold_solver<S: Mpc>(make: impl Fn(SqpOptions) -> S, rest: &[f64], x0: &[f64]) -> S {
     cold_solver_with(make, QpBackend::Auto, rest, x0)
 }
 
-/// [`cold_solver`] with the QP backend `qp`.
-pub fn cold_solver_with<
-    P,
-    const NX: usize,
-    const NU: usize,
-    const NP: usize,
-    const NC: usize,
-    const NT: usize,
->(
-    make: fn(SqpOptions) -> Solver<P, NX, NU, NP, NC, NT>,
+/// [`cold_solver`] with the QP backend `qp`; any problem's solver, through [`Mpc`] (the params
+/// are the first `NP` entries of the rest state, as [`params`] takes them).
+pub fn cold_solver_with<S: Mpc>(
+    make: impl Fn(SqpOptions) -> S,
     qp: QpBackend,
-    rest: &[f64; NX],
-    x0: &[f64; NX],
-) -> Solver<P, NX, NU, NP, NC, NT>
-where
-    P: Problem<NX, NU, NP, NC, NT>,
-{
+    rest: &[f64],
+    x0: &[f64],
+) -> S {
     let mut s = make(SqpOptions {
         tol: 1e-6,
         max_iter: 100,
         qp,
         ..Default::default()
     });
-    s.set_params(&params::<NX, NP>(rest)).expect("params");
+    s.set_params(&rest[..s.np()]).expect("params");
     s.set_initial_state(x0).expect("x0");
-    for k in 0..=P::N {
+    for k in 0..=s.horizon() {
         s.set_state_guess(k, x0).expect("state guess");
     }
-    for k in 0..P::N {
-        s.set_control_guess(k, &[0.0; NU]).expect("control guess");
+    let zero = vec![0.0; s.nu()];
+    for k in 0..s.horizon() {
+        s.set_control_guess(k, &zero).expect("control guess");
     }
     s
 }
@@ -383,7 +361,7 @@ mod tests {
         const NT: usize,
     >(
         m: usize,
-        make: fn(SqpOptions) -> Solver<P, NX, NU, NP, NC, NT>,
+        make: fn(SqpOptions) -> ocp_runtime::Solver<P, NX, NU, NP, NC, NT>,
         step: StageMap<NX, NU, NP>,
         ode: StageMap<NX, NU, NP>,
     ) where

@@ -2,23 +2,15 @@
 //! and six pose snapshots, the states over time, the controls over the first 30 s; and the
 //! scaling study's time per update against the number of robots.
 
+use crate::config::{ControllerKind, Mode};
+use crate::error::Error;
 use crate::scaling::Study;
 use crate::scenario::{DT, OBSTACLES, OMEGA_BOUNDS, RC, SNAPSHOTS, V_BOUNDS};
-use crate::sim::{ControllerKind, History, Mode};
+use crate::sim::History;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
-
-/// A figure could not be drawn or written.
-#[derive(Debug, thiserror::Error)]
-#[error("cannot draw `{}`: {message}", path.display())]
-pub struct PlotError {
-    /// The file being written.
-    pub path: PathBuf,
-    /// What the plotting backend said.
-    pub message: String,
-}
 
 /// Colours of robots 1..10 (robots 1..3 as in the paper's figures, then the rest of the
 /// tab10 palette); robot `i` has `ROBOT_COLORS[i % 10]`.
@@ -57,12 +49,12 @@ fn err(e: impl std::fmt::Display) -> String {
 }
 
 /// Writes `fig` as `dir/name.svg` and `dir/name.png`.
-fn save<F: Figure>(fig: &F, dir: &Path, name: &str) -> Result<Vec<PathBuf>, PlotError> {
+fn save<F: Figure>(fig: &F, dir: &Path, name: &str) -> Result<Vec<PathBuf>, Error> {
     let svg = dir.join(format!("{name}.svg"));
     let png = dir.join(format!("{name}.png"));
     let fail = |path: &Path| {
         let path = path.to_path_buf();
-        move |message| PlotError { path, message }
+        move |message| Error::Plot { path, message }
     };
     {
         let area = SVGBackend::new(&svg, fig.size()).into_drawing_area();
@@ -135,28 +127,7 @@ impl Figure for Paths<'_> {
             .label_style(("sans-serif", 16))
             .draw()
             .map_err(err)?;
-        // Map margins.
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
-                BLACK.stroke_width(2),
-            )))
-            .map_err(err)?;
-        for o in &OBSTACLES {
-            let pts = ellipse_outline(o.x, o.y, o.a, o.b);
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    pts.clone(),
-                    RGBColor(190, 190, 190).filled(),
-                )))
-                .map_err(err)?;
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    pts,
-                    BLACK.stroke_width(1),
-                )))
-                .map_err(err)?;
-        }
+        draw_map(&mut chart, s.map_x, s.map_y)?;
         for i in 0..h.robots() {
             let color = color(i);
             if h.disturbance.noise > 0.0 {
@@ -194,37 +165,83 @@ impl Figure for Paths<'_> {
                 )))
                 .map_err(err)?;
             for &j in &snaps {
-                let [x, y, th] = h.states[j][i];
-                chart
-                    .draw_series(std::iter::once(PathElement::new(
-                        ellipse_outline(x, y, RC, RC),
-                        color.mix(0.6).stroke_width(1),
-                    )))
-                    .map_err(err)?;
-                let (tx, ty) = (x + 0.42 * th.cos(), y + 0.42 * th.sin());
-                let (nx, ny) = (-th.sin(), th.cos());
-                let back = (x + 0.26 * th.cos(), y + 0.26 * th.sin());
-                chart
-                    .draw_series(std::iter::once(PathElement::new(
-                        vec![(x, y), back],
-                        color.stroke_width(2),
-                    )))
-                    .map_err(err)?;
-                chart
-                    .draw_series(std::iter::once(Polygon::new(
-                        vec![
-                            (tx, ty),
-                            (back.0 + 0.09 * nx, back.1 + 0.09 * ny),
-                            (back.0 - 0.09 * nx, back.1 - 0.09 * ny),
-                        ],
-                        color.filled(),
-                    )))
-                    .map_err(err)?;
+                draw_pose(&mut chart, h.states[j][i], color)?;
             }
         }
         draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 16)?;
         Ok(())
     }
+}
+
+/// The axes of the paths figure.
+type MapChart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The map's edges and the obstacles, grey ellipses.
+fn draw_map<'a, DB: DrawingBackend + 'a>(
+    chart: &mut MapChart<'a, DB>,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Drawn {
+    chart
+        .draw_series(std::iter::once(PathElement::new(
+            vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
+            BLACK.stroke_width(2),
+        )))
+        .map_err(err)?;
+    for o in &OBSTACLES {
+        let pts = ellipse_outline(o.x, o.y, o.a, o.b);
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                pts.clone(),
+                RGBColor(190, 190, 190).filled(),
+            )))
+            .map_err(err)?;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                pts,
+                BLACK.stroke_width(1),
+            )))
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// A pose snapshot: the robot's disc of radius `RC` and an arrow along its heading.
+fn draw_pose<'a, DB: DrawingBackend + 'a>(
+    chart: &mut MapChart<'a, DB>,
+    [x, y, th]: [f64; 3],
+    color: RGBColor,
+) -> Drawn {
+    chart
+        .draw_series(std::iter::once(PathElement::new(
+            ellipse_outline(x, y, RC, RC),
+            color.mix(0.6).stroke_width(1),
+        )))
+        .map_err(err)?;
+    let (tx, ty) = (x + 0.42 * th.cos(), y + 0.42 * th.sin());
+    let (nx, ny) = (-th.sin(), th.cos());
+    let back = (x + 0.26 * th.cos(), y + 0.26 * th.sin());
+    chart
+        .draw_series(std::iter::once(PathElement::new(
+            vec![(x, y), back],
+            color.stroke_width(2),
+        )))
+        .map_err(err)?;
+    chart
+        .draw_series(std::iter::once(Polygon::new(
+            vec![
+                (tx, ty),
+                (back.0 + 0.09 * nx, back.1 + 0.09 * ny),
+                (back.0 - 0.09 * nx, back.1 - 0.09 * ny),
+            ],
+            color.filled(),
+        )))
+        .map_err(err)?;
+    Ok(())
 }
 
 /// The disturbances of a run for a caption (nothing for an undisturbed run).
@@ -239,8 +256,8 @@ fn disturbance_note(h: &History) -> String {
 
 fn title(h: &History) -> &'static str {
     match h.controller {
-        crate::sim::ControllerKind::Centralized => "Centralized",
-        crate::sim::ControllerKind::Distributed => "Distributed",
+        ControllerKind::Centralized => "Centralized",
+        ControllerKind::Distributed => "Distributed",
     }
 }
 
@@ -433,7 +450,7 @@ impl Figure for Controls<'_> {
 
 /// Writes the three figures of one run into `dir` as `<controller>_paths`, `_states` and
 /// `_controls`, each `.svg` and `.png`; returns the files written.
-pub fn figures(h: &History, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+pub fn figures(h: &History, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     let stem = h.controller.name();
     let mut files = save(&Paths(h), dir, &format!("{stem}_paths"))?;
     files.extend(save(&States(h), dir, &format!("{stem}_states"))?);
@@ -559,6 +576,6 @@ impl Figure for Scaling<'_> {
 
 /// Writes the scaling figure into `dir` as `scaling.svg` and `scaling.png`; returns the files
 /// written.
-pub fn scaling(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+pub fn scaling(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     save(&Scaling(study), dir, "scaling")
 }

@@ -230,7 +230,21 @@ robot! {
 
 /// The fleet sizes with compiled problems: the paper's 3 robots, and 6 and 10 for the scaling
 /// study. Each selects a member of [`Scenario::family`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, clap::ValueEnum)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    clap::ValueEnum,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+#[serde(try_from = "usize", into = "usize")]
 pub enum Robots {
     /// The paper's three robots ([`Centralized3`], [`Robot`]).
     #[default]
@@ -260,6 +274,24 @@ impl Robots {
     /// The scenario of this size: [`Scenario::family`]`(K)` (the paper's for 3 robots).
     pub fn scenario(self) -> Scenario {
         Scenario::family(self.count())
+    }
+}
+
+impl From<Robots> for usize {
+    fn from(r: Robots) -> usize {
+        r.count()
+    }
+}
+
+impl TryFrom<usize> for Robots {
+    type Error = String;
+
+    /// The size of `k` robots, if its problems are compiled.
+    fn try_from(k: usize) -> Result<Self, String> {
+        Robots::ALL
+            .into_iter()
+            .find(|r| r.count() == k)
+            .ok_or_else(|| format!("{k} robots: the problems are compiled for 3, 6 and 10"))
     }
 }
 

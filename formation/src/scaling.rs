@@ -10,8 +10,9 @@
 //!
 //! [`Scenario::family`]: crate::scenario::Scenario::family
 
+use crate::config::{ControllerKind, Mode};
 use crate::metrics::{Metrics, Stats};
-use crate::sim::{ControllerKind, History, Mode};
+use crate::sim::History;
 use std::fmt::Write as _;
 use std::io::{self, Write};
 

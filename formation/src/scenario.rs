@@ -91,6 +91,16 @@ pub const KKT_TOL: f64 = 1e-6;
 /// Iteration limit of the full SQP (paper, Sec. IV: ACADO's default 1000).
 pub const MAX_ITER: usize = 1000;
 
+/// The solver options of the paper: full SQP to KKT [`KKT_TOL`], at most [`MAX_ITER`]
+/// iterations.
+pub fn sqp_options() -> ocp_runtime::SqpOptions {
+    ocp_runtime::SqpOptions {
+        tol: KKT_TOL,
+        max_iter: MAX_ITER,
+        ..Default::default()
+    }
+}
+
 /// Stage cost `e' Q e + u' R u` of one robot, no `dt` factor (docs/scenario.md "Optimal control
 /// problem"; paper, eq. 6).
 pub fn stage_cost(x: &[f64; 3], xr: &[f64; 3], u: &[f64; 2]) -> f64 {

@@ -2,8 +2,9 @@
 //! progress towards their references, every constraint holds at every node, and the real-time
 //! iteration stays close to the full SQP.
 
+use formation::config::{ControllerKind, Hessian, Mode, RunConfig};
 use formation::scenario::{K, MAP, OBSTACLES, OMEGA_BOUNDS, RC, REFS, V_BOUNDS};
-use formation::sim::{ControllerKind, Hessian, History, Mode, SimOptions, simulate};
+use formation::sim::{History, simulate};
 use std::sync::OnceLock;
 
 /// Updates run by these tests: the paper runs 200; 40 (12 s, through the gap) in an optimised
@@ -18,14 +19,13 @@ fn run(mode: Mode) -> History {
 }
 
 fn run_with(mode: Mode, hessian: Hessian) -> History {
-    let opts = SimOptions {
-        controller: ControllerKind::Centralized,
+    let config = RunConfig {
         mode,
         updates: UPDATES,
         hessian,
         ..Default::default()
     };
-    simulate(&opts, |_| {}).expect("the controller is set up")
+    simulate(&config, ControllerKind::Centralized, |_| {}).expect("the controller is set up")
 }
 
 /// The full-SQP run, shared by the tests.

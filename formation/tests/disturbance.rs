@@ -2,23 +2,23 @@
 //! of the commanded speeds, and what the summary reports of them. Short runs (a few updates of
 //! full SQP), deterministic.
 
+use formation::config::{ControllerKind, Disturbance, Guess, Mode, RunConfig};
 use formation::metrics::Summary;
 use formation::problems::Robots;
 use formation::scenario::DT;
-use formation::sim::{
-    ControllerKind, Disturbance, Guess, History, Mode, SimOptions, controller, plant, simulate,
-};
+use formation::sim::{History, controller, plant, simulate};
 
 const UPDATES: usize = 4;
 
 fn run(controller: ControllerKind, disturbance: Disturbance) -> History {
-    let opts = SimOptions {
-        controller,
+    let config = RunConfig {
         updates: UPDATES,
-        disturbance,
+        noise: disturbance.noise,
+        mismatch: disturbance.mismatch,
+        seed: disturbance.seed,
         ..Default::default()
     };
-    simulate(&opts, |_| {}).unwrap()
+    simulate(&config, controller, |_| {}).unwrap()
 }
 
 const BOTH: [ControllerKind; 2] = [ControllerKind::Centralized, ControllerKind::Distributed];
@@ -170,14 +170,15 @@ fn soft_run(
     disturbance: Disturbance,
     soft: bool,
 ) -> History {
-    let opts = SimOptions {
-        controller,
+    let config = RunConfig {
         updates,
-        disturbance,
+        noise: disturbance.noise,
+        mismatch: disturbance.mismatch,
+        seed: disturbance.seed,
         soft,
         ..Default::default()
     };
-    simulate(&opts, |_| {}).unwrap()
+    simulate(&config, controller, |_| {}).unwrap()
 }
 
 #[test]

@@ -3,35 +3,38 @@
 //! robot process killed mid-run. Every run has its own port and key prefix, so the tests run
 //! side by side; each is bounded (a message that never comes is an error after a timeout).
 
-use formation::net::{self, Kill, MessageStats, NetOptions, Share, Timing};
+use formation::config::{ControllerKind, Kill, RunConfig, Share, Timing};
+use formation::net::{self, MessageStats};
 use formation::problems::Robots;
-use formation::sim::{ControllerKind, History, SimOptions, simulate};
-use std::path::PathBuf;
-use std::time::Duration;
+use formation::sim::{History, simulate};
+use std::path::Path;
 
 /// Updates of the short runs: fewer in a debug build, where a solve is much slower.
 const UPDATES: usize = if cfg!(debug_assertions) { 8 } else { 40 };
 
-fn options() -> NetOptions {
-    NetOptions {
+/// The `formation` binary, which the world starts for each robot.
+fn exe() -> &'static Path {
+    Path::new(env!("CARGO_BIN_EXE_formation"))
+}
+
+fn options() -> RunConfig {
+    RunConfig {
         updates: UPDATES,
-        exe: PathBuf::from(env!("CARGO_BIN_EXE_formation")),
         ..Default::default()
     }
 }
 
-fn zenoh(o: &NetOptions) -> (History, MessageStats) {
-    net::run(o, |_| {}).expect("the run completes")
+fn zenoh(o: &RunConfig) -> (History, MessageStats) {
+    net::run(o, exe(), |_| {}).expect("the run completes")
 }
 
 fn in_process(robots: Robots, updates: usize) -> History {
-    let opts = SimOptions {
-        controller: ControllerKind::Distributed,
+    let config = RunConfig {
         robots,
         updates,
         ..Default::default()
     };
-    simulate(&opts, |_| {}).expect("the controller is set up")
+    simulate(&config, ControllerKind::Distributed, |_| {}).expect("the controller is set up")
 }
 
 /// The largest difference between the poses and controls of two runs.
@@ -81,7 +84,7 @@ fn pose_sharing_in_lockstep_is_the_in_process_run() {
 #[test]
 fn six_robots_in_lockstep_are_the_in_process_run() {
     let updates = 3;
-    let o = NetOptions {
+    let o = RunConfig {
         robots: Robots::Six,
         updates,
         ..options()
@@ -93,9 +96,9 @@ fn six_robots_in_lockstep_are_the_in_process_run() {
 
 #[test]
 fn a_delay_slows_the_messages_but_not_the_lockstep_run() {
-    let o = NetOptions {
+    let o = RunConfig {
         updates: 4,
-        delay: Duration::from_millis(30),
+        delay_ms: 30,
         ..options()
     };
     let (h, stats) = zenoh(&o);
@@ -105,7 +108,7 @@ fn a_delay_slows_the_messages_but_not_the_lockstep_run() {
 
 #[test]
 fn foreign_and_malformed_messages_are_rejected_and_counted() {
-    let o = NetOptions {
+    let o = RunConfig {
         foreign: true,
         ..options()
     };
@@ -121,7 +124,7 @@ fn foreign_and_malformed_messages_are_rejected_and_counted() {
 
 #[test]
 fn shared_plans_in_lockstep_are_deterministic_and_lost_plans_are_survived() {
-    let plan = NetOptions {
+    let plan = RunConfig {
         share: Share::Plan,
         ..options()
     };
@@ -131,7 +134,7 @@ fn shared_plans_in_lockstep_are_deterministic_and_lost_plans_are_survived() {
     assert_eq!((sa.dropped, sa.late), (0, 0));
     assert!(difference(&a, &in_process(Robots::Three, UPDATES)) > 1e-6);
 
-    let lossy = NetOptions {
+    let lossy = RunConfig {
         drop: 0.3,
         seed: 11,
         ..plan
@@ -146,7 +149,7 @@ fn shared_plans_in_lockstep_are_deterministic_and_lost_plans_are_survived() {
 #[test]
 fn a_killed_robot_process_rejoins_and_every_robot_reaches_its_reference() {
     let updates = if cfg!(debug_assertions) { 60 } else { 200 };
-    let o = NetOptions {
+    let o = RunConfig {
         updates,
         share: Share::Plan,
         kill: Some(Kill {
@@ -180,7 +183,7 @@ fn a_killed_robot_process_rejoins_and_every_robot_reaches_its_reference() {
 #[test]
 fn a_realtime_run_keeps_the_clock() {
     let updates = 6;
-    let o = NetOptions {
+    let o = RunConfig {
         updates,
         timing: Timing::Realtime,
         ..options()
@@ -195,19 +198,19 @@ fn a_realtime_run_keeps_the_clock() {
 
 #[test]
 fn bad_options_are_errors() {
-    let o = NetOptions {
+    let o = RunConfig {
         drop: 1.5,
         ..options()
     };
-    assert!(net::run(&o, |_| {}).is_err());
-    let o = NetOptions {
+    assert!(net::run(&o, exe(), |_| {}).is_err());
+    let o = RunConfig {
         kill: Some(Kill {
             robot: 4,
             seconds: 1.0,
         }),
         ..options()
     };
-    assert!(net::run(&o, |_| {}).is_err());
+    assert!(net::run(&o, exe(), |_| {}).is_err());
     assert!("2@5".parse::<Kill>().is_ok());
     for bad in ["2", "0@1", "x@1", "2@-1", "2@y"] {
         assert!(bad.parse::<Kill>().is_err(), "{bad}");
@@ -218,24 +221,21 @@ fn bad_options_are_errors() {
 fn a_disturbed_run_in_lockstep_is_the_in_process_run() {
     // The world measures with noise and its plant delivers 0.9 of the commanded speeds, as the
     // in-process loop does: the same seed, the same run.
-    let o = NetOptions {
+    let o = RunConfig {
         noise: 0.02,
         mismatch: 0.9,
         seed: 5,
         ..options()
     };
     let (h, _) = zenoh(&o);
-    let opts = SimOptions {
-        controller: ControllerKind::Distributed,
+    let config = RunConfig {
         updates: UPDATES,
-        disturbance: formation::sim::Disturbance {
-            noise: 0.02,
-            mismatch: 0.9,
-            seed: 5,
-        },
+        noise: 0.02,
+        mismatch: 0.9,
+        seed: 5,
         ..Default::default()
     };
-    let want = simulate(&opts, |_| {}).unwrap();
+    let want = simulate(&config, ControllerKind::Distributed, |_| {}).unwrap();
     assert_same_run(&h, &want, "disturbed, zenoh lockstep");
     assert_eq!(h.measured, want.measured);
     assert_ne!(h.measured[1], h.states[1], "the robots saw noisy poses");

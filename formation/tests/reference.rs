@@ -7,10 +7,11 @@
 //! The tests check the problem itself (IPOPT's solution is a KKT point of ours, with IPOPT's
 //! objective), the minimum both reach from the straight-line guess, and the closed loop.
 
+use formation::config::{ControllerKind, RunConfig};
 use formation::metrics::Metrics;
 use formation::problems::Centralized3;
-use formation::scenario::{K, REFS, STARTS};
-use formation::sim::{ControllerKind, SimOptions, simulate, sqp_options, straight_line};
+use formation::scenario::{K, REFS, STARTS, sqp_options};
+use formation::sim::{simulate, straight_line};
 use ocp_runtime::SolveStatus;
 use serde_json::Value;
 
@@ -88,14 +89,8 @@ fn first_update_from_the_straight_line_reaches_the_minimum_ipopt_reaches() {
 #[test]
 fn closed_loop_table_matches_ipopt() {
     let r = reference();
-    let h = simulate(
-        &SimOptions {
-            controller: ControllerKind::Centralized,
-            ..Default::default()
-        },
-        |_| {},
-    )
-    .expect("the controller is set up");
+    let h = simulate(&RunConfig::default(), ControllerKind::Centralized, |_| {})
+        .expect("the controller is set up");
     let ours = Metrics::of(&h);
     let theirs = r["closed_loop"]["robots"].as_array().unwrap();
     assert_eq!(theirs.len(), K);

@@ -4,18 +4,18 @@
 //! them, with no failed solve. The default problems are untouched by it (the other test files
 //! pin Table I).
 
+use formation::config::{ControllerKind, RunConfig, Share};
 use formation::metrics::{Metrics, Summary};
-use formation::net::{self, NetOptions, Share};
-use formation::sim::{ControllerKind, History, SimOptions, controller_for, simulate};
-use std::path::PathBuf;
+use formation::net;
+use formation::sim::{History, controller_for, simulate};
+use std::path::Path;
 
 /// Updates of the runs: the paper's 200 in a release build, the robots' crossing (robots 2 and
 /// 3 are closest near t = 4 s) in a debug one.
 const UPDATES: usize = if cfg!(debug_assertions) { 20 } else { 200 };
 
-fn safe(controller: ControllerKind) -> SimOptions {
-    SimOptions {
-        controller,
+fn safe() -> RunConfig {
+    RunConfig {
         updates: UPDATES,
         safe: true,
         share: Share::Plan,
@@ -24,7 +24,7 @@ fn safe(controller: ControllerKind) -> SimOptions {
 }
 
 fn run(controller: ControllerKind) -> History {
-    simulate(&safe(controller), |_| {}).expect("the controller is set up")
+    simulate(&safe(), controller, |_| {}).expect("the controller is set up")
 }
 
 /// The limits hold exactly (no tolerance: the safe problems' margins cover the solver's), every
@@ -80,37 +80,44 @@ fn safe_distributed_holds_distance_and_obstacles_between_the_samples() {
 
 #[test]
 fn safe_distributed_needs_shared_plans_and_is_neither_soft_nor_for_other_fleets() {
-    let refused = |o: SimOptions, says: &str| match controller_for(&o) {
+    let refused = |o: RunConfig, says: &str| match controller_for(&o, ControllerKind::Distributed) {
         Ok(_) => panic!("{o:?} is accepted"),
         Err(e) => assert!(e.to_string().contains(says), "{e}"),
     };
-    let d = safe(ControllerKind::Distributed);
+    let d = safe();
     refused(
-        SimOptions {
+        RunConfig {
             share: Share::Pose,
-            ..d
+            ..d.clone()
         },
         "--share plan",
     );
-    refused(SimOptions { soft: true, ..d }, "--soft or --safe");
     refused(
-        SimOptions {
+        RunConfig {
+            soft: true,
+            ..d.clone()
+        },
+        "--soft or --safe",
+    );
+    refused(
+        RunConfig {
             robots: formation::problems::Robots::Six,
             ..d
         },
         "three robots",
     );
     // The centralized controller shares nothing: --safe alone is enough.
-    let c = SimOptions {
+    let c = RunConfig {
         share: Share::Pose,
-        ..safe(ControllerKind::Centralized)
+        ..safe()
     };
-    assert!(controller_for(&c).is_ok());
-    let o = NetOptions {
+    assert!(controller_for(&c, ControllerKind::Centralized).is_ok());
+    let o = RunConfig {
         safe: true,
         ..Default::default()
     };
-    let Err(e) = net::run(&o, |_| {}) else {
+    let exe = Path::new(env!("CARGO_BIN_EXE_formation"));
+    let Err(e) = net::run(&o, exe, |_| {}) else {
         panic!("--safe without --share plan is accepted")
     };
     assert!(e.to_string().contains("--share plan"), "{e}");
@@ -120,20 +127,11 @@ fn safe_distributed_needs_shared_plans_and_is_neither_soft_nor_for_other_fleets(
 #[test]
 fn safe_distributed_over_zenoh_in_lockstep_is_the_in_process_run() {
     let updates = if cfg!(debug_assertions) { 8 } else { 60 };
-    let o = NetOptions {
-        updates,
-        share: Share::Plan,
-        safe: true,
-        exe: PathBuf::from(env!("CARGO_BIN_EXE_formation")),
-        ..Default::default()
-    };
-    let (z, stats) = net::run(&o, |_| {}).expect("the run completes");
+    let o = RunConfig { updates, ..safe() };
+    let exe = Path::new(env!("CARGO_BIN_EXE_formation"));
+    let (z, stats) = net::run(&o, exe, |_| {}).expect("the run completes");
     assert_eq!((stats.dropped, stats.rejected), (0, 0));
-    let opts = SimOptions {
-        updates,
-        ..safe(ControllerKind::Distributed)
-    };
-    let p = simulate(&opts, |_| {}).expect("the controller is set up");
+    let p = simulate(&o, ControllerKind::Distributed, |_| {}).expect("the controller is set up");
     let d = z
         .states
         .iter()

@@ -2,10 +2,11 @@
 //! 3-robot one is the paper's), and a short closed loop of 6 robots keeps every constraint at
 //! every node with both controllers.
 
+use formation::config::{ControllerKind, Mode, RunConfig};
 use formation::problems::Robots;
 use formation::scaling::Study;
 use formation::scenario::{MAP, OBSTACLES, OMEGA_BOUNDS, RC, Scenario, V_BOUNDS};
-use formation::sim::{ControllerKind, History, Mode, Pose, SimOptions, controller, simulate};
+use formation::sim::{History, Pose, controller, simulate};
 use ocp_runtime::Error;
 
 /// Updates of the closed-loop test: a few in a debug build, where an SQP iteration is some
@@ -119,14 +120,13 @@ fn every_controller_has_the_size_of_its_scenario() {
 }
 
 fn run(controller: ControllerKind) -> History {
-    let opts = SimOptions {
-        controller,
+    let config = RunConfig {
         robots: Robots::Six,
         mode: Mode::Sqp,
         updates: UPDATES,
         ..Default::default()
     };
-    simulate(&opts, |_| {}).expect("the controller is set up")
+    simulate(&config, controller, |_| {}).expect("the controller is set up")
 }
 
 /// Every constraint of the problems at every node of a run, the inter-robot distances with

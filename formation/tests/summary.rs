@@ -1,7 +1,8 @@
 //! The library's outputs on a short run of both controllers: `summary.json` has the contract's
 //! shape, and the CSV histories and figures are written.
 
-use formation::sim::{ControllerKind, Mode, SimOptions, simulate};
+use formation::config::{ControllerKind, Mode, RunConfig};
+use formation::sim::simulate;
 use serde_json::Value;
 use std::path::PathBuf;
 
@@ -28,13 +29,12 @@ fn summary_json_has_every_key() {
         .into_iter()
         .map(|controller| {
             // A full solve first, then real-time iterations: short, and cheap in a debug build.
-            let opts = SimOptions {
-                controller,
+            let config = RunConfig {
                 mode: Mode::Rti,
                 updates: 4,
                 ..Default::default()
             };
-            simulate(&opts, |_| {}).unwrap()
+            simulate(&config, controller, |_| {}).unwrap()
         })
         .collect();
     let dir = out_dir();

@@ -15,8 +15,9 @@
 //! disturbances (nor, for the distributed scheme, by its predictions): the controller chose it
 //! (a soft constraint's slack) or applied a fallback plan.
 
+use crate::config::ControllerKind;
 use crate::scenario::{DT, Ellipse, OBSTACLES, RC};
-use crate::sim::{ControllerKind, History, plant, predict};
+use crate::sim::{History, plant, predict};
 use serde::{Deserialize, Serialize};
 
 /// What the disturbances explain of a run's realised violations at the nodes, and what the

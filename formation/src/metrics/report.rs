@@ -1,9 +1,11 @@
 //! `summary.json` and the printed table: Table I beside the paper's figures, the margins,
 //! timings and solver statistics.
 
-use super::{Metrics, RobotMetrics};
+use super::run::{Metrics, RobotMetrics};
+use crate::config::{ControllerKind, Disturbance};
+use crate::net::MessageStats;
 use crate::scenario::{self, K, PaperTable, RC, Scenario};
-use crate::sim::{ControllerKind, Disturbance, History};
+use crate::sim::History;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
@@ -38,7 +40,7 @@ pub struct Summary {
     pub safe: bool,
     /// Message statistics of a distributed run over zenoh.
     #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub messages: Option<crate::net::MessageStats>,
+    pub messages: Option<MessageStats>,
 }
 
 /// `", exact Hessian"` when the run used it (the default, Gauss-Newton, goes unsaid).
@@ -106,9 +108,34 @@ impl Summary {
         .into_iter()
         .filter_map(|(n, m, p)| m.map(|m| (n, m, p)))
         .collect();
-        let paper = self.is_paper();
         let mut t = String::new();
-        if paper {
+        self.write_heading(&mut t);
+        for (name, m, table) in &runs {
+            let _ = writeln!(t, "\n{name} ({} updates)", m.updates);
+            self.write_table_i(&mut t, m, table);
+            self.write_margins_and_solves(&mut t, m, table);
+        }
+        if let Some(n) = &self.messages {
+            let _ = writeln!(
+                t,
+                "\nmessages over zenoh: sent {}, received {}, dropped {}, rejected {}, late {}, \
+                 restarts {}; latency mean {:.3} ms, max {:.3} ms",
+                n.sent,
+                n.received,
+                n.dropped,
+                n.rejected,
+                n.late,
+                n.restarts,
+                n.latency_mean_ms,
+                n.latency_max_ms
+            );
+        }
+        t
+    }
+
+    /// The table's first lines: what ran, and how it was disturbed, softened or made safe.
+    fn write_heading(&self, t: &mut String) {
+        if self.is_paper() {
             let _ = writeln!(
                 t,
                 "Table I: formation stabilisation performance, ours (paper); mode {}, first guess {}{}",
@@ -149,144 +176,134 @@ impl Summary {
                  (between(4), margins for the path between the points)"
             );
         }
-        for (name, m, table) in &runs {
-            let _ = writeln!(t, "\n{name} ({} updates)", m.updates);
-            let width = if paper { 18 } else { 9 };
-            let _ = write!(t, "  {:<22}", "");
-            for i in 1..=m.robots.len() {
-                let _ = write!(t, "{:>width$}", format!("R{i}"));
+    }
+
+    /// One controller's rows of Table I, ours beside the paper's for the paper's scenario.
+    fn write_table_i(&self, t: &mut String, m: &Metrics, table: &PaperTable) {
+        let paper = self.is_paper();
+        let width = if paper { 18 } else { 9 };
+        let _ = write!(t, "  {:<22}", "");
+        for i in 1..=m.robots.len() {
+            let _ = write!(t, "{:>width$}", format!("R{i}"));
+        }
+        let _ = writeln!(t);
+        let rows: [Row; 5] = [
+            (
+                "x_e [m]",
+                |r| r.final_error[0],
+                table.final_error.map(|e| e[0]),
+            ),
+            (
+                "y_e [m]",
+                |r| r.final_error[1],
+                table.final_error.map(|e| e[1]),
+            ),
+            (
+                "theta_e [rad]",
+                |r| r.final_error[2],
+                table.final_error.map(|e| e[2]),
+            ),
+            ("gamma sum|u|^2 dt", |r| r.energy_sq, table.gamma),
+            ("sum |u| dt", |r| r.energy, table.gamma),
+        ];
+        for (label, ours, theirs) in &rows {
+            let _ = write!(t, "  {label:<22}");
+            for (i, r) in m.robots.iter().enumerate() {
+                let o = ours(r);
+                let cell = match theirs.get(i) {
+                    Some(p) if paper => format!("{o:.3} ({p})"),
+                    _ => format!("{o:.3}"),
+                };
+                let _ = write!(t, "{cell:>width$}");
             }
             let _ = writeln!(t);
-            let rows: [Row; 5] = [
-                (
-                    "x_e [m]",
-                    |r| r.final_error[0],
-                    table.final_error.map(|e| e[0]),
-                ),
-                (
-                    "y_e [m]",
-                    |r| r.final_error[1],
-                    table.final_error.map(|e| e[1]),
-                ),
-                (
-                    "theta_e [rad]",
-                    |r| r.final_error[2],
-                    table.final_error.map(|e| e[2]),
-                ),
-                ("gamma sum|u|^2 dt", |r| r.energy_sq, table.gamma),
-                ("sum |u| dt", |r| r.energy, table.gamma),
-            ];
-            for (label, ours, theirs) in &rows {
-                let _ = write!(t, "  {label:<22}");
-                for (i, r) in m.robots.iter().enumerate() {
-                    let o = ours(r);
-                    let cell = match theirs.get(i) {
-                        Some(p) if paper => format!("{o:.3} ({p})"),
-                        _ => format!("{o:.3}"),
-                    };
-                    let _ = write!(t, "{cell:>width$}");
-                }
-                let _ = writeln!(t);
-            }
-            let _ = writeln!(
-                t,
-                "  min distance {:.4} m (nodes) / {:.4} m (between samples), limit {:.2} m",
-                m.min_distance,
-                m.min_distance_between_samples,
-                2.0 * RC
-            );
-            let _ = writeln!(
-                t,
-                "  min obstacle level {:.4} (nodes) / {:.4} (between samples), limit 1",
-                m.min_obstacle_level, m.min_obstacle_level_between_samples
-            );
-            let _ = writeln!(
-                t,
-                "  min map margin {:.4} m (nodes) / {:.4} m (between samples)",
-                m.min_map_margin, m.min_map_margin_between_samples
-            );
-            let _ = writeln!(
-                t,
-                "  time per update [ms]: mean {:.3}, median {:.3}, max {:.3}{}{}",
-                m.time_ms.mean,
-                m.time_ms.median,
-                m.time_ms.max,
-                if m.time_ms_sum.is_some() {
-                    " (slowest robot)"
-                } else {
-                    ""
-                },
-                if paper {
-                    format!(" (paper: mean {:.1})", table.time_per_update * 1e3)
-                } else {
-                    String::new()
-                }
-            );
-            let a = &m.time_ms_after_first;
-            let _ = writeln!(
-                t,
-                "  after the first update [ms]: mean {:.3}, median {:.3}, max {:.3}",
-                a.mean, a.median, a.max
-            );
-            if let Some(s) = &m.time_ms_sum {
-                let _ = writeln!(
-                    t,
-                    "  time per update, summed over robots [ms]: mean {:.3}, median {:.3}, max {:.3}",
-                    s.mean, s.median, s.max
-                );
-            }
-            let _ = writeln!(
-                t,
-                "  SQP iterations per update: mean {:.2}, max {}; first objective {:.4}",
-                m.sqp_iterations.mean, m.sqp_iterations.max, m.first_objective
-            );
-            let _ = writeln!(
-                t,
-                "  QP failures {}, unconverged solves {}; solver failures {}, infeasible updates {}",
-                m.qp_failures, m.unconverged, m.solver_failures, m.infeasible_updates
-            );
-            let _ = writeln!(
-                t,
-                "  largest constraint violation {:.2e} (nodes) / {:.2e} (between samples)",
-                m.max_violation, m.max_violation_between_samples
-            );
-            if self.soft {
-                let _ = writeln!(
-                    t,
-                    "  largest slack of a soft constraint in a solution {:.2e}",
-                    m.max_slack
-                );
-            }
-            if let Some(c) = &m.disturbed {
-                let _ = writeln!(
-                    t,
-                    "  measured poses: min distance {:.4} m, min obstacle level {:.4}; deepest \
-                     realised violation {:.4} m (distance) / {:.4} m (obstacle), largest surprise \
-                     {:.4} m, unexplained {:.2e} m",
-                    c.measured_min_distance,
-                    c.measured_min_obstacle_level,
-                    c.distance_depth,
-                    c.obstacle_depth,
-                    c.max_surprise,
-                    c.unexplained
-                );
-            }
         }
-        if let Some(n) = &self.messages {
+    }
+
+    /// One controller's margins, timings and solver statistics.
+    fn write_margins_and_solves(&self, t: &mut String, m: &Metrics, table: &PaperTable) {
+        let _ = writeln!(
+            t,
+            "  min distance {:.4} m (nodes) / {:.4} m (between samples), limit {:.2} m",
+            m.min_distance,
+            m.min_distance_between_samples,
+            2.0 * RC
+        );
+        let _ = writeln!(
+            t,
+            "  min obstacle level {:.4} (nodes) / {:.4} (between samples), limit 1",
+            m.min_obstacle_level, m.min_obstacle_level_between_samples
+        );
+        let _ = writeln!(
+            t,
+            "  min map margin {:.4} m (nodes) / {:.4} m (between samples)",
+            m.min_map_margin, m.min_map_margin_between_samples
+        );
+        let _ = writeln!(
+            t,
+            "  time per update [ms]: mean {:.3}, median {:.3}, max {:.3}{}{}",
+            m.time_ms.mean,
+            m.time_ms.median,
+            m.time_ms.max,
+            if m.time_ms_sum.is_some() {
+                " (slowest robot)"
+            } else {
+                ""
+            },
+            if self.is_paper() {
+                format!(" (paper: mean {:.1})", table.time_per_update * 1e3)
+            } else {
+                String::new()
+            }
+        );
+        let a = &m.time_ms_after_first;
+        let _ = writeln!(
+            t,
+            "  after the first update [ms]: mean {:.3}, median {:.3}, max {:.3}",
+            a.mean, a.median, a.max
+        );
+        if let Some(s) = &m.time_ms_sum {
             let _ = writeln!(
                 t,
-                "\nmessages over zenoh: sent {}, received {}, dropped {}, rejected {}, late {}, \
-                 restarts {}; latency mean {:.3} ms, max {:.3} ms",
-                n.sent,
-                n.received,
-                n.dropped,
-                n.rejected,
-                n.late,
-                n.restarts,
-                n.latency_mean_ms,
-                n.latency_max_ms
+                "  time per update, summed over robots [ms]: mean {:.3}, median {:.3}, max {:.3}",
+                s.mean, s.median, s.max
             );
         }
-        t
+        let _ = writeln!(
+            t,
+            "  SQP iterations per update: mean {:.2}, max {}; first objective {:.4}",
+            m.sqp_iterations.mean, m.sqp_iterations.max, m.first_objective
+        );
+        let _ = writeln!(
+            t,
+            "  QP failures {}, unconverged solves {}; solver failures {}, infeasible updates {}",
+            m.qp_failures, m.unconverged, m.solver_failures, m.infeasible_updates
+        );
+        let _ = writeln!(
+            t,
+            "  largest constraint violation {:.2e} (nodes) / {:.2e} (between samples)",
+            m.max_violation, m.max_violation_between_samples
+        );
+        if self.soft {
+            let _ = writeln!(
+                t,
+                "  largest slack of a soft constraint in a solution {:.2e}",
+                m.max_slack
+            );
+        }
+        if let Some(c) = &m.disturbed {
+            let _ = writeln!(
+                t,
+                "  measured poses: min distance {:.4} m, min obstacle level {:.4}; deepest \
+                 realised violation {:.4} m (distance) / {:.4} m (obstacle), largest surprise \
+                 {:.4} m, unexplained {:.2e} m",
+                c.measured_min_distance,
+                c.measured_min_obstacle_level,
+                c.distance_depth,
+                c.obstacle_depth,
+                c.max_surprise,
+                c.unexplained
+            );
+        }
     }
 }

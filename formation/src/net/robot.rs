@@ -1,23 +1,28 @@
 //! One robot's process: subscribes to the world's samples (and the others' plans), solves its
 //! own problem at every sample, publishes its control and plan.
 
+use super::link::{PATIENCE, REPEAT, Sub, open};
+use super::stats::MessageStats;
 use super::wire::{self, RobotMsg, SolveSummary, StepMsg, WorldMsg};
-use super::{MessageStats, NetError, PATIENCE, REPEAT, Share, Timing, open, zerr};
-use crate::problems::Robots;
+use crate::config::{ControllerKind, RunConfig, Share, Timing};
+use crate::error::Error;
 use crate::scenario::N;
-use crate::sim::{self, Guess, Hessian, Input, Mode, Pose, is_infeasible, predict};
+use crate::sim::{self, Input, OneRobot, Pose, RobotStep, is_infeasible, predict};
 use ocp_runtime::SolveStatus;
+use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 use zenoh::Wait;
 
-/// What a robot process is told by the world that starts it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RobotArgs {
+/// What a robot process is told by the world that starts it (`formation robot --config
+/// <JSON>`): the run's configuration and its own place in the run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotConfig {
+    /// The run's configuration, as the world has it.
+    pub run: RunConfig,
     /// The robot's index, 0-based.
     pub index: usize,
-    /// The fleet size.
-    pub robots: Robots,
     /// The world's endpoint.
     pub connect: String,
     /// The endpoint this robot listens on (for the other robots).
@@ -25,28 +30,7 @@ pub struct RobotArgs {
     /// The run's key prefix.
     pub prefix: String,
     /// The run's id.
-    pub run: u64,
-    /// What the robots share.
-    pub share: Share,
-    /// Lockstep or real time.
-    pub timing: Timing,
-    /// Full SQP or RTI after the first update.
-    pub mode: Mode,
-    /// State guess of the first update.
-    pub guess: Guess,
-    /// QP Hessian of full SQP.
-    pub hessian: Hessian,
-    /// Loss probability of neighbour messages.
-    pub drop: f64,
-    /// Seed of the losses.
-    pub seed: u64,
-    /// Latency added to every received message.
-    pub delay: Duration,
-    /// Soft distance and obstacle constraints.
-    pub soft: bool,
-    /// Separating lines from the shared plans and constraints between the samples
-    /// ([`RobotSafe`](crate::problems::RobotSafe); needs [`Share::Plan`]).
-    pub safe: bool,
+    pub run_id: u64,
     /// Whether the process replaces a killed one.
     pub fresh: bool,
 }
@@ -68,32 +52,63 @@ enum Held {
     Plan(usize, usize, Vec<Pose>),
 }
 
+/// The robot process's state between samples.
 struct Robot<'a> {
-    a: &'a RobotArgs,
+    c: &'a RobotConfig,
     k: usize,
+    sub: &'a Sub,
+    publisher: &'a zenoh::pubsub::Publisher<'a>,
     stats: MessageStats,
     queue: VecDeque<(Instant, Held)>,
     worlds: VecDeque<WorldMsg>,
     neighbours: Vec<Neighbour>,
+    /// The message this robot answers with until the next sample: its hello, then its update.
+    answer: RobotMsg,
+    /// When `answer` was last published.
+    repeated: Instant,
+    /// The last sample answered.
+    handled: Option<usize>,
+    /// Which robots were down at the last sample answered.
+    prev_down: Option<Vec<bool>>,
+    /// Whether the next update is this process's first after a restart.
+    fresh: bool,
 }
 
 impl Robot<'_> {
+    fn hello(&self) -> RobotMsg {
+        RobotMsg::Hello {
+            run: self.c.run_id,
+            robot: self.c.index,
+            sent_ns: wire::now_ns(),
+        }
+    }
+
+    /// Publishes `msg`.
+    fn put(&mut self, msg: &RobotMsg) -> Result<(), Error> {
+        let bytes = serde_json::to_vec(msg).map_err(Error::zenoh)?;
+        self.stats.sent += 1;
+        self.publisher.put(bytes).wait().map_err(Error::zenoh)
+    }
+
+    /// Waits up to 5 ms for one sample from the subscriber and takes it in.
+    fn receive(&mut self) -> Result<(), Error> {
+        let wait = Duration::from_millis(5);
+        if let Some(s) = self.sub.recv_timeout(wait).map_err(Error::zenoh)? {
+            let bytes = s.payload().to_bytes();
+            self.take(s.key_expr().as_str(), &bytes);
+        }
+        Ok(())
+    }
+
     /// Takes in one sample from the subscriber: decodes it, counts it, and queues it until
     /// its delay has passed.
     fn take(&mut self, key: &str, bytes: &[u8]) {
-        let a = self.a;
-        let world_key = format!("{}/world", a.prefix);
-        let held = if key == world_key {
-            match wire::decode_world(bytes, a.run, self.k) {
-                Some(w) => {
-                    let sent = w.sent_ns;
-                    Some((sent, Held::World(w)))
-                }
-                None => None,
-            }
+        let c = self.c;
+        let held = if key == format!("{}/world", c.prefix) {
+            wire::decode_world(bytes, c.run_id, self.k).map(|w| (w.sent_ns, Held::World(w)))
         } else {
-            match wire::decode_robot(bytes, a.run, self.k) {
-                Some(RobotMsg::Step(s)) if s.robot != a.index => {
+            match wire::decode_robot(bytes, c.run_id, self.k) {
+                Some(RobotMsg::Step(s)) if s.robot != c.index => {
                     Some((s.sent_ns, Held::Plan(s.robot, s.seq, s.plan_x)))
                 }
                 // Its own messages and the others' hellos and goodbyes: nothing to use.
@@ -104,9 +119,10 @@ impl Robot<'_> {
         match held {
             Some((sent, h)) => {
                 let latency_ns = wire::now_ns().saturating_sub(sent) as f64;
+                let delay = c.run.delay();
                 self.stats
-                    .received(latency_ns * 1e-6 + a.delay.as_secs_f64() * 1e3);
-                self.queue.push_back((Instant::now() + a.delay, h));
+                    .received(latency_ns * 1e-6 + delay.as_secs_f64() * 1e3);
+                self.queue.push_back((Instant::now() + delay, h));
             }
             None => self.stats.rejected += 1,
         }
@@ -115,6 +131,7 @@ impl Robot<'_> {
     /// Moves the messages whose delay has passed to where they are used.
     fn deliver(&mut self) {
         let now = Instant::now();
+        let (seed, drop) = (self.c.run.seed, self.c.run.drop);
         while self.queue.front().is_some_and(|(due, _)| *due <= now) {
             let Some((_, h)) = self.queue.pop_front() else {
                 break;
@@ -127,7 +144,7 @@ impl Robot<'_> {
                         continue;
                     }
                     n.seen = Some(seq);
-                    if wire::lost(self.a.seed, self.a.drop, m, self.a.index, seq) {
+                    if wire::lost(seed, drop, m, self.c.index, seq) {
                         self.stats.dropped += 1;
                     } else {
                         n.plans.push_back((seq, plan));
@@ -146,7 +163,7 @@ impl Robot<'_> {
         // The newest plan made before this update (a neighbour may already have answered it:
         // all robots solve from the same information, as in the Jacobi scheme).
         let plan = n.plans.iter().rev().find(|(s, _)| *s < j);
-        match (plan, self.a.share) {
+        match (plan, self.c.run.share) {
             (Some((s, plan)), Share::Plan) => {
                 let p = plan[(j - s + k).min(N)];
                 [p[0], p[1]]
@@ -157,195 +174,212 @@ impl Robot<'_> {
             }
         }
     }
-}
 
-/// Runs robot `a.index`'s process until the world says the run is over.
-pub fn robot(a: &RobotArgs) -> Result<(), NetError> {
-    let k = a.robots.count();
-    let variant = sim::Variant::of(a.soft, a.safe)?;
-    if a.safe {
-        sim::check_safe_share(a.share)?;
-    }
-    let mut ctl =
-        sim::robot_controller_with(a.robots, a.index, a.mode, a.guess, a.hessian, variant)?;
-    let session = open(&a.listen, Some(&a.connect))?;
-    let sub = session
-        .declare_subscriber(format!("{}/**", a.prefix))
-        .wait()
-        .map_err(zerr)?;
-    let publisher = session
-        .declare_publisher(format!("{}/robot/{}", a.prefix, a.index))
-        .wait()
-        .map_err(zerr)?;
-    let mut r = Robot {
-        a,
-        k,
-        stats: MessageStats::default(),
-        queue: VecDeque::new(),
-        worlds: VecDeque::new(),
-        neighbours: vec![Neighbour::default(); k],
-    };
-    let put = |r: &mut Robot, msg: &RobotMsg| -> Result<(), NetError> {
-        let bytes = serde_json::to_vec(msg).map_err(zerr)?;
-        r.stats.sent += 1;
-        publisher.put(bytes).wait().map_err(zerr)
-    };
-    let hello = || RobotMsg::Hello {
-        run: a.run,
-        robot: a.index,
-        sent_ns: wire::now_ns(),
-    };
-    let mut answer: RobotMsg = hello();
-    put(&mut r, &answer)?;
-    let mut repeated = Instant::now();
-    let mut handled: Option<usize> = None;
-    let mut prev_down: Option<Vec<bool>> = None;
-    let mut fresh = a.fresh;
-    loop {
-        // The next sample to answer: the oldest new one in lockstep, the newest in real time.
-        let w = loop {
-            r.deliver();
-            while r
+    /// The next sample to answer: the oldest new one in lockstep, the newest in real time.
+    /// Meanwhile the unanswered message is published again every [`REPEAT`].
+    fn next_sample(&mut self) -> Result<WorldMsg, Error> {
+        let timing = self.c.run.timing;
+        loop {
+            self.deliver();
+            let handled = self.handled;
+            while self
                 .worlds
                 .front()
                 .is_some_and(|w| handled.is_some_and(|h| w.seq <= h) && !w.done)
             {
-                r.worlds.pop_front();
+                self.worlds.pop_front();
             }
-            if a.timing == Timing::Realtime && r.worlds.len() > 1 {
-                r.stats.late += (r.worlds.len() - 1) as u64;
-                r.worlds.drain(..r.worlds.len() - 1);
+            if timing == Timing::Realtime && self.worlds.len() > 1 {
+                self.stats.late += (self.worlds.len() - 1) as u64;
+                self.worlds.drain(..self.worlds.len() - 1);
             }
-            if let Some(w) = r.worlds.pop_front() {
-                break w;
+            if let Some(w) = self.worlds.pop_front() {
+                return Ok(w);
             }
-            let repeat = matches!(answer, RobotMsg::Hello { .. }) || a.timing == Timing::Lockstep;
-            if repeat && repeated.elapsed() >= REPEAT {
+            let repeat =
+                matches!(self.answer, RobotMsg::Hello { .. }) || timing == Timing::Lockstep;
+            if repeat && self.repeated.elapsed() >= REPEAT {
                 // Republished while unanswered: the world may not have had it (a late
                 // declaration, a restart); a world sample repeated is answered once.
-                answer = match answer {
-                    RobotMsg::Hello { .. } => hello(),
+                let hello = self.hello();
+                self.answer = match std::mem::replace(&mut self.answer, hello.clone()) {
+                    RobotMsg::Hello { .. } => hello,
                     RobotMsg::Step(mut s) => {
                         s.sent_ns = wire::now_ns();
-                        s.stats = r.stats.clone();
+                        s.stats = self.stats.clone();
                         RobotMsg::Step(s)
                     }
                     other => other,
                 };
-                put(&mut r, &answer)?;
-                repeated = Instant::now();
+                let answer = self.answer.clone();
+                self.put(&answer)?;
+                self.repeated = Instant::now();
             }
-            if let Some(s) = sub.recv_timeout(Duration::from_millis(5)).map_err(zerr)? {
-                let bytes = s.payload().to_bytes();
-                r.take(s.key_expr().as_str(), &bytes);
-            }
-        };
-        if w.done {
-            break;
+            self.receive()?;
         }
-        let j = w.seq;
-        for m in (0..k).filter(|&m| m != a.index) {
-            // The sample's neighbour part: pose and last control (lost like a message).
-            if wire::lost(a.seed, a.drop, k + m, a.index, j) {
-                r.stats.dropped += 1;
+    }
+
+    /// Takes in the sample's neighbour part (pose and last control, lost like a message), and
+    /// in lockstep with shared plans waits for every plan of the last update from the robots
+    /// that were up then and are up now.
+    fn take_sample(&mut self, w: &WorldMsg) -> Result<(), Error> {
+        let (c, k, j) = (self.c, self.k, w.seq);
+        for m in (0..k).filter(|&m| m != c.index) {
+            if wire::lost(c.run.seed, c.run.drop, k + m, c.index, j) {
+                self.stats.dropped += 1;
             } else {
-                r.neighbours[m].pose = (j, w.poses[m], w.last[m]);
+                self.neighbours[m].pose = (j, w.poses[m], w.last[m]);
             }
         }
-        if a.share == Share::Plan && a.timing == Timing::Lockstep && j > 0 {
-            // Every plan of the last update from robots that were up then and are up now.
-            if let Some(prev) = &prev_down {
-                let start = Instant::now();
-                let due = |r: &Robot, m: usize| {
-                    m != a.index
-                        && !prev[m]
-                        && !w.down[m]
-                        && r.neighbours[m].seen.is_none_or(|s| s + 1 < j)
-                };
-                while (0..k).any(|m| due(&r, m)) {
-                    if start.elapsed() > PATIENCE {
-                        r.stats.late += (0..k).filter(|&m| due(&r, m)).count() as u64;
-                        break;
-                    }
-                    if let Some(s) = sub.recv_timeout(Duration::from_millis(5)).map_err(zerr)? {
-                        let bytes = s.payload().to_bytes();
-                        r.take(s.key_expr().as_str(), &bytes);
-                    }
-                    r.deliver();
-                }
+        let lockstep_plans = c.run.share == Share::Plan && c.run.timing == Timing::Lockstep;
+        let Some(prev) = self.prev_down.clone().filter(|_| lockstep_plans && j > 0) else {
+            return Ok(());
+        };
+        let start = Instant::now();
+        let due = |r: &Self, m: usize| {
+            m != c.index && !prev[m] && !w.down[m] && r.neighbours[m].seen.is_none_or(|s| s + 1 < j)
+        };
+        while (0..k).any(|m| due(self, m)) {
+            if start.elapsed() > PATIENCE {
+                self.stats.late += (0..k).filter(|&m| due(self, m)).count() as u64;
+                break;
             }
+            self.receive()?;
+            self.deliver();
         }
+        Ok(())
+    }
+
+    /// Solves this robot's update of sample `w` and publishes it.
+    fn answer(&mut self, ctl: &mut OneRobot, w: &WorldMsg) -> Result<(), Error> {
+        let (c, j) = (self.c, w.seq);
         // This robot's own position as the others predict it (a safe robot's lines): its plan
         // of the last update shifted by one, or its pose held before it has one.
         let own: Vec<[f64; 2]> = (0..=N)
-            .map(|kk| match handled {
-                Some(h) if a.share == Share::Plan && h + 1 == j => {
-                    let x = ctl.plan().0[(kk + 1).min(N)];
+            .map(|kk| match self.handled {
+                Some(h) if c.run.share == Share::Plan && h + 1 == j => {
+                    let x = ctl.planned_pose((kk + 1).min(N));
                     [x[0], x[1]]
                 }
-                _ => predict(&w.poses[a.index], &w.last[a.index], kk),
+                _ => predict(&w.poses[c.index], &w.last[c.index], kk),
             })
             .collect();
-        let step = ctl.step(&w.poses[a.index], &|kk, m| {
-            if m == a.index {
+        let step = ctl.step(&w.poses[c.index], &|kk, m| {
+            if m == c.index {
                 own[kk]
             } else {
-                r.predicted(j, kk, m)
+                self.predicted(j, kk, m)
             }
         });
         let (plan_x, plan_u) = ctl.plan();
-        let infeasible = is_infeasible(&step.step.report);
-        let solve = match &step.step.report {
-            Ok(rep) => SolveSummary {
-                time_ns: step.step.time.as_nanos() as u64,
-                iterations: rep.iterations,
-                kkt: rep.kkt.max(),
-                max_slack: rep.max_slack,
-                objective: rep.objective,
-                failed: None,
-                unconverged: matches!(
-                    rep.status,
-                    SolveStatus::IterationLimit | SolveStatus::Infeasible
-                )
-                .then(|| format!("{:?} after {} iterations", rep.status, rep.iterations)),
-                infeasible,
-            },
-            Err(e) => SolveSummary {
-                time_ns: step.step.time.as_nanos() as u64,
-                objective: step.objective,
-                failed: Some(e.to_string()),
-                infeasible,
-                ..Default::default()
-            },
-        };
-        answer = RobotMsg::Step(Box::new(StepMsg {
-            run: a.run,
-            robot: a.index,
+        self.answer = RobotMsg::Step(Box::new(StepMsg {
+            run: c.run_id,
+            robot: c.index,
             seq: j,
-            fresh,
-            u: step.step.u,
-            plan_x: plan_x.to_vec(),
-            plan_u: plan_u.to_vec(),
-            solve,
-            stats: r.stats.clone(),
+            fresh: self.fresh,
+            u: step.u,
+            plan_x,
+            plan_u,
+            solve: summary(&step),
+            stats: self.stats.clone(),
             sent_ns: wire::now_ns(),
         }));
-        put(&mut r, &answer)?;
-        repeated = Instant::now();
-        fresh = false;
-        handled = Some(j);
-        prev_down = Some(w.down.clone());
+        let answer = self.answer.clone();
+        self.put(&answer)?;
+        self.repeated = Instant::now();
+        self.fresh = false;
+        self.handled = Some(j);
+        self.prev_down = Some(w.down.clone());
+        Ok(())
+    }
+}
+
+/// What the world needs to know of one robot's solve.
+fn summary(step: &RobotStep) -> SolveSummary {
+    let infeasible = is_infeasible(&step.step.report);
+    let time_ns = step.step.time.as_nanos() as u64;
+    match &step.step.report {
+        Ok(rep) => SolveSummary {
+            time_ns,
+            iterations: rep.iterations,
+            kkt: rep.kkt.max(),
+            max_slack: rep.max_slack,
+            objective: rep.objective,
+            failed: None,
+            unconverged: matches!(
+                rep.status,
+                SolveStatus::IterationLimit | SolveStatus::Infeasible
+            )
+            .then(|| format!("{:?} after {} iterations", rep.status, rep.iterations)),
+            infeasible,
+        },
+        Err(e) => SolveSummary {
+            time_ns,
+            objective: step.objective,
+            failed: Some(e.to_string()),
+            infeasible,
+            ..Default::default()
+        },
+    }
+}
+
+/// Runs robot `c.index`'s process until the world says the run is over.
+pub fn robot(c: &RobotConfig) -> Result<(), Error> {
+    let k = c.run.robots.count();
+    let run = c.run.for_controller(ControllerKind::Distributed);
+    run.validate()?;
+    let mut ctl = sim::robot_controller(&run, c.index)?;
+    let session = open(&c.listen, Some(&c.connect))?;
+    let sub = session
+        .declare_subscriber(format!("{}/**", c.prefix))
+        .wait()
+        .map_err(Error::zenoh)?;
+    let publisher = session
+        .declare_publisher(format!("{}/robot/{}", c.prefix, c.index))
+        .wait()
+        .map_err(Error::zenoh)?;
+    let mut r = Robot {
+        c,
+        k,
+        sub: &sub,
+        publisher: &publisher,
+        stats: MessageStats::default(),
+        queue: VecDeque::new(),
+        worlds: VecDeque::new(),
+        neighbours: vec![Neighbour::default(); k],
+        answer: RobotMsg::Bye {
+            run: c.run_id,
+            robot: c.index,
+            stats: MessageStats::default(),
+            sent_ns: 0,
+        },
+        repeated: Instant::now(),
+        handled: None,
+        prev_down: None,
+        fresh: c.fresh,
+    };
+    r.answer = r.hello();
+    let hello = r.answer.clone();
+    r.put(&hello)?;
+    loop {
+        let w = r.next_sample()?;
+        if w.done {
+            break;
+        }
+        r.take_sample(&w)?;
+        r.answer(&mut ctl, &w)?;
     }
     let bye = RobotMsg::Bye {
-        run: a.run,
-        robot: a.index,
+        run: c.run_id,
+        robot: c.index,
         stats: r.stats.clone(),
         sent_ns: wire::now_ns(),
     };
     for _ in 0..3 {
-        put(&mut r, &bye)?;
+        r.put(&bye)?;
         std::thread::sleep(Duration::from_millis(20));
     }
+    drop(r);
     drop(sub);
-    session.close().wait().map_err(zerr)
+    session.close().wait().map_err(Error::zenoh)
 }

@@ -75,7 +75,7 @@ pub(crate) enum RobotMsg {
         /// The robot's index.
         robot: usize,
         /// What the robot sent and received.
-        stats: super::MessageStats,
+        stats: super::stats::MessageStats,
         /// Publication time, ns since the Unix epoch.
         sent_ns: u64,
     },
@@ -102,7 +102,7 @@ pub(crate) struct StepMsg {
     /// The solve.
     pub(crate) solve: SolveSummary,
     /// The robot's message statistics so far.
-    pub(crate) stats: super::MessageStats,
+    pub(crate) stats: super::stats::MessageStats,
     /// Publication time, ns since the Unix epoch.
     pub(crate) sent_ns: u64,
 }

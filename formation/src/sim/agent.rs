@@ -1,32 +1,32 @@
-//! One NMPC solver and the plan it falls back on, shared by both controllers.
+//! One NMPC solver and the plan it falls back on, shared by both controllers. The solver is
+//! held through [`Mpc`], so one agent serves every problem.
 
-use super::{Mode, UpdateRecord};
-use crate::scenario::N;
+use super::history::UpdateRecord;
+use crate::config::Mode;
 use ocp_runtime::qp::QpError;
-use ocp_runtime::{Error, Problem, SolveReport, SolveStatus, Solver};
+use ocp_runtime::{Error, Mpc, SolveReport, SolveStatus};
 use std::time::{Duration, Instant};
 
-/// What one solve of one agent gave.
-pub(crate) struct AgentStep<const NU: usize> {
-    pub(crate) u: [f64; NU],
+/// What one solve of one agent gave (the control to apply is the plan's first,
+/// [`Agent::plan_control`]`(0)`).
+pub(crate) struct AgentStep {
     pub(crate) time: Duration,
     pub(crate) report: Result<SolveReport, Error>,
 }
 
 /// One NMPC solver with the last plan it produced, which is what it falls back on when a solve
 /// fails or finds its problem infeasible.
-pub(super) struct Agent<
-    P,
-    const NX: usize,
-    const NU: usize,
-    const NP: usize,
-    const NC: usize,
-    const NT: usize,
-> {
-    pub(super) solver: Solver<P, NX, NU, NP, NC, NT>,
+pub(super) struct Agent {
+    pub(super) solver: Box<dyn Mpc>,
     pub(super) started: bool,
-    pub(super) plan_x: Vec<[f64; NX]>,
-    pub(super) plan_u: Vec<[f64; NU]>,
+    /// The horizon `N` and the solver's `NX`, `NU`.
+    n: usize,
+    nx: usize,
+    nu: usize,
+    /// The plan: states of stages `0..=N`, `nx` each.
+    plan_x: Vec<f64>,
+    /// The plan: controls of stages `0..N`, `nu` each.
+    plan_u: Vec<f64>,
     /// Whether a first solve that finds its problem infeasible from the guess is tried again
     /// from rest (every state `x_0`, controls zero): the safe problems' standstill is feasible
     /// wherever the start is, and their rows between the samples can make the linearisation
@@ -34,36 +34,46 @@ pub(super) struct Agent<
     pub(super) retry_at_rest: bool,
 }
 
-impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
-    Agent<P, NX, NU, NP, NC, NT>
-where
-    P: Problem<NX, NU, NP, NC, NT>,
-{
-    pub(super) fn new(solver: Solver<P, NX, NU, NP, NC, NT>) -> Self {
+impl Agent {
+    pub(super) fn new(solver: Box<dyn Mpc>) -> Self {
+        let (nx, nu, n) = (solver.nx(), solver.nu(), solver.horizon());
         Self {
             solver,
             started: false,
-            plan_x: vec![[0.0; NX]; N + 1],
-            plan_u: vec![[0.0; NU]; N],
+            n,
+            nx,
+            nu,
+            plan_x: vec![0.0; (n + 1) * nx],
+            plan_u: vec![0.0; n * nu],
             retry_at_rest: false,
         }
     }
 
-    /// One update from the measured state `x0`; `guess(k)` is the state guess of stage `k`
-    /// for the first update. Params must be set before. `started` is when the caller began
-    /// this agent's update (setting params), counted in the step's time.
+    /// The plan's state at stage `k` (`0..=N`).
+    pub(super) fn plan_state(&self, k: usize) -> &[f64] {
+        &self.plan_x[k * self.nx..(k + 1) * self.nx]
+    }
+
+    /// The plan's control at stage `k` (`0..N`).
+    pub(super) fn plan_control(&self, k: usize) -> &[f64] {
+        &self.plan_u[k * self.nu..(k + 1) * self.nu]
+    }
+
+    /// One update from the measured state `x0`; `guess(k, x)` writes the state guess of stage
+    /// `k` for the first update into `x`. Params must be set before. `started` is when the
+    /// caller began this agent's update (setting params), counted in the step's time.
     pub(super) fn step(
         &mut self,
         mode: Mode,
-        x0: &[f64; NX],
-        guess: impl Fn(usize) -> [f64; NX],
+        x0: &[f64],
+        guess: impl Fn(usize, &mut [f64]),
         started: Instant,
-    ) -> AgentStep<NU> {
+    ) -> AgentStep {
         let report = if !self.started {
             self.started = true;
             let r = self.cold_start(x0, &guess);
             if self.retry_at_rest && is_infeasible(&r) {
-                self.cold_start(x0, |_| *x0)
+                self.cold_start(x0, |_, x: &mut [f64]| x.copy_from_slice(x0))
             } else {
                 r
             }
@@ -95,25 +105,24 @@ where
             // A failed solve, or an infeasible one whose iterate is not a plan to follow.
             self.fall_back(x0);
         }
-        AgentStep {
-            u: self.plan_u[0],
-            time,
-            report,
-        }
+        AgentStep { time, report }
     }
 
     fn cold_start(
         &mut self,
-        x0: &[f64; NX],
-        guess: impl Fn(usize) -> [f64; NX],
+        x0: &[f64],
+        guess: impl Fn(usize, &mut [f64]),
     ) -> Result<SolveReport, Error> {
+        let (n, nx) = (self.n, self.nx);
         self.solver.set_initial_state(x0)?;
-        for k in 0..=N {
-            self.plan_x[k] = guess(k);
-            self.solver.set_state_guess(k, &self.plan_x[k])?;
+        for k in 0..=n {
+            let x = &mut self.plan_x[k * nx..(k + 1) * nx];
+            guess(k, x);
+            self.solver.set_state_guess(k, x)?;
         }
-        for k in 0..N {
-            self.solver.set_control_guess(k, &[0.0; NU])?;
+        let zero = vec![0.0; self.nu];
+        for k in 0..n {
+            self.solver.set_control_guess(k, &zero)?;
         }
         self.solver.solve()
     }
@@ -121,14 +130,15 @@ where
     /// Copies the solver's solution into the plan; false if it holds a non-finite value (the
     /// solver promises never to return one, but the plan is what gets applied).
     fn take_plan(&mut self) -> bool {
-        let finite = (0..N).all(|k| self.solver.control(k).iter().all(|v| v.is_finite()))
-            && (0..=N).all(|k| self.solver.state(k).iter().all(|v| v.is_finite()));
+        let (n, s) = (self.n, &self.solver);
+        let finite = (0..n).all(|k| s.control(k).iter().all(|v| v.is_finite()))
+            && (0..=n).all(|k| s.state(k).iter().all(|v| v.is_finite()));
         if finite {
-            for k in 0..=N {
-                self.plan_x[k].copy_from_slice(self.solver.state(k));
+            for (k, x) in self.plan_x.chunks_exact_mut(self.nx).enumerate() {
+                x.copy_from_slice(s.state(k));
             }
-            for k in 0..N {
-                self.plan_u[k].copy_from_slice(self.solver.control(k));
+            for (k, u) in self.plan_u.chunks_exact_mut(self.nu).enumerate() {
+                u.copy_from_slice(s.control(k));
             }
         }
         finite
@@ -136,16 +146,22 @@ where
 
     /// After a failed solve: the previous plan shifted by one stage (the last stage repeated)
     /// becomes both the control to apply and the solver's next guess.
-    pub(super) fn fall_back(&mut self, x0: &[f64; NX]) {
-        self.plan_x.copy_within(1..=N, 0);
-        self.plan_u.copy_within(1..N, 0);
-        self.plan_x[0] = *x0;
+    pub(super) fn fall_back(&mut self, x0: &[f64]) {
+        let (n, nx, nu) = (self.n, self.nx, self.nu);
+        self.plan_x.copy_within(nx.., 0);
+        self.plan_u.copy_within(nu.., 0);
+        // The last stage keeps its values: it is repeated.
+        self.plan_x[..nx].copy_from_slice(x0);
         // Reseeding can fail only on non-finite values, which the plan never holds.
-        for k in 0..=N {
-            let _ = self.solver.set_state_guess(k, &self.plan_x[k]);
+        for k in 0..=n {
+            let _ = self
+                .solver
+                .set_state_guess(k, &self.plan_x[k * nx..(k + 1) * nx]);
         }
-        for k in 0..N {
-            let _ = self.solver.set_control_guess(k, &self.plan_u[k]);
+        for k in 0..n {
+            let _ = self
+                .solver
+                .set_control_guess(k, &self.plan_u[k * nu..(k + 1) * nu]);
         }
         let _ = self.solver.set_initial_state(x0);
         // The next update's `shift` moves this guess on by the one stage that passes.
@@ -162,11 +178,7 @@ pub(crate) fn is_infeasible(report: &Result<SolveReport, Error>) -> bool {
 }
 
 /// Adds one solve to the update's record.
-pub(crate) fn note<const NU: usize>(
-    rec: &mut UpdateRecord,
-    step: &AgentStep<NU>,
-    objective_of: impl FnOnce() -> f64,
-) {
+pub(crate) fn note(rec: &mut UpdateRecord, step: &AgentStep, objective_of: impl FnOnce() -> f64) {
     rec.time = rec.time.max(step.time);
     rec.time_sum += step.time;
     if is_infeasible(&step.report) {
@@ -199,37 +211,49 @@ pub(crate) fn note<const NU: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::Guess;
     use crate::problems::Robot;
-    use crate::sim::{Guess, sqp_options};
+    use crate::scenario::{N, sqp_options};
     use ocp_runtime::SqpOptions;
 
     /// An agent whose every solver call fails (invalid options), to exercise the fallback.
-    fn failing_agent() -> Agent<Robot, 3, 2, 7, { Robot::NC }, { Robot::NT }> {
-        Agent::new(Robot::solver_with(SqpOptions {
+    fn failing_agent() -> Agent {
+        Agent::new(Box::new(Robot::solver_with(SqpOptions {
             max_iter: 0,
             ..sqp_options()
-        }))
+        })))
+    }
+
+    fn plan_u(a: &Agent) -> Vec<[f64; 2]> {
+        (0..N)
+            .map(|k| [a.plan_control(k)[0], a.plan_control(k)[1]])
+            .collect()
     }
 
     #[test]
     fn a_failed_solve_applies_the_shifted_previous_plan() {
         let mut a = failing_agent();
         for k in 0..N {
-            a.plan_u[k] = [0.01 * k as f64, -0.02 * k as f64];
+            a.plan_u[2 * k..2 * k + 2].copy_from_slice(&[0.01 * k as f64, -0.02 * k as f64]);
         }
         let x0 = [1.0, 2.0, 0.0];
         a.started = true;
         for mode in [Mode::Sqp, Mode::Rti] {
-            let before = a.plan_u.clone();
-            let step = a.step(mode, &x0, |_| x0, Instant::now());
+            let before = plan_u(&a);
+            let step = a.step(mode, &x0, |_, x| x.copy_from_slice(&x0), Instant::now());
             assert!(matches!(step.report, Err(Error::InvalidOption { .. })));
             assert_eq!(
-                step.u, before[1],
+                a.plan_control(0),
+                before[1],
                 "{mode}: the plan's next control is applied"
             );
-            assert_eq!(a.plan_u[N - 2], before[N - 1]);
-            assert_eq!(a.plan_u[N - 1], before[N - 1], "the last stage is repeated");
-            assert_eq!(a.plan_x[0], x0);
+            assert_eq!(a.plan_control(N - 2), before[N - 1]);
+            assert_eq!(
+                a.plan_control(N - 1),
+                before[N - 1],
+                "the last stage is repeated"
+            );
+            assert_eq!(a.plan_state(0), x0);
         }
     }
 
@@ -237,20 +261,25 @@ mod tests {
     fn an_infeasible_solve_applies_the_previous_plan_and_is_counted() {
         // Measured at the centre of the first ellipse: 0.5 m deep, and the robot covers at most
         // 0.18 m per interval, so no plan leaves the obstacle by stage 1.
-        let mut a = Agent::new(Robot::solver_with(sqp_options()));
+        let mut a = Agent::new(Box::new(Robot::solver_with(sqp_options())));
         let p = [6.5, 4.0, 0.0, 1.0, 7.0, 1.0, 7.5];
         for k in 0..=N {
             a.solver.set_stage_params(k, &p).unwrap();
         }
         let x0 = [3.0, 1.5, 0.0];
-        let step = a.step(Mode::Sqp, &x0, |_| x0, Instant::now());
+        let step = a.step(
+            Mode::Sqp,
+            &x0,
+            |_, x| x.copy_from_slice(&x0),
+            Instant::now(),
+        );
         assert!(
             is_infeasible(&step.report),
             "{:?}",
             step.report.map(|r| r.status)
         );
-        assert_eq!(step.u, [0.0, 0.0], "no plan yet: zero controls");
-        assert!(a.plan_u.iter().all(|u| *u == [0.0, 0.0]));
+        assert_eq!(a.plan_control(0), [0.0, 0.0], "no plan yet: zero controls");
+        assert!(plan_u(&a).iter().all(|u| *u == [0.0, 0.0]));
         let mut rec = UpdateRecord::default();
         note(&mut rec, &step, || 0.0);
         assert_eq!(rec.infeasible, 1);
@@ -263,10 +292,10 @@ mod tests {
         let step = a.step(
             Mode::Sqp,
             &x0,
-            |k| Guess::Line.pose(&x0, &xr, k),
+            |k, x| x.copy_from_slice(&Guess::Line.pose(&x0, &xr, k)),
             Instant::now(),
         );
-        assert_eq!(step.u, [0.0, 0.0]);
+        assert_eq!(a.plan_control(0), [0.0, 0.0]);
         let mut rec = UpdateRecord::default();
         note(&mut rec, &step, || 0.0);
         assert_eq!((rec.failures, rec.unconverged, rec.errors.len()), (1, 0, 1));

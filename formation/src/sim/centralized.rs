@@ -1,45 +1,38 @@
 //! The centralized controller: one solver of the augmented problem of all robots.
 
 use super::agent::{Agent, note};
-use super::{Controller, Guess, Input, Mode, Pose, UpdateRecord, check_poses};
+use super::controller::{Controller, check_poses};
+use super::history::UpdateRecord;
+use super::plant::{Input, Pose};
+use crate::config::{Guess, Mode};
 use crate::scenario::Scenario;
-use ocp_runtime::{Error, Problem, Solver};
+use ocp_runtime::{Error, Mpc};
 use std::time::Instant;
 
 /// The centralized controller: one solver of the augmented problem of all robots
-/// ([`Centralized3`], [`Centralized6`], [`Centralized10`]), states `(x, y, theta)` and controls
-/// `(v, omega)` of robot `i` at `3 i..3 i + 3` and `2 i..2 i + 2`, the references as params.
-pub(super) struct Centralized<
-    P,
-    const NX: usize,
-    const NU: usize,
-    const NP: usize,
-    const NC: usize,
-    const NT: usize,
-> {
+/// ([`Centralized3`](crate::problems::Centralized3) and the larger ones), states
+/// `(x, y, theta)` and controls `(v, omega)` of robot `i` at `3 i..3 i + 3` and `2 i..2 i + 2`,
+/// the references as params.
+pub(super) struct Centralized {
     mode: Mode,
     guess: Guess,
     refs: Vec<Pose>,
-    agent: Agent<P, NX, NU, NP, NC, NT>,
+    agent: Agent,
 }
 
-impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
-    Centralized<P, NX, NU, NP, NC, NT>
-where
-    P: Problem<NX, NU, NP, NC, NT>,
-{
+impl Centralized {
     /// A controller for `scenario` with `solver`, whose problem must be of its size.
     pub(super) fn new(
-        mut solver: Solver<P, NX, NU, NP, NC, NT>,
+        mut solver: Box<dyn Mpc>,
         scenario: &Scenario,
         mode: Mode,
         guess: Guess,
     ) -> Result<Self, Error> {
         let k = scenario.robots();
-        if NX != 3 * k || NU != 2 * k {
+        if solver.nx() != 3 * k || solver.nu() != 2 * k {
             return Err(Error::WrongLength {
                 what: "scenario robots",
-                expected: NX / 3,
+                expected: solver.nx() / 3,
                 found: k,
             });
         }
@@ -60,11 +53,7 @@ where
     }
 }
 
-impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
-    Controller for Centralized<P, NX, NU, NP, NC, NT>
-where
-    P: Problem<NX, NU, NP, NC, NT>,
-{
+impl Controller for Centralized {
     fn robots(&self) -> usize {
         self.refs.len()
     }
@@ -72,15 +61,20 @@ where
     fn update(&mut self, poses: &[Pose]) -> Result<(Vec<Input>, UpdateRecord), Error> {
         check_poses(poses, self.refs.len())?;
         let start = Instant::now();
-        let x0: [f64; NX] = core::array::from_fn(|c| poses[c / 3][c % 3]);
+        let x0: Vec<f64> = (0..3 * poses.len()).map(|c| poses[c / 3][c % 3]).collect();
         let (g, refs) = (self.guess, &self.refs);
-        let guess = |k| core::array::from_fn(|c| g.pose(&poses[c / 3], &refs[c / 3], k)[c % 3]);
+        let guess = |k, x: &mut [f64]| {
+            for (c, xc) in x.iter_mut().enumerate() {
+                *xc = g.pose(&poses[c / 3], &refs[c / 3], k)[c % 3];
+            }
+        };
         let step = self.agent.step(self.mode, &x0, guess, start);
         let mut rec = UpdateRecord::default();
         let objective = self.agent.solver.objective();
         note(&mut rec, &step, || objective);
+        let u0 = self.agent.plan_control(0);
         let u = (0..poses.len())
-            .map(|i| [step.u[2 * i], step.u[2 * i + 1]])
+            .map(|i| [u0[2 * i], u0[2 * i + 1]])
             .collect();
         Ok((u, rec))
     }

@@ -2,30 +2,22 @@
 //! last applied controls, or from the plans of the last update.
 
 use super::agent::{Agent, AgentStep, note};
+use super::controller::{Controller, check_poses};
+use super::history::UpdateRecord;
+use super::plant::{Input, Pose, predict};
 use super::safety::{Line, separating_line};
-use super::{Controller, Guess, Input, Mode, Pose, UpdateRecord, check_poses, predict};
-use crate::net::Share;
+use crate::config::{Guess, Mode, Share};
 use crate::scenario::{N, Scenario};
-use ocp_runtime::{Error, Problem, Solver};
+use ocp_runtime::{Error, Mpc};
 use std::time::Instant;
 
-/// One robot's controller in the distributed scheme, as the in-process loop and a robot process
-/// both run it.
-pub(crate) trait RobotController {
-    /// One update from the robot's measured pose; `neighbour(k, j)` is robot `j`'s predicted
-    /// position at stage `k` (asked for every `j` but the robot's own index, and for its own
-    /// index too by a safe robot: its own shared position, as the others see it).
-    fn step(&mut self, pose: &Pose, neighbour: &dyn Fn(usize, usize) -> [f64; 2]) -> RobotStep;
-
-    /// The plan of the last update (or the fallback that replaced it): states at stages
-    /// `0..=N`, controls at `0..N`.
-    fn plan(&self) -> (&[Pose], &[Input]);
-}
-
-/// What one robot's update gave: the solve and the objective of the solver's iterate.
+/// What one robot's update gave: the control, the solve, and the objective of the solver's
+/// iterate.
 pub(crate) struct RobotStep {
-    /// The control to apply, the time and the solver's report.
-    pub(crate) step: AgentStep<2>,
+    /// The control to apply (the plan's first).
+    pub(crate) u: Input,
+    /// The time and the solver's report.
+    pub(crate) step: AgentStep,
     /// The objective of the solver's current iterate.
     pub(crate) objective: f64,
 }
@@ -51,9 +43,10 @@ impl Neighbours {
     }
 }
 
-/// Robot `index` of a fleet: its solver (own reference in params `0..3`, the `K - 1` others
-/// after it as `neighbours` says) and its reference.
-pub(crate) struct OneRobot<P, const NP: usize, const NC: usize, const NT: usize> {
+/// Robot `index` of a fleet, as the in-process loop and a robot process both run it: its
+/// solver (own reference in params `0..3`, the `K - 1` others after it as `neighbours` says)
+/// and its reference.
+pub(crate) struct OneRobot {
     neighbours: Neighbours,
     /// The separating lines of the update, per neighbour slot and stage `0..=N`.
     lines: Vec<Vec<Line>>,
@@ -62,17 +55,16 @@ pub(crate) struct OneRobot<P, const NP: usize, const NC: usize, const NT: usize>
     mode: Mode,
     guess: Guess,
     reference: Pose,
-    agent: Agent<P, 3, 2, NP, NC, NT>,
+    agent: Agent,
+    /// The params of one stage, filled at every update.
+    params: Vec<f64>,
 }
 
-impl<P, const NP: usize, const NC: usize, const NT: usize> OneRobot<P, NP, NC, NT>
-where
-    P: Problem<3, 2, NP, NC, NT>,
-{
+impl OneRobot {
     /// Robot `index` of `scenario` with `solver`, whose problem must have params for `K - 1`
     /// neighbours as `neighbours` says.
     pub(crate) fn new(
-        solver: Solver<P, 3, 2, NP, NC, NT>,
+        solver: Box<dyn Mpc>,
         scenario: &Scenario,
         index: usize,
         mode: Mode,
@@ -80,11 +72,11 @@ where
         neighbours: Neighbours,
     ) -> Result<Self, Error> {
         let k = scenario.robots();
-        let w = neighbours.width();
-        if NP != 3 + w * k.saturating_sub(1) {
+        let (w, np) = (neighbours.width(), solver.np());
+        if np != 3 + w * k.saturating_sub(1) {
             return Err(Error::WrongLength {
                 what: "scenario robots",
-                expected: NP.saturating_sub(3) / w + 1,
+                expected: np.saturating_sub(3) / w + 1,
                 found: k,
             });
         }
@@ -96,51 +88,74 @@ where
         let mut agent = Agent::new(solver);
         // A safe robot's standstill is feasible (Agent::retry_at_rest).
         agent.retry_at_rest = neighbours == Neighbours::Lines;
+        let line = Line {
+            n: [1.0, 0.0],
+            c: 0.0,
+        };
         Ok(Self {
             neighbours,
-            lines: vec![
-                vec![
-                    Line {
-                        n: [1.0, 0.0],
-                        c: 0.0
-                    };
-                    N + 1
-                ];
-                k.saturating_sub(1)
-            ],
+            lines: vec![vec![line; N + 1]; k.saturating_sub(1)],
             index,
             robots: k,
             mode,
             guess,
             reference,
             agent,
+            params: vec![0.0; np],
         })
     }
-}
 
-impl<P, const NP: usize, const NC: usize, const NT: usize> RobotController
-    for OneRobot<P, NP, NC, NT>
-where
-    P: Problem<3, 2, NP, NC, NT>,
-{
-    fn step(&mut self, pose: &Pose, neighbour: &dyn Fn(usize, usize) -> [f64; 2]) -> RobotStep {
+    /// One update from the robot's measured pose; `neighbour(k, j)` is robot `j`'s predicted
+    /// position at stage `k` (asked for every `j` but the robot's own index, and for its own
+    /// index too by a safe robot: its own shared position, as the others see it).
+    pub(crate) fn step(
+        &mut self,
+        pose: &Pose,
+        neighbour: &dyn Fn(usize, usize) -> [f64; 2],
+    ) -> RobotStep {
         let start = Instant::now();
+        let params_ok = self.set_params(neighbour);
         let agent = &mut self.agent;
-        let mut p = [0.0; NP];
+        let step = match params_ok {
+            Ok(()) => {
+                let (g, r) = (self.guess, &self.reference);
+                let guess = |k, x: &mut [f64]| x.copy_from_slice(&g.pose(pose, r, k));
+                agent.step(self.mode, pose, guess, start)
+            }
+            Err(e) => {
+                agent.fall_back(pose);
+                AgentStep {
+                    time: start.elapsed(),
+                    report: Err(e),
+                }
+            }
+        };
+        let u = agent.plan_control(0);
+        RobotStep {
+            u: [u[0], u[1]],
+            step,
+            objective: agent.solver.objective(),
+        }
+    }
+
+    /// Sets the params of every stage: the reference, then each neighbour's predicted position
+    /// or separating lines; the first error, after trying every stage.
+    fn set_params(&mut self, neighbour: &dyn Fn(usize, usize) -> [f64; 2]) -> Result<(), Error> {
+        let (index, w) = (self.index, self.neighbours.width());
+        let p = &mut self.params;
         p[..3].copy_from_slice(&self.reference);
-        let mut params_ok = Ok(());
-        let others = (0..self.robots).filter(|&j| j != self.index);
+        let others = (0..self.robots).filter(|&j| j != index);
         if self.neighbours == Neighbours::Lines {
             for (lines, j) in self.lines.iter_mut().zip(others.clone()) {
                 for (k, line) in lines.iter_mut().enumerate() {
-                    *line =
-                        separating_line(self.index, neighbour(k, self.index), j, neighbour(k, j));
+                    *line = separating_line(index, neighbour(k, index), j, neighbour(k, j));
                 }
             }
         }
+        let mut ok = Ok(());
         for k in 0..=N {
             for (slot, j) in others.clone().enumerate() {
-                let at = 3 + slot * self.neighbours.width();
+                let at = 3 + slot * w;
                 match self.neighbours {
                     Neighbours::Points => p[at..at + 2].copy_from_slice(&neighbour(k, j)),
                     Neighbours::Lines => {
@@ -150,28 +165,28 @@ where
                     }
                 }
             }
-            params_ok = params_ok.and(agent.solver.set_stage_params(k, &p));
+            ok = ok.and(self.agent.solver.set_stage_params(k, p));
         }
-        let step = match params_ok {
-            Ok(()) => {
-                let (g, r) = (self.guess, &self.reference);
-                agent.step(self.mode, pose, |k| g.pose(pose, r, k), start)
-            }
-            Err(e) => {
-                agent.fall_back(pose);
-                AgentStep {
-                    u: agent.plan_u[0],
-                    time: start.elapsed(),
-                    report: Err(e),
-                }
-            }
-        };
-        let objective = agent.solver.objective();
-        RobotStep { step, objective }
+        ok
     }
 
-    fn plan(&self) -> (&[Pose], &[Input]) {
-        (&self.agent.plan_x, &self.agent.plan_u)
+    /// The pose the plan of the last update (or the fallback that replaced it) has at stage
+    /// `k` (`0..=N`).
+    pub(crate) fn planned_pose(&self, k: usize) -> Pose {
+        let x = self.agent.plan_state(k);
+        [x[0], x[1], x[2]]
+    }
+
+    /// The plan of the last update: poses at stages `0..=N`, controls at `0..N`.
+    pub(crate) fn plan(&self) -> (Vec<Pose>, Vec<Input>) {
+        let u = |k| {
+            let u = self.agent.plan_control(k);
+            [u[0], u[1]]
+        };
+        (
+            (0..=N).map(|k| self.planned_pose(k)).collect(),
+            (0..N).map(u).collect(),
+        )
     }
 }
 
@@ -179,7 +194,7 @@ where
 /// last applied controls ([`Share::Pose`]) or from the plans of the last update, shifted by
 /// one stage ([`Share::Plan`]; the poses held at the first update), as over zenoh in lockstep.
 pub(super) struct Distributed {
-    robots: Vec<Box<dyn RobotController>>,
+    robots: Vec<OneRobot>,
     share: Share,
     /// Whether an update has been made (and with it the plans).
     started: bool,
@@ -191,7 +206,7 @@ pub(super) struct Distributed {
 
 impl Distributed {
     /// A controller of the given robots, robot `i` at index `i`, sharing `share`.
-    pub(super) fn new(robots: Vec<Box<dyn RobotController>>, share: Share) -> Self {
+    pub(super) fn new(robots: Vec<OneRobot>, share: Share) -> Self {
         let k = robots.len();
         Self {
             robots,
@@ -216,7 +231,7 @@ impl Controller for Distributed {
         for (k, pred) in self.predicted.iter_mut().enumerate() {
             for j in 0..robots {
                 pred[j] = if self.share == Share::Plan && self.started {
-                    let x = self.robots[j].plan().0[(k + 1).min(N)];
+                    let x = self.robots[j].planned_pose((k + 1).min(N));
                     [x[0], x[1]]
                 } else {
                     predict(&poses[j], &self.last[j], k)
@@ -230,7 +245,7 @@ impl Controller for Distributed {
         for (i, robot) in self.robots.iter_mut().enumerate() {
             let r = robot.step(&poses[i], &|k, j| predicted[k][j]);
             note(&mut rec, &r.step, || r.objective);
-            u[i] = r.step.u;
+            u[i] = r.u;
         }
         self.last.copy_from_slice(&u);
         Ok((u, rec))

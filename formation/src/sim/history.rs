@@ -1,6 +1,7 @@
 //! The recorded closed loop: what each update did, the poses and controls, and the CSV.
 
-use super::{ControllerKind, Disturbance, Guess, Hessian, Input, Mode, Pose};
+use super::plant::{Input, Pose};
+use crate::config::{ControllerKind, Disturbance, Guess, Hessian, Mode, RunConfig};
 use crate::scenario::{DT, Scenario};
 use std::io::{self, Write};
 use std::time::Duration;
@@ -70,6 +71,26 @@ pub struct History {
 }
 
 impl History {
+    /// The empty history of a run of controller `kind` with the settings of `config`, room made
+    /// for its updates.
+    pub fn new(config: &RunConfig, kind: ControllerKind) -> Self {
+        let updates = config.updates;
+        Self {
+            controller: kind,
+            mode: config.mode,
+            guess: config.guess,
+            hessian: config.hessian,
+            states: Vec::with_capacity(updates + 1),
+            controls: Vec::with_capacity(updates),
+            updates: Vec::with_capacity(updates),
+            measured: Vec::with_capacity(updates),
+            disturbance: config.disturbance(),
+            soft: config.soft,
+            safe: config.safe,
+            scenario: config.robots.scenario(),
+        }
+    }
+
     /// Number of robots `K`.
     pub fn robots(&self) -> usize {
         self.scenario.robots()

@@ -40,9 +40,9 @@
 //!
 //! **Limits.** The guarantee is for full SQP solves that succeed (`Converged`, counted in the
 //! summary): a fallback plan after a failure, an RTI iterate (which satisfies only the
-//! linearised rows), a lost or late plan (`--drop`, `--realtime`: the two robots may then
-//! compute different lines) or a restarted robot (which has lost its own last plan) void it
-//! for the updates concerned. In the paper's scenario none of these happen with `--safe` in
+//! linearised rows), a lost or late plan (`--drop`, `--timing realtime`: the two robots may
+//! then compute different lines) or a restarted robot (which has lost its own last plan) void
+//! it for the updates concerned. In the paper's scenario none of these happen with `--safe` in
 //! process or over zenoh in lockstep.
 
 use crate::scenario::{DT, OMEGA_BOUNDS, V_BOUNDS};
@@ -122,7 +122,7 @@ pub fn separating_line(i: usize, own: [f64; 2], j: usize, other: [f64; 2]) -> Li
 mod tests {
     use super::*;
     use crate::scenario::RC;
-    use crate::sim::{Pose, arc};
+    use crate::sim::plant::{Pose, arc};
 
     fn position(x: &Pose) -> [f64; 2] {
         [x[0], x[1]]
@@ -264,7 +264,7 @@ mod tests {
         );
         assert!((g[4] - OBSTACLES[0].level(1.0, 1.0)).abs() < 1e-12);
         for j in 1..4 {
-            let at = crate::sim::plant(&[1.0, 1.0, 0.0], &[0.4, 0.3], 0.075 * j as f64);
+            let at = crate::sim::plant::plant(&[1.0, 1.0, 0.0], &[0.4, 0.3], 0.075 * j as f64);
             let want = OBSTACLES[0].level(at[0], at[1]);
             assert!((g[4 + j] - want).abs() < 1e-6, "RK4 partial step {j}");
         }
