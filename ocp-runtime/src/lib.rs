@@ -99,7 +99,7 @@
 //!
 //! // The MPC loop: apply u_0, measure, move the solution one stage on, replace x_0, solve.
 //! for _ in 0..5 {
-//!     let x: [f64; 2] = s.state(1).try_into().unwrap(); // the plant: here the model itself
+//!     let x = s.state_array(1); // the plant: here the model itself
 //!     s.shift();
 //!     s.set_initial_state(&x)?; // x_0 only: the shifted trajectory is the warm start
 //!     let r = s.solve()?;
@@ -107,13 +107,17 @@
 //! }
 //!
 //! // The real-time iteration: prepare before the state is measured, then one QP for it.
-//! let x: [f64; 2] = s.state(1).try_into().unwrap();
+//! let x = s.state_array(1);
 //! s.shift();
 //! s.rti_prepare();
 //! s.rti_feedback(&x)?;
 //! assert_eq!(s.state(0), &x);
 //! # Ok::<(), ocp_runtime::Error>(())
 //! ```
+//!
+//! Every solver implements [`Mpc`], the same interface as an object-safe trait with slices
+//! for states, controls and params: code written once for any problem (a closed loop, a fleet
+//! of different robots, a test harness) takes `&mut dyn Mpc` or `impl Mpc`.
 //!
 //! # The language
 //!
@@ -166,6 +170,7 @@
 
 mod error;
 mod ip;
+mod mpc;
 mod options;
 mod problem;
 pub mod qp;
@@ -175,7 +180,13 @@ mod condense;
 mod pattern;
 mod stage;
 
+/// The workspace README, whose example is compiled and run as a doctest of this crate.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct Readme;
+
 pub use error::Error;
+pub use mpc::Mpc;
 /// The linear algebra of the stage functions, re-exported for generated code and users.
 pub use nalgebra;
 pub use ocp_macros::ocp;
