@@ -8,7 +8,7 @@
 //!
 //! ```text
 //! minimise    sum_{k<N} l(x_k, u_k, p_k) + m(x_N, p_N)
-//! subject to  x_0 = x̄_0  (the measured state)
+//! subject to  x_0 = x̄_0  (the measured state; partly free in a trajectory optimisation)
 //!             x_{k+1} = F(x_k, u_k, p_k)              F: one step of the declared integrator
 //!             lo(p_k) <= g(x_k, u_k, p_k) <= hi(p_k)  k = 0..N-1 (controls), 1..N (states)
 //!             lo_N <= g_N(x_N, p_N) <= hi_N
@@ -139,6 +139,56 @@
 //! as `(N * NU)^2`). `minimize` may be left out: the problem is then a feasibility problem.
 //! A problem's constants are associated constants of its type (`Cart::W`, an `f64`), except
 //! those named like a generated item (`N`, `DT`, `NX`, `solver`, …).
+//!
+//! # Trajectory optimisation
+//!
+//! A problem that says where it starts, how long it takes or which parameters it chooses is a
+//! trajectory optimisation, solved from a guess rather than warm-started in a loop:
+//!
+//! * `time free in lo..=hi;` makes the final time `T` a variable (`dt = T / N`), usable as `T` in
+//!   every expression; it is carried as one more state after the declared ones, its guess the
+//!   last entry of `set_initial_state`, and [`Solver::final_time`] reports it;
+//! * `globals [a, b];` declares variables with one value for the whole horizon (bounds in
+//!   `subject_to`), carried as states after `T`, reported by [`Solver::global`];
+//! * `initial_constraints { .. }` holds at `k = 0` only; the components of `x_0` it constrains
+//!   are variables, and `set_initial_state` gives their guesses (with none of the three forms,
+//!   `x_0` is the measured state, fixed);
+//! * `dynamics discrete { next(x) = e; }` gives the map `x_{k+1} = F(x_k, u_k)` itself, `dt`
+//!   optional (a map without `dt` counts steps).
+//!
+//! [`SqpOptions::trajectory`] picks the method for such problems, the interior point
+//! ([`Algorithm::InteriorPoint`]: a filter line search as IPOPT's on the Newton systems of a
+//! Riccati recursion that also eliminates stage equalities, as FATROP's); the default,
+//! [`Algorithm::Auto`], runs the SQP and hands an SQP failure to the interior point from the
+//! same guess. A solve that does not converge names the worst constraint by its source text and
+//! stage, and the worst dynamics defect by state and interval ([`SolveReport::worst_constraint`],
+//! [`SolveReport::worst_defect`]).
+//!
+//! ```
+//! use ocp_runtime::{ocp, SolveStatus, SqpOptions};
+//!
+//! ocp! {
+//!     /// Rest to rest in minimum time with a bounded force: T* = 2.
+//!     problem RestToRest {
+//!         states [p, v];
+//!         controls [a];
+//!         time free in 0.1..=10.0;
+//!         horizon 20;
+//!         hessian exact;
+//!         dynamics { dot(p) = v; dot(v) = a; }
+//!         minimize { terminal += T; }
+//!         subject_to { a in -1.0..=1.0; }
+//!         terminal_constraints { p == 1.0; v == 0.0; }
+//!     }
+//! }
+//!
+//! let mut s = RestToRest::solver_with(SqpOptions::trajectory());
+//! s.set_initial_state(&[0.0, 0.0, 1.0])?; // p, v and the guess of T
+//! let r = s.solve()?;
+//! assert_eq!(r.status, SolveStatus::Converged);
+//! assert!((s.final_time() - 2.0).abs() < 1e-6);
+//! # Ok::<(), ocp_runtime::Error>(())
+//! ```
 //!
 //! Generated code names this crate `::ocp_runtime`. A crate that re-exports [`ocp!`] from a
 //! macro of its own names the path by which its users reach the runtime with an attribute on
