@@ -10,11 +10,11 @@
 //! FATROP's minimum-time cost (problem_base.hpp, weight 0.01): h_k + 0.005 f_k^2 at k < N, 0 at
 //! the last node.
 //!
-//! Objective: none of the cases of `tests/suite.rs`, whose test therefore asserts the published value
-//! and fails. Ours, 4.296154893, is a local minimum that IPOPT started from our solution confirms
-//! (`tools/fatrop_suite/confirm.py`: 4.296154693 after 4 iterations, no variable moved more than
-//! 2e-5), but it is 4.8e-3 above the published value and 5.2e-4 above FATROP 1.1.8's 4.293914250
-//! from the same guess (IPOPT from this guess: 4.301331076, above both).
+//! Objective (case (d) of `tests/suite.rs`): ours, 4.296154893, is a local minimum that IPOPT
+//! started from our solution confirms (`tools/fatrop_suite/confirm.py`: 4.296154693 after 4
+//! iterations, no variable moved more than 2e-5); it is 4.8e-3 above the published value and
+//! 5.2e-4 above FATROP 1.1.8's 4.293914250 from the same guess (IPOPT from this guess:
+//! 4.301331076, above both).
 
 use ocp_runtime::{SqpOptions, ocp};
 
