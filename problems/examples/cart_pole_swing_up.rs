@@ -42,7 +42,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> CartPoleSwingUpSolver {
-    let mut s = CartPoleSwingUp::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> CartPoleSwingUpSolver {
+    let mut s = CartPoleSwingUp::solver_with(options);
     s.set_initial_state(&[0.0, 0.0, std::f64::consts::PI, 0.0])
         .expect("4 finite entries");
     s

@@ -52,7 +52,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> CoupledChainSolver {
-    let mut s = CoupledChain::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> CoupledChainSolver {
+    let mut s = CoupledChain::solver_with(options);
     s.set_initial_state(&[0.0; 12]).expect("12 finite entries");
     s
 }

@@ -39,7 +39,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> GoddardRocketSolver {
-    let mut s = GoddardRocket::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> GoddardRocketSolver {
+    let mut s = GoddardRocket::solver_with(options);
     s.set_initial_state(&[0.0, 0.0, 1.0])
         .expect("3 finite entries");
     for k in 0..GoddardRocket::N {

@@ -37,7 +37,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> LorenzStabilizationSolver {
-    let mut s = LorenzStabilization::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> LorenzStabilizationSolver {
+    let mut s = LorenzStabilization::solver_with(options);
     s.set_initial_state(&[0.2, 0.2, 0.2])
         .expect("3 finite entries");
     s

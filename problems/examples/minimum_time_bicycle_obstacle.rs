@@ -74,11 +74,16 @@ pub fn state_guess(k: usize) -> [f64; 4] {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> MinimumTimeBicycleObstacleSolver {
-    let n = MinimumTimeBicycleObstacle::N;
-    let mut s = MinimumTimeBicycleObstacle::solver_with(SqpOptions {
+    solver_with(SqpOptions {
         max_iter: 3000,
         ..SqpOptions::trajectory()
-    });
+    })
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> MinimumTimeBicycleObstacleSolver {
+    let n = MinimumTimeBicycleObstacle::N;
+    let mut s = MinimumTimeBicycleObstacle::solver_with(options);
     s.set_initial_state(&[-1.0, 0.0, 0.0, 0.0])
         .expect("4 finite entries");
     for k in 0..=n {

@@ -49,7 +49,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> MinimumTimeMoonLanderSolver {
-    let mut s = MinimumTimeMoonLander::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> MinimumTimeMoonLanderSolver {
+    let mut s = MinimumTimeMoonLander::solver_with(options);
     s.set_initial_state(&[0.0, 1.0, 0.2, -0.1, 1.0])
         .expect("5 finite entries");
     for k in 0..MinimumTimeMoonLander::N {

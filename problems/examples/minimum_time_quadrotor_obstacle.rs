@@ -78,8 +78,13 @@ pub fn state_guess(k: usize) -> [f64; 6] {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> MinimumTimeQuadrotorObstacleSolver {
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> MinimumTimeQuadrotorObstacleSolver {
     let n = MinimumTimeQuadrotorObstacle::N;
-    let mut s = MinimumTimeQuadrotorObstacle::solver_with(SqpOptions::trajectory());
+    let mut s = MinimumTimeQuadrotorObstacle::solver_with(options);
     s.set_initial_state(&[-1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         .expect("6 finite entries");
     for k in 0..=n {

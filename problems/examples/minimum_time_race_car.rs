@@ -46,7 +46,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> MinimumTimeRaceCarSolver {
-    let mut s = MinimumTimeRaceCar::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> MinimumTimeRaceCarSolver {
+    let mut s = MinimumTimeRaceCar::solver_with(options);
     s.set_initial_state(&[0.0, 0.0]).expect("2 finite entries");
     for k in 0..MinimumTimeRaceCar::N {
         s.set_control_guess(k, &[0.5, 0.1])

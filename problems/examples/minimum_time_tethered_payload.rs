@@ -51,7 +51,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> MinimumTimeTetheredPayloadSolver {
-    let mut s = MinimumTimeTetheredPayload::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> MinimumTimeTetheredPayloadSolver {
+    let mut s = MinimumTimeTetheredPayload::solver_with(options);
     s.set_initial_state(&[0.0, 0.0, 1.5, 0.0])
         .expect("4 finite entries");
     for k in 0..MinimumTimeTetheredPayload::N {

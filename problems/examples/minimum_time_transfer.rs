@@ -45,7 +45,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> MinimumTimeTransferSolver {
-    let mut s = MinimumTimeTransfer::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> MinimumTimeTransferSolver {
+    let mut s = MinimumTimeTransfer::solver_with(options);
     s.set_initial_state(&[0.0, 0.0]).expect("2 finite entries");
     for k in 0..MinimumTimeTransfer::N {
         s.set_control_guess(k, &[0.0, 0.1])

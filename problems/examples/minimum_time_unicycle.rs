@@ -48,7 +48,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> MinimumTimeUnicycleSolver {
-    let mut s = MinimumTimeUnicycle::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> MinimumTimeUnicycleSolver {
+    let mut s = MinimumTimeUnicycle::solver_with(options);
     s.set_initial_state(&[0.0, 0.0, 0.0])
         .expect("3 finite entries");
     for k in 0..MinimumTimeUnicycle::N {

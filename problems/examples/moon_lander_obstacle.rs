@@ -64,8 +64,13 @@ pub fn state_guess(k: usize, stages: usize) -> [f64; 5] {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> MoonLanderObstacleSolver {
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> MoonLanderObstacleSolver {
     let n = MoonLanderObstacle::N;
-    let mut s = MoonLanderObstacle::solver_with(SqpOptions::trajectory());
+    let mut s = MoonLanderObstacle::solver_with(options);
     s.set_initial_state(&[0.0, 1.0, 0.2, -0.1, 1.0])
         .expect("5 finite entries");
     for k in 0..=n {

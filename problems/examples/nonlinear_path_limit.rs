@@ -42,7 +42,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> NonlinearPathLimitSolver {
-    let mut s = NonlinearPathLimit::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> NonlinearPathLimitSolver {
+    let mut s = NonlinearPathLimit::solver_with(options);
     s.set_initial_state(&[0.0, 0.0]).expect("2 finite entries");
     s
 }

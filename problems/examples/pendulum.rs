@@ -32,7 +32,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> PendulumSolver {
-    let mut s = Pendulum::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> PendulumSolver {
+    let mut s = Pendulum::solver_with(options);
     s.set_initial_state(&[2.0, 0.0]).expect("2 finite entries");
     s
 }

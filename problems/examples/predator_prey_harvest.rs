@@ -35,7 +35,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> PredatorPreyHarvestSolver {
-    let mut s = PredatorPreyHarvest::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> PredatorPreyHarvestSolver {
+    let mut s = PredatorPreyHarvest::solver_with(options);
     s.set_initial_state(&[1.2, 0.6]).expect("2 finite entries");
     s
 }

@@ -43,7 +43,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> SaturatingActuatorSolver {
-    let mut s = SaturatingActuator::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> SaturatingActuatorSolver {
+    let mut s = SaturatingActuator::solver_with(options);
     s.set_initial_state(&[0.0; 6]).expect("6 finite entries");
     s
 }

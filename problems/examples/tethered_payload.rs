@@ -45,7 +45,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> TetheredPayloadSolver {
-    let mut s = TetheredPayload::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> TetheredPayloadSolver {
+    let mut s = TetheredPayload::solver_with(options);
     s.set_initial_state(&[0.0, 0.0, 1.5, 0.0])
         .expect("4 finite entries");
     s

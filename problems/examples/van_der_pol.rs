@@ -34,7 +34,12 @@ ocp! {
 
 /// The solver with the benchmark's options and FATROP's first guess.
 pub fn solver() -> VanDerPolSolver {
-    let mut s = VanDerPol::solver_with(SqpOptions::trajectory());
+    solver_with(SqpOptions::trajectory())
+}
+
+/// The solver with `options` and FATROP's first guess.
+pub fn solver_with(options: SqpOptions) -> VanDerPolSolver {
+    let mut s = VanDerPol::solver_with(options);
     s.set_initial_state(&[1.5, 0.0]).expect("2 finite entries");
     s
 }

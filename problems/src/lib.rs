@@ -164,7 +164,7 @@ pub fn line(name: &str, report: &SolveReport, median: Duration) -> String {
     )
 }
 
-/// The `main` of every example: [`measure`], then print the [`line`] of problem `name` (FATROP's
+/// The `main` of every example: [`measure`], then print the [`line()`] of problem `name` (FATROP's
 /// name), and, if [`SOLUTION_VAR`] is set, write the final solution there ([`solution_json`]);
 /// on an error, a line with `status=Error` and the error on stderr. Succeeds if the solve
 /// converged (and the solution, if asked for, was written).

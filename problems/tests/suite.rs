@@ -483,3 +483,66 @@ fn minimum_time_race_car() {
         },
     );
 }
+
+/// With the default options (Gauss-Newton SQP, `Algorithm::Auto`) no problem ends in an error:
+/// a QP the SQP cannot solve hands the problem to the interior point, and every solve ends with
+/// a status whose claim holds (a `Converged` point meets the dynamics and constraints and the
+/// stationarity conditions to the tolerance).
+#[test]
+fn the_default_options_end_every_problem_with_a_status() {
+    use ocp_runtime::SqpOptions;
+    macro_rules! each {
+        ($($m:ident),* $(,)?) => {{
+            let mut converged = 0;
+            $(
+                let options = SqpOptions::default();
+                let tol = options.tol;
+                let mut s = $m::solver_with(options);
+                let r = s.solve().unwrap_or_else(|e| panic!("{}: {e}", stringify!($m)));
+                eprintln!("{}: {r}", stringify!($m));
+                if r.status == SolveStatus::Converged {
+                    converged += 1;
+                    assert!(
+                        r.violation <= tol && r.kkt.stationarity <= tol,
+                        "{}: {r}",
+                        stringify!($m)
+                    );
+                }
+            )*
+            converged
+        }};
+    }
+    let converged = each!(
+        cart_pole_swing_up,
+        coupled_chain,
+        duffing_well_transfer,
+        exothermic_reactor,
+        goddard_max_q,
+        goddard_rocket,
+        lorenz_stabilization,
+        minimum_time_bicycle_obstacle,
+        minimum_time_moon_lander,
+        minimum_time_moon_lander_obstacle,
+        minimum_time_powered_ascent,
+        minimum_time_quadrotor,
+        minimum_time_quadrotor_hourglass,
+        minimum_time_quadrotor_obstacle,
+        minimum_time_race_car,
+        minimum_time_tethered_payload,
+        minimum_time_transfer,
+        minimum_time_unicycle,
+        moon_lander,
+        moon_lander_obstacle,
+        nonlinear_path_limit,
+        pendulum,
+        predator_prey_harvest,
+        quadrotor_hourglass,
+        quadrotor_obstacle,
+        quadrotor_transfer,
+        race_car_speed_limit,
+        saturating_actuator,
+        tethered_payload,
+        van_der_pol,
+    );
+    eprintln!("converged with the default options: {converged} of 30");
+}
