@@ -12,6 +12,11 @@
 //! locally infeasible. The iterate starts from the solver's guess with its slacks pushed
 //! inside their bounds, bound multipliers at 1 and least-squares equality multipliers.
 //!
+//! A soft row (`, soft(l1 = a, l2 = b)`) is `g - s + p - n = 0` with an elastic pair
+//! `p, n >= 0` priced by `a (p + n) + b/2 (p^2 + n^2)` in the objective, the form of the
+//! restoration phase's rows with the row's own weights: its violation `p + n` is the SQP's
+//! slack, and the solution is the SQP's.
+//!
 //! It solves problems whose initial state is partly or wholly free (`initial_constraints`,
 //! globals, free final time) as well as those with a measured `x_0`, from guesses far from the
 //! solution; the SQP solver is the one for warm-started MPC updates and the real-time
