@@ -334,8 +334,12 @@ pub fn robot(c: &RobotConfig) -> Result<(), Error> {
         .declare_subscriber(format!("{}/**", c.prefix))
         .wait()
         .map_err(Error::zenoh)?;
+    // Its own messages stay out of its own subscriber: a put delivered locally waits for room
+    // in the subscriber's queue, which only this thread drains, so a solve long enough to fill
+    // it with the others' messages would leave the put waiting for ever.
     let publisher = session
         .declare_publisher(format!("{}/robot/{}", c.prefix, c.index))
+        .allowed_destination(zenoh::sample::Locality::Remote)
         .wait()
         .map_err(Error::zenoh)?;
     let mut r = Robot {
