@@ -42,7 +42,8 @@ impl Interval {
 }
 
 /// Nodes of `F(x, u, p)`: `steps` steps of `method` with `h = dt / steps`, or the map `ode`
-/// itself for [`Method::Discrete`].
+/// itself for [`Method::Discrete`] and for the implicit methods (whose steps are solved at run
+/// time from the ODE and its Jacobians).
 pub fn discretize(
     g: &mut Graph,
     ode: &[Id],
@@ -51,7 +52,9 @@ pub fn discretize(
     steps: usize,
     dt: Interval,
 ) -> Vec<Id> {
-    if method == Method::Discrete {
+    // An implicit step is solved at run time: its map is the ODE itself, whose Jacobians the
+    // collocation step is given.
+    if method == Method::Discrete || method.implicit_stages().is_some() {
         return ode.to_vec();
     }
     let h = match dt {
@@ -77,7 +80,9 @@ pub fn discretize(
     };
     for _ in 0..steps {
         x = match method {
-            Method::Discrete => unreachable!("a map is not integrated"),
+            Method::Discrete | Method::Gauss(_) | Method::Radau(_) => {
+                unreachable!("a map and an implicit step are not built in the graph")
+            }
             Method::Euler => {
                 let k1 = f(g, &x);
                 let a = h.over(g, 1.0);

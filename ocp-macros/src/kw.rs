@@ -14,7 +14,6 @@ syn::custom_keyword!(minimize);
 syn::custom_keyword!(subject_to);
 syn::custom_keyword!(terminal_constraints);
 syn::custom_keyword!(problem);
-syn::custom_keyword!(steps);
 syn::custom_keyword!(ocp);
 syn::custom_keyword!(soft);
 syn::custom_keyword!(between);

@@ -58,6 +58,26 @@ pub enum Error {
         /// Where.
         stage: usize,
     },
+    /// The Newton iteration of an implicit integrator (`gauss`, `radau`) did not converge at
+    /// the current iterate, or its Jacobian was singular: the collocation equations of step
+    /// `step` of the interval from stage `stage` have no solution near the start, usually
+    /// because the step is too long for the model there.
+    #[error(
+        "the implicit integrator failed at stage {stage}: Newton's method on the collocation \
+         equations of step {step} of the interval {}; shorten the step with `steps = M` or \
+         start from a better guess",
+        if *singular { "met a singular Jacobian".to_string() } else { format!("stopped at a step of {residual:e}") }
+    )]
+    IntegratorFailed {
+        /// The stage of the interval.
+        stage: usize,
+        /// The step of the interval (`0..M` with `steps = M`).
+        step: usize,
+        /// The size of the last Newton step (NaN if a value was not finite).
+        residual: f64,
+        /// Whether the Newton Jacobian was singular.
+        singular: bool,
+    },
     /// The QP declared the linearised constraints inconsistent at a point that meets them (to
     /// `tol`), so the elastic steps stalled there without making it stationary. The usual
     /// cause is a minimiser where a derivative is infinite, which makes the QP ill-conditioned:

@@ -219,6 +219,7 @@
 //! `::my_crate::…`, `crate::…`, `self::…` or `super::…` (also as a string).
 
 mod error;
+pub mod integrator;
 mod ip;
 mod mpc;
 mod options;

@@ -178,6 +178,20 @@ pub trait Problem<
         B: &mut SMatrix<f64, NX, NU>,
     );
 
+    /// For an implicit integrator (`gauss`, `radau`), why the step from `(x, u)` fails, if it
+    /// does: [`dynamics`](Self::dynamics) and [`dynamics_sens`](Self::dynamics_sens) then
+    /// return NaN, and the solver calls this to report
+    /// [`Error::IntegratorFailed`](crate::Error::IntegratorFailed). `None` for explicit
+    /// integrators and maps.
+    fn dynamics_failure(
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+    ) -> Option<crate::integrator::StepFailure> {
+        let _ = (x, u, p);
+        None
+    }
+
     /// Stage cost `l(x, u, p)`.
     fn stage_cost(x: &SVector<f64, NX>, u: &SVector<f64, NU>, p: &SVector<f64, NP>) -> f64;
 
@@ -305,5 +319,35 @@ pub trait Problem<
         let _ = p;
         l1.fill(0.0);
         l2.fill(0.0);
+    }
+}
+
+/// The error for non-finite dynamics (`what`) at stage `k`: the implicit integrator's failure
+/// if it failed there, else [`Error::ModelNonFinite`](crate::Error::ModelNonFinite).
+pub(crate) fn dynamics_error<
+    P,
+    const NX: usize,
+    const NU: usize,
+    const NP: usize,
+    const NC: usize,
+    const NT: usize,
+>(
+    x: &SVector<f64, NX>,
+    u: &SVector<f64, NU>,
+    p: &SVector<f64, NP>,
+    what: &'static str,
+    stage: usize,
+) -> crate::Error
+where
+    P: Problem<NX, NU, NP, NC, NT>,
+{
+    match P::dynamics_failure(x, u, p) {
+        Some(f) if what.starts_with("dynamics") => crate::Error::IntegratorFailed {
+            stage,
+            step: f.step,
+            residual: f.residual,
+            singular: f.singular,
+        },
+        _ => crate::Error::ModelNonFinite { what, stage },
     }
 }

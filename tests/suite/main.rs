@@ -15,6 +15,7 @@ mod convex_qp;
 mod design_example;
 mod failures;
 mod fleet;
+mod implicit;
 mod infeasible;
 mod integrators;
 mod lets;

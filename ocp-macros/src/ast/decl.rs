@@ -87,21 +87,33 @@ pub fn time(input: ParseStream, kw: Span, cx: &crate::ctxt::Ctxt) -> syn::Result
     Ok(Item::Time { kw, range })
 }
 
-/// `rk4`, `euler`, with an optional `(steps = M)`.
+/// `rk4`, `euler`, `gauss`, `radau`, with optional settings `(name = value, …)`: `steps = M`,
+/// and `stages = s` for the implicit methods (checked in lowering).
 pub fn integrator(input: ParseStream, kw: Span) -> syn::Result<Item> {
     let method: Ident = input.parse()?;
-    let mut steps = None;
+    let mut settings = Vec::new();
     if input.peek(syn::token::Paren) {
         let content;
         parenthesized!(content in input);
-        content
-            .parse::<kw::steps>()
-            .map_err(|e| syn::Error::new(e.span(), "expected `steps = M`"))?;
-        content.parse::<Token![=]>()?;
-        steps = Some(expr::parse(&content)?);
-        if !content.is_empty() {
-            return Err(content.error("expected `)` after `steps = M`"));
+        while !content.is_empty() {
+            let name: Ident = content
+                .parse()
+                .map_err(|e| syn::Error::new(e.span(), "expected `steps = M` or `stages = s`"))?;
+            content
+                .parse::<Token![=]>()
+                .map_err(|e| syn::Error::new(e.span(), format!("expected `=` after `{name}`")))?;
+            settings.push((name, expr::parse(&content)?));
+            if content.is_empty() {
+                break;
+            }
+            content.parse::<Token![,]>().map_err(|e| {
+                syn::Error::new(e.span(), "expected `,` or `)` after an integrator setting")
+            })?;
         }
     }
-    Ok(Item::Integrator { kw, method, steps })
+    Ok(Item::Integrator {
+        kw,
+        method,
+        settings,
+    })
 }

@@ -50,10 +50,12 @@ pub enum Item {
         kw: Span,
         method: Ident,
     },
+    /// `integrator method` with optional `(name = value, …)` settings (`steps`, `stages`),
+    /// checked in lowering.
     Integrator {
         kw: Span,
         method: Ident,
-        steps: Option<Expr>,
+        settings: Vec<(Ident, Expr)>,
     },
     /// `dynamics { … }`, or `dynamics discrete { … }` (a map, `discrete` the keyword's span).
     Dynamics {

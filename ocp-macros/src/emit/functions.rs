@@ -12,7 +12,7 @@ use proc_macro2::TokenStream;
 use quote::quote;
 
 /// Where one output goes: `out[i]`, `out[(i, j)]` or `out[i][j]`.
-struct Write {
+pub(super) struct Write {
     target: TokenStream,
     id: Id,
     /// A value (not a derivative): always written, even where it is a structural zero, so that
@@ -22,7 +22,7 @@ struct Write {
 
 /// A body computing `writes` (structural zeros of derivatives skipped when `skip_zeros`) and
 /// then the expression `tail` makes of the values of `tail_roots`.
-fn body(
+pub(super) fn body(
     g: &Graph,
     writes: &[Write],
     tail_roots: &[Id],
@@ -65,13 +65,13 @@ fn vector(name: &str, ids: &[Id]) -> Vec<Write> {
 }
 
 /// Values `name[i]` (the next state, constraint values, bounds), every entry written.
-fn values(name: &str, ids: &[Id]) -> Vec<Write> {
+pub(super) fn values(name: &str, ids: &[Id]) -> Vec<Write> {
     let n = local(name);
     writes(ids, true, |i| quote!(#n[#i]))
 }
 
 /// Entries `name[(i, j)]` of a nalgebra matrix, or `name[i][j]` of nested arrays.
-fn matrix(name: &str, rows: &[Vec<Id>], nalgebra: bool) -> Vec<Write> {
+pub(super) fn matrix(name: &str, rows: &[Vec<Id>], nalgebra: bool) -> Vec<Write> {
     let n = local(name);
     let mut out = Vec::new();
     for (i, r) in rows.iter().enumerate() {
@@ -216,9 +216,22 @@ pub fn problem_consts(
         .chain(&d.mxx)
         .flatten()
         .all(|&id| g.as_const(id).is_some());
+    // An implicit step's `d.a`, `d.b` are the ODE's Jacobians: its own pattern is their
+    // reachability.
+    let (a_pattern, b_pattern) = match m.method.implicit_stages() {
+        Some(_) => {
+            let (a, b) = super::implicit::patterns(m, d);
+            let rows = |p: Vec<Vec<bool>>| {
+                let r = p.into_iter().map(|r| quote!([#(#r),*]));
+                quote!([#(#r),*])
+            };
+            (rows(a), rows(b))
+        }
+        None => (pattern(g, &d.a), pattern(g, &d.b)),
+    };
     out.extend([
-        ("A_PATTERN", pat(nx, nx), pattern(g, &d.a)),
-        ("B_PATTERN", pat(nx, nu), pattern(g, &d.b)),
+        ("A_PATTERN", pat(nx, nx), a_pattern),
+        ("B_PATTERN", pat(nx, nu), b_pattern),
         ("CX_PATTERN", pat(nc, nx), pattern(g, &d.cx)),
         ("CU_PATTERN", pat(nc, nu), pattern(g, &d.cu)),
         (
@@ -251,6 +264,9 @@ pub fn problem_consts(
 
 /// The body of the generated function `name`.
 pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> TokenStream {
+    if let Some(b) = super::implicit::real_body(name, m, d, n, t) {
+        return b;
+    }
     let g = &m.graph;
     let (nx, ..) = t.dims;
     let problem = &t.problem;

@@ -8,6 +8,7 @@
 
 mod body;
 mod functions;
+mod implicit;
 mod signature;
 
 #[cfg(test)]
@@ -80,7 +81,8 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
             }
         });
     let exact = derived.is_some_and(|d| d.lagrangian.is_some());
-    let problem = signature::problem(&t, &n, exact, derived.is_some() && m.has_soft());
+    let implicit = derived.is_some() && m.method.implicit_stages().is_some();
+    let problem = signature::problem(&t, &n, exact, derived.is_some() && m.has_soft(), implicit);
     let problem = problem.into_iter().map(|s| {
         let (f, params, ret) = (format_ident!("{}", s.name), s.params, s.ret);
         let b = body(s.name);

@@ -201,9 +201,9 @@ pub fn inherent(t: &Types, n: &Names, discrete: bool) -> Vec<Sig> {
 }
 
 /// The functions of the `Problem` implementation, on nalgebra types; with `exact`, also the
-/// Lagrangian Hessians, and with `soft` the weights of the soft rows (which the trait otherwise
-/// provides).
-pub fn problem(t: &Types, n: &Names, exact: bool, soft: bool) -> Vec<Sig> {
+/// Lagrangian Hessians, with `soft` the weights of the soft rows, and with `implicit` the
+/// report of a failed step (which the trait otherwise provides).
+pub fn problem(t: &Types, n: &Names, exact: bool, soft: bool, implicit: bool) -> Vec<Sig> {
     let Types {
         f64_,
         X,
@@ -341,6 +341,15 @@ pub fn problem(t: &Types, n: &Names, exact: bool, soft: bool) -> Vec<Sig> {
             "terminal_lagrangian_hess",
             quote!(#x: &#X, #p: &#P, #mu: &#G, #mu_t: &#T, #Q: &mut #Mxx),
             none.clone(),
+        ));
+    }
+    if implicit {
+        let rt = &t.rt;
+        out.push(sig(
+            "",
+            "dynamics_failure",
+            quote!(#x: &#X, #u: &#U, #p: &#P),
+            quote!(::core::option::Option<#rt::integrator::StepFailure>),
         ));
     }
     if soft {

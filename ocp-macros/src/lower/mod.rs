@@ -10,6 +10,7 @@
 
 mod consts;
 mod expr;
+mod integrator;
 mod lets;
 mod names;
 mod sections;
@@ -28,8 +29,23 @@ use syn::{Ident, Visibility};
 pub enum Method {
     Rk4,
     Euler,
+    /// Gauss-Legendre collocation with this many stages (1..=3), order `2s`.
+    Gauss(usize),
+    /// Radau IIA collocation with this many stages (1..=3), order `2s - 1`.
+    Radau(usize),
     /// `dynamics discrete { next(s) = …; }`: the model is the map itself.
     Discrete,
+}
+
+impl Method {
+    /// The number of stages of an implicit method (`gauss`, `radau`), whose steps solve
+    /// collocation equations at run time; `None` for the explicit ones and maps.
+    pub fn implicit_stages(self) -> Option<usize> {
+        match self {
+            Method::Gauss(s) | Method::Radau(s) => Some(s),
+            _ => None,
+        }
+    }
 }
 
 /// Where a path constraint holds (mirrors the runtime's `ConstraintKind`).
@@ -368,6 +384,9 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         Some(_) => (Method::Discrete, 1),
         None => s.integrator.unwrap_or((Method::Rk4, 1)),
     };
+    if method.implicit_stages().is_some() {
+        l.implicit_limits(&s, &constraints);
+    }
     let horizon = s.horizon.map_or(1, |(n, _)| n);
     let mut dt = s.dt.unwrap_or(1.0);
     let mut interval = Interval::Fixed(dt);
@@ -450,6 +469,8 @@ struct Settings {
     dt: Option<f64>,
     integrator: Option<(Method, usize)>,
     hessian: Option<bool>,
+    /// The method of `hessian …;`, for errors about it.
+    hessian_span: Option<proc_macro2::Span>,
 }
 
 /// Largest horizon accepted before the size check (`check.rs`) looks at the solver's memory.
@@ -486,6 +507,7 @@ impl Lower<'_> {
                 }
             }
             Item::Hessian { kw, method } => {
+                s.hessian_span = Some(method.span());
                 if s.hessian.is_some() {
                     cx.error_at(*kw, "`hessian` is given twice");
                 }
@@ -498,36 +520,16 @@ impl Lower<'_> {
                     ),
                 }
             }
-            Item::Integrator { kw, method, steps } => {
+            Item::Integrator {
+                kw,
+                method,
+                settings,
+            } => {
                 if s.integrator.is_some() {
                     cx.error_at(*kw, "`integrator` is given twice");
                 }
-                let m = match method.to_string().as_str() {
-                    "rk4" => Some(Method::Rk4),
-                    "euler" => Some(Method::Euler),
-                    other => {
-                        cx.error(
-                            method,
-                            format!("unknown integrator `{other}`; expected `rk4` or `euler`"),
-                        );
-                        None
-                    }
-                };
-                let n = match steps {
-                    None => Some(1),
-                    Some(e) => match self.int(e) {
-                        Some(n) if (1..=1000).contains(&n) => Some(n as usize),
-                        Some(n) => {
-                            cx.push(
-                                e.error(format!("`steps` must be between 1 and 1000, found {n}")),
-                            );
-                            None
-                        }
-                        None => None,
-                    },
-                };
-                if let (Some(m), Some(n)) = (m, n) {
-                    s.integrator = Some((m, n));
+                if let Some(v) = self.integrator(method, settings) {
+                    s.integrator = Some(v);
                 }
             }
             _ => {}

@@ -235,7 +235,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                     && excusable(what)
                     && only_off_rows_bad(&self.class[..NC], &g, &d.Cx[0], &d.Cu[0]);
                 if !ok && !off_rows_only {
-                    return Err(Error::ModelNonFinite { what, stage: k });
+                    return Err(crate::problem::dynamics_error::<P, NX, NU, NP, NC, NT>(
+                        &it.x[k], &it.u[k], &p[k], what, k,
+                    ));
                 }
             }
         }

@@ -5,7 +5,7 @@
 use super::Solver;
 use super::kkt::worse;
 use crate::error::Error;
-use crate::problem::Problem;
+use crate::problem::{Problem, dynamics_error};
 use crate::stage::{Linearization, Point};
 use nalgebra::SVector;
 
@@ -65,7 +65,10 @@ where
                 ),
             ];
             if let Some(&(_, what)) = checks.iter().find(|(ok, _)| !ok) {
-                return Err(Error::ModelNonFinite { what, stage: k });
+                let pt = &self.pt;
+                return Err(dynamics_error::<P, NX, NU, NP, NC, NT>(
+                    &pt.x[k], &pt.u[k], &pt.p[k], what, k,
+                ));
             }
         }
         let (pt, lin) = (&self.pt, &mut self.lin);

@@ -1,0 +1,407 @@
+//! The implicit integrators, `gauss(stages = s)` and `radau(stages = s)`: their measured
+//! orders on a model with a known solution, their exact Jacobians against finite differences
+//! (with params, with several steps, with free final time), a stiff model that RK4 cannot take
+//! at the step where Radau IIA solves the control problem, and a step without a solution,
+//! reported as an error.
+
+use crate::oracle::{self, FD_TOL, assert_close};
+use ocp_runtime::{Error, Problem, SolveStatus, SqpOptions, ocp};
+use rand::Rng;
+
+/// Declares `$name`: a cubic decay beside a harmonic oscillator, over one interval of 1 s
+/// with the given integrator. With `u = 0` the solution is known:
+/// `y(t) = y0 / sqrt(1 + 2 y0^2 t)`, `(r, s)` a rotation of `(r0, s0)` by `t`.
+macro_rules! decay {
+    ($name:ident, $($integrator:tt)*) => {
+        ocp! {
+            pub problem $name {
+                states [y, r, s];
+                controls [u];
+                horizon 1;
+                dt 1.0;
+                integrator $($integrator)*;
+                dynamics {
+                    dot(y) = u - powi(y, 3);
+                    dot(r) = s;
+                    dot(s) = u - r;
+                }
+                minimize { stage += sq(u); }
+            }
+        }
+    };
+}
+
+mod order {
+    use super::*;
+
+    decay!(G1a, gauss(stages = 1, steps = 16));
+    decay!(G1b, gauss(stages = 1, steps = 32));
+    decay!(G2a, gauss(stages = 2, steps = 8));
+    decay!(G2b, gauss(stages = 2, steps = 16));
+    decay!(G3a, gauss(stages = 3, steps = 4));
+    decay!(G3b, gauss(stages = 3, steps = 8));
+    decay!(R1a, radau(stages = 1, steps = 16));
+    decay!(R1b, radau(stages = 1, steps = 32));
+    decay!(R2a, radau(stages = 2, steps = 8));
+    decay!(R2b, radau(stages = 2, steps = 16));
+    decay!(R3a, radau(stages = 3, steps = 4));
+    decay!(R3b, radau(stages = 3, steps = 8));
+
+    const X0: [f64; 3] = [1.0, 1.0, 0.0];
+
+    fn exact() -> [f64; 3] {
+        let t = 1.0f64;
+        let [y0, r0, s0] = X0;
+        [
+            y0 / (1.0 + 2.0 * y0 * y0 * t).sqrt(),
+            r0 * t.cos() + s0 * t.sin(),
+            s0 * t.cos() - r0 * t.sin(),
+        ]
+    }
+
+    type Map = fn(&[f64; 3], &[f64; 1], &[f64; 0]) -> [f64; 3];
+
+    /// `log2(e(h) / e(h/2))`, the error the max norm of the state at `t = 1`.
+    fn order(coarse: Map, fine: Map) -> f64 {
+        let want = exact();
+        let err = |f: Map| {
+            let x = f(&X0, &[0.0], &[]);
+            (0..3).map(|i| (x[i] - want[i]).abs()).fold(0.0, f64::max)
+        };
+        let (a, b) = (err(coarse), err(fine));
+        assert!(b > 1e-13, "the finer error {b:e} is at roundoff");
+        (a / b).log2()
+    }
+
+    #[test]
+    fn gauss_and_radau_have_orders_2s_and_2s_minus_1() {
+        let cases: [(&str, Map, Map, f64); 6] = [
+            (
+                "gauss(stages = 1)",
+                G1a::discrete_dynamics,
+                G1b::discrete_dynamics,
+                2.0,
+            ),
+            (
+                "gauss(stages = 2)",
+                G2a::discrete_dynamics,
+                G2b::discrete_dynamics,
+                4.0,
+            ),
+            (
+                "gauss(stages = 3)",
+                G3a::discrete_dynamics,
+                G3b::discrete_dynamics,
+                6.0,
+            ),
+            (
+                "radau(stages = 1)",
+                R1a::discrete_dynamics,
+                R1b::discrete_dynamics,
+                1.0,
+            ),
+            (
+                "radau(stages = 2)",
+                R2a::discrete_dynamics,
+                R2b::discrete_dynamics,
+                3.0,
+            ),
+            (
+                "radau(stages = 3)",
+                R3a::discrete_dynamics,
+                R3b::discrete_dynamics,
+                5.0,
+            ),
+        ];
+        let measured = cases.map(|(label, coarse, fine, want)| {
+            let p = order(coarse, fine);
+            eprintln!("{label}: measured order {p:.3} (theory {want})");
+            (label, p, want)
+        });
+        for (label, p, want) in measured {
+            assert!(
+                (p - want).abs() <= 0.3,
+                "{label}: order {p}, expected {want}"
+            );
+        }
+    }
+}
+
+mod jacobians {
+    use super::*;
+
+    ocp! {
+        /// Van der Pol with its damping as a param, two Gauss steps per interval.
+        pub problem VdpGauss {
+            states [p, v];
+            controls [f];
+            params [mu];
+            horizon 10;
+            dt 0.5;
+            integrator gauss(stages = 2, steps = 2);
+            dynamics {
+                dot(p) = v;
+                dot(v) = mu * (1.0 - sq(p)) * v - p + f;
+            }
+            minimize { stage += sq(p) + sq(f); }
+        }
+    }
+
+    ocp! {
+        /// A pendulum on a cart with free final time: `T / N` is the step, `T` a state.
+        pub problem CartRadau {
+            states [x, th, w];
+            controls [f];
+            time free in 0.5..=10.0;
+            horizon 10;
+            integrator radau(stages = 3);
+            dynamics {
+                dot(x) = f;
+                dot(th) = w;
+                dot(w) = -9.81 * sin(th) - f * cos(th);
+            }
+            minimize { terminal += T; }
+            subject_to { f in -2.0..=2.0; }
+        }
+    }
+
+    ocp! {
+        /// Implicit Euler, a global (a decay rate) and a state-independent row.
+        pub problem DecayEuler {
+            states [a, b];
+            controls [c];
+            globals [k];
+            horizon 5;
+            dt 0.4;
+            integrator radau(stages = 1, steps = 3);
+            dynamics {
+                dot(a) = -k * a + b * c;
+                dot(b) = -exp(a) * b;
+            }
+            minimize { stage += sq(a) + sq(c); }
+            subject_to { k in 0.1..=5.0; }
+        }
+    }
+
+    /// Checks `discrete_dynamics_jacobian` against central differences of
+    /// `discrete_dynamics` at random points.
+    fn check<const NX: usize, const NU: usize, const NP: usize>(
+        label: &str,
+        map: fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> [f64; NX],
+        jac: fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> oracle::Jacobians<NX, NU>,
+        sample: impl Fn(&mut rand::rngs::StdRng) -> oracle::Point<NX, NU, NP>,
+        seed: u64,
+    ) {
+        let mut rng = oracle::rng(seed);
+        for _ in 0..oracle::POINTS {
+            let (x, u, p) = sample(&mut rng);
+            let (a, b) = jac(&x, &u, &p);
+            let fa = oracle::fd(|x| map(x, &u, &p), &x);
+            let fb = oracle::fd(|u| map(&x, u, &p), &u);
+            for i in 0..NX {
+                for j in 0..NX {
+                    assert_close(&format!("{label} a[{i}][{j}]"), a[i][j], fa[i][j], FD_TOL);
+                }
+                for j in 0..NU {
+                    assert_close(&format!("{label} b[{i}][{j}]"), b[i][j], fb[i][j], FD_TOL);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn gauss_jacobians_match_finite_differences() {
+        check(
+            "VdpGauss",
+            VdpGauss::discrete_dynamics,
+            VdpGauss::discrete_dynamics_jacobian,
+            |rng| {
+                (
+                    [rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0)],
+                    [rng.gen_range(-1.0..1.0)],
+                    [rng.gen_range(0.0..2.0)],
+                )
+            },
+            2500,
+        );
+    }
+
+    #[test]
+    fn radau_jacobians_match_finite_differences_with_free_final_time() {
+        check(
+            "CartRadau",
+            CartRadau::discrete_dynamics,
+            CartRadau::discrete_dynamics_jacobian,
+            |rng| {
+                (
+                    [
+                        rng.gen_range(-1.0..1.0),
+                        rng.gen_range(-3.0..3.0),
+                        rng.gen_range(-3.0..3.0),
+                        rng.gen_range(0.5..5.0),
+                    ],
+                    [rng.gen_range(-2.0..2.0)],
+                    [],
+                )
+            },
+            2501,
+        );
+        // `T` is constant over the interval, and its column is nonzero.
+        let (x, u) = ([0.1, 0.5, -0.2, 3.0], [0.5]);
+        assert_eq!(CartRadau::discrete_dynamics(&x, &u, &[])[3], 3.0);
+        let (a, _) = CartRadau::discrete_dynamics_jacobian(&x, &u, &[]);
+        assert!(a[1][3].abs() > 1e-3, "d th+ / dT = {}", a[1][3]);
+        type C = CartRadau;
+        let pattern = <C as Problem<4, 1, 0, 2, 0>>::A_PATTERN;
+        assert_eq!(pattern[3], [false, false, false, true], "T is its own");
+        assert_eq!(
+            pattern[0],
+            [true, false, false, true],
+            "x depends on f and T only"
+        );
+    }
+
+    #[test]
+    fn implicit_euler_jacobians_match_finite_differences_with_a_global() {
+        check(
+            "DecayEuler",
+            DecayEuler::discrete_dynamics,
+            DecayEuler::discrete_dynamics_jacobian,
+            |rng| {
+                (
+                    [
+                        rng.gen_range(-1.0..1.0),
+                        rng.gen_range(-1.0..1.0),
+                        rng.gen_range(0.1..5.0),
+                    ],
+                    [rng.gen_range(-1.0..1.0)],
+                    [],
+                )
+            },
+            2502,
+        );
+    }
+}
+
+mod stiff {
+    use super::*;
+
+    /// `y` relaxes to `cos(z)` with the time constant 1 ms, a thousandth of the 1 s step; the
+    /// control steers `z`. Declared twice: with Radau IIA and with RK4 at the same step.
+    macro_rules! relaxation {
+        ($name:ident, $($integrator:tt)*) => {
+            ocp! {
+                pub problem $name {
+                    states [y, z];
+                    controls [u];
+                    horizon 20;
+                    dt 1.0;
+                    integrator $($integrator)*;
+                    dynamics {
+                        dot(y) = -1000.0 * (y - cos(z));
+                        dot(z) = u;
+                    }
+                    minimize {
+                        stage += sq(y - 0.5) + 0.1 * sq(u);
+                        terminal += 10.0 * sq(y - 0.5);
+                    }
+                    subject_to { u in -1.0..=1.0; }
+                }
+            }
+        };
+    }
+    relaxation!(StiffRadau, radau(stages = 3));
+    relaxation!(StiffRk4, rk4);
+
+    #[test]
+    fn rk4_diverges_at_the_step_radau_takes() {
+        let (mut r, mut e) = ([0.0, 0.0], [0.0, 0.0]);
+        for _ in 0..20 {
+            r = StiffRadau::discrete_dynamics(&r, &[0.2], &[]);
+            e = StiffRk4::discrete_dynamics(&e, &[0.2], &[]);
+        }
+        assert!(
+            !(e[0].abs() < 1e100),
+            "RK4 at 1000 times its stable step: {e:?}"
+        );
+        // Radau IIA stays on the slow manifold `y = cos(z)`, `z = 0.2 t`.
+        assert!((r[1] - 4.0).abs() < 1e-12, "{r:?}");
+        assert!((r[0] - 4.0f64.cos()).abs() < 1e-3, "{r:?}");
+    }
+
+    #[test]
+    fn radau_solves_the_stiff_problem_and_rk4_does_not() {
+        let options = SqpOptions {
+            tol: 1e-8,
+            max_iter: 200,
+            ..Default::default()
+        };
+        let mut s = StiffRadau::solver_with(options);
+        s.set_initial_state(&[0.0, 0.2]).unwrap();
+        let r = s.solve().unwrap();
+        assert_eq!(r.status, SolveStatus::Converged, "{r:?}");
+        eprintln!("stiff Radau IIA: {r:?}");
+        // On the slow manifold after the first step (which damps the initial distance 1 by
+        // Radau IIA's `R(-1000)`, 3e-3), and at `y = 0.5` at the end.
+        for k in 1..=20 {
+            let x = s.state(k);
+            let tol = if k == 1 { 5e-3 } else { 2e-3 };
+            assert!((x[0] - x[1].cos()).abs() < tol, "stage {k}: {x:?}");
+        }
+        assert!((s.state(20)[0] - 0.5).abs() < 0.05, "{:?}", s.state(20));
+
+        let mut s = StiffRk4::solver_with(options);
+        s.set_initial_state(&[0.0, 0.2]).unwrap();
+        let failed = match s.solve() {
+            Ok(r) => r.status != SolveStatus::Converged || !(r.objective < 1e6),
+            Err(_) => true,
+        };
+        assert!(failed, "RK4 solved a problem it cannot integrate");
+    }
+}
+
+mod failure {
+    use super::*;
+
+    ocp! {
+        /// `dot(x) = 1 + x^2` blows up at `t = pi/2`: implicit Euler over 10 s has no real
+        /// solution (`10 k^2 - k + 1 = 0` at `x = 0`).
+        pub problem BlowUp {
+            states [x];
+            controls [u];
+            horizon 3;
+            dt 10.0;
+            integrator radau(stages = 1);
+            dynamics { dot(x) = 1.0 + sq(x) + u; }
+            minimize { stage += sq(u); }
+        }
+    }
+
+    #[test]
+    fn a_step_without_solution_is_an_error_not_a_nan() {
+        type B = BlowUp;
+        let f = <B as Problem<1, 1, 0, 0, 0>>::dynamics_failure(
+            &[0.0].into(),
+            &[0.0].into(),
+            &[].into(),
+        );
+        let f = f.expect("the step fails");
+        assert_eq!(f.step, 0);
+        let mut s = BlowUp::solver();
+        s.set_initial_state(&[0.0]).unwrap();
+        match s.solve() {
+            Err(e @ Error::IntegratorFailed { stage: 0, .. }) => {
+                let msg = e.to_string();
+                assert!(msg.contains("steps = M"), "{msg}");
+            }
+            other => panic!("expected IntegratorFailed at stage 0, got {other:?}"),
+        }
+        // A step that has a solution is not a failure.
+        let ok = <B as Problem<1, 1, 0, 0, 0>>::dynamics_failure(
+            &[0.0].into(),
+            &[-1.0].into(),
+            &[].into(),
+        );
+        assert_eq!(ok, None);
+    }
+}
