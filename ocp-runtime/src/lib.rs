@@ -124,7 +124,9 @@
 //! A problem declares `const NAME = value;` compile-time constants, `states [..];`,
 //! `controls [..];` and `params [..];` (each may repeat; `[a, b; K]` declares `K` interleaved
 //! groups referenced as `a[i]`), `horizon N;`, `dt seconds;`, `integrator rk4;` (default; also
-//! `rk4(steps = M)`, `euler`, `euler(steps = M)`), optionally `hessian exact;` (also generate
+//! `rk4(steps = M)`, `euler`, `euler(steps = M)`, and for stiff models the implicit
+//! `gauss(stages = s)` and `radau(stages = s)`, s = 1..=3, with `steps = M` too: see
+//! [`integrator`]), optionally `hessian exact;` (also generate
 //! the Hessians of the Lagrangian, [`Problem::stage_lagrangian_hess`]), a `dynamics` block with one `dot(s) = e;`
 //! per state, a `minimize` block of `stage += e;` and `terminal += e;` terms, and
 //! `subject_to` / `terminal_constraints` blocks of `e in lo..=hi;`, `e >= b;`, `e <= b;` and

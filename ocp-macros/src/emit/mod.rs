@@ -66,7 +66,7 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
                 pub const #c: #ty = #v;
             }
         });
-    let inherent = signature::inherent(&t, &n, m.method == crate::lower::Method::Discrete)
+    let inherent = signature::inherent(&t, &n, m.method)
         .into_iter()
         .map(|s| {
             let (doc, f, params, ret) = (s.doc, format_ident!("{}", s.name), s.params, s.ret);

@@ -142,7 +142,8 @@ impl Names {
 
 /// The inherent functions of the problem's type, on plain arrays (without `ode` for a
 /// discrete map).
-pub fn inherent(t: &Types, n: &Names, discrete: bool) -> Vec<Sig> {
+pub fn inherent(t: &Types, n: &Names, method: crate::lower::Method) -> Vec<Sig> {
+    let discrete = method == crate::lower::Method::Discrete;
     let Types {
         f64_, rt, solver, ..
     } = t;
@@ -153,6 +154,8 @@ pub fn inherent(t: &Types, n: &Names, discrete: bool) -> Vec<Sig> {
     let args = quote!(#x: &[#f64_; #nx], #u: &[#f64_; #nu], #p: &[#f64_; #np]);
     let step = if discrete {
         " The next state: the declared map `next(x, u, p)`."
+    } else if method.implicit_stages().is_some() {
+        " The state after one interval `DT` with the declared implicit integrator; NaN where its Newton iteration fails (`Problem::dynamics_failure` says why)."
     } else {
         " The state after one interval `DT` with the declared integrator."
     };
@@ -422,7 +425,7 @@ pub fn constants(t: &Types, m: &Model) -> Vec<(String, syn::Ident, TokenStream, 
     ];
     let mut taken: Vec<String> = out.iter().map(|(_, c, _, _)| c.to_string()).collect();
     taken.extend(
-        inherent(t, &Names::new(), m.method == crate::lower::Method::Discrete)
+        inherent(t, &Names::new(), m.method)
             .iter()
             .map(|s| s.name.to_string()),
     );

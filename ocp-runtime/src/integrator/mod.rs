@@ -22,6 +22,15 @@
 //! ```
 //!
 //! chained over the `M` steps. Everything lives on the stack: no allocation per call.
+//!
+//! In the language: `integrator gauss(stages = s)` (order `2s`, A-stable, for smooth
+//! non-stiff or oscillatory models) or `integrator radau(stages = s)` (order `2s - 1`,
+//! L-stable: stiff models, time constants far below `dt`), `s = 1..=3`, with `steps = M` as
+//! the explicit methods. A step whose Newton iteration fails makes the dynamics NaN; the solver
+//! then reports [`Error::IntegratorFailed`](crate::Error::IntegratorFailed) with the stage, from
+//! [`Problem::dynamics_failure`](crate::Problem::dynamics_failure). `hessian exact;` is not
+//! available with these methods (the step's second derivatives are not generated); the Hessian
+//! is then Gauss-Newton's, and `between(…)` rows need an explicit method.
 #![allow(non_snake_case)]
 
 mod lu;
