@@ -1,11 +1,11 @@
 //! The implicit integrators, `gauss(stages = s)` and `radau(stages = s)`: their measured
 //! orders on a model with a known solution, their exact Jacobians against finite differences
 //! (with params, with several steps, with free final time), a stiff model that RK4 cannot take
-//! at the step where Radau IIA solves the control problem, and a step without a solution,
-//! reported as an error.
+//! at the step where Radau IIA solves the control problem, optima equal to CasADi + IPOPT's on
+//! the same collocation NLP, and a step without a solution, reported as an error.
 
 use crate::oracle::{self, FD_TOL, assert_close};
-use ocp_runtime::{Error, Problem, SolveStatus, SqpOptions, ocp};
+use ocp_runtime::{Error, HessianApprox, Problem, SolveStatus, SqpOptions, ocp};
 use rand::Rng;
 
 /// Declares `$name`: a cubic decay beside a harmonic oscillator, over one interval of 1 s
@@ -305,7 +305,8 @@ mod stiff {
                         stage += sq(y - 0.5) + 0.1 * sq(u);
                         terminal += 10.0 * sq(y - 0.5);
                     }
-                    subject_to { u in -1.0..=1.0; }
+                    // `cos` is monotone on the range: one minimum.
+                    subject_to { u in -1.0..=1.0; z in 0.0..=3.0; }
                 }
             }
         };
@@ -350,6 +351,17 @@ mod stiff {
         }
         assert!((s.state(20)[0] - 0.5).abs() < 0.05, "{:?}", s.state(20));
 
+        // CasADi + IPOPT on the same collocation NLP (tools/irk_reference.py: every K_i a
+        // variable, the collocation equations as constraints): objective 0.313395922762017,
+        // u_0 = 0.747727612177.
+        assert_close(
+            "StiffRadau objective",
+            r.objective,
+            0.313395922762017,
+            1e-10,
+        );
+        assert_close("StiffRadau u_0", s.control(0)[0], 0.747727612177, 1e-8);
+
         let mut s = StiffRk4::solver_with(options);
         s.set_initial_state(&[0.0, 0.2]).unwrap();
         let failed = match s.solve() {
@@ -357,6 +369,66 @@ mod stiff {
             Err(_) => true,
         };
         assert!(failed, "RK4 solved a problem it cannot integrate");
+    }
+}
+
+mod reference {
+    use super::*;
+
+    ocp! {
+        /// Van der Pol steered to rest under a lower bound on the speed, two Gauss steps per
+        /// interval.
+        pub problem VdpGaussOcp {
+            states [p, v];
+            controls [f];
+            horizon 20;
+            dt 0.25;
+            integrator gauss(stages = 2, steps = 2);
+            dynamics {
+                dot(p) = v;
+                dot(v) = (1.0 - sq(p)) * v - p + f;
+            }
+            minimize {
+                stage += sq(p) + sq(v) + 0.1 * sq(f);
+                terminal += 10.0 * (sq(p) + sq(v));
+            }
+            subject_to {
+                f in -1.0..=1.0;
+                v >= -0.6;
+            }
+        }
+    }
+
+    /// CasADi + IPOPT on the same collocation NLP (tools/irk_reference.py): objective
+    /// 14.4123802293699, `u_0 = -1` (at its bound; IPOPT without bound relaxation).
+    #[test]
+    fn the_gauss_optimum_is_ipopts() {
+        for options in [
+            SqpOptions {
+                tol: 1e-9,
+                max_iter: 300,
+                ..Default::default()
+            },
+            // The interior point, with the Hessian of the cost (an implicit step has no exact
+            // Lagrangian Hessian).
+            SqpOptions {
+                hessian: HessianApprox::GaussNewton,
+                tol: 1e-10,
+                ..SqpOptions::trajectory()
+            },
+        ] {
+            let mut s = VdpGaussOcp::solver_with(options);
+            s.set_initial_state(&[1.5, 0.0]).unwrap();
+            let r = s.solve().unwrap();
+            assert_eq!(r.status, SolveStatus::Converged, "{options:?}: {r:?}");
+            assert_close(
+                "VdpGaussOcp objective",
+                r.objective,
+                14.4123802293699,
+                1e-10,
+            );
+            assert_close("VdpGaussOcp u_0", s.control(0)[0], -1.0, 1e-7);
+        }
     }
 }
 

@@ -66,20 +66,18 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
                 pub const #c: #ty = #v;
             }
         });
-    let inherent = signature::inherent(&t, &n, m.method)
-        .into_iter()
-        .map(|s| {
-            let (doc, f, params, ret) = (s.doc, format_ident!("{}", s.name), s.params, s.ret);
-            let b = body(s.name);
-            // `#[inline]`: compiled only in the crates that call it, so a library that declares
-            // problems pays nothing for the functions it does not use (the Jacobian of a large
-            // model is one of the largest functions of a build).
-            quote! {
-                #[doc = #doc]
-                #[inline]
-                pub fn #f(#params) -> #ret { #b }
-            }
-        });
+    let inherent = signature::inherent(&t, &n, m.method).into_iter().map(|s| {
+        let (doc, f, params, ret) = (s.doc, format_ident!("{}", s.name), s.params, s.ret);
+        let b = body(s.name);
+        // `#[inline]`: compiled only in the crates that call it, so a library that declares
+        // problems pays nothing for the functions it does not use (the Jacobian of a large
+        // model is one of the largest functions of a build).
+        quote! {
+            #[doc = #doc]
+            #[inline]
+            pub fn #f(#params) -> #ret { #b }
+        }
+    });
     let exact = derived.is_some_and(|d| d.lagrangian.is_some());
     let implicit = derived.is_some() && m.method.implicit_stages().is_some();
     let problem = signature::problem(&t, &n, exact, derived.is_some() && m.has_soft(), implicit);
