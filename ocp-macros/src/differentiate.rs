@@ -27,12 +27,15 @@ pub struct Derived {
     pub lagrangian: Option<Lagrangian>,
 }
 
-/// Hessian blocks of the Lagrangians.
+/// Hessian blocks of the Lagrangians. With an implicit integrator the stage blocks leave the
+/// dynamics out (`l + mu' g` only): their part is the runtime's, from the Hessian blocks of
+/// `lam' f(x, u)` of the ODE in `ode`.
 pub struct Lagrangian {
     pub qxx: Vec<Vec<Id>>,
     pub qux: Vec<Vec<Id>>,
     pub quu: Vec<Vec<Id>>,
     pub nxx: Vec<Vec<Id>>,
+    pub ode: Option<[Vec<Vec<Id>>; 3]>,
 }
 
 /// `d outs_i / d vars_j` as rows.
@@ -118,8 +121,24 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
                 .map(|(r, row)| (Var::Mu(r), row.clone()));
             f.chain(c).collect()
         };
-        let sx = by_multiplier(&a, &cx);
-        let su = by_multiplier(&b, &cu);
+        // With an implicit integrator `a` and `b` are the ODE's Jacobians: the dynamics rows
+        // are then the runtime's.
+        let implicit = m.method.implicit_stages().is_some();
+        let (fa, fb): (&[Vec<Id>], &[Vec<Id>]) = if implicit { (&[], &[]) } else { (&a, &b) };
+        let sx = by_multiplier(fa, &cx);
+        let su = by_multiplier(fb, &cu);
+        let ode = implicit.then(|| {
+            let rows = by_multiplier(&a, &[]);
+            let zx = vec![g.constant(0.0); nx];
+            let zu = vec![g.constant(0.0); nu];
+            let ox = weighted(g, &zx, &rows);
+            let ou = weighted(g, &zu, &by_multiplier(&b, &[]));
+            [
+                symmetric(g, &ox, &xs),
+                jacobian(g, &ou, &xs),
+                symmetric(g, &ou, &us),
+            ]
+        });
         let gx = weighted(g, &lx_h, &sx);
         let gu = weighted(g, &lu_h, &su);
         let mut tn: Vec<(Var, Vec<Id>)> = cx
@@ -139,6 +158,7 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
             qux: plus(jacobian(g, &gu, &xs), &gn_ux, g),
             quu: plus(symmetric(g, &gu, &us), &gn_uu, g),
             nxx: plus(symmetric(g, &gt, &xs), &gn_nxx, g),
+            ode,
         }
     });
     Derived {

@@ -183,11 +183,15 @@ mod jacobians {
         }
     }
 
+    /// A model's `discrete_dynamics`.
+    type Map<const NX: usize, const NU: usize, const NP: usize> =
+        fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> [f64; NX];
+
     /// Checks `discrete_dynamics_jacobian` against central differences of
     /// `discrete_dynamics` at random points.
     fn check<const NX: usize, const NU: usize, const NP: usize>(
         label: &str,
-        map: fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> [f64; NX],
+        map: Map<NX, NU, NP>,
         jac: fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> oracle::Jacobians<NX, NU>,
         sample: impl Fn(&mut rand::rngs::StdRng) -> oracle::Point<NX, NU, NP>,
         seed: u64,
@@ -321,8 +325,9 @@ mod stiff {
             r = StiffRadau::discrete_dynamics(&r, &[0.2], &[]);
             e = StiffRk4::discrete_dynamics(&e, &[0.2], &[]);
         }
+        // Beyond 1e100 or not finite.
         assert!(
-            !(e[0].abs() < 1e100),
+            e[0].abs().partial_cmp(&1e100) != Some(std::cmp::Ordering::Less),
             "RK4 at 1000 times its stable step: {e:?}"
         );
         // Radau IIA stays on the slow manifold `y = cos(z)`, `z = 0.2 t`.
@@ -365,7 +370,9 @@ mod stiff {
         let mut s = StiffRk4::solver_with(options);
         s.set_initial_state(&[0.0, 0.2]).unwrap();
         let failed = match s.solve() {
-            Ok(r) => r.status != SolveStatus::Converged || !(r.objective < 1e6),
+            Ok(r) => {
+                r.status != SolveStatus::Converged || r.objective.is_nan() || r.objective >= 1e6
+            }
             Err(_) => true,
         };
         assert!(failed, "RK4 solved a problem it cannot integrate");
@@ -399,6 +406,61 @@ mod reference {
         }
     }
 
+    ocp! {
+        /// The same problem with the exact Lagrangian Hessian.
+        pub problem VdpGaussExact {
+            states [p, v];
+            controls [f];
+            horizon 20;
+            dt 0.25;
+            integrator gauss(stages = 2, steps = 2);
+            hessian exact;
+            dynamics {
+                dot(p) = v;
+                dot(v) = (1.0 - sq(p)) * v - p + f;
+            }
+            minimize {
+                stage += sq(p) + sq(v) + 0.1 * sq(f);
+                terminal += 10.0 * (sq(p) + sq(v));
+            }
+            subject_to {
+                f in -1.0..=1.0;
+                v >= -0.6;
+            }
+        }
+    }
+
+    /// With the exact Hessian, by the SQP and by the interior point: IPOPT's optimum too.
+    #[test]
+    fn the_gauss_optimum_with_the_exact_hessian_is_ipopts() {
+        let sqp = SqpOptions {
+            tol: 1e-9,
+            max_iter: 300,
+            hessian: HessianApprox::Exact,
+            ..Default::default()
+        };
+        let ip = SqpOptions {
+            tol: 1e-10,
+            ..SqpOptions::trajectory()
+        };
+        for options in [sqp, ip] {
+            let mut s = VdpGaussExact::solver_with(options);
+            s.set_initial_state(&[1.5, 0.0]).unwrap();
+            let r = s.solve().unwrap();
+            assert_eq!(r.status, SolveStatus::Converged, "{options:?}: {r:?}");
+            eprintln!(
+                "VdpGaussExact {:?}: {} iterations",
+                options.algorithm, r.iterations
+            );
+            assert_close(
+                "VdpGaussExact objective",
+                r.objective,
+                14.4123802293699,
+                1e-10,
+            );
+        }
+    }
+
     /// CasADi + IPOPT on the same collocation NLP (tools/irk_reference.py): objective
     /// 14.4123802293699, `u_0 = -1` (at its bound; IPOPT without bound relaxation).
     #[test]
@@ -429,6 +491,156 @@ mod reference {
             );
             assert_close("VdpGaussOcp u_0", s.control(0)[0], -1.0, 1e-7);
         }
+    }
+}
+
+mod hessian {
+    #![allow(non_snake_case)]
+    use super::*;
+    use ocp_runtime::nalgebra::{SMatrix, SVector};
+
+    ocp! {
+        /// Van der Pol with a param, a mixed row and two Gauss steps, with the exact Hessian.
+        pub problem VdpExact {
+            states [p, v];
+            controls [f];
+            params [mu];
+            horizon 10;
+            dt 0.5;
+            integrator gauss(stages = 2, steps = 2);
+            hessian exact;
+            dynamics {
+                dot(p) = v;
+                dot(v) = mu * (1.0 - sq(p)) * v - p + f * cos(p);
+            }
+            minimize { stage += sq(p) + sq(f) * v; }
+            subject_to { p * f <= 1.0; }
+        }
+    }
+
+    ocp! {
+        /// Three states with a global, Radau IIA, the exact Hessian.
+        pub problem TankExact {
+            states [h1, h2];
+            controls [q];
+            globals [c];
+            horizon 8;
+            dt 0.25;
+            integrator radau(stages = 3, steps = 3);
+            hessian exact;
+            dynamics {
+                dot(h1) = q - c * sqrt(1.0 + sq(h1));
+                dot(h2) = c * sqrt(1.0 + sq(h1)) - exp(-h2) * q;
+            }
+            minimize { stage += sq(h2 - 1.0) + 0.1 * sq(q); }
+            subject_to { c in 0.1..=2.0; }
+        }
+    }
+
+    /// The gradient `(L_x, L_u)` of `l + lam' F + mu' g` from the generated first derivatives.
+    fn gradient<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize>(
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+        lam: &SVector<f64, NX>,
+        mu: &SVector<f64, NC>,
+    ) -> (SVector<f64, NX>, SVector<f64, NU>)
+    where
+        P: Problem<NX, NU, NP, NC, 0>,
+    {
+        let (mut next, mut A, mut B) = (SVector::zeros(), SMatrix::zeros(), SMatrix::zeros());
+        P::dynamics_sens(x, u, p, &mut next, &mut A, &mut B);
+        let (mut gx, mut gu) = (SVector::zeros(), SVector::zeros());
+        P::stage_cost_grad(x, u, p, &mut gx, &mut gu);
+        let (mut g, mut Cx, mut Cu) = (SVector::zeros(), SMatrix::zeros(), SMatrix::zeros());
+        P::constraints_jac(x, u, p, &mut g, &mut Cx, &mut Cu);
+        (
+            gx + A.transpose() * lam + Cx.transpose() * mu,
+            gu + B.transpose() * lam + Cu.transpose() * mu,
+        )
+    }
+
+    /// `stage_lagrangian_hess` against central differences of the gradient.
+    fn check<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize>(
+        label: &str,
+        sample: impl Fn(&mut rand::rngs::StdRng) -> oracle::Point<NX, NU, NP>,
+        seed: u64,
+    ) where
+        P: Problem<NX, NU, NP, NC, 0>,
+    {
+        const { assert!(P::EXACT_HESSIAN) };
+        let mut rng = oracle::rng(seed);
+        for _ in 0..50 {
+            let (x, u, p) = sample(&mut rng);
+            let (x, u, p) = (SVector::from(x), SVector::from(u), SVector::from(p));
+            let lam = SVector::<f64, NX>::from_fn(|_, _| rng.gen_range(-2.0..2.0));
+            let mu = SVector::<f64, NC>::from_fn(|_, _| rng.gen_range(0.0..2.0));
+            let (mut Q, mut S, mut R) = (SMatrix::zeros(), SMatrix::zeros(), SMatrix::zeros());
+            P::stage_lagrangian_hess(&x, &u, &p, &lam, &mu, &mut Q, &mut S, &mut R);
+            let step = |v: f64| 1e-5 * (1.0 + v.abs());
+            for j in 0..NX {
+                let (mut xp, mut xm) = (x, x);
+                let e = step(x[j]);
+                xp[j] += e;
+                xm[j] -= e;
+                let (gp, hp) = gradient::<P, NX, NU, NP, NC>(&xp, &u, &p, &lam, &mu);
+                let (gm, hm) = gradient::<P, NX, NU, NP, NC>(&xm, &u, &p, &lam, &mu);
+                for i in 0..NX {
+                    let fd = (gp[i] - gm[i]) / (2.0 * e);
+                    assert_close(&format!("{label} Q[{i}][{j}]"), Q[(i, j)], fd, FD_TOL);
+                }
+                for i in 0..NU {
+                    let fd = (hp[i] - hm[i]) / (2.0 * e);
+                    assert_close(&format!("{label} S[{i}][{j}]"), S[(i, j)], fd, FD_TOL);
+                }
+            }
+            for j in 0..NU {
+                let (mut up, mut um) = (u, u);
+                let e = step(u[j]);
+                up[j] += e;
+                um[j] -= e;
+                let (_, hp) = gradient::<P, NX, NU, NP, NC>(&x, &up, &p, &lam, &mu);
+                let (_, hm) = gradient::<P, NX, NU, NP, NC>(&x, &um, &p, &lam, &mu);
+                for i in 0..NU {
+                    let fd = (hp[i] - hm[i]) / (2.0 * e);
+                    assert_close(&format!("{label} R[{i}][{j}]"), R[(i, j)], fd, FD_TOL);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn gauss_lagrangian_hessian_matches_finite_differences() {
+        check::<VdpExact, 2, 1, 1, 1>(
+            "VdpExact",
+            |rng| {
+                (
+                    [rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0)],
+                    [rng.gen_range(-1.0..1.0)],
+                    [rng.gen_range(0.0..2.0)],
+                )
+            },
+            2600,
+        );
+    }
+
+    #[test]
+    fn radau_lagrangian_hessian_matches_finite_differences_with_a_global() {
+        check::<TankExact, 3, 1, 0, 1>(
+            "TankExact",
+            |rng| {
+                (
+                    [
+                        rng.gen_range(-1.0..1.0),
+                        rng.gen_range(-1.0..2.0),
+                        rng.gen_range(0.1..2.0),
+                    ],
+                    [rng.gen_range(-1.0..1.0)],
+                    [],
+                )
+            },
+            2601,
+        );
     }
 }
 

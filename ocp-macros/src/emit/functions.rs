@@ -229,6 +229,18 @@ pub fn problem_consts(
         }
         None => (pattern(g, &d.a), pattern(g, &d.b)),
     };
+    // The exact Hessian of an implicit step is dense in the states and controls.
+    let dense = |r: usize, c: usize| {
+        let row = vec![quote!(true); c];
+        let rows = vec![quote!([#(#row),*]); r];
+        quote!([#(#rows),*])
+    };
+    let implicit_exact = m.method.implicit_stages().is_some() && d.lagrangian.is_some();
+    let (q_pattern, s_pattern, r_pattern) = if implicit_exact {
+        (dense(nx, nx), dense(nu, nx), dense(nu, nu))
+    } else {
+        (pattern(g, hq), pattern(g, hs), pattern(g, hr))
+    };
     out.extend([
         ("A_PATTERN", pat(nx, nx), a_pattern),
         ("B_PATTERN", pat(nx, nu), b_pattern),
@@ -239,9 +251,9 @@ pub fn problem_consts(
             bool_.clone(),
             quote!(#constant_hessian),
         ),
-        ("Q_PATTERN", pat(nx, nx), pattern(g, hq)),
-        ("S_PATTERN", pat(nu, nx), pattern(g, hs)),
-        ("R_PATTERN", pat(nu, nu), pattern(g, hr)),
+        ("Q_PATTERN", pat(nx, nx), q_pattern),
+        ("S_PATTERN", pat(nu, nx), s_pattern),
+        ("R_PATTERN", pat(nu, nu), r_pattern),
         ("QN_PATTERN", pat(nx, nx), pattern(g, hn)),
     ]);
     if d.lagrangian.is_some() {

@@ -1,7 +1,8 @@
 //! The bodies of the dynamics for an implicit integrator (`gauss`, `radau`): the ODE and its
 //! exact Jacobians as a closure, handed to the runtime's collocation step, which runs Newton's
-//! method and takes the sensitivities from the implicit function theorem. A step that fails
-//! returns NaN, and `dynamics_failure` tells the solver why.
+//! method and takes the sensitivities from the implicit function theorem, and with `hessian
+//! exact;` the Hessian of `lam' F` from the ODE's second derivatives. A step that fails returns
+//! NaN, and `dynamics_failure` tells the solver why.
 #![allow(non_snake_case)]
 
 use super::body::{float, local};
@@ -14,8 +15,8 @@ use crate::lower::{Method, Model};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
-/// The body of `dynamics`, `dynamics_sens` or `dynamics_failure`, or `None` for another
-/// function. `d.f`, `d.a`, `d.b` are the ODE and its Jacobians.
+/// The body of `dynamics`, `dynamics_sens`, `dynamics_failure` or `stage_lagrangian_hess`,
+/// or `None` for another function. `d.f`, `d.a`, `d.b` are the ODE and its Jacobians.
 pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> Option<TokenStream> {
     let s = m.method.implicit_stages()?;
     let g = &m.graph;
@@ -49,6 +50,7 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> Op
         }
     };
     let none = quote!(::core::option::Option::None);
+    let v = local("v");
     let nan = quote!(<#f64_>::NAN);
     Some(match name {
         "dynamics" => {
@@ -56,7 +58,7 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> Op
             quote! {
                 #setup
                 match #call {
-                    ::core::result::Result::Ok(v) => v,
+                    ::core::result::Result::Ok(#v) => #v,
                     ::core::result::Result::Err(_) => <#X>::from_element(#nan),
                 }
             }
@@ -77,20 +79,65 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> Op
             // `dx+/dH / N`.
             let time = m.time.map(|i| {
                 let per = float(1.0 / m.horizon as f64);
-                quote!(for r in 0..#nx { #A[(r, #i)] += #dh[r] * #per; })
+                let r = local("r");
+                quote!(for #r in 0..#nx { #A[(#r, #i)] += #dh[#r] * #per; })
             });
             quote! {
                 #setup
                 let mut #dh = <#X>::zeros();
                 match #call {
-                    ::core::result::Result::Ok(v) => {
-                        *#next = v;
+                    ::core::result::Result::Ok(#v) => {
+                        *#next = #v;
                         #time
                     }
                     ::core::result::Result::Err(_) => {
                         #next.fill(#nan);
                         #A.fill(#nan);
                         #B.fill(#nan);
+                    }
+                }
+            }
+        }
+        "stage_lagrangian_hess" => {
+            let h_ = d.lagrangian.as_ref()?;
+            let [oxx, oux, ouu] = h_.ode.as_ref()?;
+            let (Q, S, R, lam) = (&n.Q, &n.S, &n.R, &n.lam);
+            let (Mux, Muu) = (&t.Mux, &t.Muu);
+            // `l + mu' g` from the graph, `lam' F` from the runtime.
+            let mut w = matrix("Q", &h_.qxx, true);
+            w.extend(matrix("S", &h_.qux, true));
+            w.extend(matrix("R", &h_.quu, true));
+            let own = body(g, &w, &[], true, |_| quote!());
+            let (hxx, hux, huu) = (local("hxx"), local("hux"), local("huu"));
+            let mut w = matrix("hxx", oxx, true);
+            w.extend(matrix("hux", oux, true));
+            w.extend(matrix("huu", ouu, true));
+            let hess_body = body(g, &w, &[], true, |_| quote!());
+            let (ode_hess, fq, fs, fr) = (local("ode_hess"), local("fq"), local("fs"), local("fr"));
+            let done = local("done");
+            quote! {
+                #own
+                #setup
+                let #ode_hess = |#x: &#X, #lam: &#X, #hxx: &mut #Mxx, #hux: &mut #Mux, #huu: &mut #Muu| {
+                    #hess_body
+                };
+                let mut #fq = <#Mxx>::zeros();
+                let mut #fs = <#Mux>::zeros();
+                let mut #fr = <#Muu>::zeros();
+                let #done = #rt::integrator::collocation_hessian::<#nx, #nu, #s, #ns, #steps, _, _>(
+                    &#rt::integrator::#tableau, #h, #x, #ode, #ode_hess, #lam,
+                    &mut #fq, &mut #fs, &mut #fr,
+                );
+                match #done {
+                    ::core::result::Result::Ok(()) => {
+                        *#Q += #fq;
+                        *#S += #fs;
+                        *#R += #fr;
+                    }
+                    ::core::result::Result::Err(_) => {
+                        #Q.fill(#nan);
+                        #S.fill(#nan);
+                        #R.fill(#nan);
                     }
                 }
             }

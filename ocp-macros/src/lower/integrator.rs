@@ -101,15 +101,21 @@ impl Lower<'_> {
         Some((m, steps.unwrap_or(1)))
     }
 
-    /// What an implicit integrator does not support: the exact Lagrangian Hessian (the
-    /// second derivatives of the collocation step) and rows `between` the samples.
-    pub(super) fn implicit_limits(&self, s: &Settings, constraints: &[Constraint]) {
-        if s.hessian == Some(true)
+    /// What an implicit integrator does not support: the exact Lagrangian Hessian with free
+    /// final time (the step's second derivatives in its length) and rows `between` the samples.
+    pub(super) fn implicit_limits(
+        &self,
+        s: &Settings,
+        constraints: &[Constraint],
+        free_time: bool,
+    ) {
+        if free_time
+            && s.hessian == Some(true)
             && let Some(span) = s.hessian_span
         {
             self.cx.error_at(
                 span,
-                "`hessian exact` is not available with an implicit integrator (`gauss`, `radau`): write `hessian gauss_newton;` or use `rk4`",
+                "`hessian exact` with `time free` is not available with an implicit integrator (`gauss`, `radau`): write `hessian gauss_newton;`, fix the time, or use `rk4`",
             );
         }
         for c in constraints.iter().filter(|c| c.between.is_some()) {

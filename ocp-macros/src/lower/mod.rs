@@ -385,7 +385,7 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         None => s.integrator.unwrap_or((Method::Rk4, 1)),
     };
     if method.implicit_stages().is_some() {
-        l.implicit_limits(&s, &constraints);
+        l.implicit_limits(&s, &constraints, time.is_some());
     }
     let horizon = s.horizon.map_or(1, |(n, _)| n);
     let mut dt = s.dt.unwrap_or(1.0);

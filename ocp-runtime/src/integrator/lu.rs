@@ -69,6 +69,28 @@ impl<const N: usize> Lu<N> {
         *b = y;
     }
 
+    /// Overwrites `b` with `M^-T b` (`M' = U' L' P`).
+    pub fn solve_transpose(&self, b: &mut SVector<f64, N>) {
+        let mut z = SVector::<f64, N>::zeros();
+        for i in 0..N {
+            let mut s = b[i];
+            for j in 0..i {
+                s -= self.lu[(j, i)] * z[j];
+            }
+            z[i] = s / self.lu[(i, i)];
+        }
+        for i in (0..N).rev() {
+            let mut s = z[i];
+            for j in i + 1..N {
+                s -= self.lu[(j, i)] * z[j];
+            }
+            z[i] = s;
+        }
+        for i in 0..N {
+            b[self.perm[i]] = z[i];
+        }
+    }
+
     /// Overwrites every column of `b` with `M^-1` times it.
     pub fn solve_columns<const C: usize>(&self, b: &mut SMatrix<f64, N, C>) {
         for c in 0..C {
@@ -100,6 +122,10 @@ mod tests {
             lu.solve(&mut x);
             let r = (m * x - b).amax();
             assert!(r < 1e-12, "trial {trial}: residual {r}");
+            let mut y = b;
+            lu.solve_transpose(&mut y);
+            let r = (m.transpose() * y - b).amax();
+            assert!(r < 1e-12, "trial {trial}: transposed residual {r}");
         }
     }
 

@@ -33,9 +33,11 @@
 //! is then Gauss-Newton's, and `between(…)` rows need an explicit method.
 #![allow(non_snake_case)]
 
+mod hessian;
 mod lu;
 mod tableau;
 
+pub use hessian::collocation_hessian;
 pub use lu::Lu;
 pub use tableau::{GAUSS_1, GAUSS_2, GAUSS_3, RADAU_1, RADAU_2, RADAU_3, Tableau};
 

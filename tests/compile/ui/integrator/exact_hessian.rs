@@ -1,22 +1,28 @@
-// The exact Lagrangian Hessian through an implicit step is not generated.
+// The exact Lagrangian Hessian through an implicit step of free length is not generated.
 use ocp_runtime::ocp;
 
 ocp! {
-    /// A differential-drive robot.
-    problem Robot {
-        states   [px, py, theta];
-        controls [v, omega];
+    /// A double integrator moved in minimum time.
+    problem Fast {
+        states   [p, v];
+        controls [a];
+        time free in 0.5..=10.0;
         horizon  20;
-        dt       0.1;
         integrator radau(stages = 3);
         hessian exact;
         dynamics {
-            dot(px)    = v * cos(theta);
-            dot(py)    = v * sin(theta);
-            dot(theta) = omega;
+            dot(p) = v;
+            dot(v) = a;
         }
         minimize {
-            stage += sq(px - 1.0) + sq(py) + sq(v) + sq(omega);
+            terminal += T;
+        }
+        subject_to {
+            a in -1.0..=1.0;
+        }
+        terminal_constraints {
+            p == 1.0;
+            v == 0.0;
         }
     }
 }
