@@ -28,9 +28,10 @@
 //! L-stable: stiff models, time constants far below `dt`), `s = 1..=3`, with `steps = M` as
 //! the explicit methods. A step whose Newton iteration fails makes the dynamics NaN; the solver
 //! then reports [`Error::IntegratorFailed`](crate::Error::IntegratorFailed) with the stage, from
-//! [`Problem::dynamics_failure`](crate::Problem::dynamics_failure). `hessian exact;` is not
-//! available with these methods (the step's second derivatives are not generated); the Hessian
-//! is then Gauss-Newton's, and `between(…)` rows need an explicit method.
+//! [`Problem::dynamics_failure`](crate::Problem::dynamics_failure). With `hessian exact;` the
+//! Lagrangian Hessian of the step comes from [`collocation_hessian`], exactly (not with free
+//! final time, whose step length would need second derivatives too); `between(…)` rows need an
+//! explicit method.
 #![allow(non_snake_case)]
 
 mod hessian;
