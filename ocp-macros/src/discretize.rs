@@ -53,9 +53,17 @@ pub fn discretize(
     dt: Interval,
 ) -> Vec<Id> {
     // An implicit step is solved at run time: its map is the ODE itself, whose Jacobians the
-    // collocation step is given.
-    if method == Method::Discrete || method.implicit_stages().is_some() {
+    // collocation step is given. With free final time it is the ODE in the interval's own time,
+    // `(T / N) f`, integrated over a unit interval: the same steps, and the derivatives in `T`
+    // (first and second) are those of the graph.
+    if method == Method::Discrete {
         return ode.to_vec();
+    }
+    if method.implicit_stages().is_some() {
+        return match dt {
+            Interval::Fixed(_) => ode.to_vec(),
+            Interval::Free(h) => ode.iter().map(|&e| g.mul(h, e)).collect(),
+        };
     }
     let h = match dt {
         Interval::Fixed(dt) => Interval::Fixed(dt / steps as f64),

@@ -537,8 +537,54 @@ mod hessian {
         }
     }
 
+    ocp! {
+        /// A double integrator with drag moved in minimum time: `T / N` is the step.
+        pub problem DragExact {
+            states [p, v];
+            controls [a];
+            time free in 0.5..=10.0;
+            horizon 10;
+            integrator radau(stages = 2, steps = 2);
+            hessian exact;
+            dynamics {
+                dot(p) = v;
+                dot(v) = a - 0.3 * sq(v) * p;
+            }
+            minimize { terminal += T; }
+            subject_to { a in -1.0..=1.0; }
+            terminal_constraints { p == 1.0; v == 0.0; }
+        }
+    }
+
+    ocp! {
+        /// Rest to rest over a unit distance in minimum time with `|a| <= 1`: `T* = 2`, which
+        /// Radau IIA with two stages integrates exactly (the states are quadratic in time).
+        pub problem RestRadau {
+            states [p, v];
+            controls [a];
+            time free in 0.5..=10.0;
+            horizon 10;
+            integrator radau(stages = 2);
+            hessian exact;
+            dynamics {
+                dot(p) = v;
+                dot(v) = a;
+            }
+            minimize { terminal += T; }
+            subject_to { a in -1.0..=1.0; }
+            terminal_constraints { p == 1.0; v == 0.0; }
+        }
+    }
+
     /// The gradient `(L_x, L_u)` of `l + lam' F + mu' g` from the generated first derivatives.
-    fn gradient<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize>(
+    fn gradient<
+        P,
+        const NX: usize,
+        const NU: usize,
+        const NP: usize,
+        const NC: usize,
+        const NT: usize,
+    >(
         x: &SVector<f64, NX>,
         u: &SVector<f64, NU>,
         p: &SVector<f64, NP>,
@@ -546,7 +592,7 @@ mod hessian {
         mu: &SVector<f64, NC>,
     ) -> (SVector<f64, NX>, SVector<f64, NU>)
     where
-        P: Problem<NX, NU, NP, NC, 0>,
+        P: Problem<NX, NU, NP, NC, NT>,
     {
         let (mut next, mut A, mut B) = (SVector::zeros(), SMatrix::zeros(), SMatrix::zeros());
         P::dynamics_sens(x, u, p, &mut next, &mut A, &mut B);
@@ -561,12 +607,19 @@ mod hessian {
     }
 
     /// `stage_lagrangian_hess` against central differences of the gradient.
-    fn check<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize>(
+    fn check<
+        P,
+        const NX: usize,
+        const NU: usize,
+        const NP: usize,
+        const NC: usize,
+        const NT: usize,
+    >(
         label: &str,
         sample: impl Fn(&mut rand::rngs::StdRng) -> oracle::Point<NX, NU, NP>,
         seed: u64,
     ) where
-        P: Problem<NX, NU, NP, NC, 0>,
+        P: Problem<NX, NU, NP, NC, NT>,
     {
         const { assert!(P::EXACT_HESSIAN) };
         let mut rng = oracle::rng(seed);
@@ -583,8 +636,8 @@ mod hessian {
                 let e = step(x[j]);
                 xp[j] += e;
                 xm[j] -= e;
-                let (gp, hp) = gradient::<P, NX, NU, NP, NC>(&xp, &u, &p, &lam, &mu);
-                let (gm, hm) = gradient::<P, NX, NU, NP, NC>(&xm, &u, &p, &lam, &mu);
+                let (gp, hp) = gradient::<P, NX, NU, NP, NC, NT>(&xp, &u, &p, &lam, &mu);
+                let (gm, hm) = gradient::<P, NX, NU, NP, NC, NT>(&xm, &u, &p, &lam, &mu);
                 for i in 0..NX {
                     let fd = (gp[i] - gm[i]) / (2.0 * e);
                     assert_close(&format!("{label} Q[{i}][{j}]"), Q[(i, j)], fd, FD_TOL);
@@ -599,8 +652,8 @@ mod hessian {
                 let e = step(u[j]);
                 up[j] += e;
                 um[j] -= e;
-                let (_, hp) = gradient::<P, NX, NU, NP, NC>(&x, &up, &p, &lam, &mu);
-                let (_, hm) = gradient::<P, NX, NU, NP, NC>(&x, &um, &p, &lam, &mu);
+                let (_, hp) = gradient::<P, NX, NU, NP, NC, NT>(&x, &up, &p, &lam, &mu);
+                let (_, hm) = gradient::<P, NX, NU, NP, NC, NT>(&x, &um, &p, &lam, &mu);
                 for i in 0..NU {
                     let fd = (hp[i] - hm[i]) / (2.0 * e);
                     assert_close(&format!("{label} R[{i}][{j}]"), R[(i, j)], fd, FD_TOL);
@@ -611,7 +664,7 @@ mod hessian {
 
     #[test]
     fn gauss_lagrangian_hessian_matches_finite_differences() {
-        check::<VdpExact, 2, 1, 1, 1>(
+        check::<VdpExact, 2, 1, 1, 1, 0>(
             "VdpExact",
             |rng| {
                 (
@@ -626,7 +679,7 @@ mod hessian {
 
     #[test]
     fn radau_lagrangian_hessian_matches_finite_differences_with_a_global() {
-        check::<TankExact, 3, 1, 0, 1>(
+        check::<TankExact, 3, 1, 0, 1, 0>(
             "TankExact",
             |rng| {
                 (
@@ -641,6 +694,35 @@ mod hessian {
             },
             2601,
         );
+    }
+    #[test]
+    fn radau_lagrangian_hessian_matches_finite_differences_with_free_final_time() {
+        check::<DragExact, 3, 1, 0, 2, 2>(
+            "DragExact",
+            |rng| {
+                (
+                    [
+                        rng.gen_range(-1.0..1.0),
+                        rng.gen_range(-1.0..1.0),
+                        rng.gen_range(0.5..5.0),
+                    ],
+                    [rng.gen_range(-1.0..1.0)],
+                    [],
+                )
+            },
+            2602,
+        );
+    }
+
+    /// The interior point with the exact Hessian through the Radau steps of free length.
+    #[test]
+    fn minimum_time_through_radau_steps_is_the_bang_bang_time() {
+        let mut s = RestRadau::solver_with(SqpOptions::trajectory());
+        s.set_initial_state(&[0.0, 0.0, 3.0]).unwrap();
+        let r = s.solve().unwrap();
+        assert_eq!(r.status, SolveStatus::Converged, "{r:?}");
+        let t = s.final_time();
+        assert_close("RestRadau T", t, 2.0, 1e-7);
     }
 }
 

@@ -31,7 +31,8 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> Op
     let ode_body = body(g, &w, &[], true, |_| quote!());
     let interval = match m.interval {
         Interval::Fixed(v) => float(v),
-        Interval::Free(id) => body(g, &[], &[id], false, |mut v| v.pop().unwrap_or_default()),
+        // The ODE is then `(T / N) f` (see `discretize`), over a unit interval.
+        Interval::Free(_) => float(1.0),
     };
     let tableau = match m.method {
         Method::Gauss(_) => format_ident!("GAUSS_{}", s),
@@ -75,21 +76,11 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> Op
             let call = step(quote!(::core::option::Option::Some(
                 #rt::integrator::Sensitivities { A: &mut *#A, B: &mut *#B, dh: &mut #dh }
             )));
-            // With free final time the interval is `T / N`: its column of `A` gains
-            // `dx+/dH / N`.
-            let time = m.time.map(|i| {
-                let per = float(1.0 / m.horizon as f64);
-                let r = local("r");
-                quote!(for #r in 0..#nx { #A[(#r, #i)] += #dh[#r] * #per; })
-            });
             quote! {
                 #setup
                 let mut #dh = <#X>::zeros();
                 match #call {
-                    ::core::result::Result::Ok(#v) => {
-                        *#next = #v;
-                        #time
-                    }
+                    ::core::result::Result::Ok(#v) => *#next = #v,
                     ::core::result::Result::Err(_) => {
                         #next.fill(#nan);
                         #A.fill(#nan);
@@ -147,8 +138,8 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> Op
 }
 
 /// The structural sparsity of `dF/dx` and `dF/du` of an implicit step: the state `i` reaches
-/// state `j` through the ODE's dependencies (and itself); with free final time every state
-/// whose derivative is not zero depends on `T`.
+/// state `j` through the ODE's dependencies (and itself; with free final time the ODE is
+/// `(T / N) f`, which depends on `T`).
 pub fn patterns(m: &Model, d: &Derived) -> (Vec<Vec<bool>>, Vec<Vec<bool>>) {
     let g: &Graph = &m.graph;
     let nx = d.a.len();
@@ -176,10 +167,5 @@ pub fn patterns(m: &Model, d: &Derived) -> (Vec<Vec<bool>>, Vec<Vec<bool>>) {
                 .collect()
         })
         .collect();
-    if let Some(t) = m.time {
-        for (i, row) in reach.iter_mut().enumerate() {
-            row[t] |= nz(d.f[i]);
-        }
-    }
     (reach, b)
 }

@@ -1,7 +1,7 @@
 //! The `integrator` setting: the method, its `steps = M` and, for the implicit methods,
 //! `stages = s`; and what an implicit method cannot be combined with.
 
-use super::{Constraint, Lower, Method, Settings};
+use super::{Constraint, Lower, Method};
 use crate::ast::Expr;
 use syn::Ident;
 
@@ -101,23 +101,8 @@ impl Lower<'_> {
         Some((m, steps.unwrap_or(1)))
     }
 
-    /// What an implicit integrator does not support: the exact Lagrangian Hessian with free
-    /// final time (the step's second derivatives in its length) and rows `between` the samples.
-    pub(super) fn implicit_limits(
-        &self,
-        s: &Settings,
-        constraints: &[Constraint],
-        free_time: bool,
-    ) {
-        if free_time
-            && s.hessian == Some(true)
-            && let Some(span) = s.hessian_span
-        {
-            self.cx.error_at(
-                span,
-                "`hessian exact` with `time free` is not available with an implicit integrator (`gauss`, `radau`): write `hessian gauss_newton;`, fix the time, or use `rk4`",
-            );
-        }
+    /// What an implicit integrator does not support: rows `between` the samples.
+    pub(super) fn implicit_limits(&self, constraints: &[Constraint]) {
         for c in constraints.iter().filter(|c| c.between.is_some()) {
             self.cx.push(c.spans.error(
                 "`between(…)` needs an explicit integrator (`rk4` or `euler`): the states inside a `gauss` or `radau` step are not generated",

@@ -385,7 +385,7 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         None => s.integrator.unwrap_or((Method::Rk4, 1)),
     };
     if method.implicit_stages().is_some() {
-        l.implicit_limits(&s, &constraints, time.is_some());
+        l.implicit_limits(&constraints);
     }
     let horizon = s.horizon.map_or(1, |(n, _)| n);
     let mut dt = s.dt.unwrap_or(1.0);
@@ -469,8 +469,6 @@ struct Settings {
     dt: Option<f64>,
     integrator: Option<(Method, usize)>,
     hessian: Option<bool>,
-    /// The method of `hessian …;`, for errors about it.
-    hessian_span: Option<proc_macro2::Span>,
 }
 
 /// Largest horizon accepted before the size check (`check.rs`) looks at the solver's memory.
@@ -507,7 +505,6 @@ impl Lower<'_> {
                 }
             }
             Item::Hessian { kw, method } => {
-                s.hessian_span = Some(method.span());
                 if s.hessian.is_some() {
                     cx.error_at(*kw, "`hessian` is given twice");
                 }

@@ -29,9 +29,9 @@
 //! the explicit methods. A step whose Newton iteration fails makes the dynamics NaN; the solver
 //! then reports [`Error::IntegratorFailed`](crate::Error::IntegratorFailed) with the stage, from
 //! [`Problem::dynamics_failure`](crate::Problem::dynamics_failure). With `hessian exact;` the
-//! Lagrangian Hessian of the step comes from [`collocation_hessian`], exactly (not with free
-//! final time, whose step length would need second derivatives too); `between(…)` rows need an
-//! explicit method.
+//! Lagrangian Hessian of the step comes from [`collocation_hessian`], exactly. With free final
+//! time the generated code integrates `(T / N) f` over a unit interval, so the derivatives in
+//! `T` are those of its ODE. `between(…)` rows need an explicit method.
 #![allow(non_snake_case)]
 
 mod hessian;
@@ -288,6 +288,59 @@ mod tests {
         let pade = (1.0 + 2.0 * z / 5.0 + z * z / 20.0)
             / (1.0 - 3.0 * z / 5.0 + 3.0 * z * z / 20.0 - z * z * z / 60.0);
         assert!((r3[0] - pade).abs() < 1e-12, "{} vs {pade}", r3[0]);
+    }
+
+    /// `dx+/dH`, `dx+/dx` and `dx+/du` against central differences, on a nonlinear scalar
+    /// model with a control, over two Radau IIA steps.
+    #[test]
+    fn sensitivities_match_finite_differences() {
+        let ode = |x: &SVector<f64, 1>,
+                   f: &mut SVector<f64, 1>,
+                   fx: &mut SMatrix<f64, 1, 1>,
+                   fu: &mut SMatrix<f64, 1, 1>,
+                   u: f64| {
+            f[0] = -x[0] * x[0] * x[0] + u * x[0].cos();
+            fx[(0, 0)] = -3.0 * x[0] * x[0] - u * x[0].sin();
+            fu[(0, 0)] = x[0].cos();
+        };
+        let (x, u, h) = (0.7, 0.4, 0.8);
+        let (mut A, mut B, mut dh) = (SMatrix::zeros(), SMatrix::zeros(), SVector::zeros());
+        let sens = Sensitivities {
+            A: &mut A,
+            B: &mut B,
+            dh: &mut dh,
+        };
+        collocation::<1, 1, 3, 3, _>(
+            &RADAU_3,
+            h,
+            2,
+            &SVector::<f64, 1>::new(x),
+            |x: &SVector<f64, 1>, f: &mut _, fx: &mut _, fu: &mut _| ode(x, f, fx, fu, u),
+            Some(sens),
+        )
+        .expect("a step");
+        let step = |x: f64, u: f64, h: f64| {
+            let x = SVector::<f64, 1>::new(x);
+            collocation::<1, 1, 3, 3, _>(
+                &RADAU_3,
+                h,
+                2,
+                &x,
+                |x: &SVector<f64, 1>, f: &mut _, fx: &mut _, fu: &mut _| ode(x, f, fx, fu, u),
+                None,
+            )
+            .expect("a step")[0]
+        };
+        let e = 1e-6;
+        let fd = |f: &dyn Fn(f64) -> f64| (f(e) - f(-e)) / (2.0 * e);
+        let checks = [
+            (A[(0, 0)], fd(&|d| step(x + d, u, h))),
+            (B[(0, 0)], fd(&|d| step(x, u + d, h))),
+            (dh[0], fd(&|d| step(x, u, h + d))),
+        ];
+        for (exact, fd) in checks {
+            assert!((exact - fd).abs() < 1e-8, "{exact} vs {fd}");
+        }
     }
 
     /// A map without a solution of its collocation equations (`dot(x) = 1 + x^2` blows up at
