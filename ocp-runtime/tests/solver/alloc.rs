@@ -65,3 +65,43 @@ fn first_solve_of_a_long_horizon_allocates_nothing() {
     let (n, ()) = allocations(|| s.rti_prepare());
     assert_eq!(n, 0, "rti_prepare allocated {n} times");
 }
+
+ocp_runtime::ocp! {
+    /// A stiff relaxation under Radau IIA steps, with the exact Hessian through them.
+    problem StiffExact {
+        states [y, z];
+        controls [u];
+        horizon 20;
+        dt 1.0;
+        integrator radau(stages = 3, steps = 2);
+        hessian exact;
+        dynamics {
+            dot(y) = -1000.0 * (y - cos(z));
+            dot(z) = u;
+        }
+        minimize {
+            stage += sq(y - 0.5) + 0.1 * sq(u);
+            terminal += 10.0 * sq(y - 0.5);
+        }
+        subject_to { u in -1.0..=1.0; z in 0.0..=3.0; }
+    }
+}
+
+/// The implicit integrators' Newton iterations, sensitivities and Hessians live on the stack:
+/// solves with them allocate nothing either, by the SQP and by the interior point.
+#[test]
+fn implicit_integrator_solves_allocate_nothing() {
+    let sqp = SqpOptions {
+        tol: 1e-8,
+        max_iter: 200,
+        hessian: HessianApprox::Exact,
+        ..Default::default()
+    };
+    for options in [sqp, SqpOptions::trajectory()] {
+        let mut s = StiffExact::solver_with(options);
+        s.set_initial_state(&[0.0, 0.2]).unwrap();
+        let (n, r) = allocations(|| s.solve());
+        assert!(r.unwrap().iterations > 1);
+        assert_eq!(n, 0, "{:?}: solve allocated {n} times", options.algorithm);
+    }
+}
