@@ -38,14 +38,14 @@ mod order {
     decay!(G1b, gauss(stages = 1, steps = 32));
     decay!(G2a, gauss(stages = 2, steps = 8));
     decay!(G2b, gauss(stages = 2, steps = 16));
-    decay!(G3a, gauss(stages = 3, steps = 4));
-    decay!(G3b, gauss(stages = 3, steps = 8));
+    decay!(G3a, gauss(stages = 3, steps = 8));
+    decay!(G3b, gauss(stages = 3, steps = 16));
     decay!(R1a, radau(stages = 1, steps = 16));
     decay!(R1b, radau(stages = 1, steps = 32));
     decay!(R2a, radau(stages = 2, steps = 8));
     decay!(R2b, radau(stages = 2, steps = 16));
-    decay!(R3a, radau(stages = 3, steps = 4));
-    decay!(R3b, radau(stages = 3, steps = 8));
+    decay!(R3a, radau(stages = 3, steps = 8));
+    decay!(R3b, radau(stages = 3, steps = 16));
 
     const X0: [f64; 3] = [1.0, 1.0, 0.0];
 
