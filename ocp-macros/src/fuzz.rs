@@ -87,6 +87,32 @@ const PROGRAMS: &[&str] = &[
         minimize { stage += sq(a) + sq(u) + sq(w); }
     }
     "#,
+    r#"
+    /// A stiff relaxation in minimum time under Radau IIA steps, with the exact Hessian.
+    problem Stiff {
+        states [y, z];
+        controls [u];
+        time free in 0.5..=10.0;
+        horizon 4;
+        integrator radau(stages = 3, steps = 2);
+        hessian exact;
+        dynamics {
+            dot(y) = -1000.0 * (y - cos(z));
+            dot(z) = u;
+        }
+        minimize { stage += sq(y - 0.5) + sq(u); terminal += T; }
+        subject_to { u in -1.0..=1.0; }
+    }
+    problem Mid {
+        states [q];
+        controls [v];
+        horizon 3;
+        dt 0.1;
+        integrator gauss(stages = 2);
+        dynamics { dot(q) = v - sq(q); }
+        minimize { stage += sq(q) + sq(v); }
+    }
+    "#,
 ];
 
 /// A token tree flattened into a sequence, so that mutations can break the nesting too.
@@ -145,8 +171,11 @@ const WORDS: &[&str] = &[
     "dt",
     "integrator",
     "steps",
+    "stages",
     "rk4",
     "euler",
+    "gauss",
+    "radau",
     "dynamics",
     "minimize",
     "subject_to",
