@@ -762,6 +762,15 @@ mod failure {
             }
             other => panic!("expected IntegratorFailed at stage 0, got {other:?}"),
         }
+        match BlowUp::try_discrete_dynamics(&[0.0], &[0.0], &[]) {
+            Err(Error::IntegratorFailed {
+                stage: 0, step: 0, ..
+            }) => {}
+            other => panic!("expected IntegratorFailed, got {other:?}"),
+        }
+        assert!(BlowUp::discrete_dynamics(&[0.0], &[0.0], &[])[0].is_nan());
+        let next = BlowUp::try_discrete_dynamics(&[0.0], &[-1.0], &[]).expect("a step");
+        assert_eq!(next, BlowUp::discrete_dynamics(&[0.0], &[-1.0], &[]));
         // A step that has a solution is not a failure.
         let ok = <B as Problem<1, 1, 0, 0, 0>>::dynamics_failure(
             &[0.0].into(),

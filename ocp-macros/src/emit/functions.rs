@@ -325,6 +325,30 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> To
                 ::core::convert::From::from(#next)
             }
         }
+        "try_discrete_dynamics" => {
+            let (args, x, u, p) = vectors(n);
+            let (next, rt) = (&n.next, &m.runtime);
+            let (f, v) = (local("failure"), local("v"));
+            quote! {
+                #args
+                let #next = <Self as #problem>::dynamics(&#x, &#u, &#p);
+                if ::core::iter::Iterator::all(&mut #next.iter(), |#v| <::core::primitive::f64>::is_finite(*#v)) {
+                    return ::core::result::Result::Ok(::core::convert::From::from(#next));
+                }
+                ::core::result::Result::Err(match <Self as #problem>::dynamics_failure(&#x, &#u, &#p) {
+                    ::core::option::Option::Some(#f) => #rt::Error::IntegratorFailed {
+                        stage: 0,
+                        step: #f.step,
+                        residual: #f.residual,
+                        singular: #f.singular,
+                    },
+                    ::core::option::Option::None => #rt::Error::ModelNonFinite {
+                        what: "dynamics",
+                        stage: 0,
+                    },
+                })
+            }
+        }
         "discrete_dynamics_jacobian" => {
             let (args, x, u, p) = vectors(n);
             let (next, A, B, rt) = (&n.next, &n.A, &n.B, &m.runtime);

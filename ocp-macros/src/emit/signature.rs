@@ -173,6 +173,12 @@ pub fn inherent(t: &Types, n: &Names, method: crate::lower::Method) -> Vec<Sig> 
             quote!([#f64_; #nx]),
         ),
         sig(
+            " The state after one interval, or why the step fails: `Error::IntegratorFailed` where the Newton iteration of an implicit integrator (`gauss`, `radau`) does not converge, `Error::ModelNonFinite` where a value is not finite (`stage` 0: one interval).",
+            "try_discrete_dynamics",
+            args.clone(),
+            quote!(::core::result::Result<[#f64_; #nx], #rt::Error>),
+        ),
+        sig(
             " The exact Jacobians of `discrete_dynamics`, row-major: `a[i][j]` = d next_i / d x_j, `b[i][j]` = d next_i / d u_j.",
             "discrete_dynamics_jacobian",
             args,

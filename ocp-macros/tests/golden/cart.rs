@@ -71,6 +71,31 @@ mod __ocp_Cart_3_24 {
                 >>::dynamics(&x, &u, &p);
                 ::core::convert::From::from(next)
             }
+            #[doc = " The state after one interval, or why the step fails: `Error::IntegratorFailed` where the Newton iteration of an implicit integrator (`gauss`, `radau`) does not converge, `Error::ModelNonFinite` where a value is not finite (`stage` 0: one interval)."]
+            #[inline]
+            pub fn try_discrete_dynamics(
+                x: &[::core::primitive::f64; 2usize],
+                u: &[::core::primitive::f64; 1usize],
+                p: &[::core::primitive::f64; 1usize],
+            ) -> ::core::result::Result<[::core::primitive::f64; 2usize], ::ocp_runtime::Error>
+            {
+                let x = ::core::convert::From::from(*x);
+                let u = ::core::convert::From::from(*u);
+                let p = ::core::convert::From::from(*p);
+                let next = <Self as ::ocp_runtime::Problem<
+                    2usize,
+                    1usize,
+                    1usize,
+                    2usize,
+                    1usize,
+                >>::dynamics(&x, &u, &p);
+                if ::core::iter::Iterator::all(&mut next.iter(), |v| {
+                    <::core::primitive::f64>::is_finite(*v)
+                }) {
+                    return ::core::result::Result::Ok(::core::convert::From::from(next));
+                }
+                :: core :: result :: Result :: Err (match < Self as :: ocp_runtime :: Problem < 2usize , 1usize , 1usize , 2usize , 1usize > > :: dynamics_failure (& x , & u , & p) { :: core :: option :: Option :: Some (failure) => :: ocp_runtime :: Error :: IntegratorFailed { stage : 0 , step : failure . step , residual : failure . residual , singular : failure . singular , } , :: core :: option :: Option :: None => :: ocp_runtime :: Error :: ModelNonFinite { what : "dynamics" , stage : 0 , } , })
+            }
             #[doc = " The exact Jacobians of `discrete_dynamics`, row-major: `a[i][j]` = d next_i / d x_j, `b[i][j]` = d next_i / d u_j."]
             #[inline]
             pub fn discrete_dynamics_jacobian(
