@@ -12,7 +12,7 @@ use proc_macro2::TokenStream;
 use quote::quote;
 
 /// Where one output goes: `out[i]`, `out[(i, j)]` or `out[i][j]`.
-struct Write {
+pub(super) struct Write {
     target: TokenStream,
     id: Id,
     /// A value (not a derivative): always written, even where it is a structural zero, so that
@@ -22,7 +22,7 @@ struct Write {
 
 /// A body computing `writes` (structural zeros of derivatives skipped when `skip_zeros`) and
 /// then the expression `tail` makes of the values of `tail_roots`.
-fn body(
+pub(super) fn body(
     g: &Graph,
     writes: &[Write],
     tail_roots: &[Id],
@@ -65,13 +65,13 @@ fn vector(name: &str, ids: &[Id]) -> Vec<Write> {
 }
 
 /// Values `name[i]` (the next state, constraint values, bounds), every entry written.
-fn values(name: &str, ids: &[Id]) -> Vec<Write> {
+pub(super) fn values(name: &str, ids: &[Id]) -> Vec<Write> {
     let n = local(name);
     writes(ids, true, |i| quote!(#n[#i]))
 }
 
 /// Entries `name[(i, j)]` of a nalgebra matrix, or `name[i][j]` of nested arrays.
-fn matrix(name: &str, rows: &[Vec<Id>], nalgebra: bool) -> Vec<Write> {
+pub(super) fn matrix(name: &str, rows: &[Vec<Id>], nalgebra: bool) -> Vec<Write> {
     let n = local(name);
     let mut out = Vec::new();
     for (i, r) in rows.iter().enumerate() {
@@ -216,9 +216,34 @@ pub fn problem_consts(
         .chain(&d.mxx)
         .flatten()
         .all(|&id| g.as_const(id).is_some());
+    // An implicit step's `d.a`, `d.b` are the ODE's Jacobians: its own pattern is their
+    // reachability.
+    let (a_pattern, b_pattern) = match m.method.implicit_stages() {
+        Some(_) => {
+            let (a, b) = super::implicit::patterns(m, d);
+            let rows = |p: Vec<Vec<bool>>| {
+                let r = p.into_iter().map(|r| quote!([#(#r),*]));
+                quote!([#(#r),*])
+            };
+            (rows(a), rows(b))
+        }
+        None => (pattern(g, &d.a), pattern(g, &d.b)),
+    };
+    // The exact Hessian of an implicit step is dense in the states and controls.
+    let dense = |r: usize, c: usize| {
+        let row = vec![quote!(true); c];
+        let rows = vec![quote!([#(#row),*]); r];
+        quote!([#(#rows),*])
+    };
+    let implicit_exact = m.method.implicit_stages().is_some() && d.lagrangian.is_some();
+    let (q_pattern, s_pattern, r_pattern) = if implicit_exact {
+        (dense(nx, nx), dense(nu, nx), dense(nu, nu))
+    } else {
+        (pattern(g, hq), pattern(g, hs), pattern(g, hr))
+    };
     out.extend([
-        ("A_PATTERN", pat(nx, nx), pattern(g, &d.a)),
-        ("B_PATTERN", pat(nx, nu), pattern(g, &d.b)),
+        ("A_PATTERN", pat(nx, nx), a_pattern),
+        ("B_PATTERN", pat(nx, nu), b_pattern),
         ("CX_PATTERN", pat(nc, nx), pattern(g, &d.cx)),
         ("CU_PATTERN", pat(nc, nu), pattern(g, &d.cu)),
         (
@@ -226,9 +251,9 @@ pub fn problem_consts(
             bool_.clone(),
             quote!(#constant_hessian),
         ),
-        ("Q_PATTERN", pat(nx, nx), pattern(g, hq)),
-        ("S_PATTERN", pat(nu, nx), pattern(g, hs)),
-        ("R_PATTERN", pat(nu, nu), pattern(g, hr)),
+        ("Q_PATTERN", pat(nx, nx), q_pattern),
+        ("S_PATTERN", pat(nu, nx), s_pattern),
+        ("R_PATTERN", pat(nu, nu), r_pattern),
         ("QN_PATTERN", pat(nx, nx), pattern(g, hn)),
     ]);
     if d.lagrangian.is_some() {
@@ -251,6 +276,9 @@ pub fn problem_consts(
 
 /// The body of the generated function `name`.
 pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> TokenStream {
+    if let Some(b) = super::implicit::real_body(name, m, d, n, t) {
+        return b;
+    }
     let g = &m.graph;
     let (nx, ..) = t.dims;
     let problem = &t.problem;
@@ -295,6 +323,30 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> To
                 #args
                 let #next = <Self as #problem>::dynamics(&#x, &#u, &#p);
                 ::core::convert::From::from(#next)
+            }
+        }
+        "try_discrete_dynamics" => {
+            let (args, x, u, p) = vectors(n);
+            let (next, rt) = (&n.next, &m.runtime);
+            let (f, v) = (local("failure"), local("v"));
+            quote! {
+                #args
+                let #next = <Self as #problem>::dynamics(&#x, &#u, &#p);
+                if ::core::iter::Iterator::all(&mut #next.iter(), |#v| <::core::primitive::f64>::is_finite(*#v)) {
+                    return ::core::result::Result::Ok(::core::convert::From::from(#next));
+                }
+                ::core::result::Result::Err(match <Self as #problem>::dynamics_failure(&#x, &#u, &#p) {
+                    ::core::option::Option::Some(#f) => #rt::Error::IntegratorFailed {
+                        stage: 0,
+                        step: #f.step,
+                        residual: #f.residual,
+                        singular: #f.singular,
+                    },
+                    ::core::option::Option::None => #rt::Error::ModelNonFinite {
+                        what: "dynamics",
+                        stage: 0,
+                    },
+                })
             }
         }
         "discrete_dynamics_jacobian" => {

@@ -142,7 +142,8 @@ impl Names {
 
 /// The inherent functions of the problem's type, on plain arrays (without `ode` for a
 /// discrete map).
-pub fn inherent(t: &Types, n: &Names, discrete: bool) -> Vec<Sig> {
+pub fn inherent(t: &Types, n: &Names, method: crate::lower::Method) -> Vec<Sig> {
+    let discrete = method == crate::lower::Method::Discrete;
     let Types {
         f64_, rt, solver, ..
     } = t;
@@ -153,6 +154,8 @@ pub fn inherent(t: &Types, n: &Names, discrete: bool) -> Vec<Sig> {
     let args = quote!(#x: &[#f64_; #nx], #u: &[#f64_; #nu], #p: &[#f64_; #np]);
     let step = if discrete {
         " The next state: the declared map `next(x, u, p)`."
+    } else if method.implicit_stages().is_some() {
+        " The state after one interval `DT` with the declared implicit integrator; NaN where its Newton iteration fails (`Problem::dynamics_failure` says why)."
     } else {
         " The state after one interval `DT` with the declared integrator."
     };
@@ -168,6 +171,12 @@ pub fn inherent(t: &Types, n: &Names, discrete: bool) -> Vec<Sig> {
             "discrete_dynamics",
             args.clone(),
             quote!([#f64_; #nx]),
+        ),
+        sig(
+            " The state after one interval, or why the step fails: `Error::IntegratorFailed` where the Newton iteration of an implicit integrator (`gauss`, `radau`) does not converge, `Error::ModelNonFinite` where a value is not finite (`stage` 0: one interval).",
+            "try_discrete_dynamics",
+            args.clone(),
+            quote!(::core::result::Result<[#f64_; #nx], #rt::Error>),
         ),
         sig(
             " The exact Jacobians of `discrete_dynamics`, row-major: `a[i][j]` = d next_i / d x_j, `b[i][j]` = d next_i / d u_j.",
@@ -201,9 +210,9 @@ pub fn inherent(t: &Types, n: &Names, discrete: bool) -> Vec<Sig> {
 }
 
 /// The functions of the `Problem` implementation, on nalgebra types; with `exact`, also the
-/// Lagrangian Hessians, and with `soft` the weights of the soft rows (which the trait otherwise
-/// provides).
-pub fn problem(t: &Types, n: &Names, exact: bool, soft: bool) -> Vec<Sig> {
+/// Lagrangian Hessians, with `soft` the weights of the soft rows, and with `implicit` the
+/// report of a failed step (which the trait otherwise provides).
+pub fn problem(t: &Types, n: &Names, exact: bool, soft: bool, implicit: bool) -> Vec<Sig> {
     let Types {
         f64_,
         X,
@@ -343,6 +352,15 @@ pub fn problem(t: &Types, n: &Names, exact: bool, soft: bool) -> Vec<Sig> {
             none.clone(),
         ));
     }
+    if implicit {
+        let rt = &t.rt;
+        out.push(sig(
+            "",
+            "dynamics_failure",
+            quote!(#x: &#X, #u: &#U, #p: &#P),
+            quote!(::core::option::Option<#rt::integrator::StepFailure>),
+        ));
+    }
     if soft {
         out.push(sig(
             "",
@@ -413,7 +431,7 @@ pub fn constants(t: &Types, m: &Model) -> Vec<(String, syn::Ident, TokenStream, 
     ];
     let mut taken: Vec<String> = out.iter().map(|(_, c, _, _)| c.to_string()).collect();
     taken.extend(
-        inherent(t, &Names::new(), m.method == crate::lower::Method::Discrete)
+        inherent(t, &Names::new(), m.method)
             .iter()
             .map(|s| s.name.to_string()),
     );
