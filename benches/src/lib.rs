@@ -2,3 +2,4 @@
 
 pub mod central;
 pub mod chain;
+pub mod quadrotor;
