@@ -86,12 +86,31 @@ impl Default for RiccatiSettings {
 /// ```
 ///
 /// and forwards `u_k = -L^-T (W x_k + L^-1 (...))`, `x_{k+1} = A x_k + B u_k + b`,
-/// `pi_k = P_{k+1} x_{k+1} + p_{k+1}`. The classical form (rather than the square-root form of
-/// HPIPM, which factorises `P_k = L L'`) is chosen because it needs only `Re` positive definite:
-/// Gauss-Newton stage Hessians with unweighted states (positive semidefinite `Q`, hence `P_k`)
-/// are common, and the square-root form fails on them without regularisation. It costs about
-/// `3 nx^3 + 5 nx^2 nu + 2 nx nu^2 + nu^3 / 3` flops per stage against the square-root form's
-/// `7/3 nx^3 + ...`. The predictor and the corrector share one factorisation.
+/// `pi_k = P_{k+1} x_{k+1} + p_{k+1}`. Where `P_{k+1}` is positive definite the recursion takes
+/// HPIPM's square-root form: `P_{k+1} = Lp Lp'` (its Cholesky factor, a by-product of the
+/// stage before), `M = Lp'[B A]` by triangular products and `B'PB`, `A'PB`, `A'PA` as `M'M`;
+/// where it is only semidefinite (Gauss-Newton stage Hessians with unweighted states, on which
+/// the square-root form fails without regularisation) that stage takes the classical products
+/// with `P` itself. The predictor and the corrector share one factorisation.
+///
+/// # Flops per iteration
+///
+/// Per stage of `nx` states, `nu` controls and `nx1` next states (`n = nx = nx1`, `m = nu`),
+/// the factorisation costs in the square-root form
+///
+/// ```text
+/// L'B, L'A: n^2 (n + m)   B'PB, A'PB, A'PA: n (n + m)^2   Re = L L': m^3/3
+/// W' = Se' L^-T: n m^2    P -= W'W: n^2 m                 P = Lp Lp': n^3/3
+/// total about 7/3 n^3 + 4 n^2 m + 2 n m^2 + m^3/3
+/// ```
+///
+/// against `3 n^3 + 5 n^2 m + 2 n m^2 + m^3/3` classically ([`RiccatiSolver::factor_flops`]
+/// counts the square-root form); the two substitutions (predictor and corrector) add
+/// `2 (8 n^2 + 8 n m + 2 m^2)`, the residuals `6 n^2 + 8 n m + 2 m^2` and the rows
+/// `O(ng (n + m))` (a row on one state, a bound written as a row, costs `O(n)`). On the chain
+/// of masses (`n = 21`, `m = 3`, 3 rows) that is about 27 kflop of factorisation and 11 kflop
+/// of the rest per stage and iteration; on the quadrotor of the benches (`n = 12`, `m = 4`,
+/// 1 row) 6.7 and 4.4 kflop.
 ///
 /// # Multipliers
 ///
@@ -123,14 +142,12 @@ pub struct RiccatiSolver {
     flops: f64,
 }
 
-/// Largest step in `(0, 1]` keeping `z + a dz >= 0` on the masked entries.
-fn max_step(alpha: &mut f64, z: &[f64], dz: &[f64], mask: &[f64]) {
-    for ((z, d), m) in z.iter().zip(dz).zip(mask) {
-        if *m != 0.0 && *d < 0.0 {
-            let a = -z / d;
-            if a < *alpha {
-                *alpha = a;
-            }
+/// Lowers `alpha` to keep `z + alpha dz >= 0`.
+fn max_step(alpha: &mut f64, z: f64, dz: f64) {
+    if dz < 0.0 {
+        let a = -z / dz;
+        if a < *alpha {
+            *alpha = a;
         }
     }
 }
@@ -299,7 +316,9 @@ impl RiccatiSolver {
                     *g -= p;
                 }
             }
-            for i in 0..s.v.len() {
+            // entries without a finite side (`idx` lists the others) have no multipliers
+            s.v.fill(0.0);
+            for &i in &s.idx {
                 s.v[i] = s.lh[i] - s.ll[i];
                 lmax = lmax.max(s.ll[i]).max(s.lh[i]);
             }
@@ -319,7 +338,7 @@ impl RiccatiSolver {
             let mut cv = std::mem::take(&mut s.cv);
             s.constraint_values(&s.u, &s.x, &mut cv);
             s.cv = cv;
-            for i in 0..s.cv.len() {
+            for &i in &s.idx {
                 // a soft entry's slack widens both sides
                 let ss = s.ss[i];
                 s.rl[i] = if s.mlo[i] != 0.0 {
@@ -363,7 +382,8 @@ impl RiccatiSolver {
             s.hr.copy_from_slice(qp.R[k].as_slice());
             s.hst.copy_from_slice(&s.st);
             if barrier {
-                for i in 0..s.v.len() {
+                s.v.fill(0.0);
+                for &i in &s.idx {
                     s.v[i] = s.mlo[i] * s.ll[i] / s.tl[i] + s.mhi[i] * s.lh[i] / s.th[i];
                 }
                 s.soft_weights();
@@ -376,30 +396,9 @@ impl RiccatiSolver {
                     s.hq[i * n + i] += s.v[m + i];
                 }
             }
-            // rows: R += D' Sig D, S' += C' Sig D, Q += C' Sig C, one rank-1 term per row
-            for r in 0..ng {
-                let sig = s.v[m + n + r];
-                if sig == 0.0 {
-                    continue;
-                }
-                let c = &s.ct[r * n..r * n + n];
-                let d = &s.dt[r * m..r * m + m];
-                for j in 0..n {
-                    let f = sig * c[j];
-                    for (h, ci) in s.hq[j * n..j * n + n].iter_mut().zip(c) {
-                        *h += ci * f;
-                    }
-                }
-                for j in 0..m {
-                    let f = sig * d[j];
-                    for (h, ci) in s.hst[j * n..j * n + n].iter_mut().zip(c) {
-                        *h += ci * f;
-                    }
-                    for (h, di) in s.hr[j * m..j * m + m].iter_mut().zip(d) {
-                        *h += di * f;
-                    }
-                }
-            }
+            // rows: R += D' Sig D, S' += C' Sig D, Q += C' Sig C
+            let sig = &s.v[m + n..m + n + ng];
+            add_row_weights(n, m, sig, &s.ct, &s.dt, &mut s.hq, &mut s.hst, &mut s.hr);
         }
     }
 
@@ -408,7 +407,9 @@ impl RiccatiSolver {
     /// predictor step (still in `dtl, dll, ...`) is included.
     fn newton_rhs(&mut self, target: f64, corrector: bool) {
         for s in &mut self.st {
-            for i in 0..s.v.len() {
+            s.v.fill(0.0);
+            for j in 0..s.idx.len() {
+                let i = s.idx[j];
                 let mut cl = s.tl[i] * s.ll[i] - target;
                 let mut ch = s.th[i] * s.lh[i] - target;
                 if corrector {
@@ -438,7 +439,8 @@ impl RiccatiSolver {
             let mut cv = std::mem::take(&mut s.v);
             s.constraint_values(&s.du, &s.dx, &mut cv);
             s.v = cv;
-            for i in 0..s.v.len() {
+            for j in 0..s.idx.len() {
+                let i = s.idx[j];
                 let dc = s.v[i];
                 let ds = if s.ms[i] != 0.0 {
                     s.soft_step(i, dc)
@@ -457,12 +459,20 @@ impl RiccatiSolver {
     fn step_length(&self, tau: f64) -> f64 {
         let mut a = 1.0f64;
         for s in &self.st {
-            max_step(&mut a, &s.tl, &s.dtl, &s.mlo);
-            max_step(&mut a, &s.ll, &s.dll, &s.mlo);
-            max_step(&mut a, &s.th, &s.dth, &s.mhi);
-            max_step(&mut a, &s.lh, &s.dlh, &s.mhi);
-            max_step(&mut a, &s.ss, &s.dss, &s.mb);
-            max_step(&mut a, &s.ls, &s.dls, &s.mb);
+            for &i in &s.idx {
+                if s.mlo[i] != 0.0 {
+                    max_step(&mut a, s.tl[i], s.dtl[i]);
+                    max_step(&mut a, s.ll[i], s.dll[i]);
+                }
+                if s.mhi[i] != 0.0 {
+                    max_step(&mut a, s.th[i], s.dth[i]);
+                    max_step(&mut a, s.lh[i], s.dlh[i]);
+                }
+                if s.mb[i] != 0.0 {
+                    max_step(&mut a, s.ss[i], s.dss[i]);
+                    max_step(&mut a, s.ls[i], s.dls[i]);
+                }
+            }
         }
         (tau * a).min(1.0)
     }
@@ -470,7 +480,7 @@ impl RiccatiSolver {
     fn complementarity_after(&self, a: f64) -> f64 {
         let mut c = 0.0;
         for s in &self.st {
-            for i in 0..s.tl.len() {
+            for &i in &s.idx {
                 c += s.mlo[i] * (s.tl[i] + a * s.dtl[i]) * (s.ll[i] + a * s.dll[i]);
                 c += s.mhi[i] * (s.th[i] + a * s.dth[i]) * (s.lh[i] + a * s.dlh[i]);
                 c += s.mb[i] * (s.ss[i] + a * s.dss[i]) * (s.ls[i] + a * s.dls[i]);
@@ -491,7 +501,7 @@ impl RiccatiSolver {
             for (z, d) in s.pi.iter_mut().zip(&s.dpi) {
                 *z += a * d;
             }
-            for i in 0..s.tl.len() {
+            for &i in &s.idx {
                 if s.mlo[i] != 0.0 {
                     s.tl[i] += a * s.dtl[i];
                     s.ll[i] += a * s.dll[i];

@@ -7,6 +7,10 @@
 //! runtime-dispatched SIMD kernels (AVX2 + FMA here) measure 2-6x faster at these sizes
 //! (`12^3`: 3.1 against 18.8 GFLOP/s, `33^3`: 10.9 against 30.8, `33 x 3 x 33`: 10.9
 //! against 23.9).
+//!
+//! The loops of the kernels run inside [`simd`]: compiled once more for AVX2 with FMA and
+//! chosen at run time where the CPU has them (as faer's kernels are), they vectorise four wide
+//! with fused multiply-adds instead of the two wide of the baseline `x86_64` target.
 
 use faer::linalg::matmul::matmul;
 use faer::linalg::matmul::triangular::{self, BlockStructure};
@@ -17,6 +21,29 @@ const FAER_MIN: usize = 512;
 /// From this size on a product of which only the lower triangle is needed computes only that
 /// (at `33^3` 1.2x faster than the whole product; below about 20 slower).
 const TRIANGULAR_MIN: usize = 24;
+
+/// `simd!(Out; v: T, ... => body)` evaluates `body` (of type `Out`, with the variables `v`
+/// moved in; `'a` is the lifetime of borrowed ones) compiled for the best instruction set the
+/// CPU offers (AVX2 with FMA on `x86_64` where present, else the baseline), chosen at run time:
+/// the loops of `body`, and the `#[inline(always)]` functions it calls, vectorise for that set.
+/// (A closure handed to the dispatch is not inlined into it, hence the struct.)
+macro_rules! simd {
+    ($out:ty; $($v:ident: $t:ty),* => $body:expr) => {{
+        struct Op<'a> {
+            $($v: $t,)*
+            _life: ::core::marker::PhantomData<&'a ()>,
+        }
+        impl pulp::WithSimd for Op<'_> {
+            type Output = $out;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _: S) -> $out {
+                let Op { $($v,)* .. } = self;
+                $body
+            }
+        }
+        pulp::Arch::new().dispatch(Op { $($v,)* _life: ::core::marker::PhantomData })
+    }};
+}
 
 /// Makes faer's matrix-multiply backend create its per-thread packing buffers now.
 pub fn warm_up_thread() {
@@ -54,6 +81,23 @@ pub fn gemm_nn(
         }
         return;
     }
+    simd!((); m: usize, n: usize, k: usize, alpha: f64, a: &'a [f64], b: &'a [f64], c: &'a mut [f64], lower: bool
+        => gemm_loops(m, n, k, alpha, a, b, c, lower));
+}
+
+/// The loops of [`gemm_nn`].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn gemm_loops(
+    m: usize,
+    n: usize,
+    k: usize,
+    alpha: f64,
+    a: &[f64],
+    b: &[f64],
+    c: &mut [f64],
+    lower: bool,
+) {
     for j in 0..n {
         let i0 = if lower { j } else { 0 };
         let cj = &mut c[j * m + i0..j * m + m];
@@ -71,7 +115,7 @@ pub fn gemm_nn(
             let a2 = &a[(p + 2) * m + i0..(p + 2) * m + m];
             let a3 = &a[(p + 3) * m + i0..(p + 3) * m + m];
             for ((((c, x0), x1), x2), x3) in cj.iter_mut().zip(a0).zip(a1).zip(a2).zip(a3) {
-                *c += x0 * b0 + x1 * b1 + x2 * b2 + x3 * b3;
+                *c = x3.mul_add(b3, x2.mul_add(b2, x1.mul_add(b1, x0.mul_add(b0, *c))));
             }
             p += 4;
         }
@@ -79,7 +123,7 @@ pub fn gemm_nn(
             let b0 = alpha * bj[p];
             let a0 = &a[p * m + i0..p * m + m];
             for (c, x0) in cj.iter_mut().zip(a0) {
-                *c += x0 * b0;
+                *c = x0.mul_add(b0, *c);
             }
             p += 1;
         }
@@ -93,24 +137,27 @@ pub fn gemv_n(m: usize, n: usize, alpha: f64, a: &[f64], x: &[f64], y: &mut [f64
 
 /// `y[n] += alpha * a[m x n]' * x[m]` (dot products with four partial sums).
 pub fn gemv_t(m: usize, n: usize, alpha: f64, a: &[f64], x: &[f64], y: &mut [f64]) {
-    for (j, yj) in y.iter_mut().enumerate().take(n) {
-        *yj += alpha * dot(&a[j * m..j * m + m], &x[..m]);
-    }
+    simd!((); m: usize, n: usize, alpha: f64, a: &'a [f64], x: &'a [f64], y: &'a mut [f64] => {
+        for (j, yj) in y.iter_mut().enumerate().take(n) {
+            *yj += alpha * dot(&a[j * m..j * m + m], &x[..m]);
+        }
+    })
 }
 
 /// `x . y` with four partial sums.
-pub fn dot(x: &[f64], y: &[f64]) -> f64 {
+#[inline(always)]
+fn dot(x: &[f64], y: &[f64]) -> f64 {
     let mut s = [0.0; 4];
     let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
     let (xr, yr) = (xc.remainder(), yc.remainder());
     for (a, b) in xc.zip(yc) {
         for i in 0..4 {
-            s[i] += a[i] * b[i];
+            s[i] = a[i].mul_add(b[i], s[i]);
         }
     }
     let mut t = (s[0] + s[1]) + (s[2] + s[3]);
     for (a, b) in xr.iter().zip(yr) {
-        t += a * b;
+        t = a.mul_add(*b, t);
     }
     t
 }
@@ -136,6 +183,11 @@ pub fn symmetrize(n: usize, a: &mut [f64]) {
 /// In-place Cholesky factorisation `a = L L'` of the lower triangle of the `n x n` matrix `a`
 /// (the strictly upper triangle is left as it is). `false` if a pivot is not positive.
 pub fn potrf(n: usize, a: &mut [f64]) -> bool {
+    simd!(bool; n: usize, a: &'a mut [f64] => potrf_loops(n, a))
+}
+
+#[inline(always)]
+fn potrf_loops(n: usize, a: &mut [f64]) -> bool {
     for j in 0..n {
         // column j: a[j.., j] -= sum_{p<j} L[j.., p] L[j, p]
         for p in 0..j {
@@ -162,25 +214,35 @@ pub fn potrf(n: usize, a: &mut [f64]) -> bool {
 
 /// Solves `L y = b` in place (`L` the lower Cholesky factor of [`potrf`]).
 pub fn trsv_ln(n: usize, l: &[f64], b: &mut [f64]) {
-    for j in 0..n {
-        let v = b[j] / l[j * n + j];
-        b[j] = v;
-        for i in j + 1..n {
-            b[i] -= l[j * n + i] * v;
+    simd!((); n: usize, l: &'a [f64], b: &'a mut [f64] => {
+        for j in 0..n {
+            let v = b[j] / l[j * n + j];
+            b[j] = v;
+            let (_, rest) = b.split_at_mut(j + 1);
+            for (bi, li) in rest[..n - j - 1].iter_mut().zip(&l[j * n + j + 1..j * n + n]) {
+                *bi -= li * v;
+            }
         }
-    }
+    })
 }
 
 /// Solves `L' y = b` in place.
 pub fn trsv_lt(n: usize, l: &[f64], b: &mut [f64]) {
-    for j in (0..n).rev() {
-        let s = dot(&l[j * n + j + 1..j * n + n], &b[j + 1..n]);
-        b[j] = (b[j] - s) / l[j * n + j];
-    }
+    simd!((); n: usize, l: &'a [f64], b: &'a mut [f64] => {
+        for j in (0..n).rev() {
+            let s = dot(&l[j * n + j + 1..j * n + n], &b[j + 1..n]);
+            b[j] = (b[j] - s) / l[j * n + j];
+        }
+    })
 }
 
 /// Solves `X L' = B` in place for `X` (`B`, `X`: `m x n`; `L`: `n x n` lower).
 pub fn trsm_rlt(m: usize, n: usize, l: &[f64], b: &mut [f64]) {
+    simd!((); m: usize, n: usize, l: &'a [f64], b: &'a mut [f64] => trsm_loops(m, n, l, b))
+}
+
+#[inline(always)]
+fn trsm_loops(m: usize, n: usize, l: &[f64], b: &mut [f64]) {
     for i in 0..n {
         // X[:, i] = (B[:, i] - sum_{j<i} X[:, j] L[i, j]) / L[i, i]
         let (done, rest) = b.split_at_mut(i * m);
@@ -188,7 +250,7 @@ pub fn trsm_rlt(m: usize, n: usize, l: &[f64], b: &mut [f64]) {
         for j in 0..i {
             let lij = l[j * n + i];
             for (x, y) in xi.iter_mut().zip(&done[j * m..j * m + m]) {
-                *x -= y * lij;
+                *x = (-y).mul_add(lij, *x);
             }
         }
         let inv = 1.0 / l[i * n + i];
@@ -208,15 +270,158 @@ pub fn syrk_ln_sub(n: usize, k: usize, a: &[f64], c: &mut [f64]) {
         triangular::matmul(cv, l, Accum::Add, av, r, av.transpose(), r, -1.0, Par::Seq);
         return;
     }
-    for j in 0..n {
-        let cj = &mut c[j * n + j..j * n + n];
-        for p in 0..k {
-            let ajp = a[p * n + j];
-            for (c, x) in cj.iter_mut().zip(&a[p * n + j..p * n + n]) {
-                *c -= x * ajp;
+    simd!((); n: usize, k: usize, a: &'a [f64], c: &'a mut [f64] => {
+        for j in 0..n {
+            let cj = &mut c[j * n + j..j * n + n];
+            for p in 0..k {
+                let ajp = a[p * n + j];
+                for (c, x) in cj.iter_mut().zip(&a[p * n + j..p * n + n]) {
+                    *c = (-x).mul_add(ajp, *c);
+                }
             }
         }
+    })
+}
+
+/// `out[n1 x c] = L' x` for the lower `n1 x n1` factor `L` (its strict upper triangle zero)
+/// and `x`: `n1 x c`.
+pub fn trmm_lt(n1: usize, c: usize, l: &[f64], x: &[f64], out: &mut [f64]) {
+    if n1 * n1 * c >= 2 * FAER_MIN && c > 1 {
+        let lv = MatRef::from_column_major_slice(&l[..n1 * n1], n1, n1);
+        let xv = MatRef::from_column_major_slice(&x[..n1 * c], n1, c);
+        let ov = MatMut::from_column_major_slice_mut(&mut out[..n1 * c], n1, c);
+        let (r, u) = (BlockStructure::Rectangular, BlockStructure::TriangularUpper);
+        triangular::matmul(
+            ov,
+            r,
+            Accum::Replace,
+            lv.transpose(),
+            u,
+            xv,
+            r,
+            1.0,
+            Par::Seq,
+        );
+        return;
     }
+    simd!((); n1: usize, c: usize, l: &'a [f64], x: &'a [f64], out: &'a mut [f64] => {
+        for j in 0..c {
+            let xj = &x[j * n1..j * n1 + n1];
+            for i in 0..n1 {
+                out[j * n1 + i] = dot(&l[i * n1 + i..i * n1 + n1], &xj[i..]);
+            }
+        }
+    })
+}
+
+/// `c[n x n] += x' x` on the lower triangle of `c`, for `x`: `k x n` (a symmetric rank-k
+/// update by columns).
+pub fn syrk_tn(n: usize, k: usize, x: &[f64], c: &mut [f64]) {
+    if n * n * k >= 2 * FAER_MIN {
+        let xv = MatRef::from_column_major_slice(&x[..k * n], k, n);
+        let cv = MatMut::from_column_major_slice_mut(&mut c[..n * n], n, n);
+        let (r, l) = (BlockStructure::Rectangular, BlockStructure::TriangularLower);
+        let l = if n >= TRIANGULAR_MIN { l } else { r };
+        triangular::matmul(cv, l, Accum::Add, xv.transpose(), r, xv, r, 1.0, Par::Seq);
+        return;
+    }
+    simd!((); n: usize, k: usize, x: &'a [f64], c: &'a mut [f64] => {
+        for j in 0..n {
+            let xj = &x[j * k..j * k + k];
+            for i in j..n {
+                c[j * n + i] += dot(&x[i * k..i * k + k], xj);
+            }
+        }
+    })
+}
+
+/// `c[m x n] += a' b` for `a`: `k x m`, `b`: `k x n`.
+pub fn gemm_tn(m: usize, n: usize, k: usize, a: &[f64], b: &[f64], c: &mut [f64]) {
+    if m * n * k >= FAER_MIN && n > 1 {
+        let av = MatRef::from_column_major_slice(&a[..k * m], k, m);
+        let bv = MatRef::from_column_major_slice(&b[..k * n], k, n);
+        let cv = MatMut::from_column_major_slice_mut(&mut c[..m * n], m, n);
+        matmul(cv, Accum::Add, av.transpose(), bv, 1.0, Par::Seq);
+        return;
+    }
+    simd!((); m: usize, n: usize, k: usize, a: &'a [f64], b: &'a [f64], c: &'a mut [f64] => {
+        for j in 0..n {
+            let bj = &b[j * k..j * k + k];
+            for i in 0..m {
+                c[j * m + i] += dot(&a[i * k..i * k + k], bj);
+            }
+        }
+    })
+}
+
+/// `y[n] += L L' x` for the lower `n x n` factor `L` (its strict upper triangle zero), with
+/// the scratch `t` (`n`).
+pub fn llt_mv(n: usize, l: &[f64], x: &[f64], t: &mut [f64], y: &mut [f64]) {
+    simd!((); n: usize, l: &'a [f64], x: &'a [f64], t: &'a mut [f64], y: &'a mut [f64] => {
+        for i in 0..n {
+            t[i] = dot(&l[i * n + i..i * n + n], &x[i..n]);
+        }
+        for j in 0..n {
+            let tj = t[j];
+            for (yi, li) in y[j..n].iter_mut().zip(&l[j * n + j..j * n + n]) {
+                *yi = li.mul_add(tj, *yi);
+            }
+        }
+    })
+}
+
+/// Zeroes the strict upper triangle of the `n x n` matrix `a`.
+pub fn zero_upper(n: usize, a: &mut [f64]) {
+    for j in 1..n {
+        a[j * n..j * n + j].fill(0.0);
+    }
+}
+
+/// `Q += C' Sig C`, `S' += C' Sig D`, `R += D' Sig D` for the rows `C` (`ct` = `C'`, `n x ng`),
+/// `D` (`dt` = `D'`, `m x ng`) with the weights `sig`, one rank-1 term per row; zero weights
+/// and zero entries are skipped, so a row on one state (a bound written as a row) costs `O(n)`.
+#[allow(clippy::too_many_arguments)]
+pub fn add_row_weights(
+    n: usize,
+    m: usize,
+    sig: &[f64],
+    ct: &[f64],
+    dt: &[f64],
+    hq: &mut [f64],
+    hst: &mut [f64],
+    hr: &mut [f64],
+) {
+    simd!((); n: usize, m: usize, sig: &'a [f64], ct: &'a [f64], dt: &'a [f64],
+        hq: &'a mut [f64], hst: &'a mut [f64], hr: &'a mut [f64] => {
+        for (r, &sig) in sig.iter().enumerate() {
+            if sig == 0.0 {
+                continue;
+            }
+            let c = &ct[r * n..r * n + n];
+            let d = &dt[r * m..r * m + m];
+            for j in 0..n {
+                let f = sig * c[j];
+                if f == 0.0 {
+                    continue;
+                }
+                for (h, ci) in hq[j * n..j * n + n].iter_mut().zip(c) {
+                    *h = ci.mul_add(f, *h);
+                }
+            }
+            for j in 0..m {
+                let f = sig * d[j];
+                if f == 0.0 {
+                    continue;
+                }
+                for (h, ci) in hst[j * n..j * n + n].iter_mut().zip(c) {
+                    *h = ci.mul_add(f, *h);
+                }
+                for (h, di) in hr[j * m..j * m + m].iter_mut().zip(d) {
+                    *h = di.mul_add(f, *h);
+                }
+            }
+        }
+    })
 }
 
 #[cfg(test)]

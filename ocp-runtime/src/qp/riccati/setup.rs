@@ -40,6 +40,7 @@ impl RiccatiSolver {
             let lo = [&qp.lbu[k], &qp.lbx[k], &qp.lg[k]];
             let hi = [&qp.ubu[k], &qp.ubx[k], &qp.ug[k]];
             let mut i = 0;
+            s.idx.clear();
             for (part, (l, h)) in lo.iter().zip(hi).enumerate() {
                 for (j, (l, h)) in l.iter().zip(h.iter()).enumerate() {
                     if l > h || *l == f64::INFINITY || *h == f64::NEG_INFINITY {
@@ -61,6 +62,9 @@ impl RiccatiSolver {
                     s.w1[i] = if soft { qp.l1[k][j] } else { 0.0 };
                     s.w2[i] = if soft { qp.l2[k][j] } else { 0.0 };
                     dual = dual.max(s.w1[i]);
+                    if s.mlo[i] + s.mhi[i] > 0.0 {
+                        s.idx.push(i);
+                    }
                     i += 1;
                 }
             }
@@ -69,6 +73,14 @@ impl RiccatiSolver {
                 s.x.fill(0.0);
             }
             s.pi.fill(0.0);
+            // the loops over `idx` leave the other entries' residuals and steps at zero
+            for v in [
+                &mut s.rl, &mut s.rh, &mut s.dtl, &mut s.dth, &mut s.dll, &mut s.dlh,
+            ] {
+                v.fill(0.0);
+            }
+            s.dss.fill(0.0);
+            s.dls.fill(0.0);
             if k == 0 && x0_fixed {
                 s.x.copy_from_slice(qp.lbx[0].as_slice());
             }

@@ -10,6 +10,9 @@ pub struct Stage {
     pub nu: usize,
     pub nx1: usize,
     pub ng: usize,
+    /// The constraint entries with a finite side (the others are never read by the interior
+    /// point's loops), set by `load`.
+    pub idx: Vec<usize>,
     // data
     pub a: Vec<f64>,
     pub bm: Vec<f64>,
@@ -24,6 +27,10 @@ pub struct Stage {
     pub hr: Vec<f64>,
     // Riccati
     pub p: Vec<f64>,
+    /// The lower Cholesky factor of `P_k` (strict upper triangle zero), valid where `pchol`.
+    pub lc: Vec<f64>,
+    /// Whether `P_k` is positive definite and factored in `lc` (else only `p` holds it).
+    pub pchol: bool,
     pub pv: Vec<f64>,
     pub pa: Vec<f64>,
     pub pb: Vec<f64>,
@@ -96,6 +103,7 @@ impl Stage {
             nu,
             nx1,
             ng,
+            idx: Vec::with_capacity(nc),
             a: z(nx1 * nx),
             bm: z(nx1 * nu),
             at: z(nx * nx1),
@@ -107,6 +115,8 @@ impl Stage {
             hst: z(nx * nu),
             hr: z(nu * nu),
             p: z(nx * nx),
+            lc: z(nx * nx),
+            pchol: false,
             pv: z(nx),
             pa: z(nx1 * nx),
             pb: z(nx1 * nu),
