@@ -86,31 +86,33 @@ impl Default for RiccatiSettings {
 /// ```
 ///
 /// and forwards `u_k = -L^-T (W x_k + L^-1 (...))`, `x_{k+1} = A x_k + B u_k + b`,
-/// `pi_k = P_{k+1} x_{k+1} + p_{k+1}`. Where `P_{k+1}` is positive definite the recursion takes
-/// HPIPM's square-root form: `P_{k+1} = Lp Lp'` (its Cholesky factor, a by-product of the
-/// stage before), `M = Lp'[B A]` by triangular products and `B'PB`, `A'PB`, `A'PA` as `M'M`;
-/// where it is only semidefinite (Gauss-Newton stage Hessians with unweighted states, on which
-/// the square-root form fails without regularisation) that stage takes the classical products
-/// with `P` itself. The predictor and the corrector share one factorisation.
+/// `pi_k = P_{k+1} x_{k+1} + p_{k+1}`. The predictor and the corrector share one
+/// factorisation.
 ///
 /// # Flops per iteration
 ///
 /// Per stage of `nx` states, `nu` controls and `nx1` next states (`n = nx = nx1`, `m = nu`),
-/// the factorisation costs in the square-root form
+/// the factorisation ([`RiccatiSolver::factor_flops`]) costs
 ///
 /// ```text
-/// L'B, L'A: n^2 (n + m)   B'PB, A'PB, A'PA: n (n + m)^2   Re = L L': m^3/3
-/// W' = Se' L^-T: n m^2    P -= W'W: n^2 m                 P = Lp Lp': n^3/3
-/// total about 7/3 n^3 + 4 n^2 m + 2 n m^2 + m^3/3
+/// P B: 2 n^2 m   A'(P B): 2 n^2 m   B'(P B): n m^2 (lower)   P A: 2 n^3   A'(P A): n^3 (lower)
+/// Re = L L': m^3/3   W' = Se' L^-T: n m^2   P -= W'W: n^2 m (lower)
+/// total about 3 n^3 + 5 n^2 m + 2 n m^2 + m^3/3
 /// ```
 ///
-/// against `3 n^3 + 5 n^2 m + 2 n m^2 + m^3/3` classically ([`RiccatiSolver::factor_flops`]
-/// counts the square-root form); the two substitutions (predictor and corrector) add
-/// `2 (8 n^2 + 8 n m + 2 m^2)`, the residuals `6 n^2 + 8 n m + 2 m^2` and the rows
-/// `O(ng (n + m))` (a row on one state, a bound written as a row, costs `O(n)`). On the chain
-/// of masses (`n = 21`, `m = 3`, 3 rows) that is about 27 kflop of factorisation and 11 kflop
-/// of the rest per stage and iteration; on the quadrotor of the benches (`n = 12`, `m = 4`,
-/// 1 row) 6.7 and 4.4 kflop.
+/// the two substitutions (predictor and corrector) `2 (8 n^2 + 8 n m + 2 m^2)`, the residuals
+/// `6 n^2 + 8 n m + 2 m^2` and the rows `O(ng (n + m))` (a row on one state, a bound written
+/// as a row, costs `O(n)`). On the chain of masses (`n = 21`, `m = 3`, 3 rows) that is about
+/// 35 kflop of factorisation and 11 kflop of the rest per stage and iteration; on the
+/// quadrotor of the benches (`n = 12`, `m = 4`, 1 row) 8.5 and 4.4 kflop.
+///
+/// HPIPM's square-root form (`P = Lp Lp'`, `M = Lp'[B A]` by triangular products, `B'PB`,
+/// `A'PB`, `A'PA` as `M'M`) costs about `7/3 n^3 + 4 n^2 m + 2 n m^2 + m^3/3`, 22% less at
+/// these sizes, but only with kernels that gain from the triangles: with faer's (a triangle is
+/// copied into a full matrix below about 24 rows, and products with a transposed factor are
+/// slower) it measured 1.2-1.4x slower per QP on both problems of the `ipm` bench, and it needs
+/// `P_k` positive definite (Gauss-Newton Hessians with unweighted states make it semidefinite).
+/// The classical form is kept.
 ///
 /// # Multipliers
 ///

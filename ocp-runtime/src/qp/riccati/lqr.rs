@@ -12,31 +12,24 @@
 use super::kernels::*;
 use super::stage::Stage;
 
-/// Flops of one [`factor`] on stages of `nx` states, `nu` controls and `nx1` next states in
-/// the square-root form (next `P` positive definite; the dominant terms, as counted for the
-/// reported rate): `L'B`, `L'A` (triangular), `B'PB`, `A'PB`, `A'PA` (lower), Cholesky of `Re`,
-/// `W`, `P -= W'W` (lower), Cholesky of `P`.
+/// Flops of one [`factor`] on stages of `nx` states, `nu` controls and `nx1` next states
+/// (the dominant terms, as counted for the reported rate).
 pub fn factor_flops(nx: usize, nu: usize, nx1: usize) -> f64 {
     let (n, m, n1) = (nx as f64, nu as f64, nx1 as f64);
-    n1 * n1 * m
-        + n1 * n1 * n
-        + m * m * n1
-        + 2.0 * n * m * n1
+    // P A, A'(P A) lower, P B, A'(P B), B'(P B) lower, chol, trsm, syrk
+    2.0 * n1 * n1 * n
         + n * n * n1
+        + 2.0 * n1 * n1 * m
+        + 2.0 * n * n1 * m
+        + m * m * n1
         + m * m * m / 3.0
         + n * m * m
         + n * n * m
-        + n * n * n / 3.0
 }
 
 /// Backward factorisation. Each stage's `hq`, `hst`, `hr` hold the stage blocks of `Ht`
 /// (`Q`, `S'`, `R` plus the barrier terms) on entry. `Err(k)` if the reduced Hessian of stage
 /// `k` is not positive definite.
-///
-/// Where `P_{k+1} = L L'` is positive definite (factored at stage `k + 1`), stage `k` takes
-/// the square-root form: `M = L'[B A]` by triangular products, then `B'PB`, `A'PB`, `A'PA` as
-/// `M'M`, symmetric by construction; where it is only semidefinite (its Cholesky factorisation
-/// fails: unweighted states), the classical products with `P` itself.
 pub fn factor(st: &mut [Stage], x0_fixed: bool) -> Result<(), usize> {
     let nst = st.len();
     for k in (0..nst).rev() {
@@ -52,47 +45,30 @@ pub fn factor(st: &mut [Stage], x0_fixed: bool) -> Result<(), usize> {
         s.l.copy_from_slice(&s.hr);
         if n1 > 0 {
             let next = &tail[0];
-            if next.pchol {
-                trmm_lt(n1, m, &next.lc, &s.bm, &mut s.pb);
-                trmm_lt(n1, n, &next.lc, &s.a, &mut s.pa);
-                syrk_tn(m, n1, &s.pb, &mut s.l);
-                gemm_tn(n, m, n1, &s.pa, &s.pb, &mut s.wt);
-                if !skip_p {
-                    syrk_tn(n, n1, &s.pa, &mut s.p);
-                }
-            } else {
-                let p1 = &next.p;
-                s.pb.fill(0.0);
-                gemm_nn(n1, m, n1, 1.0, p1, &s.bm, &mut s.pb, false);
-                gemm_nn(n, m, n1, 1.0, &s.at, &s.pb, &mut s.wt, false);
-                gemm_nn(m, m, n1, 1.0, &s.bt, &s.pb, &mut s.l, true);
-                if !skip_p {
-                    s.pa.fill(0.0);
-                    gemm_nn(n1, n, n1, 1.0, p1, &s.a, &mut s.pa, false);
-                    gemm_nn(n, n, n1, 1.0, &s.at, &s.pa, &mut s.p, true);
-                }
+            let p1 = &next.p;
+            s.pb.fill(0.0);
+            gemm_nn(n1, m, n1, 1.0, p1, &s.bm, &mut s.pb, false);
+            gemm_nn(n, m, n1, 1.0, &s.at, &s.pb, &mut s.wt, false);
+            gemm_nn(m, m, n1, 1.0, &s.bt, &s.pb, &mut s.l, true);
+            if !skip_p {
+                s.pa.fill(0.0);
+                gemm_nn(n1, n, n1, 1.0, p1, &s.a, &mut s.pa, false);
+                gemm_nn(n, n, n1, 1.0, &s.at, &s.pa, &mut s.p, true);
             }
         }
         if !potrf(m, &mut s.l) {
             return Err(k);
         }
         trsm_rlt(n, m, &s.l, &mut s.wt);
-        s.pchol = false;
         if !skip_p {
             syrk_ln_sub(n, m, &s.wt, &mut s.p);
-            s.lc.copy_from_slice(&s.p);
-            if potrf(n, &mut s.lc) {
-                zero_upper(n, &mut s.lc);
-                s.pchol = true;
-            } else {
-                symmetrize(n, &mut s.p);
-            }
+            symmetrize(n, &mut s.p);
         }
         if k == 0 && !x0_fixed {
-            if !s.pchol {
+            s.lp0.copy_from_slice(&s.p);
+            if !potrf(n, &mut s.lp0) {
                 return Err(0);
             }
-            s.lp0.copy_from_slice(&s.lc);
         }
     }
     Ok(())
@@ -112,7 +88,7 @@ pub fn solve(st: &mut [Stage], x0_fixed: bool) {
             let next = &tail[0];
             // pe = p_{k+1} + P_{k+1} rd
             s.pe.copy_from_slice(&next.pv);
-            apply_p(next, &s.rd, &mut s.dpi, &mut s.pe);
+            gemv_n(n1, n1, 1.0, &next.p, &s.rd, &mut s.pe);
             gemv_n(m, n1, 1.0, &s.bt, &s.pe, &mut s.y);
             gemv_n(n, n1, 1.0, &s.at, &s.pe, &mut s.pv);
         }
@@ -147,17 +123,7 @@ pub fn solve(st: &mut [Stage], x0_fixed: bool) {
             gemv_n(n1, n, 1.0, &s.a, &s.dx, &mut next.dx);
             gemv_n(n1, m, 1.0, &s.bm, &s.du, &mut next.dx);
             s.dpi.copy_from_slice(&next.pv);
-            apply_p(next, &next.dx, &mut s.pe, &mut s.dpi);
+            gemv_n(n1, n1, 1.0, &next.p, &next.dx, &mut s.dpi);
         }
-    }
-}
-
-/// `y += P x` with the `P` of stage `s` (from its factor where it has one), `t` a scratch vector
-/// of its size.
-fn apply_p(s: &Stage, x: &[f64], t: &mut [f64], y: &mut [f64]) {
-    if s.pchol {
-        llt_mv(s.nx, &s.lc, x, t, y);
-    } else {
-        gemv_n(s.nx, s.nx, 1.0, &s.p, x, y);
     }
 }

@@ -27,10 +27,6 @@ pub struct Stage {
     pub hr: Vec<f64>,
     // Riccati
     pub p: Vec<f64>,
-    /// The lower Cholesky factor of `P_k` (strict upper triangle zero), valid where `pchol`.
-    pub lc: Vec<f64>,
-    /// Whether `P_k` is positive definite and factored in `lc` (else only `p` holds it).
-    pub pchol: bool,
     pub pv: Vec<f64>,
     pub pa: Vec<f64>,
     pub pb: Vec<f64>,
@@ -115,8 +111,6 @@ impl Stage {
             hst: z(nx * nu),
             hr: z(nu * nu),
             p: z(nx * nx),
-            lc: z(nx * nx),
-            pchol: false,
             pv: z(nx),
             pa: z(nx1 * nx),
             pb: z(nx1 * nu),
