@@ -320,7 +320,7 @@ impl RiccatiSolver {
             }
             // entries without a finite side (`idx` lists the others) have no multipliers
             s.v.fill(0.0);
-            for &i in &s.idx {
+            for &i in &s.idx[..s.nidx] {
                 s.v[i] = s.lh[i] - s.ll[i];
                 lmax = lmax.max(s.ll[i]).max(s.lh[i]);
             }
@@ -340,7 +340,7 @@ impl RiccatiSolver {
             let mut cv = std::mem::take(&mut s.cv);
             s.constraint_values(&s.u, &s.x, &mut cv);
             s.cv = cv;
-            for &i in &s.idx {
+            for &i in &s.idx[..s.nidx] {
                 // a soft entry's slack widens both sides
                 let ss = s.ss[i];
                 s.rl[i] = if s.mlo[i] != 0.0 {
@@ -385,7 +385,7 @@ impl RiccatiSolver {
             s.hst.copy_from_slice(&s.st);
             if barrier {
                 s.v.fill(0.0);
-                for &i in &s.idx {
+                for &i in &s.idx[..s.nidx] {
                     s.v[i] = s.mlo[i] * s.ll[i] / s.tl[i] + s.mhi[i] * s.lh[i] / s.th[i];
                 }
                 s.soft_weights();
@@ -410,7 +410,7 @@ impl RiccatiSolver {
     fn newton_rhs(&mut self, target: f64, corrector: bool) {
         for s in &mut self.st {
             s.v.fill(0.0);
-            for j in 0..s.idx.len() {
+            for j in 0..s.nidx {
                 let i = s.idx[j];
                 let mut cl = s.tl[i] * s.ll[i] - target;
                 let mut ch = s.th[i] * s.lh[i] - target;
@@ -441,7 +441,7 @@ impl RiccatiSolver {
             let mut cv = std::mem::take(&mut s.v);
             s.constraint_values(&s.du, &s.dx, &mut cv);
             s.v = cv;
-            for j in 0..s.idx.len() {
+            for j in 0..s.nidx {
                 let i = s.idx[j];
                 let dc = s.v[i];
                 let ds = if s.ms[i] != 0.0 {
@@ -461,7 +461,7 @@ impl RiccatiSolver {
     fn step_length(&self, tau: f64) -> f64 {
         let mut a = 1.0f64;
         for s in &self.st {
-            for &i in &s.idx {
+            for &i in &s.idx[..s.nidx] {
                 if s.mlo[i] != 0.0 {
                     max_step(&mut a, s.tl[i], s.dtl[i]);
                     max_step(&mut a, s.ll[i], s.dll[i]);
@@ -482,7 +482,7 @@ impl RiccatiSolver {
     fn complementarity_after(&self, a: f64) -> f64 {
         let mut c = 0.0;
         for s in &self.st {
-            for &i in &s.idx {
+            for &i in &s.idx[..s.nidx] {
                 c += s.mlo[i] * (s.tl[i] + a * s.dtl[i]) * (s.ll[i] + a * s.dll[i]);
                 c += s.mhi[i] * (s.th[i] + a * s.dth[i]) * (s.lh[i] + a * s.dlh[i]);
                 c += s.mb[i] * (s.ss[i] + a * s.dss[i]) * (s.ls[i] + a * s.dls[i]);
@@ -503,7 +503,7 @@ impl RiccatiSolver {
             for (z, d) in s.pi.iter_mut().zip(&s.dpi) {
                 *z += a * d;
             }
-            for &i in &s.idx {
+            for &i in &s.idx[..s.nidx] {
                 if s.mlo[i] != 0.0 {
                     s.tl[i] += a * s.dtl[i];
                     s.ll[i] += a * s.dll[i];

@@ -40,7 +40,7 @@ impl RiccatiSolver {
             let lo = [&qp.lbu[k], &qp.lbx[k], &qp.lg[k]];
             let hi = [&qp.ubu[k], &qp.ubx[k], &qp.ug[k]];
             let mut i = 0;
-            s.idx.clear();
+            s.nidx = 0;
             for (part, (l, h)) in lo.iter().zip(hi).enumerate() {
                 for (j, (l, h)) in l.iter().zip(h.iter()).enumerate() {
                     if l > h || *l == f64::INFINITY || *h == f64::NEG_INFINITY {
@@ -63,7 +63,8 @@ impl RiccatiSolver {
                     s.w2[i] = if soft { qp.l2[k][j] } else { 0.0 };
                     dual = dual.max(s.w1[i]);
                     if s.mlo[i] + s.mhi[i] > 0.0 {
-                        s.idx.push(i);
+                        s.idx[s.nidx] = i;
+                        s.nidx += 1;
                     }
                     i += 1;
                 }

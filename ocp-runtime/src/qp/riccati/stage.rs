@@ -10,9 +10,10 @@ pub struct Stage {
     pub nu: usize,
     pub nx1: usize,
     pub ng: usize,
-    /// The constraint entries with a finite side (the others are never read by the interior
-    /// point's loops), set by `load`.
+    /// The constraint entries with a finite side, `idx[..nidx]` (the others are never read by
+    /// the interior point's loops), set by `load`.
     pub idx: Vec<usize>,
+    pub nidx: usize,
     // data
     pub a: Vec<f64>,
     pub bm: Vec<f64>,
@@ -99,7 +100,8 @@ impl Stage {
             nu,
             nx1,
             ng,
-            idx: Vec::with_capacity(nc),
+            idx: vec![0; nc],
+            nidx: 0,
             a: z(nx1 * nx),
             bm: z(nx1 * nu),
             at: z(nx * nx1),
