@@ -1,8 +1,8 @@
 //! A quadrotor past a sphere: 12 states (position, velocity, ZYX Euler angles, body rates), 4
-//! rotor thrusts bounded in `[0, 2 m g / 4 * 2]`, RK4 with a step of 0.1 s, flown from rest at
-//! the origin to rest at (4, 0, 0) while a sphere of radius 0.6 about (1.5, 0.05, 0) blocks the
-//! straight line: the row `|p - o|^2 >= r^2` holds at every stage (hard) and is active over a
-//! stretch of the horizon in the first updates. Tracking cost on the goal and on the hover
+//! rotor thrusts in `[0, 2.5]` N (about twice the hover thrust), RK4 with a step of 0.1 s,
+//! flown from rest at the origin to rest at (4, 0, 0) while a sphere of radius 0.6 about
+//! (1.5, 0.05, 0) blocks the straight line: the row `|p - o|^2 >= r^2` holds at every stage
+//! (hard) and is active over a stretch of the horizon in the first updates. Tracking cost on the goal and on the hover
 //! thrust, the terminal one ten times heavier. The horizons: `N = 20, 50, 100`.
 //!
 //! The translational dynamics are the thrust along the body's z axis rotated into the world,
