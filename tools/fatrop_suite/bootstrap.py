@@ -25,7 +25,8 @@ def ensure():
     if _has_casadi():
         return
     py = os.path.join(VENV, "bin", "python")
-    if os.path.realpath(sys.executable) == os.path.realpath(py) or os.environ.get("FATROP_SUITE_REEXEC"):
+    # The venv's python is a symlink to the base interpreter: compare prefixes, not executables.
+    if os.path.realpath(sys.prefix) == os.path.realpath(VENV) or os.environ.get("FATROP_SUITE_REEXEC"):
         sys.exit(f"{py} does not import casadi {CASADI_VERSION}; "
                  f"run `{py} -m pip install casadi=={CASADI_VERSION} numpy`")
     if not os.path.exists(py):
