@@ -183,39 +183,9 @@ mod jacobians {
         }
     }
 
-    /// A model's `discrete_dynamics`.
-    type Map<const NX: usize, const NU: usize, const NP: usize> =
-        fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> [f64; NX];
-
-    /// Checks `discrete_dynamics_jacobian` against central differences of
-    /// `discrete_dynamics` at random points.
-    fn check<const NX: usize, const NU: usize, const NP: usize>(
-        label: &str,
-        map: Map<NX, NU, NP>,
-        jac: fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> oracle::Jacobians<NX, NU>,
-        sample: impl Fn(&mut rand::rngs::StdRng) -> oracle::Point<NX, NU, NP>,
-        seed: u64,
-    ) {
-        let mut rng = oracle::rng(seed);
-        for _ in 0..oracle::POINTS {
-            let (x, u, p) = sample(&mut rng);
-            let (a, b) = jac(&x, &u, &p);
-            let fa = oracle::fd(|x| map(x, &u, &p), &x);
-            let fb = oracle::fd(|u| map(&x, u, &p), &u);
-            for i in 0..NX {
-                for j in 0..NX {
-                    assert_close(&format!("{label} a[{i}][{j}]"), a[i][j], fa[i][j], FD_TOL);
-                }
-                for j in 0..NU {
-                    assert_close(&format!("{label} b[{i}][{j}]"), b[i][j], fb[i][j], FD_TOL);
-                }
-            }
-        }
-    }
-
     #[test]
     fn gauss_jacobians_match_finite_differences() {
-        check(
+        oracle::check_map_jacobians(
             "VdpGauss",
             VdpGauss::discrete_dynamics,
             VdpGauss::discrete_dynamics_jacobian,
@@ -232,7 +202,7 @@ mod jacobians {
 
     #[test]
     fn radau_jacobians_match_finite_differences_with_free_final_time() {
-        check(
+        oracle::check_map_jacobians(
             "CartRadau",
             CartRadau::discrete_dynamics,
             CartRadau::discrete_dynamics_jacobian,
@@ -267,7 +237,7 @@ mod jacobians {
 
     #[test]
     fn implicit_euler_jacobians_match_finite_differences_with_a_global() {
-        check(
+        oracle::check_map_jacobians(
             "DecayEuler",
             DecayEuler::discrete_dynamics,
             DecayEuler::discrete_dynamics_jacobian,

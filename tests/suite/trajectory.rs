@@ -4,40 +4,10 @@
 //! textbooks at their published optimal times, a problem with a global and one with a partly
 //! free initial state against CasADi + IPOPT on the same discrete problem.
 
-use crate::oracle::{self, FD_TOL, VALUE_TOL, assert_close};
+use crate::oracle::{self, VALUE_TOL, assert_close};
 use ocp_runtime::{ConstraintKind, Problem, SimpleBound, SolveStatus, SqpOptions, ocp};
 use rand::Rng;
 use std::f64::consts::PI;
-
-/// A discrete model's map `(x, u, p) -> x+`.
-type Map<const NX: usize, const NU: usize, const NP: usize> =
-    fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> [f64; NX];
-
-/// Checks `discrete_dynamics_jacobian` against central differences of `discrete_dynamics`
-/// at random points of `sample`.
-fn check_map_jacobians<const NX: usize, const NU: usize, const NP: usize>(
-    label: &str,
-    map: Map<NX, NU, NP>,
-    jac: fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> oracle::Jacobians<NX, NU>,
-    sample: fn(&mut rand::rngs::StdRng) -> oracle::Point<NX, NU, NP>,
-    seed: u64,
-) {
-    let mut rng = oracle::rng(seed);
-    for _ in 0..oracle::POINTS {
-        let (x, u, p) = sample(&mut rng);
-        let (a, b) = jac(&x, &u, &p);
-        let fa = oracle::fd(|x| map(x, &u, &p), &x);
-        let fb = oracle::fd(|u| map(&x, u, &p), &u);
-        for i in 0..NX {
-            for j in 0..NX {
-                assert_close(&format!("{label} a[{i}][{j}]"), a[i][j], fa[i][j], FD_TOL);
-            }
-            for j in 0..NU {
-                assert_close(&format!("{label} b[{i}][{j}]"), b[i][j], fb[i][j], FD_TOL);
-            }
-        }
-    }
-}
 
 /// One RK4 step of `f` over `h`.
 fn rk4<const NX: usize>(f: impl Fn(&[f64; NX]) -> [f64; NX], x: &[f64; NX], h: f64) -> [f64; NX] {
@@ -106,7 +76,7 @@ mod discrete {
 
     #[test]
     fn map_jacobians_match_finite_differences() {
-        check_map_jacobians(
+        oracle::check_map_jacobians(
             "PendulumMap",
             PendulumMap::discrete_dynamics,
             PendulumMap::discrete_dynamics_jacobian,
@@ -252,7 +222,7 @@ mod free_time {
 
     #[test]
     fn map_jacobians_match_finite_differences_in_t_too() {
-        check_map_jacobians(
+        oracle::check_map_jacobians(
             "Brachistochrone",
             Brachistochrone::discrete_dynamics,
             Brachistochrone::discrete_dynamics_jacobian,
@@ -349,7 +319,7 @@ mod globals {
                 assert_close(&format!("next[{i}]"), got[i], want[i], 1e-13);
             }
         }
-        check_map_jacobians(
+        oracle::check_map_jacobians(
             "Spring",
             Spring::discrete_dynamics,
             Spring::discrete_dynamics_jacobian,

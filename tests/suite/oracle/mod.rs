@@ -135,6 +135,36 @@ fn assert_matrix<const R: usize, const C: usize>(
     }
 }
 
+/// A model's `discrete_dynamics`: `(x, u, p) -> x+`.
+pub type Map<const NX: usize, const NU: usize, const NP: usize> =
+    fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> [f64; NX];
+
+/// Checks `discrete_dynamics_jacobian` (`jac`) against central differences of
+/// `discrete_dynamics` (`map`) at [`POINTS`] random points of `sample`.
+pub fn check_map_jacobians<const NX: usize, const NU: usize, const NP: usize>(
+    label: &str,
+    map: Map<NX, NU, NP>,
+    jac: fn(&[f64; NX], &[f64; NU], &[f64; NP]) -> Jacobians<NX, NU>,
+    sample: impl Fn(&mut StdRng) -> Point<NX, NU, NP>,
+    seed: u64,
+) {
+    let mut rng = rng(seed);
+    for _ in 0..POINTS {
+        let (x, u, p) = sample(&mut rng);
+        let (a, b) = jac(&x, &u, &p);
+        let fa = fd(|x| map(x, &u, &p), &x);
+        let fb = fd(|u| map(&x, u, &p), &u);
+        for i in 0..NX {
+            for j in 0..NX {
+                assert_close(&format!("{label} a[{i}][{j}]"), a[i][j], fa[i][j], FD_TOL);
+            }
+            for j in 0..NU {
+                assert_close(&format!("{label} b[{i}][{j}]"), b[i][j], fb[i][j], FD_TOL);
+            }
+        }
+    }
+}
+
 mod derivatives;
 mod model;
 
