@@ -2,4 +2,5 @@
 
 pub mod central;
 pub mod chain;
+pub mod grid;
 pub mod quadrotor;

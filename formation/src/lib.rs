@@ -7,6 +7,7 @@
 //! - [`problems`]: the OCPs, [`problems::Centralized3`] (all robots) and [`problems::Robot`]
 //!   (one robot of the distributed scheme), declared with `ocp!`, and their 6- and 10-robot
 //!   versions;
+//! - [`estimate`]: moving horizon estimation of each robot's pose and wheel slip;
 //! - [`sim`]: the exact unicycle plant and the closed loop of both controllers, full SQP or
 //!   real-time iteration;
 //! - [`metrics`]: Table I (final pose errors, control energies), the constraint margins at the
@@ -53,6 +54,7 @@
 
 pub mod config;
 mod error;
+pub mod estimate;
 pub mod metrics;
 pub mod net;
 pub mod plot;

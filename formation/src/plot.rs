@@ -579,3 +579,68 @@ impl Figure for Scaling<'_> {
 pub fn scaling(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     save(&Scaling(study), dir, "scaling")
 }
+
+/// The estimation error of a closed loop with moving horizon estimation
+/// ([`crate::estimate::closed_loop`]): each robot's position error of the measurements and of
+/// the estimates (the noise's standard deviation dashed), and the estimated slips (the
+/// delivered fraction dashed).
+struct Estimation<'a>(
+    &'a crate::estimate::EstimatedRun,
+    &'a crate::config::Disturbance,
+);
+
+impl Figure for Estimation<'_> {
+    fn size(&self) -> (u32, u32) {
+        (900, 960)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Drawn {
+        let (run, d) = (self.0, self.1);
+        let t_end = (run.estimates.len() as f64 * DT).max(DT);
+        let error = |j: usize, i: usize, p: &[f64; 3]| {
+            (p[0] - run.states[j][i][0]).hypot(p[1] - run.states[j][i][1])
+        };
+        let series = |f: &dyn Fn(usize, usize) -> f64| -> Vec<Vec<(f64, f64)>> {
+            (0..3)
+                .map(|i| {
+                    (0..run.estimates.len())
+                        .map(|j| (j as f64 * DT, f(j, i)))
+                        .collect()
+                })
+                .collect()
+        };
+        let labels = [
+            "measured position error [m]",
+            "estimated position error [m]",
+            "estimated slip",
+        ];
+        let heading = format!(
+            "Moving horizon estimation: noise {} m, wheels deliver {}",
+            d.noise, d.mismatch
+        );
+        draw_panels(area, &heading, 3, 2, |c| Panel {
+            label: labels[c],
+            series: match c {
+                0 => series(&|j, i| error(j, i, &run.measured[j][i])),
+                1 => series(&|j, i| error(j, i, &run.estimates[j][i].pose)),
+                _ => series(&|j, i| run.estimates[j][i].slip),
+            },
+            refs: (c == 2).then(|| vec![d.mismatch; 3]),
+            bounds: (c < 2).then_some((0.0, d.noise)),
+            t_end,
+        })
+    }
+}
+
+/// Writes the estimation figure of `run` as `dir/estimation.svg` and `.png`.
+pub fn estimation(
+    run: &crate::estimate::EstimatedRun,
+    disturbance: &crate::config::Disturbance,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, Error> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    save(&Estimation(run, disturbance), dir, "estimation")
+}

@@ -16,10 +16,24 @@ use ocp_runtime::ocp;
 /// robots, with the map's `y` range `0..=$ymax`, optionally a `hessian` setting and optionally
 /// soft distance and obstacle constraints (`soft(l1 = .., l2 = ..)`, the DSL's weights): the one
 /// declaration of the model (paper, eq. 4-11) behind [`Centralized3`], [`Centralized6`],
-/// [`Centralized10`] and [`Centralized3Soft`].
+/// [`Centralized10`] and [`Centralized3Soft`]. With `grid(horizon = N, dt = [..])` (and no
+/// soft or safe rows), the horizon and the grid are those instead of the paper's 30 steps of
+/// 0.3 s.
 macro_rules! centralized {
     ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt
      $(, hessian = $hessian:ident)? $(, soft(l1 = $l1:tt, l2 = $l2:tt))?
+     $(, safe(between = $m:tt, distance = $dm:tt, level = $lm:tt))?) => {
+        centralized! { @grid [30] [0.3] $(#[doc = $doc])* $name, robots = $k, map_y_max = $ymax
+            $(, hessian = $hessian)? $(, soft(l1 = $l1, l2 = $l2))?
+            $(, safe(between = $m, distance = $dm, level = $lm))? }
+    };
+    ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt,
+     hessian = $hessian:ident, grid(horizon = $n:tt, dt = [$($dt:tt)+])) => {
+        centralized! { @grid [$n] [$($dt)+] $(#[doc = $doc])* $name, robots = $k,
+            map_y_max = $ymax, hessian = $hessian }
+    };
+    (@grid [$n:tt] [$($dt:tt)+] $(#[doc = $doc:tt])* $name:ident, robots = $k:tt,
+     map_y_max = $ymax:tt $(, hessian = $hessian:ident)? $(, soft(l1 = $l1:tt, l2 = $l2:tt))?
      $(, safe(between = $m:tt, distance = $dm:tt, level = $lm:tt))?) => {
         ocp! {
             $(#[doc = $doc])*
@@ -30,8 +44,8 @@ macro_rules! centralized {
                 states   [x, y, theta; K];
                 controls [v, omega; K];
                 params   [xr, yr, thr; K];
-                horizon  30;
-                dt       0.3;
+                horizon  $n;
+                dt       $($dt)+;
                 integrator rk4;
                 $(hessian $hessian;)?
 
@@ -199,6 +213,21 @@ robot! {
     /// points inside the interval (`between(4)`); the margin covers what the exact path can
     /// lose between the points. Gauss-Newton Hessian only.
     RobotSafe, robots = 3, map_y_max = 8.0, safe(between = 4, line = 3e-4, level = 1.5e-3)
+}
+
+centralized! {
+    /// [`Centralized3`](crate::problems::Centralized3) over the same 9 s in 15 steps: 0.3 s
+    /// first, each step 1.0927 times the one before (fine near now, coarse far ahead), for the
+    /// grid study of the benches.
+    Centralized3Geometric, robots = 3, map_y_max = 8.0, hessian = exact,
+    grid(horizon = 15, dt = [geometric(0.3, 1.0927367728116395)])
+}
+
+centralized! {
+    /// [`Centralized3`](crate::problems::Centralized3) over 15 steps of 0.3 s (4.5 s), the
+    /// uniform grid with as many steps as [`Centralized3Geometric`].
+    Centralized3Short, robots = 3, map_y_max = 8.0, hessian = exact,
+    grid(horizon = 15, dt = [0.3])
 }
 
 centralized! {

@@ -61,8 +61,9 @@ fn at_point(g: &mut Graph, c: &Constraint, tau: f64, x: Option<&[Id]>, dims: Dim
         Var::X(i) => xs[i],
         Var::U(i) => us[i],
         Var::P(i) => ps[i],
-        // Multipliers appear only in Hessians, built later.
-        Var::Lam(_) | Var::Mu(_) | Var::MuT(_) => zero,
+        // Multipliers appear only in Hessians, built later; a nonuniform grid is refused with
+        // `between` in lowering.
+        Var::Lam(_) | Var::Mu(_) | Var::MuT(_) | Var::Dt => zero,
     };
     let mut memo = HashMap::new();
     let mut sub = |id: Id| g.substitute(id, &map, &mut memo);

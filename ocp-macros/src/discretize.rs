@@ -78,8 +78,8 @@ pub fn discretize(
             Var::X(i) => at[i],
             Var::U(i) => u[i],
             Var::P(i) => p[i],
-            // Multipliers and `tau` never appear in the dynamics.
-            Var::Lam(_) | Var::Mu(_) | Var::MuT(_) | Var::Tau => zero,
+            // Multipliers, `tau` and the grid's interval never appear in the ODE.
+            Var::Lam(_) | Var::Mu(_) | Var::MuT(_) | Var::Tau | Var::Dt => zero,
         };
         let mut memo = HashMap::new();
         ode.iter()

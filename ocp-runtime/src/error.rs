@@ -118,6 +118,14 @@ pub enum Error {
         /// Whether the row is a terminal row.
         terminal: bool,
     },
+    /// An arrival cost that is not one: a weight that is not symmetric positive semidefinite,
+    /// a problem without a free initial state, or an update where the first stage's model is
+    /// not positive definite in the process noise.
+    #[error("arrival cost: {reason}")]
+    InvalidArrivalCost {
+        /// What is wrong.
+        reason: &'static str,
+    },
     /// `solve` was called before `set_initial_state`.
     #[error("the initial state is not set: call `set_initial_state` first")]
     MissingInitialState,

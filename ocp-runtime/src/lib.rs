@@ -142,6 +142,50 @@
 //! A problem's constants are associated constants of its type (`Cart::W`, an `f64`), except
 //! those named like a generated item (`N`, `DT`, `NX`, `solver`, …).
 //!
+//! # Time grids
+//!
+//! `dt` may vary along the horizon, fine near now and coarse far ahead, as acados'
+//! `time_steps`:
+//!
+//! * `dt [0.05, 0.05, 0.1, …];` gives one interval per step (`N` of them);
+//! * `dt geometric(first, ratio);` the intervals `first * ratio^k`;
+//! * `dt h;` with `h` a param reads each stage's interval from its params at run time
+//!   ([`Solver::set_stage_params`]).
+//!
+//! On a fixed grid stage `k`'s cost is weighted by `dt_k / dt_0`, so that the sum approximates
+//! the integral that a uniform grid of step `dt_0` and the same length in seconds sums (the
+//! terminal cost is not weighted; with `dt h;` the cost is as written, and `h` may weight it).
+//! `DT` and the inherent `discrete_dynamics` are interval 0's; [`Problem::GRID`] lists the
+//! intervals and [`Problem::dynamics_at`] and the other `*_at` forms are stage `k`'s.
+//! [`Solver::interval`] and [`Solver::final_time`] report the grid, and [`Solver::shift`]
+//! moves the trajectory by `dt_0` in time, interpolating it on the grid. `between(M)` rows
+//! and discrete maps need a uniform grid.
+//!
+//! ```
+//! use ocp_runtime::{ocp, SolveStatus};
+//!
+//! ocp! {
+//!     /// A cart over 2.3 s in 10 steps: 0.1 s first, each step 1.2 times the one before.
+//!     problem Cart {
+//!         states [p, v];
+//!         controls [a];
+//!         horizon 10;
+//!         dt geometric(0.1, 1.2);
+//!         dynamics { dot(p) = v; dot(v) = a; }
+//!         minimize { stage += sq(p - 1.0) + 0.1 * sq(a); terminal += 10.0 * sq(p - 1.0); }
+//!         subject_to { a in -1.0..=1.0; }
+//!     }
+//! }
+//!
+//! let mut s = Cart::solver();
+//! s.set_initial_state(&[0.0, 0.0])?;
+//! assert_eq!(s.solve()?.status, SolveStatus::Converged);
+//! assert!((s.interval(9) - 0.1 * 1.2f64.powi(9)).abs() < 1e-15);
+//! assert!((s.final_time() - 2.5958682112).abs() < 1e-9);
+//! s.shift(); // the guess for the next update, 0.1 s on
+//! # Ok::<(), ocp_runtime::Error>(())
+//! ```
+//!
 //! # Trajectory optimisation
 //!
 //! A problem that says where it starts, how long it takes or which parameters it chooses is a
@@ -192,6 +236,52 @@
 //! # Ok::<(), ocp_runtime::Error>(())
 //! ```
 //!
+//! # Estimation
+//!
+//! Moving horizon estimation is a problem of the same language: the model with the process
+//! noise as controls, the measurements and known inputs as per-stage params, the measurement
+//! and noise terms as `lsq` costs, and `initial_constraints { .. }` (empty, or bounds) to make
+//! `x_0` free. [`Solver::set_arrival_cost`] gives the prior on `x_0`, and after each solve
+//! [`Solver::update_arrival_cost`] moves it one sample on by the smoothed EKF-style update (on
+//! a linear model with Gaussian noise, the Kalman filter's): then `shift()`, the params of the
+//! next window, and `solve()`, which runs the interior point from the shifted trajectory. The
+//! `formation` crate's `estimate` module estimates each robot's pose and wheel slip so.
+//!
+//! ```
+//! use ocp_runtime::{ocp, SolveStatus};
+//!
+//! ocp! {
+//!     /// A cart whose position is measured (`yp`), its velocity driven by noise `w`.
+//!     problem Window {
+//!         states [p, v];
+//!         controls [w];
+//!         params [yp];
+//!         horizon 5;
+//!         dt 0.1;
+//!         dynamics { dot(p) = v; dot(v) = w; }
+//!         minimize {
+//!             stage += lsq(10.0 * (p - yp), 2.0 * w);
+//!             terminal += lsq(10.0 * (p - yp));
+//!         }
+//!         initial_constraints {}
+//!     }
+//! }
+//!
+//! let mut s = Window::solver();
+//! s.set_arrival_cost(&[0.0, 1.0], &[100.0, 0.0, 0.0, 1.0])?; // mean, weight row by row
+//! for t in 0..20 {
+//!     for k in 0..=5 {
+//!         let y = 0.1 * (t + k) as f64; // the position measured at each sample of the window
+//!         s.set_stage_params(k, &[y])?;
+//!     }
+//!     assert_eq!(s.solve()?.status, SolveStatus::Converged);
+//!     s.update_arrival_cost()?;
+//!     s.shift();
+//! }
+//! assert!((s.state(5)[1] - 1.0).abs() < 1e-3); // the velocity, never measured
+//! # Ok::<(), ocp_runtime::Error>(())
+//! ```
+//!
 //! Generated code names this crate `::ocp_runtime`. A crate that re-exports [`ocp!`] from a
 //! macro of its own names the path by which its users reach the runtime with an attribute on
 //! the problem, as serde's `#[serde(crate = "…")]`:
@@ -220,6 +310,7 @@
 //! The path is written as from the invocation: `$crate::…` in a `macro_rules!`,
 //! `::my_crate::…`, `crate::…`, `self::…` or `super::…` (also as a string).
 
+mod arrival;
 mod error;
 pub mod integrator;
 mod ip;

@@ -60,8 +60,14 @@ pub trait Mpc {
     /// The horizon `N` (stages `0..=N`).
     fn horizon(&self) -> usize;
 
-    /// Seconds per step, `DT`.
+    /// Seconds per step, `DT` (the first interval on a nonuniform grid).
     fn dt(&self) -> f64;
+
+    /// The length in seconds of interval `k`; `dt()` on a uniform grid.
+    fn interval(&self, k: usize) -> f64 {
+        let _ = k;
+        self.dt()
+    }
 
     /// Sets the initial state `x_0` ([`Solver::set_initial_state`]).
     fn set_initial_state(&mut self, x0: &[f64]) -> Result<(), Error>;
@@ -136,7 +142,11 @@ where
     }
 
     fn dt(&self) -> f64 {
-        P::DT
+        Solver::interval(self, 0)
+    }
+
+    fn interval(&self, k: usize) -> f64 {
+        Solver::interval(self, k)
     }
 
     fn set_initial_state(&mut self, x0: &[f64]) -> Result<(), Error> {
@@ -224,6 +234,10 @@ impl<M: Mpc + ?Sized> Mpc for Box<M> {
 
     fn dt(&self) -> f64 {
         (**self).dt()
+    }
+
+    fn interval(&self, k: usize) -> f64 {
+        (**self).interval(k)
     }
 
     fn set_initial_state(&mut self, x0: &[f64]) -> Result<(), Error> {

@@ -160,6 +160,13 @@ pub trait Problem<
     /// Whether the dynamics are a discrete map (`dynamics discrete { … }`) rather than an
     /// integrated ODE.
     const DISCRETE: bool = false;
+    /// The length of each interval on a nonuniform grid (`dt [..];` or
+    /// `dt geometric(first, ratio);`), one per interval; empty on a uniform grid of `DT`
+    /// (and with `dt h;`, an interval read from a param). On a nonuniform grid the stage
+    /// functions have a form for stage `k` (`*_at`), and the plain forms are those of interval 0.
+    const GRID: &'static [f64] = &[];
+    /// The param that holds each stage's interval (`dt h;` with `h` a param), if any.
+    const DT_PARAM: Option<usize> = None;
 
     /// Discrete dynamics `F(x, u, p)` over one interval with the declared integrator.
     fn dynamics(
@@ -230,6 +237,99 @@ pub trait Problem<
     ) {
         let _ = (lam, mu);
         Self::stage_cost_hess(x, u, p, Q, S, R);
+    }
+
+    /// [`dynamics`](Self::dynamics) over the interval of stage `k`.
+    fn dynamics_at(
+        k: usize,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+    ) -> SVector<f64, NX> {
+        let _ = k;
+        Self::dynamics(x, u, p)
+    }
+
+    /// [`dynamics_sens`](Self::dynamics_sens) over the interval of stage `k`.
+    fn dynamics_sens_at(
+        k: usize,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+        next: &mut SVector<f64, NX>,
+        A: &mut SMatrix<f64, NX, NX>,
+        B: &mut SMatrix<f64, NX, NU>,
+    ) {
+        let _ = k;
+        Self::dynamics_sens(x, u, p, next, A, B)
+    }
+
+    /// [`dynamics_failure`](Self::dynamics_failure) over the interval of stage `k`.
+    fn dynamics_failure_at(
+        k: usize,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+    ) -> Option<crate::integrator::StepFailure> {
+        let _ = k;
+        Self::dynamics_failure(x, u, p)
+    }
+
+    /// [`stage_cost`](Self::stage_cost) of stage `k`: on a nonuniform grid weighted by the
+    /// stage's interval over the first (`dt_k / dt_0`), so that the sum approximates the same
+    /// integral as on a uniform grid of step `dt_0`.
+    fn stage_cost_at(
+        k: usize,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+    ) -> f64 {
+        let _ = k;
+        Self::stage_cost(x, u, p)
+    }
+
+    /// [`stage_cost_grad`](Self::stage_cost_grad) of stage `k`.
+    fn stage_cost_grad_at(
+        k: usize,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+        gx: &mut SVector<f64, NX>,
+        gu: &mut SVector<f64, NU>,
+    ) -> f64 {
+        let _ = k;
+        Self::stage_cost_grad(x, u, p, gx, gu)
+    }
+
+    /// [`stage_cost_hess`](Self::stage_cost_hess) of stage `k`.
+    fn stage_cost_hess_at(
+        k: usize,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+        Q: &mut SMatrix<f64, NX, NX>,
+        S: &mut SMatrix<f64, NU, NX>,
+        R: &mut SMatrix<f64, NU, NU>,
+    ) {
+        let _ = k;
+        Self::stage_cost_hess(x, u, p, Q, S, R)
+    }
+
+    /// [`stage_lagrangian_hess`](Self::stage_lagrangian_hess) of stage `k`.
+    #[allow(clippy::too_many_arguments)]
+    fn stage_lagrangian_hess_at(
+        k: usize,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+        lam: &SVector<f64, NX>,
+        mu: &SVector<f64, NC>,
+        Q: &mut SMatrix<f64, NX, NX>,
+        S: &mut SMatrix<f64, NU, NX>,
+        R: &mut SMatrix<f64, NU, NU>,
+    ) {
+        let _ = k;
+        Self::stage_lagrangian_hess(x, u, p, lam, mu, Q, S, R)
     }
 
     /// Hessian of the terminal Lagrangian `m + mu' g(x, 0) + mu_t' g_N` (the path rows that
@@ -341,7 +441,7 @@ pub(crate) fn dynamics_error<
 where
     P: Problem<NX, NU, NP, NC, NT>,
 {
-    match P::dynamics_failure(x, u, p) {
+    match P::dynamics_failure_at(stage, x, u, p) {
         Some(f) if what.starts_with("dynamics") => crate::Error::IntegratorFailed {
             stage,
             step: f.step,

@@ -1,7 +1,7 @@
 //! Declarations and settings: `const`, `states`/`controls`/`params`, `integrator`. (`horizon`,
 //! `dt` and `hessian` are one token or expression each, read in `Item::parse`.)
 
-use super::{Expr, Item, expr};
+use super::{DtValue, Expr, Item, expr};
 use crate::kw;
 use proc_macro2::Span;
 use syn::parse::ParseStream;
@@ -69,6 +69,28 @@ pub fn vars(input: ParseStream, kind: VarKind) -> syn::Result<VarDecl> {
         }
     }
     Ok(VarDecl { kind, names, count })
+}
+
+/// The value of `dt`: an expression (`0.05`, `geometric(0.05, 1.1)`, a param), or a list
+/// `[0.05, 0.1, …]`, one interval per entry.
+pub fn dt(input: ParseStream, kw: Span) -> syn::Result<Item> {
+    if !input.peek(syn::token::Bracket) {
+        let value = DtValue::Expr(expr::parse(input)?);
+        return Ok(Item::Dt { kw, value });
+    }
+    let content;
+    let bracket = bracketed!(content in input);
+    let mut values = Vec::new();
+    while !content.is_empty() {
+        values.push(expr::parse(&content)?);
+        if content.peek(Token![,]) {
+            content.parse::<Token![,]>()?;
+        } else if !content.is_empty() {
+            return Err(content.error("expected `,` or `]`"));
+        }
+    }
+    let value = DtValue::List(values, bracket.span.join());
+    Ok(Item::Dt { kw, value })
 }
 
 /// `free in lo..=hi` after `time`: the final time is a variable with these bounds.

@@ -31,6 +31,14 @@ pub struct ProblemDef {
     pub items: Vec<Item>,
 }
 
+/// The value of `dt`.
+pub enum DtValue {
+    /// A number, `geometric(first, ratio)` or a param.
+    Expr(Expr),
+    /// `[v0, v1, …]`, one interval per entry, with the brackets' span.
+    List(Vec<Expr>, Span),
+}
+
 /// One item of a problem, opened by its section keyword.
 pub enum Item {
     Const {
@@ -42,9 +50,10 @@ pub enum Item {
         kw: Span,
         value: Expr,
     },
+    /// `dt value;`, or `dt [v0, v1, …];` for a grid.
     Dt {
         kw: Span,
-        value: Expr,
+        value: DtValue,
     },
     Hessian {
         kw: Span,
@@ -161,10 +170,7 @@ impl Item {
                 kw,
                 value: expr::parse(input)?,
             },
-            Section::Dt => Item::Dt {
-                kw,
-                value: expr::parse(input)?,
-            },
+            Section::Dt => decl::dt(input, kw)?,
             Section::Integrator => decl::integrator(input, kw)?,
             Section::Hessian => Item::Hessian {
                 kw,

@@ -76,6 +76,7 @@ fn array(var: Var) -> (&'static str, usize) {
         Var::Mu(i) => ("mu", i),
         Var::MuT(i) => ("mu_t", i),
         Var::Tau => ("tau", 0),
+        Var::Dt => ("dt", 0),
     }
 }
 
@@ -187,7 +188,7 @@ pub fn lets(g: &Graph, roots: &[Id]) -> (TokenStream, Temps) {
         }
     }
     // The argument arrays in a fixed order, so the expansion is deterministic.
-    const ORDER: [&str; 6] = ["x", "u", "p", "lam", "mu", "mu_t"];
+    const ORDER: [&str; 7] = ["x", "u", "p", "dt", "lam", "mu", "mu_t"];
     let vars: Vec<Ident> = ORDER
         .iter()
         .filter(|n| vars.contains(n))

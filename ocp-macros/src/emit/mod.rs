@@ -8,6 +8,7 @@
 
 mod body;
 mod functions;
+mod grid;
 mod implicit;
 mod signature;
 
@@ -66,9 +67,16 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
                 pub const #c: #ty = #v;
             }
         });
+    // On a nonuniform grid the inherent functions are those of interval 0.
+    let inherent_prelude = if grid::nonuniform(m) {
+        grid::prelude(problem_trait, None)
+    } else {
+        TokenStream::new()
+    };
     let inherent = signature::inherent(&t, &n, m.method).into_iter().map(|s| {
         let (doc, f, params, ret) = (s.doc, format_ident!("{}", s.name), s.params, s.ret);
         let b = body(s.name);
+        let b = quote!(#inherent_prelude #b);
         // `#[inline]`: compiled only in the crates that call it, so a library that declares
         // problems pays nothing for the functions it does not use (the Jacobian of a large
         // model is one of the largest functions of a build).
@@ -81,16 +89,13 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
     let exact = derived.is_some_and(|d| d.lagrangian.is_some());
     let implicit = derived.is_some() && m.method.implicit_stages().is_some();
     let problem = signature::problem(&t, &n, exact, derived.is_some() && m.has_soft(), implicit);
-    let problem = problem.into_iter().map(|s| {
-        let (f, params, ret) = (format_ident!("{}", s.name), s.params, s.ret);
-        let b = body(s.name);
-        quote! {
-            #[inline]
-            fn #f(#params) -> #ret { #b }
-        }
-    });
+    let problem = problem
+        .into_iter()
+        .map(|s| grid::trait_fn(m, problem_trait, s.name, (s.params, s.ret), body(s.name)));
+    let gauss_newton = grid::gauss_newton_lagrangian(m, &t, exact);
     let pconsts = functions::problem_consts(m, derived, rt)
         .into_iter()
+        .chain(grid::consts(m))
         .map(|(c, ty, v)| {
             let c = format_ident!("{}", c);
             quote!(const #c: #ty = #v;)
@@ -107,6 +112,7 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
         impl #problem_trait for super::#name {
             #(#pconsts)*
             #(#problem)*
+            #gauss_newton
         }
     };
     let docs = if m.docs.is_empty() {

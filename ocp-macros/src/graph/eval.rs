@@ -18,7 +18,7 @@ pub fn eval(g: &Graph, root: Id, x: &[f64], u: &[f64], p: &[f64]) -> f64 {
             Node::Var(Var::U(j)) => u[j],
             Node::Var(Var::P(j)) => p[j],
             // Multipliers only appear in Lagrangian Hessians, which these tests do not evaluate.
-            Node::Var(Var::Lam(_) | Var::Mu(_) | Var::MuT(_) | Var::Tau) => f64::NAN,
+            Node::Var(Var::Lam(_) | Var::Mu(_) | Var::MuT(_) | Var::Tau | Var::Dt) => f64::NAN,
             Node::Add(a, b) => val(a) + val(b),
             Node::Sub(a, b) => val(a) - val(b),
             Node::Mul(a, b) => val(a) * val(b),

@@ -32,6 +32,9 @@ pub enum Var {
     /// `tau`, the fraction of the interval in a `between(M)` constraint: replaced by a
     /// constant in every row before derivatives are taken.
     Tau,
+    /// The interval of the stage on a fixed nonuniform grid (`dt [..];`): a per-stage
+    /// constant, like a param.
+    Dt,
 }
 
 /// Smooth functions of one argument.
@@ -165,7 +168,7 @@ impl Uses {
         match v {
             Var::X(_) => u.states = true,
             Var::U(_) => u.controls = true,
-            Var::P(_) => u.params = true,
+            Var::P(_) | Var::Dt => u.params = true,
             Var::Lam(_) | Var::Mu(_) | Var::MuT(_) => u.multipliers = true,
             Var::Tau => u.tau = true,
         }

@@ -10,6 +10,7 @@
 
 mod consts;
 mod expr;
+mod grid;
 mod integrator;
 mod lets;
 mod names;
@@ -127,8 +128,14 @@ pub struct Model {
     pub horizon_spans: Option<Spans>,
     /// The interval length: `dt`, or with free final time that of the first guess of `T`.
     pub dt: f64,
-    /// What the integrator covers per interval: `dt`, or the node `T / N`.
+    /// What the integrator covers per interval: `dt`, the node `T / N`, the param of
+    /// `dt h;` or the grid's [`Var::Dt`].
     pub interval: Interval,
+    /// The intervals of a fixed nonuniform grid (`dt [..];`, `dt geometric(..);`); empty on
+    /// a uniform one.
+    pub grid: Vec<f64>,
+    /// The param that holds each stage's interval (`dt h;`).
+    pub dt_param: Option<usize>,
     pub method: Method,
     pub steps: usize,
     /// The states that are globals (`globals [..]`), and the state that is the free final
@@ -196,182 +203,33 @@ struct Lower<'a> {
 /// Lowers one problem. Errors are recorded in `cx`; the model is then still sized as declared,
 /// so that stubs with the right dimensions can be emitted.
 pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
-    let mut l = Lower {
-        cx,
-        g: Graph::new(),
-        scope: Scope {
-            lets: lets::names_of(&def.items),
-            ..Scope::default()
-        },
-        states: Vec::new(),
-        controls: Vec::new(),
-        params: Vec::new(),
-        state_spans: Vec::new(),
-        constant_slots: Vec::new(),
-        discrete: def.items.iter().any(|i| {
-            matches!(
-                i,
-                Item::Dynamics {
-                    discrete: Some(_),
-                    ..
-                }
-            )
-        }),
-        unrolled: 0,
-        unroll_reported: false,
-        tau_ok: false,
-        in_let: false,
-        skipped: 0,
-    };
-    // Declarations first, so that sections may come in any order. Globals and `T` are states
-    // of the solver, constant along the horizon, in the order they are declared.
-    let mut consts = Vec::new();
-    let mut time = None;
-    let mut time_slot = None;
-    for item in &def.items {
-        match item {
-            Item::Const { name, value } => {
-                if let Some(c) = l.declare_const(name, value) {
-                    consts.push(c);
-                }
-            }
-            Item::Vars(decl) => l.declare_vars(decl),
-            Item::Let(stmt) => l.problem_let(stmt),
-            Item::Time { kw, range } => {
-                if time.is_some() {
-                    cx.error_at(*kw, "`time` is given twice");
-                    continue;
-                }
-                time = Some((*kw, range));
-                time_slot = l.declare_time(*kw);
-            }
-            _ => {}
-        }
-    }
-    for (list, what) in [(&l.states, "states"), (&l.controls, "controls")] {
-        if list.is_empty() {
-            cx.error(
-                &def.name,
-                format!(
-                    "problem `{}` declares no {what}: add `{what} [ … ];`",
-                    def.name
-                ),
-            );
-        }
-    }
-
+    let mut l = Lower::new(def, cx);
+    let Declared {
+        consts,
+        time,
+        time_slot,
+    } = l.declarations(def);
     let mut s = Settings::default();
-    let mut ode: Vec<Option<Id>> = vec![None; l.states.len()];
-    let mut dynamics: Option<(proc_macro2::Span, Option<proc_macro2::Span>)> = None;
-    let mut dynamics_skipped = false;
+    let Sections {
+        mut ode,
+        dynamics,
+        dynamics_skipped,
+        mut stage,
+        terminal,
+        mut constraints,
+        initial_constraints,
+        terminal_constraints,
+        has_initial,
+    } = l.sections(def, &mut s);
     let zero = l.g.constant(0.0);
-    let mut stage = Cost {
-        plain: zero,
-        lsq: Vec::new(),
-    };
-    let mut terminal = stage.clone();
-    let mut constraints = Vec::new();
-    let mut initial_constraints = Vec::new();
-    let mut terminal_constraints = Vec::new();
-    let mut has_initial = false;
-    for item in &def.items {
-        match item {
-            Item::Const { .. } | Item::Vars(_) | Item::Let(_) | Item::Time { .. } => {}
-            Item::Horizon { .. } | Item::Dt { .. } | Item::Hessian { .. } => {
-                l.setting(item, &mut s);
-            }
-            Item::Integrator { .. } => l.setting(item, &mut s),
-            Item::Dynamics { kw, discrete, body } => {
-                if dynamics.is_some() {
-                    cx.error_at(
-                        *kw,
-                        "`dynamics` is given twice; put every equation in one block",
-                    );
-                }
-                dynamics = Some((*kw, *discrete));
-                let before = l.skipped;
-                let discrete = discrete.is_some();
-                l.walk(body, &mut |l, stmt| {
-                    l.dynamics_stmt(stmt, &mut ode, discrete)
-                });
-                dynamics_skipped |= l.skipped > before;
-            }
-            Item::Minimize { body, .. } => {
-                l.walk(body, &mut |l, stmt| {
-                    l.cost_stmt(stmt, &mut stage, &mut terminal)
-                });
-            }
-            Item::SubjectTo { body, .. } => {
-                l.walk(body, &mut |l, stmt| {
-                    if let Some(c) = l.constraint_stmt(stmt, Block::Path) {
-                        constraints.push(c);
-                    }
-                });
-            }
-            Item::InitialConstraints { body } => {
-                has_initial = true;
-                l.walk(body, &mut |l, stmt| {
-                    if let Some(c) = l.constraint_stmt(stmt, Block::Initial) {
-                        initial_constraints.push(c);
-                    }
-                });
-            }
-            Item::TerminalConstraints { body, .. } => {
-                l.walk(body, &mut |l, stmt| {
-                    if let Some(c) = l.constraint_stmt(stmt, Block::Terminal) {
-                        terminal_constraints.push(c);
-                    }
-                });
-            }
-        }
-    }
     let discrete = dynamics.and_then(|(_, d)| d);
-    let given = |f: fn(&Item) -> bool| def.items.iter().any(f);
-    if s.horizon.is_none() && !given(|i| matches!(i, Item::Horizon { .. })) {
-        cx.error(
-            &def.name,
-            format!("problem `{}` has no `horizon N;`", def.name),
-        );
-    }
-    let has_dt = s.dt.is_some() || given(|i| matches!(i, Item::Dt { .. }));
-    if !has_dt && discrete.is_none() && time.is_none() {
-        cx.error(
-            &def.name,
-            format!("problem `{}` has no `dt seconds;`", def.name),
-        );
-    }
-    if time.is_some()
-        && let Some(dt) = def.items.iter().find_map(dt_keyword)
-    {
-        cx.error_at(dt, "with `time free` the interval is `T / N`: remove `dt`");
-    }
-    if discrete.is_some()
-        && let Some(kw) = def.items.iter().find_map(integrator_keyword)
-    {
-        cx.error_at(
-            kw,
-            "a discrete map is not integrated: remove `integrator` (or write `dot(…)` equations in a `dynamics` block without `discrete`)",
-        );
-    }
-    if dynamics.is_none() {
-        cx.error(
-            &def.name,
-            format!("problem `{}` has no `dynamics {{ … }}` block", def.name),
-        );
-    } else if !dynamics_skipped {
-        let eq = if discrete.is_some() { "next" } else { "dot" };
-        for (i, d) in ode.iter().enumerate() {
-            if d.is_none() && !l.constant_slots.contains(&i) {
-                let name = &l.states[i];
-                cx.error_at(
-                    l.state_spans[i],
-                    format!(
-                        "state `{name}` has no dynamics: add `{eq}({name}) = …;` to `dynamics`"
-                    ),
-                );
-            }
-        }
-    }
+    l.check_sections(
+        def,
+        &s,
+        (dynamics.is_some(), dynamics_skipped),
+        &ode,
+        time.is_some(),
+    );
     // Globals and `T` stay what they are over an interval.
     for &i in &l.constant_slots {
         ode[i] = Some(if discrete.is_some() {
@@ -388,8 +246,19 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         l.implicit_limits(&constraints);
     }
     let horizon = s.horizon.map_or(1, |(n, _)| n);
-    let mut dt = s.dt.unwrap_or(1.0);
-    let mut interval = Interval::Fixed(dt);
+    let step = s.dt.take();
+    let nonuniform = matches!(
+        step,
+        Some((
+            grid::Step::List(..) | grid::Step::Geometric { .. } | grid::Step::Param(_),
+            _
+        ))
+    );
+    if let Some((_, kw)) = step.as_ref().filter(|_| nonuniform) {
+        l.grid_limits(*kw, discrete.is_some(), &constraints);
+    }
+    let (grid, mut interval) = l.grid(step.map(|(st, _)| st), horizon);
+    let mut dt = grid.dt;
     if let (Some((_, range)), Some(t)) = (time, time_slot) {
         if let Some((row, guess)) = l.time_row(range, t) {
             constraints.push(row);
@@ -399,6 +268,7 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         let n = l.g.constant(horizon as f64);
         interval = Interval::Free(l.g.div(tv, n));
     }
+    grid::weight(&mut l.g, &mut stage, &grid);
     let nx = l.states.len();
     let globals: Vec<usize> = (0..nx)
         .filter(|i| l.constant_slots.contains(i) && Some(*i) != time_slot)
@@ -423,6 +293,8 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         horizon,
         horizon_spans: s.horizon.map(|(_, sp)| sp),
         dt,
+        grid: grid.intervals,
+        dt_param: grid.param,
         interval,
         method,
         steps,
@@ -437,6 +309,248 @@ pub fn lower(def: &ProblemDef, cx: &Ctxt) -> Model {
         constraints,
         initial_constraints,
         terminal_constraints,
+    }
+}
+
+/// What the declarations give: the problem's constants and its free final time (its
+/// `time` item and the state slot of `T`).
+struct Declared<'d> {
+    consts: Vec<ConstItem>,
+    time: Option<(proc_macro2::Span, &'d crate::ast::Expr)>,
+    time_slot: Option<usize>,
+}
+
+/// What the sections give, as read.
+struct Sections {
+    ode: Vec<Option<Id>>,
+    /// The `dynamics` keyword and its `discrete`.
+    dynamics: Option<(proc_macro2::Span, Option<proc_macro2::Span>)>,
+    dynamics_skipped: bool,
+    stage: Cost,
+    terminal: Cost,
+    constraints: Vec<Constraint>,
+    initial_constraints: Vec<Constraint>,
+    terminal_constraints: Vec<Constraint>,
+    has_initial: bool,
+}
+
+impl<'a> Lower<'a> {
+    fn new(def: &ProblemDef, cx: &'a Ctxt) -> Self {
+        Lower {
+            cx,
+            g: Graph::new(),
+            scope: Scope {
+                lets: lets::names_of(&def.items),
+                ..Scope::default()
+            },
+            states: Vec::new(),
+            controls: Vec::new(),
+            params: Vec::new(),
+            state_spans: Vec::new(),
+            constant_slots: Vec::new(),
+            discrete: def.items.iter().any(|i| {
+                matches!(
+                    i,
+                    Item::Dynamics {
+                        discrete: Some(_),
+                        ..
+                    }
+                )
+            }),
+            unrolled: 0,
+            unroll_reported: false,
+            tau_ok: false,
+            in_let: false,
+            skipped: 0,
+        }
+    }
+
+    /// Declarations first, so that sections may come in any order. Globals and `T` are
+    /// states of the solver, constant along the horizon, in the order they are declared.
+    fn declarations<'d>(&mut self, def: &'d ProblemDef) -> Declared<'d> {
+        let cx = self.cx;
+        let mut out = Declared {
+            consts: Vec::new(),
+            time: None,
+            time_slot: None,
+        };
+        for item in &def.items {
+            match item {
+                Item::Const { name, value } => {
+                    if let Some(c) = self.declare_const(name, value) {
+                        out.consts.push(c);
+                    }
+                }
+                Item::Vars(decl) => self.declare_vars(decl),
+                Item::Let(stmt) => self.problem_let(stmt),
+                Item::Time { kw, range } => {
+                    if out.time.is_some() {
+                        cx.error_at(*kw, "`time` is given twice");
+                        continue;
+                    }
+                    out.time = Some((*kw, range));
+                    out.time_slot = self.declare_time(*kw);
+                }
+                _ => {}
+            }
+        }
+        for (list, what) in [(&self.states, "states"), (&self.controls, "controls")] {
+            if list.is_empty() {
+                cx.error(
+                    &def.name,
+                    format!(
+                        "problem `{}` declares no {what}: add `{what} [ … ];`",
+                        def.name
+                    ),
+                );
+            }
+        }
+        out
+    }
+
+    /// The settings, into `s`, and the dynamics, costs and constraints.
+    fn sections(&mut self, def: &ProblemDef, s: &mut Settings) -> Sections {
+        let cx = self.cx;
+        let zero = self.g.constant(0.0);
+        let cost = Cost {
+            plain: zero,
+            lsq: Vec::new(),
+        };
+        let mut out = Sections {
+            ode: vec![None; self.states.len()],
+            dynamics: None,
+            dynamics_skipped: false,
+            stage: cost.clone(),
+            terminal: cost,
+            constraints: Vec::new(),
+            initial_constraints: Vec::new(),
+            terminal_constraints: Vec::new(),
+            has_initial: false,
+        };
+        let o = &mut out;
+        for item in &def.items {
+            match item {
+                Item::Const { .. } | Item::Vars(_) | Item::Let(_) | Item::Time { .. } => {}
+                Item::Horizon { .. }
+                | Item::Dt { .. }
+                | Item::Hessian { .. }
+                | Item::Integrator { .. } => self.setting(item, s),
+                Item::Dynamics { kw, discrete, body } => {
+                    if o.dynamics.is_some() {
+                        cx.error_at(
+                            *kw,
+                            "`dynamics` is given twice; put every equation in one block",
+                        );
+                    }
+                    o.dynamics = Some((*kw, *discrete));
+                    let before = self.skipped;
+                    let discrete = discrete.is_some();
+                    let ode = &mut o.ode;
+                    self.walk(body, &mut |l, stmt| l.dynamics_stmt(stmt, ode, discrete));
+                    o.dynamics_skipped |= self.skipped > before;
+                }
+                Item::Minimize { body, .. } => {
+                    let (stage, terminal) = (&mut o.stage, &mut o.terminal);
+                    self.walk(body, &mut |l, stmt| l.cost_stmt(stmt, stage, terminal));
+                }
+                Item::SubjectTo { body, .. } => {
+                    self.rows(body, Block::Path, &mut o.constraints);
+                }
+                Item::InitialConstraints { body } => {
+                    o.has_initial = true;
+                    self.rows(body, Block::Initial, &mut o.initial_constraints);
+                }
+                Item::TerminalConstraints { body, .. } => {
+                    self.rows(body, Block::Terminal, &mut o.terminal_constraints);
+                }
+            }
+        }
+        out
+    }
+
+    /// The constraint rows of one block.
+    fn rows(&mut self, body: &crate::ast::Body, block: Block, out: &mut Vec<Constraint>) {
+        self.walk(body, &mut |l, stmt| {
+            if let Some(c) = l.constraint_stmt(stmt, block) {
+                out.push(c);
+            }
+        });
+    }
+    /// The checks of what a problem must have and what its sections allow together.
+    fn check_sections(
+        &self,
+        def: &ProblemDef,
+        s: &Settings,
+        (has_dynamics, dynamics_skipped): (bool, bool),
+        ode: &[Option<Id>],
+        time: bool,
+    ) {
+        let cx = self.cx;
+        let discrete = def.items.iter().find_map(|i| match i {
+            Item::Dynamics { discrete, .. } => *discrete,
+            _ => None,
+        });
+        let given = |f: fn(&Item) -> bool| def.items.iter().any(f);
+        if s.horizon.is_none() && !given(|i| matches!(i, Item::Horizon { .. })) {
+            cx.error(
+                &def.name,
+                format!("problem `{}` has no `horizon N;`", def.name),
+            );
+        }
+        let has_dt = s.dt.is_some() || given(|i| matches!(i, Item::Dt { .. }));
+        if !has_dt && discrete.is_none() && !time {
+            cx.error(
+                &def.name,
+                format!("problem `{}` has no `dt seconds;`", def.name),
+            );
+        }
+        if time && let Some(dt) = def.items.iter().find_map(dt_keyword) {
+            cx.error_at(dt, "with `time free` the interval is `T / N`: remove `dt`");
+        }
+        if discrete.is_some()
+            && let Some(kw) = def.items.iter().find_map(integrator_keyword)
+        {
+            cx.error_at(
+                kw,
+                "a discrete map is not integrated: remove `integrator` (or write `dot(…)` equations in a `dynamics` block without `discrete`)",
+            );
+        }
+        if !has_dynamics {
+            cx.error(
+                &def.name,
+                format!("problem `{}` has no `dynamics {{ … }}` block", def.name),
+            );
+        } else if !dynamics_skipped {
+            let eq = if discrete.is_some() { "next" } else { "dot" };
+            for (i, d) in ode.iter().enumerate() {
+                if d.is_none() && !self.constant_slots.contains(&i) {
+                    let name = &self.states[i];
+                    cx.error_at(
+                        self.state_spans[i],
+                        format!(
+                            "state `{name}` has no dynamics: add `{eq}({name}) = …;` to `dynamics`"
+                        ),
+                    );
+                }
+            }
+        }
+    }
+
+    /// What a nonuniform grid does not go with: a discrete map (which has no interval) and
+    /// rows `between` the samples (whose partial steps are stage functions of one interval).
+    fn grid_limits(&self, kw: proc_macro2::Span, discrete: bool, constraints: &[Constraint]) {
+        if discrete {
+            self.cx.error_at(
+                kw,
+                "a discrete map has no interval to vary: give `dt` as one number, or write `dot(…)` equations",
+            );
+        }
+        for c in constraints.iter().filter(|c| c.between.is_some()) {
+            self.cx.push(
+                c.spans
+                    .error("`between(…)` needs a uniform grid: give `dt` as one number"),
+            );
+        }
     }
 }
 
@@ -466,7 +580,7 @@ fn integrator_keyword(item: &Item) -> Option<proc_macro2::Span> {
 #[derive(Default)]
 struct Settings {
     horizon: Option<(usize, Spans)>,
-    dt: Option<f64>,
+    dt: Option<(grid::Step, proc_macro2::Span)>,
     integrator: Option<(Method, usize)>,
     hessian: Option<bool>,
 }
@@ -496,12 +610,8 @@ impl Lower<'_> {
                 if s.dt.is_some() {
                     cx.error_at(*kw, "`dt` is given twice");
                 }
-                if let Some(v) = self.constant(value) {
-                    if v > 0.0 && v.is_finite() {
-                        s.dt = Some(v);
-                    } else {
-                        cx.push(value.error(format!("`dt` must be positive, found {v}")));
-                    }
+                if let Some(step) = self.step(value) {
+                    s.dt = Some((step, *kw));
                 }
             }
             Item::Hessian { kw, method } => {

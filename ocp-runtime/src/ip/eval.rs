@@ -95,12 +95,15 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         let mut ok = true;
         let mut g = SVector::<f64, NC>::zeros();
         for k in 0..n {
-            let next = P::dynamics(&it.x[k], &it.u[k], &p[k]);
+            let next = P::dynamics_at(k, &it.x[k], &it.u[k], &p[k]);
             it.c[k] = next - it.x[k + 1];
-            f += P::stage_cost(&it.x[k], &it.u[k], &p[k]);
+            f += P::stage_cost_at(k, &it.x[k], &it.u[k], &p[k]);
             P::constraints(&it.x[k], &it.u[k], &p[k], &mut g);
             it.g[k * NC..(k + 1) * NC].copy_from_slice(g.as_slice());
             ok &= finite(it.c[k].as_slice());
+        }
+        if let Some(a) = &self.arrival {
+            f += a.cost(&it.x[0]);
         }
         let zero = SVector::<f64, NU>::zeros();
         f += P::terminal_cost(&it.x[n], &p[n]);
@@ -155,7 +158,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             }
         }
         for k in 0..n {
-            P::dynamics_sens(
+            P::dynamics_sens_at(
+                k,
                 &it.x[k],
                 &it.u[k],
                 &p[k],
@@ -164,7 +168,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 &mut d.B[k],
             );
             it.c[k] = next - it.x[k + 1];
-            f += P::stage_cost_grad(&it.x[k], &it.u[k], &p[k], &mut d.q[k], &mut d.r[k]);
+            f += P::stage_cost_grad_at(k, &it.x[k], &it.u[k], &p[k], &mut d.q[k], &mut d.r[k]);
             P::constraints_jac(
                 &it.x[k],
                 &it.u[k],
@@ -176,7 +180,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             it.g[k * NC..(k + 1) * NC].copy_from_slice(g.as_slice());
             if exact {
                 let y = SVector::<f64, NC>::from_column_slice(&it.rows.y[k * NC..(k + 1) * NC]);
-                P::stage_lagrangian_hess(
+                P::stage_lagrangian_hess_at(
+                    k,
                     &it.x[k],
                     &it.u[k],
                     &p[k],
@@ -188,7 +193,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 );
                 if resto {
                     // The constraints' curvature only: the Lagrangian's less the cost's.
-                    P::stage_cost_hess(&it.x[k], &it.u[k], &p[k], &mut hq, &mut hs, &mut hr);
+                    P::stage_cost_hess_at(k, &it.x[k], &it.u[k], &p[k], &mut hq, &mut hs, &mut hr);
                     d.Q[k] -= hq;
                     d.S[k] -= hs;
                     d.R[k] -= hr;
@@ -198,7 +203,8 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 d.S[k].fill(0.0);
                 d.R[k].fill(0.0);
             } else {
-                P::stage_cost_hess(
+                P::stage_cost_hess_at(
+                    k,
                     &it.x[k],
                     &it.u[k],
                     &p[k],
@@ -239,6 +245,15 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                         &it.x[k], &it.u[k], &p[k], what, k,
                     ));
                 }
+            }
+        }
+        if let Some(a) = &self.arrival {
+            // The prior on x_0 of an estimation window, a cost term (out of the restoration's
+            // Hessian as the costs are).
+            f += a.cost(&it.x[0]);
+            d.q[0] += a.gradient(&it.x[0]);
+            if !resto {
+                d.Q[0] += a.weight;
             }
         }
         let zero = SVector::<f64, NU>::zeros();

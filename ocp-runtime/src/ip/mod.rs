@@ -127,6 +127,8 @@ pub(crate) struct InteriorPoint<const NX: usize, const NU: usize, const NC: usiz
     l2: Vec<f64>,
     any_soft: bool,
     free0: [bool; NX],
+    /// The arrival cost on `x_0` of an estimation window, set by the solver before each solve.
+    pub(crate) arrival: Option<crate::arrival::Arrival<NX>>,
     /// The measured initial state (in the components that are not free).
     x0: SVector<f64, NX>,
     cur: Iterate<NX, NU>,
@@ -178,6 +180,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             any_soft: P::SOFT.contains(&true) || P::TERMINAL_SOFT.contains(&true),
             free0: P::FREE_INITIAL,
             x0: SVector::zeros(),
+            arrival: None,
             cur: Iterate::new(n, m),
             trial: Iterate::new(n, m),
             d: Derivs::new(n),

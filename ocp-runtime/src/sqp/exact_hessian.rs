@@ -51,7 +51,8 @@ where
             self.exact.Lq.fill(0.0);
             self.exact.Ls.fill(0.0);
             self.exact.Lr.fill(0.0);
-            P::stage_lagrangian_hess(
+            P::stage_lagrangian_hess_at(
+                k,
                 &pt.x[k],
                 &pt.u[k],
                 &pt.p[k],

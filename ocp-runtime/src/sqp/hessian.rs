@@ -145,7 +145,9 @@ where
             }
             let pt = &self.pt;
             let h = &mut self.cost_hess;
-            P::stage_cost_hess(&pt.x[k], &pt.u[k], &pt.p[k], &mut h.Q, &mut h.S, &mut h.R);
+            P::stage_cost_hess_at(
+                k, &pt.x[k], &pt.u[k], &pt.p[k], &mut h.Q, &mut h.S, &mut h.R,
+            );
             let patterns = (&P::Q_PATTERN, &P::S_PATTERN, &P::R_PATTERN);
             if !h
                 .stage

@@ -21,7 +21,8 @@ where
         let mut next = SVector::<f64, NX>::zeros();
         for k in 0..n {
             let (pt, lin) = (&self.pt, &mut self.lin);
-            P::dynamics_sens(
+            P::dynamics_sens_at(
+                k,
                 &pt.x[k],
                 &pt.u[k],
                 &pt.p[k],
@@ -30,7 +31,14 @@ where
                 &mut lin.B[k],
             );
             lin.c[k] = next - pt.x[k + 1];
-            cost += P::stage_cost_grad(&pt.x[k], &pt.u[k], &pt.p[k], &mut lin.q[k], &mut lin.r[k]);
+            cost += P::stage_cost_grad_at(
+                k,
+                &pt.x[k],
+                &pt.u[k],
+                &pt.p[k],
+                &mut lin.q[k],
+                &mut lin.r[k],
+            );
             P::constraints_jac(
                 &pt.x[k],
                 &pt.u[k],
@@ -120,9 +128,10 @@ where
         let n = P::N;
         let mut f = P::terminal_cost(&pt.x[n], &pt.p[n]);
         for k in 0..n {
-            f += P::stage_cost(&pt.x[k], &pt.u[k], &pt.p[k]);
+            f += P::stage_cost_at(k, &pt.x[k], &pt.u[k], &pt.p[k]);
         }
-        f + self.soft_penalty_of(pt)
+        let arrival = self.arrival.as_ref().map_or(0.0, |a| a.cost(&pt.x[0]));
+        f + arrival + self.soft_penalty_of(pt)
     }
 
     /// The violation of the dynamics and the hard rows at `pt`, in one evaluation of the
@@ -141,7 +150,7 @@ where
         let zero_u = SVector::<f64, NU>::zeros();
         for k in 0..=n {
             if k < n {
-                let next = P::dynamics(&pt.x[k], &pt.u[k], &pt.p[k]);
+                let next = P::dynamics_at(k, &pt.x[k], &pt.u[k], &pt.p[k]);
                 for d in (next - pt.x[k + 1]).iter() {
                     add(d.abs());
                 }

@@ -6,6 +6,7 @@
 //! (`backend`), which receives the QP stage by stage.
 #![allow(non_snake_case)]
 
+mod arrival;
 mod backend;
 mod exact_hessian;
 mod hessian;
@@ -98,6 +99,8 @@ pub struct Solver<
     /// With `Algorithm::Auto` on a problem with a measured initial state: the interior point's
     /// memory for when the SQP fails.
     fallback: Option<Box<Fallback<NX, NU, NP, NC, NT>>>,
+    /// The arrival cost on a free `x_0` (moving horizon estimation).
+    arrival: Option<crate::arrival::Arrival<NX>>,
     _problem: PhantomData<P>,
 }
 
@@ -182,6 +185,7 @@ where
                 last_report: None,
             },
             layout,
+            arrival: None,
             _problem: PhantomData,
         }
     }
@@ -299,11 +303,23 @@ where
     }
 
     /// The final time of the current solution: `T` for a problem with `time free`, else
-    /// `N * DT`.
+    /// the sum of the intervals (`N * DT` on a uniform grid).
     pub fn final_time(&self) -> f64 {
         match P::TIME {
             Some(i) => self.pt.x[0][i],
-            None => P::N as f64 * P::DT,
+            None => (0..P::N).map(|k| self.interval(k)).sum(),
+        }
+    }
+
+    /// The length in seconds of interval `k` (from stage `k` to `k + 1`, `k < N`): `DT` on a
+    /// uniform grid, the grid's entry on a nonuniform one, the param's value with `dt h;`,
+    /// and `T / N` with free final time.
+    pub fn interval(&self, k: usize) -> f64 {
+        let k = k.min(P::N.saturating_sub(1));
+        match (P::TIME, P::DT_PARAM) {
+            (Some(i), _) => self.pt.x[0][i] / P::N as f64,
+            (None, Some(j)) => self.pt.p[k][j],
+            (None, None) => P::GRID.get(k).copied().unwrap_or(P::DT),
         }
     }
 

@@ -89,15 +89,23 @@ where
         })
     }
 
-    /// Moves the guess one stage on for the next MPC update: stage `k` takes stage `k + 1`'s
-    /// states, controls and multipliers, the last stage is repeated. Params stay. The slacks
-    /// are those of the shifted point.
+    /// Moves the guess one sampling step (the first interval) on for the next MPC update.
+    /// On a uniform grid stage `k` takes stage `k + 1`'s states, controls and multipliers and
+    /// the last stage is repeated. On a nonuniform grid the trajectory is read at the shifted
+    /// times: the states interpolated linearly between the two nodes around `t_k + dt_0`, the
+    /// controls (piecewise constant) those of the old interval that holds the new interval's
+    /// midpoint, the multipliers those of the nearest node; past the end the last stage is
+    /// repeated. Params stay. The slacks are those of the shifted point.
     pub fn shift(&mut self) {
         let n = P::N;
-        self.pt.x.copy_within(1..=n, 0);
-        self.pt.u.copy_within(1..n, 0);
-        self.pt.mu.copy_within(1..=n, 0);
-        self.pt.lam.copy_within(1..=n, 0);
+        if P::GRID.is_empty() && P::DT_PARAM.is_none() {
+            self.pt.x.copy_within(1..=n, 0);
+            self.pt.u.copy_within(1..n, 0);
+            self.pt.mu.copy_within(1..=n, 0);
+            self.pt.lam.copy_within(1..=n, 0);
+        } else {
+            self.shift_on_grid();
+        }
         // The state rows do not hold at stage 0.
         for r in 0..NC {
             if !P::CONSTRAINT_KINDS[r].holds_at(0, n) {
@@ -108,5 +116,44 @@ where
         self.update_slacks();
         self.session.prepared = false;
         self.session.has_trajectory = true;
+    }
+
+    /// The shift of a nonuniform grid, in place: new stage `k` reads old stages `j >= k`
+    /// only, so the stages are rewritten in increasing order. Allocates nothing.
+    fn shift_on_grid(&mut self) {
+        let n = P::N;
+        let step = self.interval(0);
+        // `old_t` is the old node time `t_j`, `new_t` the shifted time `t_k + dt_0`.
+        let (mut j, mut old_t, mut t_k) = (0, 0.0, 0.0);
+        for k in 0..=n {
+            let new_t = t_k + step;
+            while j < n && old_t + self.interval(j) <= new_t {
+                old_t += self.interval(j);
+                j += 1;
+            }
+            if j < n {
+                let h = self.interval(j);
+                let a = ((new_t - old_t) / h).clamp(0.0, 1.0);
+                self.pt.x[k] = self.pt.x[j] * (1.0 - a) + self.pt.x[j + 1] * a;
+                let near = if a < 0.5 { j } else { j + 1 };
+                self.pt.mu[k] = self.pt.mu[near];
+                self.pt.lam[k] = self.pt.lam[near];
+            } else {
+                self.pt.x[k] = self.pt.x[n];
+                self.pt.mu[k] = self.pt.mu[n];
+                self.pt.lam[k] = self.pt.lam[n];
+            }
+            if k < n {
+                let h = self.interval(k);
+                let mid = new_t + 0.5 * h;
+                let (mut i, mut t_i) = (j, old_t);
+                while i + 1 < n && t_i + self.interval(i) <= mid {
+                    t_i += self.interval(i);
+                    i += 1;
+                }
+                self.pt.u[k] = self.pt.u[i.min(n - 1)];
+                t_k += h;
+            }
+        }
     }
 }

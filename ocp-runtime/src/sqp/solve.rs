@@ -178,6 +178,7 @@ where
                 && (self.options.hessian == HessianApprox::Exact || self.fallback.is_some()),
         };
         let ip = self.ip.as_mut().expect("the interior point is allocated");
+        ip.arrival = self.arrival;
         let pt = &mut self.pt;
         let mut report = ip.solve::<P, NP>(
             &x0,

@@ -43,7 +43,7 @@ where
     for k in 0..=n {
         let u = if k < n { &pt.u[k] } else { &zero };
         if k < n {
-            let next = P::dynamics(&pt.x[k], u, &pt.p[k]);
+            let next = P::dynamics_at(k, &pt.x[k], u, &pt.p[k]);
             for i in 0..NX {
                 let what = P::STATE_NAMES[i];
                 let amount = (next[i] - pt.x[k + 1][i]).abs();

@@ -1,0 +1,16 @@
+// A geometric grid whose intervals span more than six orders of magnitude.
+use ocp_runtime::ocp;
+
+ocp! {
+    problem Cart {
+        states [p, v];
+        controls [a];
+        horizon 4;
+        dt geometric(0.1, 1000.0);
+        dynamics { dot(p) = v; dot(v) = a; }
+        minimize { stage += sq(a); }
+        subject_to { a in -1.0..=1.0; }
+    }
+}
+
+fn main() {}

@@ -1,0 +1,16 @@
+// A row between the samples on a nonuniform grid.
+use ocp_runtime::ocp;
+
+ocp! {
+    problem Cart {
+        states [p, v];
+        controls [a];
+        horizon 4;
+        dt [0.1, 0.2, 0.3, 0.4];
+        dynamics { dot(p) = v; dot(v) = a; }
+        minimize { stage += sq(a); }
+        subject_to { sq(v) <= 1.0, between(2); }
+    }
+}
+
+fn main() {}
