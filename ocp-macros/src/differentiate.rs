@@ -2,7 +2,7 @@
 //! Hessians, constraint Jacobians. Every entry is a node; a constant zero is a structural zero.
 
 use crate::graph::{Graph, Id, Var};
-use crate::lower::{Constraint, Model};
+use crate::lower::{Constraint, Cost, Model};
 
 /// Every function the generated code evaluates, as nodes of the model's graph.
 pub struct Derived {
@@ -46,122 +46,53 @@ fn jacobian(g: &mut Graph, outs: &[Id], vars: &[Var]) -> Vec<Vec<Id>> {
         .collect()
 }
 
+/// The variables the stage functions are differentiated by.
+struct Vars {
+    x: Vec<Var>,
+    u: Vec<Var>,
+}
+
+/// What a cost's Hessian blocks are built from: the gradients they are taken of (the `lsq`
+/// residuals left out) and the Gauss-Newton blocks `J'J` of those residuals, empty without
+/// residuals. The terminal cost has no control parts.
+struct HessianParts {
+    gx: Vec<Id>,
+    gu: Vec<Id>,
+    xx: Vec<Vec<Id>>,
+    ux: Vec<Vec<Id>>,
+    uu: Vec<Vec<Id>>,
+}
+
 /// Differentiates the lowered model; `f` is the integrator map from `discretize`.
 pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
-    let nx = m.states.len();
-    let nu = m.controls.len();
-    let xs: Vec<Var> = (0..nx).map(Var::X).collect();
-    let us: Vec<Var> = (0..nu).map(Var::U).collect();
+    let v = Vars {
+        x: (0..m.states.len()).map(Var::X).collect(),
+        u: (0..m.controls.len()).map(Var::U).collect(),
+    };
     let g = &mut m.graph;
-    let a = jacobian(g, &f, &xs);
-    let b = jacobian(g, &f, &us);
+    let a = jacobian(g, &f, &v.x);
+    let b = jacobian(g, &f, &v.u);
 
-    let lx = jacobian(g, &[m.stage_cost], &xs).concat();
-    let lu = jacobian(g, &[m.stage_cost], &us).concat();
+    let lx = jacobian(g, &[m.stage_cost], &v.x).concat();
+    let lu = jacobian(g, &[m.stage_cost], &v.u).concat();
     // Hessians: exact for the terms as written, Gauss-Newton (`J'J`) for the `lsq` residuals,
     // so the gradients they are taken of leave the residuals out. Without residuals no node is
     // added (the expansion stays as it was).
-    let (lx_h, lu_h, gn_xx, gn_ux, gn_uu) = if m.stage.lsq.is_empty() {
-        (lx.clone(), lu.clone(), vec![], vec![], vec![])
-    } else {
-        let plain = [m.stage.plain];
-        let (rx, ru) = (
-            jacobian(g, &m.stage.lsq, &xs),
-            jacobian(g, &m.stage.lsq, &us),
-        );
-        (
-            jacobian(g, &plain, &xs).concat(),
-            jacobian(g, &plain, &us).concat(),
-            gauss_newton(g, &rx, &rx),
-            gauss_newton(g, &ru, &rx),
-            gauss_newton(g, &ru, &ru),
-        )
-    };
-    let lxx = plus(symmetric(g, &lx_h, &xs), &gn_xx, g);
-    let lux = plus(jacobian(g, &lu_h, &xs), &gn_ux, g);
-    let luu = plus(symmetric(g, &lu_h, &us), &gn_uu, g);
-    let mx: Vec<Id> = jacobian(g, &[m.terminal_cost], &xs).concat();
-    let (mx_h, gn_nxx) = if m.terminal.lsq.is_empty() {
-        (mx.clone(), vec![])
-    } else {
-        let rt = jacobian(g, &m.terminal.lsq, &xs);
-        (
-            jacobian(g, &[m.terminal.plain], &xs).concat(),
-            gauss_newton(g, &rt, &rt),
-        )
-    };
-    let mxx = plus(symmetric(g, &mx_h, &xs), &gn_nxx, g);
+    let stage = stage_parts(g, &m.stage, &lx, &lu, &v);
+    let lxx = plus(symmetric(g, &stage.gx, &v.x), &stage.xx, g);
+    let lux = plus(jacobian(g, &stage.gu, &v.x), &stage.ux, g);
+    let luu = plus(symmetric(g, &stage.gu, &v.u), &stage.uu, g);
+    let mx: Vec<Id> = jacobian(g, &[m.terminal_cost], &v.x).concat();
+    let terminal = terminal_parts(g, &m.terminal, &mx, &v.x);
+    let mxx = plus(symmetric(g, &terminal.gx, &v.x), &terminal.xx, g);
 
     let gs: Vec<Id> = m.constraints.iter().map(|c: &Constraint| c.g).collect();
-    let cx = jacobian(g, &gs, &xs);
-    let cu = jacobian(g, &gs, &us);
+    let cx = jacobian(g, &gs, &v.x);
+    let cu = jacobian(g, &gs, &v.u);
     let ts: Vec<Id> = m.terminal_constraints.iter().map(|c| c.g).collect();
-    let tx = jacobian(g, &ts, &xs);
+    let tx = jacobian(g, &ts, &v.x);
 
-    let lagrangian = m.exact_hessian.then(|| {
-        // Gradients of the Lagrangians from the derivatives already built, then differentiated
-        // once more.
-        let weighted = |g: &mut Graph, base: &[Id], terms: &[(Var, Vec<Id>)]| -> Vec<Id> {
-            let mut out = base.to_vec();
-            for (w, row) in terms {
-                let w = g.var(*w);
-                for (o, &d) in out.iter_mut().zip(row.iter()) {
-                    let t = g.mul(w, d);
-                    *o = g.add(*o, t);
-                }
-            }
-            out
-        };
-        // The rows weighted by the multipliers: dynamics (`lam`), then path rows (`mu`).
-        let by_multiplier = |f: &'_ [Vec<Id>], c: &'_ [Vec<Id>]| -> Vec<(Var, Vec<Id>)> {
-            let f = f.iter().enumerate().map(|(i, r)| (Var::Lam(i), r.clone()));
-            let c = c
-                .iter()
-                .enumerate()
-                .map(|(r, row)| (Var::Mu(r), row.clone()));
-            f.chain(c).collect()
-        };
-        // With an implicit integrator `a` and `b` are the ODE's Jacobians: the dynamics rows
-        // are then the runtime's.
-        let implicit = m.method.implicit_stages().is_some();
-        let (fa, fb): (&[Vec<Id>], &[Vec<Id>]) = if implicit { (&[], &[]) } else { (&a, &b) };
-        let sx = by_multiplier(fa, &cx);
-        let su = by_multiplier(fb, &cu);
-        let ode = implicit.then(|| {
-            let rows = by_multiplier(&a, &[]);
-            let zx = vec![g.constant(0.0); nx];
-            let zu = vec![g.constant(0.0); nu];
-            let ox = weighted(g, &zx, &rows);
-            let ou = weighted(g, &zu, &by_multiplier(&b, &[]));
-            [
-                symmetric(g, &ox, &xs),
-                jacobian(g, &ou, &xs),
-                symmetric(g, &ou, &us),
-            ]
-        });
-        let gx = weighted(g, &lx_h, &sx);
-        let gu = weighted(g, &lu_h, &su);
-        let mut tn: Vec<(Var, Vec<Id>)> = cx
-            .iter()
-            .enumerate()
-            .filter(|(r, _)| m.constraints[*r].kind == crate::lower::Kind::State)
-            .map(|(r, row)| (Var::Mu(r), row.clone()))
-            .collect();
-        tn.extend(
-            tx.iter()
-                .enumerate()
-                .map(|(r, row)| (Var::MuT(r), row.clone())),
-        );
-        let gt = weighted(g, &mx_h, &tn);
-        Lagrangian {
-            qxx: plus(symmetric(g, &gx, &xs), &gn_xx, g),
-            qux: plus(jacobian(g, &gu, &xs), &gn_ux, g),
-            quu: plus(symmetric(g, &gu, &us), &gn_uu, g),
-            nxx: plus(symmetric(g, &gt, &xs), &gn_nxx, g),
-            ode,
-        }
-    });
-    Derived {
+    let mut d = Derived {
         f,
         a,
         b,
@@ -175,8 +106,134 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
         cx,
         cu,
         tx,
-        lagrangian,
+        lagrangian: None,
+    };
+    if m.exact_hessian {
+        let implicit = m.method.implicit_stages().is_some();
+        let parts = [&stage, &terminal];
+        d.lagrangian = Some(lagrangian(g, &d, parts, &m.constraints, implicit, &v));
     }
+    d
+}
+
+/// The stage cost's [`HessianParts`]; `lx` and `lu` are its gradients.
+fn stage_parts(g: &mut Graph, cost: &Cost, lx: &[Id], lu: &[Id], v: &Vars) -> HessianParts {
+    if cost.lsq.is_empty() {
+        return HessianParts {
+            gx: lx.to_vec(),
+            gu: lu.to_vec(),
+            xx: vec![],
+            ux: vec![],
+            uu: vec![],
+        };
+    }
+    let plain = [cost.plain];
+    let (rx, ru) = (jacobian(g, &cost.lsq, &v.x), jacobian(g, &cost.lsq, &v.u));
+    HessianParts {
+        gx: jacobian(g, &plain, &v.x).concat(),
+        gu: jacobian(g, &plain, &v.u).concat(),
+        xx: gauss_newton(g, &rx, &rx),
+        ux: gauss_newton(g, &ru, &rx),
+        uu: gauss_newton(g, &ru, &ru),
+    }
+}
+
+/// The terminal cost's [`HessianParts`] (state parts only); `mx` is its gradient.
+fn terminal_parts(g: &mut Graph, cost: &Cost, mx: &[Id], xs: &[Var]) -> HessianParts {
+    let (gx, xx) = if cost.lsq.is_empty() {
+        (mx.to_vec(), vec![])
+    } else {
+        let rt = jacobian(g, &cost.lsq, xs);
+        (
+            jacobian(g, &[cost.plain], xs).concat(),
+            gauss_newton(g, &rt, &rt),
+        )
+    };
+    HessianParts {
+        gx,
+        gu: vec![],
+        xx,
+        ux: vec![],
+        uu: vec![],
+    }
+}
+
+/// The Hessian blocks of the Lagrangians: the gradients of the stage and terminal costs'
+/// `parts`, plus the rows of `d` weighted by their multipliers, differentiated once more. With
+/// an implicit integrator `a` and `b` are the ODE's Jacobians: the dynamics rows are then the
+/// runtime's, and the Hessian blocks of `lam' f(x, u)` are in `ode`.
+fn lagrangian(
+    g: &mut Graph,
+    d: &Derived,
+    [stage, terminal]: [&HessianParts; 2],
+    rows: &[Constraint],
+    implicit: bool,
+    v: &Vars,
+) -> Lagrangian {
+    let (fa, fb): (&[Vec<Id>], &[Vec<Id>]) = if implicit { (&[], &[]) } else { (&d.a, &d.b) };
+    let sx = by_multiplier(fa, &d.cx);
+    let su = by_multiplier(fb, &d.cu);
+    let ode = implicit.then(|| ode_hessian(g, d, v));
+    let gx = weighted(g, &stage.gx, &sx);
+    let gu = weighted(g, &stage.gu, &su);
+    let mut tn: Vec<(Var, Vec<Id>)> =
+        d.cx.iter()
+            .enumerate()
+            .filter(|(r, _)| rows[*r].kind == crate::lower::Kind::State)
+            .map(|(r, row)| (Var::Mu(r), row.clone()))
+            .collect();
+    tn.extend(
+        d.tx.iter()
+            .enumerate()
+            .map(|(r, row)| (Var::MuT(r), row.clone())),
+    );
+    let gt = weighted(g, &terminal.gx, &tn);
+    Lagrangian {
+        qxx: plus(symmetric(g, &gx, &v.x), &stage.xx, g),
+        qux: plus(jacobian(g, &gu, &v.x), &stage.ux, g),
+        quu: plus(symmetric(g, &gu, &v.u), &stage.uu, g),
+        nxx: plus(symmetric(g, &gt, &v.x), &terminal.xx, g),
+        ode,
+    }
+}
+
+/// The Hessian blocks `xx`, `ux`, `uu` of `lam' f(x, u)`, the ODE's Jacobians being `d.a` and
+/// `d.b`.
+fn ode_hessian(g: &mut Graph, d: &Derived, v: &Vars) -> [Vec<Vec<Id>>; 3] {
+    let rows = by_multiplier(&d.a, &[]);
+    let zx = vec![g.constant(0.0); v.x.len()];
+    let zu = vec![g.constant(0.0); v.u.len()];
+    let ox = weighted(g, &zx, &rows);
+    let ou = weighted(g, &zu, &by_multiplier(&d.b, &[]));
+    [
+        symmetric(g, &ox, &v.x),
+        jacobian(g, &ou, &v.x),
+        symmetric(g, &ou, &v.u),
+    ]
+}
+
+/// `base + sum_k w_k row_k` entry-wise, for the weights and rows of `terms`: a gradient of a
+/// Lagrangian from the derivatives already built.
+fn weighted(g: &mut Graph, base: &[Id], terms: &[(Var, Vec<Id>)]) -> Vec<Id> {
+    let mut out = base.to_vec();
+    for (w, row) in terms {
+        let w = g.var(*w);
+        for (o, &d) in out.iter_mut().zip(row.iter()) {
+            let t = g.mul(w, d);
+            *o = g.add(*o, t);
+        }
+    }
+    out
+}
+
+/// The rows weighted by the multipliers: dynamics rows `f` (`lam`), then path rows `c` (`mu`).
+fn by_multiplier(f: &[Vec<Id>], c: &[Vec<Id>]) -> Vec<(Var, Vec<Id>)> {
+    let f = f.iter().enumerate().map(|(i, r)| (Var::Lam(i), r.clone()));
+    let c = c
+        .iter()
+        .enumerate()
+        .map(|(r, row)| (Var::Mu(r), row.clone()));
+    f.chain(c).collect()
 }
 
 /// `Ja' Jb` for residual Jacobians `Ja` (`r x n`) and `Jb` (`r x m`), as `n x m` rows; empty

@@ -170,59 +170,78 @@ impl Stmt {
     /// Parses one statement (a `for` loop with its body, or a statement up to its `;`).
     pub(crate) fn parse(input: ParseStream, cx: &Ctxt, depth: usize) -> syn::Result<Self> {
         if input.peek(Token![let]) {
-            let kw: Token![let] = input.parse()?;
-            let name: Ident = input.parse()?;
-            let index = if input.peek(syn::token::Bracket) {
-                let content;
-                syn::bracketed!(content in input);
-                let ix = expr::parse(&content)?;
-                if !content.is_empty() {
-                    return Err(content.error("expected `]` after the index"));
-                }
-                Some(ix)
-            } else {
-                None
-            };
-            if !input.peek(Token![=]) || input.peek(Token![==]) {
-                return Err(input.error(
-                    "expected `=`: a `let` names an expression, as in `let name = expression;`",
-                ));
-            }
-            input.parse::<Token![=]>()?;
-            let value = expr::parse(input)?;
-            semi(input, cx, |_| true)?;
-            return Ok(Stmt::Let {
-                kw: kw.span,
-                name,
-                index,
-                value,
-            });
+            return Self::parse_let(input, cx);
         }
         if input.peek(Token![for]) {
-            let kw: Token![for] = input.parse()?;
-            if depth >= MAX_LOOP_DEPTH {
-                return Err(syn::Error::new(
-                    kw.span,
-                    format!("`for` loops nest more than {MAX_LOOP_DEPTH} deep here"),
-                ));
-            }
-            let mut vars = Vec::new();
-            loop {
-                let name: Ident = input.parse()?;
-                input.parse::<Token![in]>()?;
-                let range = expr::parse(input)?;
-                vars.push(ForVar { name, range });
-                if input.peek(Token![,]) {
-                    input.parse::<Token![,]>()?;
-                } else {
-                    break;
-                }
-            }
-            let body = Body::nested(input, cx, depth + 1)?;
-            return Ok(Stmt::For { vars, body });
+            return Self::parse_for(input, cx, depth);
         }
+        let stmt = Self::parse_shape(input)?;
+        let stmt = Self::parse_options(stmt, input, cx)?;
+        semi(input, cx, |_| true)?;
+        Ok(stmt)
+    }
+
+    /// Parses `let name = value;` or `let name[index] = value;`, the `let` next.
+    fn parse_let(input: ParseStream, cx: &Ctxt) -> syn::Result<Self> {
+        let kw: Token![let] = input.parse()?;
+        let name: Ident = input.parse()?;
+        let index = if input.peek(syn::token::Bracket) {
+            let content;
+            syn::bracketed!(content in input);
+            let ix = expr::parse(&content)?;
+            if !content.is_empty() {
+                return Err(content.error("expected `]` after the index"));
+            }
+            Some(ix)
+        } else {
+            None
+        };
+        if !input.peek(Token![=]) || input.peek(Token![==]) {
+            return Err(input.error(
+                "expected `=`: a `let` names an expression, as in `let name = expression;`",
+            ));
+        }
+        input.parse::<Token![=]>()?;
+        let value = expr::parse(input)?;
+        semi(input, cx, |_| true)?;
+        Ok(Stmt::Let {
+            kw: kw.span,
+            name,
+            index,
+            value,
+        })
+    }
+
+    /// Parses `for i in a..b, j in c..d { … }`, the `for` next; the body is parsed at
+    /// `depth + 1`.
+    fn parse_for(input: ParseStream, cx: &Ctxt, depth: usize) -> syn::Result<Self> {
+        let kw: Token![for] = input.parse()?;
+        if depth >= MAX_LOOP_DEPTH {
+            return Err(syn::Error::new(
+                kw.span,
+                format!("`for` loops nest more than {MAX_LOOP_DEPTH} deep here"),
+            ));
+        }
+        let mut vars = Vec::new();
+        loop {
+            let name: Ident = input.parse()?;
+            input.parse::<Token![in]>()?;
+            let range = expr::parse(input)?;
+            vars.push(ForVar { name, range });
+            if input.peek(Token![,]) {
+                input.parse::<Token![,]>()?;
+            } else {
+                break;
+            }
+        }
+        let body = Body::nested(input, cx, depth + 1)?;
+        Ok(Stmt::For { vars, body })
+    }
+
+    /// Parses a statement by its shape, `a += b`, `a = b`, `a in r` or `a`, up to its options.
+    fn parse_shape(input: ParseStream) -> syn::Result<Self> {
         let lhs = expr::parse(input)?;
-        let stmt = if input.peek(Token![+=]) {
+        Ok(if input.peek(Token![+=]) {
             input.parse::<Token![+=]>()?;
             let rhs = expr::parse(input)?;
             Stmt::AddAssign { lhs, rhs }
@@ -242,8 +261,12 @@ impl Stmt {
             Stmt::In { expr: lhs, range }
         } else {
             Stmt::Expr(lhs)
-        };
-        let mut stmt = stmt;
+        })
+    }
+
+    /// Wraps `stmt` in the options that follow it, `, soft(…)` and `, between(M)` in either
+    /// order; an option given twice is recorded in `cx` and skipped.
+    fn parse_options(mut stmt: Self, input: ParseStream, cx: &Ctxt) -> syn::Result<Self> {
         let (mut soft_seen, mut between_seen) = (false, false);
         while input.peek(Token![,]) {
             if input.peek2(crate::kw::soft) {
@@ -260,33 +283,38 @@ impl Stmt {
                 };
             } else if input.peek2(crate::kw::between) {
                 input.parse::<Token![,]>()?;
-                let kw: crate::kw::between = input.parse()?;
-                if !input.peek(syn::token::Paren) {
-                    return Err(input.error(
-                        "expected `(` after `between`: give the number of sub-intervals, as in `between(4)`",
-                    ));
-                }
-                let content;
-                syn::parenthesized!(content in input);
-                let m = expr::parse(&content)?;
-                if !content.is_empty() {
-                    return Err(content.error("expected `)` after the number of sub-intervals"));
-                }
+                let (kw, m) = parse_between(input)?;
                 if between_seen {
-                    cx.error_at(kw.span, "`between(…)` is given twice for this constraint");
+                    cx.error_at(kw, "`between(…)` is given twice for this constraint");
                     continue;
                 }
                 between_seen = true;
                 stmt = Stmt::Between {
                     stmt: Box::new(stmt),
-                    kw: kw.span,
+                    kw,
                     m,
                 };
             } else {
                 break;
             }
         }
-        semi(input, cx, |_| true)?;
         Ok(stmt)
     }
+}
+
+/// Parses `between(M)`, the `between` keyword next: the keyword's span and `M`.
+fn parse_between(input: ParseStream) -> syn::Result<(Span, Expr)> {
+    let kw: crate::kw::between = input.parse()?;
+    if !input.peek(syn::token::Paren) {
+        return Err(input.error(
+            "expected `(` after `between`: give the number of sub-intervals, as in `between(4)`",
+        ));
+    }
+    let content;
+    syn::parenthesized!(content in input);
+    let m = expr::parse(&content)?;
+    if !content.is_empty() {
+        return Err(content.error("expected `)` after the number of sub-intervals"));
+    }
+    Ok((kw.span, m))
 }

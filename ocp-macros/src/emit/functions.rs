@@ -101,6 +101,13 @@ fn no_pattern(r: usize, c: usize) -> TokenStream {
     quote!([#(#rows),*])
 }
 
+/// An all-true pattern of `r` rows and `c` columns.
+fn dense(r: usize, c: usize) -> TokenStream {
+    let row = vec![quote!(true); c];
+    let rows = vec![quote!([#(#row),*]); r];
+    quote!([#(#rows),*])
+}
+
 fn kinds(rt: &TokenStream, cs: &[Constraint]) -> TokenStream {
     let k = cs.iter().map(|c| match c.kind {
         Kind::Control => quote!(#rt::ConstraintKind::Control),
@@ -120,20 +127,39 @@ fn simple(rt: &TokenStream, g: &Graph, cs: &[Constraint]) -> TokenStream {
     quote!([#(#k),*])
 }
 
+/// An associated constant of the `Problem` implementation: name, type, value.
+type Const = (&'static str, TokenStream, TokenStream);
+
 /// The associated constants of the `Problem` implementation, `(name, type, value)`; `d` is
 /// `None` for stubs.
-pub fn problem_consts(
-    m: &Model,
-    d: Option<&Derived>,
-    rt: &TokenStream,
-) -> Vec<(&'static str, TokenStream, TokenStream)> {
+pub fn problem_consts(m: &Model, d: Option<&Derived>, rt: &TokenStream) -> Vec<Const> {
+    let mut out = model_consts(m, rt);
+    let Some(d) = d else {
+        let (nx, nu, nc) = (m.states.len(), m.controls.len(), m.constraints.len());
+        let bool_ = quote!(::core::primitive::bool);
+        let pat = |r: usize, c: usize| quote!([[#bool_; #c]; #r]);
+        out.extend([
+            ("A_PATTERN", pat(nx, nx), no_pattern(nx, nx)),
+            ("B_PATTERN", pat(nx, nu), no_pattern(nx, nu)),
+            ("CX_PATTERN", pat(nc, nx), no_pattern(nc, nx)),
+            ("CU_PATTERN", pat(nc, nu), no_pattern(nc, nu)),
+            ("CONSTANT_COST_HESSIAN", bool_, quote!(false)),
+        ]);
+        return out;
+    };
+    out.extend(derived_consts(m, d));
+    out
+}
+
+/// The constants of the model as declared: horizon, names, constraint kinds and texts, the
+/// simple bounds, and the free initial states, globals, free final time and discrete map.
+fn model_consts(m: &Model, rt: &TokenStream) -> Vec<Const> {
     let g = &m.graph;
     let (nx, nu, np) = (m.states.len(), m.controls.len(), m.params.len());
     let (nc, nt) = (m.constraints.len(), m.terminal_constraints.len());
     let str_ = quote!(&'static ::core::primitive::str);
     let bool_ = quote!(::core::primitive::bool);
     let names = |l: &[String]| quote!([#(#l),*]);
-    let pat = |r: usize, c: usize| quote!([[#bool_; #c]; #r]);
     let (n, dt) = (m.horizon, super::body::float(m.dt));
     let mut out = vec![
         ("N", quote!(::core::primitive::usize), quote!(#n)),
@@ -191,18 +217,19 @@ pub fn problem_consts(
         ));
     }
     if m.method == crate::lower::Method::Discrete {
-        out.push(("DISCRETE", bool_.clone(), quote!(true)));
+        out.push(("DISCRETE", bool_, quote!(true)));
     }
-    let Some(d) = d else {
-        out.extend([
-            ("A_PATTERN", pat(nx, nx), no_pattern(nx, nx)),
-            ("B_PATTERN", pat(nx, nu), no_pattern(nx, nu)),
-            ("CX_PATTERN", pat(nc, nx), no_pattern(nc, nx)),
-            ("CU_PATTERN", pat(nc, nu), no_pattern(nc, nu)),
-            ("CONSTANT_COST_HESSIAN", bool_.clone(), quote!(false)),
-        ]);
-        return out;
-    };
+    out
+}
+
+/// The constants of the derivatives' structure: the sparsity patterns of the Jacobians and
+/// Hessians, whether the cost's Hessian is constant, and the exact Hessian and soft rows.
+fn derived_consts(m: &Model, d: &Derived) -> Vec<Const> {
+    let g = &m.graph;
+    let (nx, nu) = (m.states.len(), m.controls.len());
+    let (nc, nt) = (m.constraints.len(), m.terminal_constraints.len());
+    let bool_ = quote!(::core::primitive::bool);
+    let pat = |r: usize, c: usize| quote!([[#bool_; #c]; #r]);
     // Hessian sparsity: of the Lagrangian with `hessian exact;`, else of the cost.
     let (hq, hs, hr, hn) = match &d.lagrangian {
         Some(h) => (&h.qxx, &h.qux, &h.quu, &h.nxx),
@@ -216,32 +243,15 @@ pub fn problem_consts(
         .chain(&d.mxx)
         .flatten()
         .all(|&id| g.as_const(id).is_some());
-    // An implicit step's `d.a`, `d.b` are the ODE's Jacobians: its own pattern is their
-    // reachability.
-    let (a_pattern, b_pattern) = match m.method.implicit_stages() {
-        Some(_) => {
-            let (a, b) = super::implicit::patterns(m, d);
-            let rows = |p: Vec<Vec<bool>>| {
-                let r = p.into_iter().map(|r| quote!([#(#r),*]));
-                quote!([#(#r),*])
-            };
-            (rows(a), rows(b))
-        }
-        None => (pattern(g, &d.a), pattern(g, &d.b)),
-    };
+    let (a_pattern, b_pattern) = dynamics_patterns(m, d);
     // The exact Hessian of an implicit step is dense in the states and controls.
-    let dense = |r: usize, c: usize| {
-        let row = vec![quote!(true); c];
-        let rows = vec![quote!([#(#row),*]); r];
-        quote!([#(#rows),*])
-    };
     let implicit_exact = m.method.implicit_stages().is_some() && d.lagrangian.is_some();
     let (q_pattern, s_pattern, r_pattern) = if implicit_exact {
         (dense(nx, nx), dense(nu, nx), dense(nu, nu))
     } else {
         (pattern(g, hq), pattern(g, hs), pattern(g, hr))
     };
-    out.extend([
+    let mut out = vec![
         ("A_PATTERN", pat(nx, nx), a_pattern),
         ("B_PATTERN", pat(nx, nu), b_pattern),
         ("CX_PATTERN", pat(nc, nx), pattern(g, &d.cx)),
@@ -255,7 +265,7 @@ pub fn problem_consts(
         ("S_PATTERN", pat(nu, nx), s_pattern),
         ("R_PATTERN", pat(nu, nu), r_pattern),
         ("QN_PATTERN", pat(nx, nx), pattern(g, hn)),
-    ]);
+    ];
     if d.lagrangian.is_some() {
         out.push(("EXACT_HESSIAN", bool_.clone(), quote!(true)));
     }
@@ -274,48 +284,39 @@ pub fn problem_consts(
     out
 }
 
+/// The sparsity patterns of the integrator map's Jacobians `A` and `B`. An implicit step's
+/// `d.a`, `d.b` are the ODE's Jacobians: its own pattern is their reachability.
+fn dynamics_patterns(m: &Model, d: &Derived) -> (TokenStream, TokenStream) {
+    match m.method.implicit_stages() {
+        Some(_) => {
+            let (a, b) = super::implicit::patterns(m, d);
+            let rows = |p: Vec<Vec<bool>>| {
+                let r = p.into_iter().map(|r| quote!([#(#r),*]));
+                quote!([#(#r),*])
+            };
+            (rows(a), rows(b))
+        }
+        None => (pattern(&m.graph, &d.a), pattern(&m.graph, &d.b)),
+    }
+}
+
 /// The body of the generated function `name`.
 pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> TokenStream {
     if let Some(b) = super::implicit::real_body(name, m, d, n, t) {
         return b;
     }
-    let g = &m.graph;
-    let (nx, ..) = t.dims;
-    let problem = &t.problem;
-    let f64_ = quote!(::core::primitive::f64);
-    let array = |v: Vec<TokenStream>| quote!([#(#v),*]);
-    let none = |_: Vec<TokenStream>| quote!();
-    let one = |mut v: Vec<TokenStream>| v.pop().unwrap_or_default();
-    let gs: Vec<Id> = m.constraints.iter().map(|c| c.g).collect();
-    let ts: Vec<Id> = m.terminal_constraints.iter().map(|c| c.g).collect();
-    let bounds = |cs: &[Constraint]| {
-        let mut w = values("lo", &cs.iter().map(|c| c.lo).collect::<Vec<_>>());
-        w.extend(values("hi", &cs.iter().map(|c| c.hi).collect::<Vec<_>>()));
-        w
-    };
-    // The weights of the soft rows; the hard rows' are 0.
-    let weights = |cs: &[Constraint]| {
-        let (l1, l2) = (local("l1"), local("l2"));
-        let mut w = Vec::new();
-        let mut zeros = Vec::new();
-        for (i, c) in cs.iter().enumerate() {
-            match c.soft {
-                Some((a, b)) => {
-                    w.extend(writes(&[a], true, |_| quote!(#l1[#i])));
-                    w.extend(writes(&[b], true, |_| quote!(#l2[#i])));
-                }
-                None => zeros.push(quote!(#l1[#i] = 0.0; #l2[#i] = 0.0;)),
-            }
-        }
-        let b = body(g, &w, &[], false, none);
-        quote!(#(#zeros)* #b)
-    };
-    match name {
-        "soft_weights" => weights(&m.constraints),
-        "terminal_soft_weights" => weights(&m.terminal_constraints),
-        "ode" => body(g, &[], &m.ode, false, array),
-        // The inherent functions on arrays are the trait's on nalgebra types, converted: the
-        // integrator map and its sensitivities are compiled once per problem.
+    if let Some(b) = inherent_body(name, m, n, &t.problem) {
+        return b;
+    }
+    problem_body(name, m, d, t)
+}
+
+/// The body of the inherent function `name`, `None` for a function of the `Problem` trait.
+/// The inherent functions on arrays are the trait's on nalgebra types, converted: the
+/// integrator map and its sensitivities are compiled once per problem.
+fn inherent_body(name: &str, m: &Model, n: &Names, problem: &TokenStream) -> Option<TokenStream> {
+    let b = match name {
+        "ode" => body(&m.graph, &[], &m.ode, false, |v| quote!([#(#v),*])),
         "discrete_dynamics" => {
             let (args, x, u, p) = vectors(n);
             let next = &n.next;
@@ -378,6 +379,23 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> To
             let (rt, o) = (&m.runtime, &n.options);
             quote!(#rt::Solver::try_new(#o))
         }
+        _ => return None,
+    };
+    Some(b)
+}
+
+/// The body of the `Problem` function `name`.
+fn problem_body(name: &str, m: &Model, d: &Derived, t: &Types) -> TokenStream {
+    let g = &m.graph;
+    let (nx, ..) = t.dims;
+    let f64_ = quote!(::core::primitive::f64);
+    let none = |_: Vec<TokenStream>| quote!();
+    let one = |mut v: Vec<TokenStream>| v.pop().unwrap_or_default();
+    let gs: Vec<Id> = m.constraints.iter().map(|c| c.g).collect();
+    let ts: Vec<Id> = m.terminal_constraints.iter().map(|c| c.g).collect();
+    match name {
+        "soft_weights" => soft_weights(g, &m.constraints),
+        "terminal_soft_weights" => soft_weights(g, &m.terminal_constraints),
         "dynamics" => {
             let x = quote!(#f64_);
             body(g, &[], &d.f, false, |v| {
@@ -436,6 +454,31 @@ pub fn real_body(name: &str, m: &Model, d: &Derived, n: &Names, t: &Types) -> To
         }
         other => unreachable!("no body for `{other}`"),
     }
+}
+
+/// The writes of the rows' bounds, `lo[i]` then `hi[i]`.
+fn bounds(cs: &[Constraint]) -> Vec<Write> {
+    let mut w = values("lo", &cs.iter().map(|c| c.lo).collect::<Vec<_>>());
+    w.extend(values("hi", &cs.iter().map(|c| c.hi).collect::<Vec<_>>()));
+    w
+}
+
+/// The body writing the weights `l1[i]`, `l2[i]` of the soft rows; the hard rows' are 0.
+fn soft_weights(g: &Graph, cs: &[Constraint]) -> TokenStream {
+    let (l1, l2) = (local("l1"), local("l2"));
+    let mut w = Vec::new();
+    let mut zeros = Vec::new();
+    for (i, c) in cs.iter().enumerate() {
+        match c.soft {
+            Some((a, b)) => {
+                w.extend(writes(&[a], true, |_| quote!(#l1[#i])));
+                w.extend(writes(&[b], true, |_| quote!(#l2[#i])));
+            }
+            None => zeros.push(quote!(#l1[#i] = 0.0; #l2[#i] = 0.0;)),
+        }
+    }
+    let b = body(g, &w, &[], false, |_| quote!());
+    quote!(#(#zeros)* #b)
 }
 
 /// The arguments `x`, `u`, `p` of an inherent function, arrays, rebound as the nalgebra vectors

@@ -213,20 +213,38 @@ pub fn inherent(t: &Types, n: &Names, method: crate::lower::Method) -> Vec<Sig> 
 /// Lagrangian Hessians, with `soft` the weights of the soft rows, and with `implicit` the
 /// report of a failed step (which the trait otherwise provides).
 pub fn problem(t: &Types, n: &Names, exact: bool, soft: bool, implicit: bool) -> Vec<Sig> {
+    let mut out = dynamics_and_costs(t, n);
+    out.extend(constraint_functions(t, n));
+    if exact {
+        out.extend(lagrangian_hessians(t, n));
+    }
+    if implicit {
+        let Types { X, U, P, rt, .. } = t;
+        let Names { x, u, p, .. } = n;
+        out.push(sig(
+            "",
+            "dynamics_failure",
+            quote!(#x: &#X, #u: &#U, #p: &#P),
+            quote!(::core::option::Option<#rt::integrator::StepFailure>),
+        ));
+    }
+    if soft {
+        out.extend(soft_weights(t, n));
+    }
+    out
+}
+
+/// The `Problem` functions of the dynamics and the costs, with their derivatives.
+fn dynamics_and_costs(t: &Types, n: &Names) -> Vec<Sig> {
     let Types {
         f64_,
         X,
         U,
         P,
-        G,
-        T,
         Mxx,
         Mxu,
         Mux,
         Muu,
-        Mcx,
-        Mcu,
-        Mtx,
         ..
     } = t;
     let Names {
@@ -241,20 +259,10 @@ pub fn problem(t: &Types, n: &Names, exact: bool, soft: bool, implicit: bool) ->
         Q,
         S,
         R,
-        g,
-        Cx,
-        Cu,
-        lo,
-        hi,
-        lam,
-        mu,
-        mu_t,
-        l1,
-        l2,
         ..
     } = n;
     let none = quote!(());
-    let mut out = vec![
+    vec![
         sig(
             "",
             "dynamics",
@@ -296,8 +304,37 @@ pub fn problem(t: &Types, n: &Names, exact: bool, soft: bool, implicit: bool) ->
             "",
             "terminal_cost_hess",
             quote!(#x: &#X, #p: &#P, #Q: &mut #Mxx),
-            none.clone(),
+            none,
         ),
+    ]
+}
+
+/// The `Problem` functions of the path and terminal constraints: values, Jacobians, bounds.
+fn constraint_functions(t: &Types, n: &Names) -> Vec<Sig> {
+    let Types {
+        X,
+        U,
+        P,
+        G,
+        T,
+        Mcx,
+        Mcu,
+        Mtx,
+        ..
+    } = t;
+    let Names {
+        x,
+        u,
+        p,
+        g,
+        Cx,
+        Cu,
+        lo,
+        hi,
+        ..
+    } = n;
+    let none = quote!(());
+    vec![
         sig(
             "",
             "constraints",
@@ -332,11 +369,39 @@ pub fn problem(t: &Types, n: &Names, exact: bool, soft: bool, implicit: bool) ->
             "",
             "terminal_constraint_bounds",
             quote!(#p: &#P, #lo: &mut #T, #hi: &mut #T),
-            none.clone(),
+            none,
         ),
-    ];
-    if exact {
-        out.push(sig(
+    ]
+}
+
+/// The `Problem` functions of the Lagrangian Hessians (`hessian exact;`).
+fn lagrangian_hessians(t: &Types, n: &Names) -> [Sig; 2] {
+    let Types {
+        X,
+        U,
+        P,
+        G,
+        T,
+        Mxx,
+        Mux,
+        Muu,
+        ..
+    } = t;
+    let Names {
+        x,
+        u,
+        p,
+        Q,
+        S,
+        R,
+        lam,
+        mu,
+        mu_t,
+        ..
+    } = n;
+    let none = quote!(());
+    [
+        sig(
             "",
             "stage_lagrangian_hess",
             quote!(
@@ -344,38 +409,35 @@ pub fn problem(t: &Types, n: &Names, exact: bool, soft: bool, implicit: bool) ->
                 #Q: &mut #Mxx, #S: &mut #Mux, #R: &mut #Muu
             ),
             none.clone(),
-        ));
-        out.push(sig(
+        ),
+        sig(
             "",
             "terminal_lagrangian_hess",
             quote!(#x: &#X, #p: &#P, #mu: &#G, #mu_t: &#T, #Q: &mut #Mxx),
-            none.clone(),
-        ));
-    }
-    if implicit {
-        let rt = &t.rt;
-        out.push(sig(
-            "",
-            "dynamics_failure",
-            quote!(#x: &#X, #u: &#U, #p: &#P),
-            quote!(::core::option::Option<#rt::integrator::StepFailure>),
-        ));
-    }
-    if soft {
-        out.push(sig(
+            none,
+        ),
+    ]
+}
+
+/// The `Problem` functions of the weights of the soft rows, path and terminal.
+fn soft_weights(t: &Types, n: &Names) -> [Sig; 2] {
+    let Types { P, G, T, .. } = t;
+    let Names { p, l1, l2, .. } = n;
+    let none = quote!(());
+    [
+        sig(
             "",
             "soft_weights",
             quote!(#p: &#P, #l1: &mut #G, #l2: &mut #G),
             none.clone(),
-        ));
-        out.push(sig(
+        ),
+        sig(
             "",
             "terminal_soft_weights",
             quote!(#p: &#P, #l1: &mut #T, #l2: &mut #T),
             none,
-        ));
-    }
-    out
+        ),
+    ]
 }
 
 /// The constants of the problem's type, `(doc, name, type, value)`.
