@@ -48,11 +48,19 @@ struct Group {
     /// coupled): then the blocks are copied whole instead of gathered and scattered entry by
     /// entry.
     whole: bool,
+    /// Entries `(a, b)` (group indices) of a Hessian block that can be nonzero.
+    nz: Vec<(usize, usize)>,
+    /// Stages per block.
+    p: usize,
+    /// The pass's matrices.
+    work: Work,
+}
+
+/// The matrices of one group's backward pass.
+struct Work {
     /// `R_k + B_k' P_{k+1} B_k` and then its Cholesky factor `D_k`, `nu x nu`, column-major
     /// (factor only).
     D: Vec<f64>,
-    /// Entries `(a, b)` (group indices) of a Hessian block that can be nonzero.
-    nz: Vec<(usize, usize)>,
     /// `W_{k+1}`, `nx x nx`.
     W: Mat<f64>,
     /// `[A_k B_k]` on the group, `nx x (nx + nu)`.
@@ -61,8 +69,6 @@ struct Group {
     M: Mat<f64>,
     /// `[A_k B_k]' W_{k+1} [A_k B_k]`, `(nx + nu) x (nx + nu)`.
     T: Mat<f64>,
-    /// Stages per block.
-    p: usize,
     /// `[A_top .. A_j | B_top | A_top B_{top-1} | ..]` of the block, `nx x (nx + p nu)`.
     E: Mat<f64>,
     /// `E`'s product with the next `[A_j B_j]`.
@@ -131,19 +137,21 @@ impl HessianWork {
                     us: us.clone(),
                     whole,
                     nz,
-                    D: vec![0.0; nu * nu],
-                    W: Mat::zeros(nx, nx),
-                    AB: Mat::zeros(nx, nx + nu),
-                    M: Mat::zeros(nx, nx + nu),
-                    T: Mat::zeros(nx + nu, nx + nu),
                     p,
-                    E: Mat::zeros(nx, nx + p * nu),
-                    tmp: Mat::zeros(nx, nx + nu),
-                    Y: [Mat::zeros(n * nu, nx + nu), Mat::zeros(n * nu, nx + nu)],
-                    O: [
-                        Mat::zeros(n * nu, nx + p * nu),
-                        Mat::zeros(n * nu, nx + p * nu),
-                    ],
+                    work: Work {
+                        D: vec![0.0; nu * nu],
+                        W: Mat::zeros(nx, nx),
+                        AB: Mat::zeros(nx, nx + nu),
+                        M: Mat::zeros(nx, nx + nu),
+                        T: Mat::zeros(nx + nu, nx + nu),
+                        E: Mat::zeros(nx, nx + p * nu),
+                        tmp: Mat::zeros(nx, nx + nu),
+                        Y: [Mat::zeros(n * nu, nx + nu), Mat::zeros(n * nu, nx + nu)],
+                        O: [
+                            Mat::zeros(n * nu, nx + p * nu),
+                            Mat::zeros(n * nu, nx + p * nu),
+                        ],
+                    },
                 }
             })
             .collect();
@@ -211,219 +219,319 @@ impl Group {
         factor: bool,
     ) -> bool {
         let n = lin.A.len();
-        let (nx, nu, p) = (self.xs.len(), self.us.len(), self.p);
-        let (xs, us) = (&self.xs[..], &self.us[..]);
-        let whole = self.whole;
-        let put = Put {
-            whole,
+        let p = self.p;
+        let g = Layout {
+            xs: &self.xs,
+            us: &self.us,
+            nx: self.xs.len(),
+            nu: self.us.len(),
+            whole: self.whole,
             nz: &self.nz,
             factor,
-            us,
-            nu,
             n,
             col,
-            stride: NU,
         };
-        load(&mut self.W, 0, &lin.Q[n], xs, xs, whole);
+        let work = &mut self.work;
+        load(&mut work.W, 0, &lin.Q[n], g.xs, g.xs, g.whole);
         // `yc`, `oc`: which of the two young and old stacks holds the current rows.
         let (mut yc, mut oc) = (0, 0);
         for j in (0..n).rev() {
-            // Stage j is the l-th of its block, which starts at stage `top`.
-            let l = (n - 1 - j) % p;
-            let top = j + l;
-            load(&mut self.AB, 0, &lin.A[j], xs, xs, whole);
-            load(&mut self.AB, nx, &lin.B[j], xs, us, whole);
-            let AB = self.AB.as_ref();
-            // At stage 0 only the products with B_0 are needed.
-            let all = if j > 0 { 0 } else { nx };
-            let w = nx + nu - all;
-            matmul(
-                self.M.as_mut().subcols_mut(all, w),
-                Accum::Replace,
-                self.W.as_ref(),
-                AB.subcols(all, w),
-                1.0,
-                Par::Seq,
-            );
-            // All of it, though symmetric: at these sizes the lower triangle alone
-            // (faer's triangular product) is no faster, and the full `W` it gives needs no
-            // mirroring.
-            matmul(
-                self.T.as_mut().submatrix_mut(all, all, w, w),
-                Accum::Replace,
-                AB.subcols(all, w).transpose(),
-                self.M.as_ref().subcols(all, w),
-                1.0,
-                Par::Seq,
-            );
-            let T = self.T.as_ref();
-            if factor {
-                // D_j D_j' = R_j + B_j' P_{j+1} B_j, symmetrised; a pivot that is not finite
-                // or lost to rounding (below `EPSILON` of its diagonal entry) means no factor.
-                let D = &mut self.D;
-                let mut diag = [0.0; NU];
-                for b in 0..nu {
-                    for a in b..nu {
-                        D[b * nu + a] = lin.R[j][(us[a], us[b])]
-                            + 0.5 * (T[(nx + a, nx + b)] + T[(nx + b, nx + a)]);
-                    }
-                    diag[b] = D[b * nu + b];
-                }
-                if !potrf(nu, D)
-                    || (0..nu).any(|a| {
-                        let d = D[a * nu + a];
-                        !d.is_finite() || d * d <= f64::EPSILON * diag[a].abs()
-                    })
-                {
-                    return false;
-                }
-                for b in 0..nu {
-                    for a in b..nu {
-                        out[(col[j * NU + us[a]], col[j * NU + us[b]])] = D[b * nu + a];
-                    }
-                }
-            } else {
-                // H_{j,j} = R_j + B_j' W_{j+1} B_j.
-                for &(a, b) in &self.nz {
-                    let v = lin.R[j][(us[a], us[b])]
-                        + 0.5 * (T[(nx + a, nx + b)] + T[(nx + b, nx + a)]);
-                    let (ia, jb) = (col[j * NU + us[a]], col[j * NU + us[b]]);
-                    out[(ia, jb)] = v;
-                }
+            let s = Step::new(n, j, p, g.nx, g.nu);
+            work.products(lin, &g, &s);
+            if !work.diagonal(lin, &g, j, out) {
+                return false;
             }
-            // E = [A_top .. A_j | B_top | A_top B_{top-1} | .. | A_top .. A_{j+1} B_j].
-            // A block of one stage (its last) uses [A_j B_j] itself.
-            let single = l == 0 && (p == 1 || j == 0);
-            if l == 0 && !single {
-                self.E.as_mut().subcols_mut(0, nx + nu).copy_from(AB);
-            } else if l > 0 {
-                matmul(
-                    self.tmp.as_mut().subcols_mut(all, w),
-                    Accum::Replace,
-                    self.E.as_ref().subcols(0, nx),
-                    AB.subcols(all, w),
-                    1.0,
-                    Par::Seq,
-                );
-                let (E, tmp) = (&mut self.E, self.tmp.as_ref());
-                if j > 0 {
-                    E.as_mut().subcols_mut(0, nx).copy_from(tmp.subcols(0, nx));
-                }
-                E.as_mut()
-                    .subcols_mut(nx + l * nu, nu)
-                    .copy_from(tmp.subcols(nx, nu));
-            }
-            // The young rows `L_{i,j}`, top >= i > j, one stage at a time.
-            let [Y0, Y1] = &mut self.Y;
-            let (src, dst) = if yc == 0 { (&*Y0, Y1) } else { (&*Y1, Y0) };
-            if l > 0 {
-                let (r0, m) = ((j + 1) * nu, l * nu);
-                matmul(
-                    dst.as_mut().submatrix_mut(r0, all, m, w),
-                    Accum::Replace,
-                    src.as_ref().submatrix(r0, 0, m, nx),
-                    AB.subcols(all, w),
-                    1.0,
-                    Par::Seq,
-                );
-                put.block::<NU>(out, dst, nx, j, r0, m);
-            }
+            work.extend(&g, &s);
+            work.young::<NU>(&g, &s, yc, out);
             if j > 0 {
-                // F_j = B_j' W_{j+1} A_j + S_j heads the next stack (K_j = D_j^{-1} F_j for
-                // the factor); W_j = Q_j + A_j' W_{j+1} A_j (P_j, less K_j' K_j).
-                let S = &lin.S[j];
-                for (x, &sx) in xs.iter().enumerate() {
-                    let t = &self.T.col_as_slice(x)[nx..nx + nu];
-                    let f = &mut dst.col_as_slice_mut(x)[j * nu..(j + 1) * nu];
-                    for (a, &sa) in us.iter().enumerate() {
-                        f[a] = t[a] + S[(sa, sx)];
-                    }
-                    if factor {
-                        trsv_ln(nu, &self.D, f);
-                    }
-                }
-                let Q = &lin.Q[j];
-                for y in 0..nx {
-                    let t = &self.T.col_as_slice(y)[..nx];
-                    let w = &mut self.W.col_as_slice_mut(y)[..nx];
-                    if whole {
-                        let q = &Q.as_slice()[y * NX..(y + 1) * NX];
-                        for ((w, &q), &t) in w.iter_mut().zip(q).zip(t) {
-                            *w = q + t;
-                        }
-                    } else {
-                        for (x, (w, &t)) in w.iter_mut().zip(t).enumerate() {
-                            *w = Q[(xs[x], xs[y])] + t;
-                        }
-                    }
-                }
-                if factor {
-                    let K = dst.as_ref().submatrix(j * nu, 0, nu, nx);
-                    matmul(
-                        self.W.as_mut(),
-                        Accum::Add,
-                        K.transpose(),
-                        K,
-                        -1.0,
-                        Par::Seq,
-                    );
-                }
+                work.head(lin, &g, j, 1 - yc);
             }
             yc = 1 - yc;
-            if l + 1 < p && j > 0 {
+            if s.l + 1 < p && j > 0 {
                 continue;
             }
-            // End of the block: the old rows `L_{i,top}`, i > top, times E at once give their
-            // blocks of H in the block's columns and, but for the last block, the next stack.
-            let [O0, O1] = &mut self.O;
-            let (src, dst) = if oc == 0 { (&*O0, O1) } else { (&*O1, O0) };
-            let (r0, m, width) = ((top + 1) * nu, (n - 1 - top) * nu, nx + (l + 1) * nu);
-            if m > 0 {
-                matmul(
-                    dst.as_mut().submatrix_mut(r0, all, m, width - all),
-                    Accum::Replace,
-                    src.as_ref().submatrix(r0, 0, m, nx),
-                    if single { AB } else { self.E.as_ref() }.subcols(all, width - all),
-                    1.0,
-                    Par::Seq,
-                );
-                for b in 0..=l {
-                    put.block::<NU>(out, dst, nx + b * nu, top - b, r0, m);
-                }
-            }
-            if j > 0 {
-                let young = if yc == 0 { &self.Y[0] } else { &self.Y[1] };
-                let rows = (l + 1) * nu;
-                dst.as_mut()
-                    .submatrix_mut(j * nu, 0, rows, nx)
-                    .copy_from(young.as_ref().submatrix(j * nu, 0, rows, nx));
-            }
+            work.old::<NU>(&g, &s, oc, yc, out);
             oc = 1 - oc;
         }
         true
     }
 }
 
-/// Where the blocks of a group's stacks go in `H` or `L`.
-struct Put<'a> {
+/// Where stage `j` sits in its block, and the columns of `[A_j B_j]` its products need.
+struct Step {
+    j: usize,
+    /// Stage `j` is the `l`-th of its block, which starts at stage `top`.
+    l: usize,
+    top: usize,
+    /// The products use the columns `all..all + w` of `[A_j B_j]`: at stage 0 only the
+    /// products with `B_0` are needed.
+    all: usize,
+    w: usize,
+    /// Whether the block has one stage (its last): it uses `[A_j B_j]` itself as `E`.
+    single: bool,
+}
+
+impl Step {
+    /// Stage `j` of a horizon of `n` stages in blocks of `p`, for `nx` states and `nu` controls.
+    #[inline]
+    fn new(n: usize, j: usize, p: usize, nx: usize, nu: usize) -> Self {
+        let l = (n - 1 - j) % p;
+        let all = if j > 0 { 0 } else { nx };
+        Step {
+            j,
+            l,
+            top: j + l,
+            all,
+            w: nx + nu - all,
+            single: l == 0 && (p == 1 || j == 0),
+        }
+    }
+}
+
+impl Work {
+    /// Loads `[A_j B_j]` and forms `M = W_{j+1} [A_j B_j]` and `T = [A_j B_j]' M`, in the
+    /// columns the stage needs.
+    fn products<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
+        &mut self,
+        lin: &Linearization<NX, NU, NC, NT>,
+        g: &Layout,
+        s: &Step,
+    ) {
+        let (all, w) = (s.all, s.w);
+        load(&mut self.AB, 0, &lin.A[s.j], g.xs, g.xs, g.whole);
+        load(&mut self.AB, g.nx, &lin.B[s.j], g.xs, g.us, g.whole);
+        let AB = self.AB.as_ref();
+        matmul(
+            self.M.as_mut().subcols_mut(all, w),
+            Accum::Replace,
+            self.W.as_ref(),
+            AB.subcols(all, w),
+            1.0,
+            Par::Seq,
+        );
+        // All of it, though symmetric: at these sizes the lower triangle alone
+        // (faer's triangular product) is no faster, and the full `W` it gives needs no
+        // mirroring.
+        matmul(
+            self.T.as_mut().submatrix_mut(all, all, w, w),
+            Accum::Replace,
+            AB.subcols(all, w).transpose(),
+            self.M.as_ref().subcols(all, w),
+            1.0,
+            Par::Seq,
+        );
+    }
+
+    /// Writes the diagonal block of stage `j`, `H_{j,j} = R_j + B_j' W_{j+1} B_j` or with
+    /// `g.factor` its Cholesky factor `D_j` (kept in `D`). Returns `false` if the factor does
+    /// not exist.
+    fn diagonal<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
+        &mut self,
+        lin: &Linearization<NX, NU, NC, NT>,
+        g: &Layout,
+        j: usize,
+        out: &mut Mat<f64>,
+    ) -> bool {
+        let (nx, nu, us, col) = (g.nx, g.nu, g.us, g.col);
+        let T = self.T.as_ref();
+        if !g.factor {
+            for &(a, b) in g.nz {
+                let v =
+                    lin.R[j][(us[a], us[b])] + 0.5 * (T[(nx + a, nx + b)] + T[(nx + b, nx + a)]);
+                let (ia, jb) = (col[j * NU + us[a]], col[j * NU + us[b]]);
+                out[(ia, jb)] = v;
+            }
+            return true;
+        }
+        // D_j D_j' = R_j + B_j' P_{j+1} B_j, symmetrised; a pivot that is not finite or lost to
+        // rounding (below `EPSILON` of its diagonal entry) means no factor.
+        let D = &mut self.D;
+        let mut diag = [0.0; NU];
+        for b in 0..nu {
+            for a in b..nu {
+                D[b * nu + a] =
+                    lin.R[j][(us[a], us[b])] + 0.5 * (T[(nx + a, nx + b)] + T[(nx + b, nx + a)]);
+            }
+            diag[b] = D[b * nu + b];
+        }
+        if !potrf(nu, D)
+            || (0..nu).any(|a| {
+                let d = D[a * nu + a];
+                !d.is_finite() || d * d <= f64::EPSILON * diag[a].abs()
+            })
+        {
+            return false;
+        }
+        for b in 0..nu {
+            for a in b..nu {
+                out[(col[j * NU + us[a]], col[j * NU + us[b]])] = D[b * nu + a];
+            }
+        }
+        true
+    }
+
+    /// Extends the block's
+    /// `E = [A_top .. A_j | B_top | A_top B_{top-1} | .. | A_top .. A_{j+1} B_j]` by stage `j`.
+    /// A block of one stage (its last) uses `[A_j B_j]` itself.
+    fn extend(&mut self, g: &Layout, s: &Step) {
+        let (nx, nu) = (g.nx, g.nu);
+        if s.l == 0 && !s.single {
+            self.E
+                .as_mut()
+                .subcols_mut(0, nx + nu)
+                .copy_from(self.AB.as_ref());
+        } else if s.l > 0 {
+            matmul(
+                self.tmp.as_mut().subcols_mut(s.all, s.w),
+                Accum::Replace,
+                self.E.as_ref().subcols(0, nx),
+                self.AB.as_ref().subcols(s.all, s.w),
+                1.0,
+                Par::Seq,
+            );
+            let (E, tmp) = (&mut self.E, self.tmp.as_ref());
+            if s.j > 0 {
+                E.as_mut().subcols_mut(0, nx).copy_from(tmp.subcols(0, nx));
+            }
+            E.as_mut()
+                .subcols_mut(nx + s.l * nu, nu)
+                .copy_from(tmp.subcols(nx, nu));
+        }
+    }
+
+    /// The young rows `L_{i,j}`, top >= i > j, from the young stack `Y[yc]` into the other one,
+    /// and their blocks of `H` (or `L`) into `out`.
+    fn young<const NU: usize>(&mut self, g: &Layout, s: &Step, yc: usize, out: &mut Mat<f64>) {
+        if s.l == 0 {
+            return;
+        }
+        let [Y0, Y1] = &mut self.Y;
+        let (src, dst) = if yc == 0 { (&*Y0, Y1) } else { (&*Y1, Y0) };
+        let (r0, m) = ((s.j + 1) * g.nu, s.l * g.nu);
+        matmul(
+            dst.as_mut().submatrix_mut(r0, s.all, m, s.w),
+            Accum::Replace,
+            src.as_ref().submatrix(r0, 0, m, g.nx),
+            self.AB.as_ref().subcols(s.all, s.w),
+            1.0,
+            Par::Seq,
+        );
+        g.put::<NU>(out, dst, g.nx, s.j, r0, m);
+    }
+
+    /// For stage `j > 0`: `F_j = B_j' W_{j+1} A_j + S_j` heads the next young stack `Y[dst]`
+    /// (`K_j = D_j^{-1} F_j` for the factor), and `W` becomes
+    /// `W_j = Q_j + A_j' W_{j+1} A_j` (`P_j`, less `K_j' K_j`).
+    fn head<const NX: usize, const NU: usize, const NC: usize, const NT: usize>(
+        &mut self,
+        lin: &Linearization<NX, NU, NC, NT>,
+        g: &Layout,
+        j: usize,
+        dst: usize,
+    ) {
+        let (xs, us, nx, nu) = (g.xs, g.us, g.nx, g.nu);
+        let dst = &mut self.Y[dst];
+        let S = &lin.S[j];
+        for (x, &sx) in xs.iter().enumerate() {
+            let t = &self.T.col_as_slice(x)[nx..nx + nu];
+            let f = &mut dst.col_as_slice_mut(x)[j * nu..(j + 1) * nu];
+            for (a, &sa) in us.iter().enumerate() {
+                f[a] = t[a] + S[(sa, sx)];
+            }
+            if g.factor {
+                trsv_ln(nu, &self.D, f);
+            }
+        }
+        let Q = &lin.Q[j];
+        for y in 0..nx {
+            let t = &self.T.col_as_slice(y)[..nx];
+            let w = &mut self.W.col_as_slice_mut(y)[..nx];
+            if g.whole {
+                let q = &Q.as_slice()[y * NX..(y + 1) * NX];
+                for ((w, &q), &t) in w.iter_mut().zip(q).zip(t) {
+                    *w = q + t;
+                }
+            } else {
+                for (x, (w, &t)) in w.iter_mut().zip(t).enumerate() {
+                    *w = Q[(xs[x], xs[y])] + t;
+                }
+            }
+        }
+        if g.factor {
+            let K = dst.as_ref().submatrix(j * nu, 0, nu, nx);
+            matmul(
+                self.W.as_mut(),
+                Accum::Add,
+                K.transpose(),
+                K,
+                -1.0,
+                Par::Seq,
+            );
+        }
+    }
+
+    /// At the end of the block: the old rows `L_{i,top}`, i > top, of the old stack `O[oc]`
+    /// times `E` at once give their blocks of `H` in the block's columns and, but for the last
+    /// block, the next old stack, which the young rows of the young stack `Y[yc]` complete.
+    fn old<const NU: usize>(
+        &mut self,
+        g: &Layout,
+        s: &Step,
+        oc: usize,
+        yc: usize,
+        out: &mut Mat<f64>,
+    ) {
+        let (nx, nu, l, top) = (g.nx, g.nu, s.l, s.top);
+        let [O0, O1] = &mut self.O;
+        let (src, dst) = if oc == 0 { (&*O0, O1) } else { (&*O1, O0) };
+        let (r0, m, width) = ((top + 1) * nu, (g.n - 1 - top) * nu, nx + (l + 1) * nu);
+        if m > 0 {
+            let all = s.all;
+            matmul(
+                dst.as_mut().submatrix_mut(r0, all, m, width - all),
+                Accum::Replace,
+                src.as_ref().submatrix(r0, 0, m, nx),
+                if s.single { &self.AB } else { &self.E }
+                    .as_ref()
+                    .subcols(all, width - all),
+                1.0,
+                Par::Seq,
+            );
+            for b in 0..=l {
+                g.put::<NU>(out, dst, nx + b * nu, top - b, r0, m);
+            }
+        }
+        if s.j > 0 {
+            let young = &self.Y[yc];
+            let rows = (l + 1) * nu;
+            dst.as_mut()
+                .submatrix_mut(s.j * nu, 0, rows, nx)
+                .copy_from(young.as_ref().submatrix(s.j * nu, 0, rows, nx));
+        }
+    }
+}
+
+/// A group's variables, and where the blocks of its stacks go in `H` or `L`.
+struct Layout<'a> {
+    /// The group's states and controls (model indices), and their numbers.
+    xs: &'a [usize],
+    us: &'a [usize],
+    nx: usize,
+    nu: usize,
     whole: bool,
     nz: &'a [(usize, usize)],
     /// Whether the stacks hold rows of the factor (every entry of a block can be nonzero).
     factor: bool,
-    us: &'a [usize],
-    nu: usize,
     /// The horizon.
     n: usize,
     col: &'a [usize],
-    /// The model's `NU`.
-    stride: usize,
 }
 
-impl Put<'_> {
+impl Layout<'_> {
     /// Rows `r0..r0 + m` (the blocks of stages `i > j`, `nu` rows each) of the `nu` columns
     /// from `c0` of `src` are the blocks `H_{i,j}` (or `C_{i,j}`): written, transposed, below
     /// the diagonal, where the QP's order (stage `j` after the later stages `i`) puts them.
-    fn block<const NU: usize>(
+    fn put<const NU: usize>(
         &self,
         h: &mut Mat<f64>,
         src: &Mat<f64>,
@@ -449,9 +557,9 @@ impl Put<'_> {
         }
         let mut put = |a: usize, b: usize| {
             let v = &src.col_as_slice(c0 + b)[r0..r0 + m];
-            let row = self.col[j * self.stride + self.us[b]];
+            let row = self.col[j * NU + self.us[b]];
             for (i, &x) in (r0 / nu..).zip(v.iter().skip(a).step_by(nu)) {
-                h[(row, self.col[i * self.stride + self.us[a]])] = x;
+                h[(row, self.col[i * NU + self.us[a]])] = x;
             }
         };
         if self.factor {
