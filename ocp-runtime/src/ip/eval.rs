@@ -133,18 +133,17 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         P: Problem<NX, NU, NP, NC, NT>,
     {
         let n = self.n;
-        let exact = self.exact;
-        let resto = self.in_resto;
         let mut f = 0.0;
-        let excusable = |what: &str| what == "constraints" || what == "constraint Jacobian";
-        let mut next = SVector::<f64, NX>::zeros();
-        let mut g = SVector::<f64, NC>::zeros();
-        let (it, d) = (&mut self.cur, &mut self.d);
-        let mut hq = SMatrix::<f64, NX, NX>::zeros();
-        let mut hs = SMatrix::<f64, NU, NX>::zeros();
-        let mut hr = SMatrix::<f64, NU, NU>::zeros();
+        let mut s = Scratch {
+            next: SVector::zeros(),
+            g: SVector::zeros(),
+            hq: SMatrix::zeros(),
+            hs: SMatrix::zeros(),
+            hr: SMatrix::zeros(),
+        };
         // The generated functions write only the structurally nonzero entries, and the
         // restoration phase writes the others: start from zero.
+        let d = &mut self.d;
         for k in 0..=n {
             d.q[k].fill(0.0);
             d.Q[k].fill(0.0);
@@ -155,112 +154,10 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             }
         }
         for k in 0..n {
-            P::dynamics_sens(
-                &it.x[k],
-                &it.u[k],
-                &p[k],
-                &mut next,
-                &mut d.A[k],
-                &mut d.B[k],
-            );
-            it.c[k] = next - it.x[k + 1];
-            f += P::stage_cost_grad(&it.x[k], &it.u[k], &p[k], &mut d.q[k], &mut d.r[k]);
-            P::constraints_jac(
-                &it.x[k],
-                &it.u[k],
-                &p[k],
-                &mut g,
-                &mut d.Cx[k],
-                &mut d.Cu[k],
-            );
-            it.g[k * NC..(k + 1) * NC].copy_from_slice(g.as_slice());
-            if exact {
-                let y = SVector::<f64, NC>::from_column_slice(&it.rows.y[k * NC..(k + 1) * NC]);
-                P::stage_lagrangian_hess(
-                    &it.x[k],
-                    &it.u[k],
-                    &p[k],
-                    &it.lam[k + 1],
-                    &y,
-                    &mut d.Q[k],
-                    &mut d.S[k],
-                    &mut d.R[k],
-                );
-                if resto {
-                    // The constraints' curvature only: the Lagrangian's less the cost's.
-                    P::stage_cost_hess(&it.x[k], &it.u[k], &p[k], &mut hq, &mut hs, &mut hr);
-                    d.Q[k] -= hq;
-                    d.S[k] -= hs;
-                    d.R[k] -= hr;
-                }
-            } else if resto {
-                d.Q[k].fill(0.0);
-                d.S[k].fill(0.0);
-                d.R[k].fill(0.0);
-            } else {
-                P::stage_cost_hess(
-                    &it.x[k],
-                    &it.u[k],
-                    &p[k],
-                    &mut d.Q[k],
-                    &mut d.S[k],
-                    &mut d.R[k],
-                );
-            }
-            let checks = [
-                (finite(it.c[k].as_slice()), "dynamics"),
-                (
-                    finite(d.q[k].as_slice()) & finite(d.r[k].as_slice()),
-                    "stage cost gradient",
-                ),
-                (finite(g.as_slice()), "constraints"),
-                (
-                    finite(d.A[k].as_slice()) & finite(d.B[k].as_slice()),
-                    "dynamics Jacobian",
-                ),
-                (
-                    finite(d.Cx[k].as_slice()) & finite(d.Cu[k].as_slice()),
-                    "constraint Jacobian",
-                ),
-                (
-                    finite(d.Q[k].as_slice())
-                        & finite(d.S[k].as_slice())
-                        & finite(d.R[k].as_slice()),
-                    "Hessian",
-                ),
-            ];
-            // Rows that do not hold at stage 0 (state rows at a fixed x_0) may be anything.
-            for &(ok, what) in &checks {
-                let off_rows_only = k == 0
-                    && excusable(what)
-                    && only_off_rows_bad(&self.class[..NC], &g, &d.Cx[0], &d.Cu[0]);
-                if !ok && !off_rows_only {
-                    return Err(crate::problem::dynamics_error::<P, NX, NU, NP, NC, NT>(
-                        &it.x[k], &it.u[k], &p[k], what, k,
-                    ));
-                }
-            }
+            f += self.stage_derivatives::<P, NP>(k, p, &mut s)?;
         }
-        let zero = SVector::<f64, NU>::zeros();
-        f += P::terminal_cost_grad(&it.x[n], &p[n], &mut d.q[n]);
-        P::constraints_jac(&it.x[n], &zero, &p[n], &mut g, &mut d.Cx[n], &mut d.Cu[n]);
-        it.g[n * NC..(n + 1) * NC].copy_from_slice(g.as_slice());
-        let mut gt = SVector::<f64, NT>::zeros();
-        P::terminal_constraints_jac(&it.x[n], &p[n], &mut gt, &mut d.Ct);
-        it.g[(n + 1) * NC..].copy_from_slice(gt.as_slice());
-        if exact {
-            let y = SVector::<f64, NC>::from_column_slice(&it.rows.y[n * NC..(n + 1) * NC]);
-            let yt = SVector::<f64, NT>::from_column_slice(&it.rows.y[(n + 1) * NC..]);
-            P::terminal_lagrangian_hess(&it.x[n], &p[n], &y, &yt, &mut d.Q[n]);
-            if resto {
-                P::terminal_cost_hess(&it.x[n], &p[n], &mut hq);
-                d.Q[n] -= hq;
-            }
-        } else if resto {
-            d.Q[n].fill(0.0);
-        } else {
-            P::terminal_cost_hess(&it.x[n], &p[n], &mut d.Q[n]);
-        }
+        f += self.terminal_derivatives::<P, NP>(&p[n], &mut s);
+        let (it, d) = (&mut self.cur, &mut self.d);
         // The rows that do not hold at a stage take no part.
         for k in [0, n] {
             for r in 0..NC {
@@ -307,6 +204,148 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             self.rs.gradient_and_hessian(it, d);
         }
         Ok(())
+    }
+
+    /// Stage `k`'s values and derivatives at the current iterate (see
+    /// [`derivatives`](Self::derivatives)). Returns the stage cost, or the error of the first
+    /// value or derivative that is not finite.
+    fn stage_derivatives<P, const NP: usize>(
+        &mut self,
+        k: usize,
+        p: &[SVector<f64, NP>],
+        s: &mut Scratch<NX, NU, NC>,
+    ) -> Result<f64, Error>
+    where
+        P: Problem<NX, NU, NP, NC, NT>,
+    {
+        let (it, d) = (&mut self.cur, &mut self.d);
+        P::dynamics_sens(
+            &it.x[k],
+            &it.u[k],
+            &p[k],
+            &mut s.next,
+            &mut d.A[k],
+            &mut d.B[k],
+        );
+        it.c[k] = s.next - it.x[k + 1];
+        let f = P::stage_cost_grad(&it.x[k], &it.u[k], &p[k], &mut d.q[k], &mut d.r[k]);
+        P::constraints_jac(
+            &it.x[k],
+            &it.u[k],
+            &p[k],
+            &mut s.g,
+            &mut d.Cx[k],
+            &mut d.Cu[k],
+        );
+        it.g[k * NC..(k + 1) * NC].copy_from_slice(s.g.as_slice());
+        self.stage_hessian::<P, NP>(k, &p[k], s);
+        let (it, d) = (&self.cur, &self.d);
+        let checks = [
+            (finite(it.c[k].as_slice()), "dynamics"),
+            (
+                finite(d.q[k].as_slice()) & finite(d.r[k].as_slice()),
+                "stage cost gradient",
+            ),
+            (finite(s.g.as_slice()), "constraints"),
+            (
+                finite(d.A[k].as_slice()) & finite(d.B[k].as_slice()),
+                "dynamics Jacobian",
+            ),
+            (
+                finite(d.Cx[k].as_slice()) & finite(d.Cu[k].as_slice()),
+                "constraint Jacobian",
+            ),
+            (
+                finite(d.Q[k].as_slice()) & finite(d.S[k].as_slice()) & finite(d.R[k].as_slice()),
+                "Hessian",
+            ),
+        ];
+        // Rows that do not hold at stage 0 (state rows at a fixed x_0) may be anything.
+        for &(ok, what) in &checks {
+            let off_rows_only = k == 0
+                && excusable(what)
+                && only_off_rows_bad(&self.class[..NC], &s.g, &d.Cx[0], &d.Cu[0]);
+            if !ok && !off_rows_only {
+                return Err(crate::problem::dynamics_error::<P, NX, NU, NP, NC, NT>(
+                    &it.x[k], &it.u[k], &p[k], what, k,
+                ));
+            }
+        }
+        Ok(f)
+    }
+
+    /// Stage `k`'s Hessian blocks `Q`, `S`, `R`: the Lagrangian's if `exact`, else the cost's;
+    /// in the restoration phase the constraints' curvature only (zero without `exact`).
+    fn stage_hessian<P, const NP: usize>(
+        &mut self,
+        k: usize,
+        p: &SVector<f64, NP>,
+        s: &mut Scratch<NX, NU, NC>,
+    ) where
+        P: Problem<NX, NU, NP, NC, NT>,
+    {
+        let (it, d) = (&self.cur, &mut self.d);
+        if self.exact {
+            let y = SVector::<f64, NC>::from_column_slice(&it.rows.y[k * NC..(k + 1) * NC]);
+            P::stage_lagrangian_hess(
+                &it.x[k],
+                &it.u[k],
+                p,
+                &it.lam[k + 1],
+                &y,
+                &mut d.Q[k],
+                &mut d.S[k],
+                &mut d.R[k],
+            );
+            if self.in_resto {
+                // The constraints' curvature only: the Lagrangian's less the cost's.
+                P::stage_cost_hess(&it.x[k], &it.u[k], p, &mut s.hq, &mut s.hs, &mut s.hr);
+                d.Q[k] -= s.hq;
+                d.S[k] -= s.hs;
+                d.R[k] -= s.hr;
+            }
+        } else if self.in_resto {
+            d.Q[k].fill(0.0);
+            d.S[k].fill(0.0);
+            d.R[k].fill(0.0);
+        } else {
+            P::stage_cost_hess(&it.x[k], &it.u[k], p, &mut d.Q[k], &mut d.S[k], &mut d.R[k]);
+        }
+    }
+
+    /// The terminal stage's values and derivatives at the current iterate (see
+    /// [`derivatives`](Self::derivatives)), checked by the caller. Returns the terminal cost.
+    fn terminal_derivatives<P, const NP: usize>(
+        &mut self,
+        p: &SVector<f64, NP>,
+        s: &mut Scratch<NX, NU, NC>,
+    ) -> f64
+    where
+        P: Problem<NX, NU, NP, NC, NT>,
+    {
+        let n = self.n;
+        let (it, d) = (&mut self.cur, &mut self.d);
+        let zero = SVector::<f64, NU>::zeros();
+        let f = P::terminal_cost_grad(&it.x[n], p, &mut d.q[n]);
+        P::constraints_jac(&it.x[n], &zero, p, &mut s.g, &mut d.Cx[n], &mut d.Cu[n]);
+        it.g[n * NC..(n + 1) * NC].copy_from_slice(s.g.as_slice());
+        let mut gt = SVector::<f64, NT>::zeros();
+        P::terminal_constraints_jac(&it.x[n], p, &mut gt, &mut d.Ct);
+        it.g[(n + 1) * NC..].copy_from_slice(gt.as_slice());
+        if self.exact {
+            let y = SVector::<f64, NC>::from_column_slice(&it.rows.y[n * NC..(n + 1) * NC]);
+            let yt = SVector::<f64, NT>::from_column_slice(&it.rows.y[(n + 1) * NC..]);
+            P::terminal_lagrangian_hess(&it.x[n], p, &y, &yt, &mut d.Q[n]);
+            if self.in_resto {
+                P::terminal_cost_hess(&it.x[n], p, &mut s.hq);
+                d.Q[n] -= s.hq;
+            }
+        } else if self.in_resto {
+            d.Q[n].fill(0.0);
+        } else {
+            P::terminal_cost_hess(&it.x[n], p, &mut d.Q[n]);
+        }
+        f
     }
 
     /// The l1 norm of the constraint violation of `it` (of the phase; the problem's own with
@@ -505,6 +544,22 @@ pub(super) struct Stationarity {
     nz: usize,
     y1: f64,
     ny: usize,
+}
+
+/// Outputs of the generated functions that the iterate does not keep, reused stage by stage.
+struct Scratch<const NX: usize, const NU: usize, const NC: usize> {
+    next: SVector<f64, NX>,
+    g: SVector<f64, NC>,
+    /// The cost's Hessian blocks, for the restoration phase with `hessian exact;`.
+    hq: SMatrix<f64, NX, NX>,
+    hs: SMatrix<f64, NU, NX>,
+    hr: SMatrix<f64, NU, NU>,
+}
+
+/// Whether a stage function's failure may be excused at stage 0 when it is in rows that do not
+/// hold there.
+fn excusable(what: &str) -> bool {
+    what == "constraints" || what == "constraint Jacobian"
 }
 
 /// Whether every non-finite value and derivative of stage 0's rows is in a row that does not
