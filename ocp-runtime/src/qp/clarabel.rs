@@ -94,108 +94,30 @@ impl ClarabelQpSolver {
     /// `QpStats::iterations` counts the interior-point iterations, including those of the
     /// polishing solve.
     pub fn solve(&mut self, qp: &SparseQp, sol: &mut SparseQpSolution) -> Result<QpStats, QpError> {
-        let n = qp.n;
-        check_len("q", n, qp.q.len())?;
-        check_len("e", qp.n_eq, qp.e.len())?;
-        check_len("lo", qp.n_ineq, qp.lo.len())?;
-        check_len("hi", qp.n_ineq, qp.hi.len())?;
-        check_triplets("P", &qp.P, n, n)?;
-        check_triplets("E", &qp.E, qp.n_eq, n)?;
-        check_triplets("G", &qp.G, qp.n_ineq, n)?;
-        if let Some(&(i, j, _)) = qp.P.iter().find(|(i, j, _)| i > j) {
-            return Err(QpError::Backend {
-                message: format!("P must be given by its upper triangle, found entry ({i}, {j})"),
-            });
-        }
-        if !qp.q.iter().all(|v| v.is_finite()) {
-            return Err(QpError::NonFinite { what: "q" });
-        }
-        if !qp.e.iter().all(|v| v.is_finite()) {
-            return Err(QpError::NonFinite { what: "e" });
-        }
-        for i in 0..qp.n_ineq {
-            let (l, h) = (qp.lo[i], qp.hi[i]);
-            if l.is_nan() || h.is_nan() {
-                return Err(QpError::NonFinite { what: "lo/hi" });
-            }
-            if l > h || l == f64::INFINITY || h == f64::NEG_INFINITY {
-                return Err(QpError::Infeasible);
-            }
-        }
+        check(qp)?;
         let slack_of = soft_columns(qp)?;
-        let ns = qp.soft.len();
-        let nv = n + ns;
-
-        // ---- rows of Clarabel's A ------------------------------------------------------------
-        let mut map = vec![RowMap::default(); qp.n_ineq];
-        let mut b = Vec::with_capacity(qp.n_eq + 2 * qp.n_ineq);
-        b.extend_from_slice(&qp.e);
-        for (i, rm) in map.iter_mut().enumerate() {
-            if qp.lo[i] == qp.hi[i] && slack_of[i] == usize::MAX {
-                rm.eq = Some(b.len());
-                b.push(qp.hi[i]);
-            }
-        }
-        let n_zero = b.len();
-        for (i, rm) in map.iter_mut().enumerate() {
-            if rm.eq.is_none() && qp.hi[i].is_finite() {
-                rm.upper = Some(b.len());
-                b.push(qp.hi[i]);
-            }
-        }
-        for (i, rm) in map.iter_mut().enumerate() {
-            if rm.eq.is_none() && qp.lo[i].is_finite() {
-                rm.lower = Some(b.len());
-                b.push(-qp.lo[i]);
-            }
-        }
-        let mut trip = Vec::with_capacity(qp.E.len() + 2 * qp.G.len() + 3 * ns);
-        trip.extend_from_slice(&qp.E);
-        for &(i, j, v) in &qp.G {
-            let rm = map[i];
-            if let Some(r) = rm.eq {
-                trip.push((r, j, v));
-            }
-            if let Some(r) = rm.upper {
-                trip.push((r, j, v));
-            }
-            if let Some(r) = rm.lower {
-                trip.push((r, j, -v));
-            }
-        }
-        let mut q = qp.q.clone();
-        let mut ptrip = qp.P.clone();
-        for (j, &(i, l1, l2)) in qp.soft.iter().enumerate() {
-            let c = n + j;
-            for r in [map[i].upper, map[i].lower].into_iter().flatten() {
-                trip.push((r, c, -1.0));
-            }
-            if l1 > 0.0 {
-                // with l1 = 0 the bound is implied (s = multipliers / l2) and degenerate
-                trip.push((b.len(), c, -1.0));
-                b.push(0.0);
-            }
-            q.push(l1);
-            if l2 != 0.0 {
-                ptrip.push((c, c, l2));
-            }
-        }
-        let n_rows = b.len();
-        let A = csc_from_triplets(n_rows, nv, &mut trip);
-        let P = csc_from_triplets(nv, nv, &mut ptrip);
+        let form = Form::new(qp, &slack_of);
+        let n_rows = form.b.len();
         let mut cones = Vec::with_capacity(2);
-        if n_zero > 0 {
-            cones.push(SupportedConeT::ZeroConeT(n_zero));
+        if form.n_zero > 0 {
+            cones.push(SupportedConeT::ZeroConeT(form.n_zero));
         }
-        if n_rows > n_zero {
-            cones.push(SupportedConeT::NonnegativeConeT(n_rows - n_zero));
+        if n_rows > form.n_zero {
+            cones.push(SupportedConeT::NonnegativeConeT(n_rows - form.n_zero));
         }
 
         let s = &self.settings;
-        let mut solver = DefaultSolver::new(&P, &q, &A, &b, &cones, self.clarabel_settings())
-            .map_err(|e| QpError::Backend {
-                message: e.to_string(),
-            })?;
+        let mut solver = DefaultSolver::new(
+            &form.P,
+            &form.q,
+            &form.A,
+            &form.b,
+            &cones,
+            self.clarabel_settings(),
+        )
+        .map_err(|e| QpError::Backend {
+            message: e.to_string(),
+        })?;
         solver.solve();
         let res = &solver.solution;
         let mut iterations = res.iterations as usize;
@@ -220,13 +142,14 @@ impl ClarabelQpSolver {
         let mut x = res.x.clone();
         let mut zd = res.z.clone();
         if s.polish {
-            let polished = self.polish(&P, &q, &trip, &b, n_zero, &res.z, &res.s);
+            let polished = self.polish(&form, &res.z, &res.s);
             if let Some((xp, zp, it)) = polished {
                 x = xp;
                 zd = zp;
                 iterations += it;
             }
         }
+        let n = qp.n;
         sol.z.clear();
         sol.z.extend_from_slice(&x[..n]);
         sol.slack.clear();
@@ -238,7 +161,7 @@ impl ClarabelQpSolver {
         sol.y_eq.clear();
         sol.y_eq.extend_from_slice(&zd[..qp.n_eq]);
         sol.y_ineq.clear();
-        sol.y_ineq.extend(map.iter().map(|rm| {
+        sol.y_ineq.extend(form.map.iter().map(|rm| {
             let z = |r: Option<usize>| r.map_or(0.0, |r| zd[r]);
             z(rm.eq) + z(rm.upper) - z(rm.lower)
         }));
@@ -258,21 +181,19 @@ impl ClarabelQpSolver {
     }
 
     /// Re-solves on the active set identified from the interior-point duals `z` and slacks
-    /// `slack` (Clarabel rows `A x + s = b`, the first `n_zero` rows equalities) as an
-    /// equality-constrained QP. Returns `(x, z, iterations)` if the result is primal feasible
-    /// with correctly signed multipliers.
-    #[allow(clippy::too_many_arguments)]
-    fn polish(
-        &self,
-        P: &CscMatrix<f64>,
-        q: &[f64],
-        trip: &[(usize, usize, f64)],
-        b: &[f64],
-        n_zero: usize,
-        z: &[f64],
-        slack: &[f64],
-    ) -> Option<(Vec<f64>, Vec<f64>, usize)> {
-        let n = q.len();
+    /// `slack` (Clarabel rows `A x + s = b` of `form`, the first `n_zero` rows equalities) as
+    /// an equality-constrained QP. Returns `(x, z, iterations)` if the result is primal
+    /// feasible with correctly signed multipliers.
+    fn polish(&self, form: &Form, z: &[f64], slack: &[f64]) -> Option<(Vec<f64>, Vec<f64>, usize)> {
+        let Form {
+            P,
+            q,
+            trip,
+            b,
+            n_zero,
+            ..
+        } = form;
+        let (n, n_zero) = (q.len(), *n_zero);
         let n_rows = b.len();
         let tol = self.settings.polish_tol;
         let mut new_row = vec![usize::MAX; n_rows];
@@ -332,6 +253,135 @@ impl ClarabelQpSolver {
         }
         Some((x, zfull, res.iterations as usize))
     }
+}
+
+/// Checks the dimensions and values of `qp` (not its soft rows: [`soft_columns`]).
+fn check(qp: &SparseQp) -> Result<(), QpError> {
+    let n = qp.n;
+    check_len("q", n, qp.q.len())?;
+    check_len("e", qp.n_eq, qp.e.len())?;
+    check_len("lo", qp.n_ineq, qp.lo.len())?;
+    check_len("hi", qp.n_ineq, qp.hi.len())?;
+    check_triplets("P", &qp.P, n, n)?;
+    check_triplets("E", &qp.E, qp.n_eq, n)?;
+    check_triplets("G", &qp.G, qp.n_ineq, n)?;
+    if let Some(&(i, j, _)) = qp.P.iter().find(|(i, j, _)| i > j) {
+        return Err(QpError::Backend {
+            message: format!("P must be given by its upper triangle, found entry ({i}, {j})"),
+        });
+    }
+    if !qp.q.iter().all(|v| v.is_finite()) {
+        return Err(QpError::NonFinite { what: "q" });
+    }
+    if !qp.e.iter().all(|v| v.is_finite()) {
+        return Err(QpError::NonFinite { what: "e" });
+    }
+    for i in 0..qp.n_ineq {
+        let (l, h) = (qp.lo[i], qp.hi[i]);
+        if l.is_nan() || h.is_nan() {
+            return Err(QpError::NonFinite { what: "lo/hi" });
+        }
+        if l > h || l == f64::INFINITY || h == f64::NEG_INFINITY {
+            return Err(QpError::Infeasible);
+        }
+    }
+    Ok(())
+}
+
+/// A [`SparseQp`] in Clarabel's form `min 1/2 x'Px + q'x, Ax + s = b` (see the module docs).
+struct Form {
+    /// Where the sides of each row of `G` went.
+    map: Vec<RowMap>,
+    b: Vec<f64>,
+    /// The number of zero-cone rows, the first of `b`; the others are non-negative-cone rows.
+    n_zero: usize,
+    /// The triplets of `A`, sorted by column.
+    trip: Vec<(usize, usize, f64)>,
+    q: Vec<f64>,
+    A: CscMatrix<f64>,
+    P: CscMatrix<f64>,
+}
+
+impl Form {
+    /// The rows and columns of `qp`, whose row `i` of `G` has the slack column `slack_of[i]`
+    /// ([`soft_columns`]).
+    fn new(qp: &SparseQp, slack_of: &[usize]) -> Self {
+        let n = qp.n;
+        let ns = qp.soft.len();
+        let nv = n + ns;
+        let (map, mut b, n_zero) = sides(qp, slack_of);
+        let mut trip = Vec::with_capacity(qp.E.len() + 2 * qp.G.len() + 3 * ns);
+        trip.extend_from_slice(&qp.E);
+        for &(i, j, v) in &qp.G {
+            let rm = map[i];
+            if let Some(r) = rm.eq {
+                trip.push((r, j, v));
+            }
+            if let Some(r) = rm.upper {
+                trip.push((r, j, v));
+            }
+            if let Some(r) = rm.lower {
+                trip.push((r, j, -v));
+            }
+        }
+        let mut q = qp.q.clone();
+        let mut ptrip = qp.P.clone();
+        for (j, &(i, l1, l2)) in qp.soft.iter().enumerate() {
+            let c = n + j;
+            for r in [map[i].upper, map[i].lower].into_iter().flatten() {
+                trip.push((r, c, -1.0));
+            }
+            if l1 > 0.0 {
+                // with l1 = 0 the bound is implied (s = multipliers / l2) and degenerate
+                trip.push((b.len(), c, -1.0));
+                b.push(0.0);
+            }
+            q.push(l1);
+            if l2 != 0.0 {
+                ptrip.push((c, c, l2));
+            }
+        }
+        let A = csc_from_triplets(b.len(), nv, &mut trip);
+        let P = csc_from_triplets(nv, nv, &mut ptrip);
+        Form {
+            map,
+            b,
+            n_zero,
+            trip,
+            q,
+            A,
+            P,
+        }
+    }
+}
+
+/// The rows the sides of `G` become, and their right-hand sides: the equalities of hard rows
+/// with `lo == hi` after the rows of `E` (the zero cone, of the returned size), then every
+/// finite upper side, then every finite lower side.
+fn sides(qp: &SparseQp, slack_of: &[usize]) -> (Vec<RowMap>, Vec<f64>, usize) {
+    let mut map = vec![RowMap::default(); qp.n_ineq];
+    let mut b = Vec::with_capacity(qp.n_eq + 2 * qp.n_ineq);
+    b.extend_from_slice(&qp.e);
+    for (i, rm) in map.iter_mut().enumerate() {
+        if qp.lo[i] == qp.hi[i] && slack_of[i] == usize::MAX {
+            rm.eq = Some(b.len());
+            b.push(qp.hi[i]);
+        }
+    }
+    let n_zero = b.len();
+    for (i, rm) in map.iter_mut().enumerate() {
+        if rm.eq.is_none() && qp.hi[i].is_finite() {
+            rm.upper = Some(b.len());
+            b.push(qp.hi[i]);
+        }
+    }
+    for (i, rm) in map.iter_mut().enumerate() {
+        if rm.eq.is_none() && qp.lo[i].is_finite() {
+            rm.lower = Some(b.len());
+            b.push(-qp.lo[i]);
+        }
+    }
+    (map, b, n_zero)
 }
 
 /// The slack column (after `z`) of each row of `G`, `usize::MAX` for a hard row; checks the
