@@ -62,30 +62,40 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Sparse<
 
     /// Builds the sparse QP of a linearisation for the initial state step `dx0`.
     pub fn build(&mut self, qp: &StageQp<'_, NX, NU, NC, NT>) {
-        let (lin, layout, dx0) = (qp.lin, qp.layout, qp.dx0);
-        let n = self.n;
-        let ix = |k: usize| (k - 1) * NX;
-        let iu = |k: usize| n * NX + k * NU;
-        let mut P = std::mem::take(&mut self.qp.P);
-        let mut E = std::mem::take(&mut self.qp.E);
-        let mut G = std::mem::take(&mut self.qp.G);
-        let (mut q, mut e, mut lo, mut hi) = (
-            std::mem::take(&mut self.qp.q),
-            std::mem::take(&mut self.qp.e),
-            std::mem::take(&mut self.qp.lo),
-            std::mem::take(&mut self.qp.hi),
-        );
-        for v in [&mut P, &mut E, &mut G] {
+        let s = &mut self.qp;
+        for v in [&mut s.P, &mut s.E, &mut s.G] {
             v.clear();
         }
-        let mut soft = std::mem::take(&mut self.qp.soft);
-        soft.clear();
-        for v in [&mut q, &mut e, &mut lo, &mut hi] {
+        s.soft.clear();
+        for v in [&mut s.q, &mut s.e, &mut s.lo, &mut s.hi] {
             v.clear();
         }
         self.rows.clear();
+        self.objective(qp);
+        self.dynamics(qp);
+        self.path_rows(qp);
+        self.terminal_rows(qp);
+        self.qp.n_ineq = self.rows.len();
+    }
+
+    /// The first column of `dx_k`, `k >= 1`.
+    #[inline]
+    fn ix(k: usize) -> usize {
+        (k - 1) * NX
+    }
+
+    /// The first column of `du_k`, after the `n` state steps.
+    #[inline]
+    fn iu(n: usize, k: usize) -> usize {
+        n * NX + k * NU
+    }
+
+    /// The objective: `P` (upper triangle) and `q`.
+    fn objective(&mut self, qp: &StageQp<'_, NX, NU, NC, NT>) {
+        let (lin, dx0, n) = (qp.lin, qp.dx0, self.n);
+        let (ix, iu) = (Self::ix, |k| Self::iu(n, k));
+        let (P, q) = (&mut self.qp.P, &mut self.qp.q);
         q.resize(n * (NX + NU), 0.0);
-        // Objective.
         for k in 1..=n {
             for i in 0..NX {
                 for j in i..NX {
@@ -114,7 +124,13 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Sparse<
                 q[iu(k) + i] = r[i];
             }
         }
-        // Dynamics: dx_{k+1} - A_k dx_k - B_k du_k = c_k.
+    }
+
+    /// The dynamics, rows of `E`: `dx_{k+1} - A_k dx_k - B_k du_k = c_k`.
+    fn dynamics(&mut self, qp: &StageQp<'_, NX, NU, NC, NT>) {
+        let (lin, dx0, n) = (qp.lin, qp.dx0, self.n);
+        let (ix, iu) = (Self::ix, |k| Self::iu(n, k));
+        let (E, e) = (&mut self.qp.E, &mut self.qp.e);
         for k in 0..n {
             let rhs = if k == 0 {
                 lin.c[0] + lin.A[0] * dx0
@@ -135,25 +151,31 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Sparse<
                 e.push(rhs[i]);
             }
         }
-        // Inequalities.
+    }
+
+    /// The path rows of every stage, each stage's followed by its control bounds: rows of `G`.
+    fn path_rows(&mut self, qp: &StageQp<'_, NX, NU, NC, NT>) {
+        let (lin, layout, n) = (qp.lin, qp.layout, self.n);
+        let (ix, iu) = (Self::ix, |k| Self::iu(n, k));
+        let s = &mut self.qp;
         for k in 0..=n {
             for &r in &layout.rows[k] {
                 let row = self.rows.len();
                 if k >= 1 {
                     for j in 0..NX {
-                        G.push((row, ix(k) + j, lin.Cx[k][(r, j)]));
+                        s.G.push((row, ix(k) + j, lin.Cx[k][(r, j)]));
                     }
                 }
                 if k < n {
                     for j in 0..NU {
-                        G.push((row, iu(k) + j, lin.Cu[k][(r, j)]));
+                        s.G.push((row, iu(k) + j, lin.Cu[k][(r, j)]));
                     }
                 }
                 let bounds = qp.row_bounds(k, r);
-                lo.push(bounds.0);
-                hi.push(bounds.1);
+                s.lo.push(bounds.0);
+                s.hi.push(bounds.1);
                 if qp.is_soft(layout.row_at[k * NC + r], bounds) {
-                    soft.push((row, lin.l1[k][r], lin.l2[k][r]));
+                    s.soft.push((row, lin.l1[k][r], lin.l2[k][r]));
                 }
                 self.rows.push(RowOf::Path(k, r));
             }
@@ -161,38 +183,35 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Sparse<
                 for c in 0..NU {
                     if let Some(r) = layout.control_bound[c] {
                         let row = self.rows.len();
-                        G.push((row, iu(k) + c, 1.0));
+                        s.G.push((row, iu(k) + c, 1.0));
                         let (l, h) = qp.control_bounds(k, c);
-                        lo.push(l);
-                        hi.push(h);
+                        s.lo.push(l);
+                        s.hi.push(h);
                         self.rows.push(RowOf::Path(k, r));
                     }
                 }
             }
         }
+    }
+
+    /// The terminal rows: rows of `G` after the path rows.
+    fn terminal_rows(&mut self, qp: &StageQp<'_, NX, NU, NC, NT>) {
+        let (lin, layout, n) = (qp.lin, qp.layout, self.n);
+        let s = &mut self.qp;
         let t0 = layout.m - layout.terminal_rows.len();
         for (i, &r) in layout.terminal_rows.iter().enumerate() {
             let row = self.rows.len();
             for j in 0..NX {
-                G.push((row, ix(n) + j, lin.Ct[(r, j)]));
+                s.G.push((row, Self::ix(n) + j, lin.Ct[(r, j)]));
             }
             let bounds = qp.terminal_bounds(r);
-            lo.push(bounds.0);
-            hi.push(bounds.1);
+            s.lo.push(bounds.0);
+            s.hi.push(bounds.1);
             if qp.is_soft(t0 + i, bounds) {
-                soft.push((row, lin.l1t[r], lin.l2t[r]));
+                s.soft.push((row, lin.l1t[r], lin.l2t[r]));
             }
             self.rows.push(RowOf::Terminal(r));
         }
-        self.qp.P = P;
-        self.qp.E = E;
-        self.qp.G = G;
-        self.qp.q = q;
-        self.qp.e = e;
-        self.qp.lo = lo;
-        self.qp.hi = hi;
-        self.qp.soft = soft;
-        self.qp.n_ineq = self.rows.len();
     }
 }
 
