@@ -18,6 +18,7 @@
 use super::OcpQp;
 use super::ipm::RiccatiSolver;
 use super::lqr;
+use super::stage::Stage;
 
 /// Penalty relative to the largest Hessian diagonal entry.
 const RHO: f64 = 1e5;
@@ -34,6 +35,28 @@ impl RiccatiSolver {
         if ncomp == 0.0 {
             return false;
         }
+        let hmax = self.hessian_scale(qp);
+        let rho = RHO * hmax;
+        let mut lmax: f64 = 0.0;
+        for s in &mut self.st {
+            s.keep_iterate();
+            lmax = lmax.max(s.mark_active(rho));
+        }
+        self.build_hessians(qp, x0_fixed, false);
+        let ok = lqr::factor(&mut self.st, x0_fixed).is_ok()
+            && self.multipliers(qp, x0_fixed, ncomp, scale, rho, RHO_MAX * hmax)
+            && self.accept(qp, x0_fixed, ncomp, scale, lmax);
+        if !ok {
+            for s in &mut self.st {
+                s.restore_iterate();
+            }
+            self.residuals(qp, x0_fixed, ncomp);
+        }
+        ok
+    }
+
+    /// The largest Hessian diagonal entry, at least 1.
+    fn hessian_scale(&self, qp: &OcpQp) -> f64 {
         let mut hmax: f64 = 1.0;
         for k in 0..self.st.len() {
             let (n, m) = (self.st[k].nx, self.st[k].nu);
@@ -44,124 +67,66 @@ impl RiccatiSolver {
                 hmax = hmax.max(qp.R[k][(i, i)].abs());
             }
         }
-        let rho = RHO * hmax;
-        let mut lmax: f64 = 0.0;
-        for s in &mut self.st {
-            s.keep_iterate();
-            for i in 0..s.act.len() {
-                let lo = s.mlo[i] != 0.0 && s.ll[i] > s.tl[i];
-                let hi = s.mhi[i] != 0.0 && s.lh[i] > s.th[i];
-                s.act[i] = match (lo, hi) {
-                    (true, true) if s.ll[i] >= s.lh[i] => -1.0,
-                    (true, true) | (false, true) => 1.0,
-                    (true, false) => -1.0,
-                    (false, false) => 0.0,
-                };
-                if s.ms[i] != 0.0 && s.act[i] != 0.0 && s.ss[i] > s.ls[i] {
-                    // a positive slack: the entry is a penalty on the violated side
-                    s.act[i] = if s.ll[i] >= s.lh[i] { -2.0 } else { 2.0 };
-                }
-                // both sides active (an equality, kept as two inequalities): the interior point
-                // splits its multiplier `lh - ll` between them in no particular way
-                if lo && hi {
-                    let y = s.lh[i] - s.ll[i];
-                    s.ll[i] = (-y).max(0.0);
-                    s.lh[i] = y.max(0.0);
-                }
-                if s.act[i] >= 0.0 {
-                    s.ll[i] = 0.0;
-                }
-                if s.act[i] <= 0.0 {
-                    s.lh[i] = 0.0;
-                }
-                if s.ms[i] != 0.0 {
-                    s.soft_sync(i, s.cv[i]);
-                }
-                lmax = lmax.max(s.ll[i]).max(s.lh[i]);
-                s.v[i] = weight(s.act[i], rho, s.w2[i]);
-            }
-        }
-        self.build_hessians(qp, x0_fixed, false);
-        let mut rho = rho;
-        let mut factored = lqr::factor(&mut self.st, x0_fixed).is_ok();
+        hmax
+    }
+
+    /// The method-of-multipliers steps, from the factorisation for the penalty `rho`; where the
+    /// violation shrinks slowly `rho` grows (up to `rho_max`) and the Hessians are factored
+    /// again. Returns `false` if a factorisation fails.
+    fn multipliers(
+        &mut self,
+        qp: &OcpQp,
+        x0_fixed: bool,
+        ncomp: f64,
+        scale: f64,
+        mut rho: f64,
+        rho_max: f64,
+    ) -> bool {
         let mut last = f64::INFINITY;
-        let ok = factored && {
-            for _ in 0..STEPS {
-                let (stat, _, _, _) = self.residuals(qp, x0_fixed, ncomp);
-                let mut viol: f64 = 0.0;
-                for s in &self.st {
-                    for i in 0..s.v.len() {
-                        let c = active_violation(s.act[i], s.cv[i], s.lo[i], s.hi[i]);
-                        viol = viol.max(c.abs());
-                    }
-                }
-                // slow progress: the reduced Hessian is large against rho; raise it (unless the
-                // violation is at the rounding level)
-                if viol > 0.1 * last && viol > 1e-14 * scale && rho < RHO_MAX * hmax {
-                    rho *= 100.0;
-                    for s in &mut self.st {
-                        for i in 0..s.v.len() {
-                            s.v[i] = weight(s.act[i], rho, s.w2[i]);
-                        }
-                    }
-                    self.build_hessians(qp, x0_fixed, false);
-                    factored = lqr::factor(&mut self.st, x0_fixed).is_ok();
-                    if !factored {
-                        break;
-                    }
-                    self.residuals(qp, x0_fixed, ncomp);
-                }
-                last = viol;
-                let mut viol: f64 = 0.0;
+        for _ in 0..STEPS {
+            let (stat, _, _, _) = self.residuals(qp, x0_fixed, ncomp);
+            let viol = self.max_violation();
+            // slow progress: the reduced Hessian is large against rho; raise it (unless the
+            // violation is at the rounding level)
+            if viol > 0.1 * last && viol > 1e-14 * scale && rho < rho_max {
+                rho *= 100.0;
                 for s in &mut self.st {
                     for i in 0..s.v.len() {
-                        let c = active_violation(s.act[i], s.cv[i], s.lo[i], s.hi[i]);
-                        viol = viol.max(c.abs());
-                        s.v[i] = rho * c;
-                    }
-                    s.gu.copy_from_slice(&s.rsu);
-                    s.gx.copy_from_slice(&s.rsx);
-                    s.add_gt();
-                }
-                if viol <= 1e-14 * scale && stat <= 10.0 * self.settings().tol * scale {
-                    break;
-                }
-                lqr::solve(&mut self.st, x0_fixed);
-                for s in &mut self.st {
-                    for (z, d) in s.u.iter_mut().zip(&s.du) {
-                        *z += d;
-                    }
-                    for (z, d) in s.x.iter_mut().zip(&s.dx) {
-                        *z += d;
-                    }
-                    for (z, d) in s.pi.iter_mut().zip(&s.dpi) {
-                        *z += d;
-                    }
-                    let mut cv = std::mem::take(&mut s.v);
-                    s.constraint_values(&s.u, &s.x, &mut cv);
-                    s.v = cv;
-                    for i in 0..s.v.len() {
-                        let c = active_violation(s.act[i], s.v[i], s.lo[i], s.hi[i]);
-                        if s.act[i] < 0.0 {
-                            s.ll[i] -= rho * c;
-                        } else if s.act[i] > 0.0 {
-                            s.lh[i] += rho * c;
-                        }
-                        if s.ms[i] != 0.0 {
-                            s.soft_sync(i, s.v[i]);
-                        }
+                        s.v[i] = weight(s.act[i], rho, s.w2[i]);
                     }
                 }
+                self.build_hessians(qp, x0_fixed, false);
+                if lqr::factor(&mut self.st, x0_fixed).is_err() {
+                    return false;
+                }
+                self.residuals(qp, x0_fixed, ncomp);
             }
-            factored && self.accept(qp, x0_fixed, ncomp, scale, lmax)
-        };
-        if !ok {
+            last = viol;
+            let mut viol: f64 = 0.0;
             for s in &mut self.st {
-                s.restore_iterate();
+                viol = viol.max(s.multiplier_rhs(rho));
             }
-            self.residuals(qp, x0_fixed, ncomp);
+            if viol <= 1e-14 * scale && stat <= 10.0 * self.settings().tol * scale {
+                break;
+            }
+            lqr::solve(&mut self.st, x0_fixed);
+            for s in &mut self.st {
+                s.multiplier_step(rho);
+            }
         }
-        ok
+        true
+    }
+
+    /// The largest violation of an active side.
+    fn max_violation(&self) -> f64 {
+        let mut viol: f64 = 0.0;
+        for s in &self.st {
+            for i in 0..s.v.len() {
+                let c = active_violation(s.act[i], s.cv[i], s.lo[i], s.hi[i]);
+                viol = viol.max(c.abs());
+            }
+        }
+        viol
     }
 
     /// Whether the polished point is a solution: stationary, feasible, multipliers of the
@@ -194,6 +159,95 @@ impl RiccatiSolver {
             }
         }
         true
+    }
+}
+
+impl Stage {
+    /// Reads the active sides off the interior-point iterate into `act` (`-1` lower, `1` upper,
+    /// `-2`, `2` a penalty on the violated side of a soft entry, `0` inactive), keeps the
+    /// multipliers of the active sides only, and sets the Hessian weights for the penalty
+    /// `rho`. Returns the largest multiplier.
+    fn mark_active(&mut self, rho: f64) -> f64 {
+        let s = self;
+        let mut lmax: f64 = 0.0;
+        for i in 0..s.act.len() {
+            let lo = s.mlo[i] != 0.0 && s.ll[i] > s.tl[i];
+            let hi = s.mhi[i] != 0.0 && s.lh[i] > s.th[i];
+            s.act[i] = match (lo, hi) {
+                (true, true) if s.ll[i] >= s.lh[i] => -1.0,
+                (true, true) | (false, true) => 1.0,
+                (true, false) => -1.0,
+                (false, false) => 0.0,
+            };
+            if s.ms[i] != 0.0 && s.act[i] != 0.0 && s.ss[i] > s.ls[i] {
+                // a positive slack: the entry is a penalty on the violated side
+                s.act[i] = if s.ll[i] >= s.lh[i] { -2.0 } else { 2.0 };
+            }
+            // both sides active (an equality, kept as two inequalities): the interior point
+            // splits its multiplier `lh - ll` between them in no particular way
+            if lo && hi {
+                let y = s.lh[i] - s.ll[i];
+                s.ll[i] = (-y).max(0.0);
+                s.lh[i] = y.max(0.0);
+            }
+            if s.act[i] >= 0.0 {
+                s.ll[i] = 0.0;
+            }
+            if s.act[i] <= 0.0 {
+                s.lh[i] = 0.0;
+            }
+            if s.ms[i] != 0.0 {
+                s.soft_sync(i, s.cv[i]);
+            }
+            lmax = lmax.max(s.ll[i]).max(s.lh[i]);
+            s.v[i] = weight(s.act[i], rho, s.w2[i]);
+        }
+        lmax
+    }
+
+    /// The right-hand side of a method-of-multipliers step: `rho` times the active sides'
+    /// violations, added to the stationarity residuals. Returns the largest violation.
+    fn multiplier_rhs(&mut self, rho: f64) -> f64 {
+        let s = self;
+        let mut viol: f64 = 0.0;
+        for i in 0..s.v.len() {
+            let c = active_violation(s.act[i], s.cv[i], s.lo[i], s.hi[i]);
+            viol = viol.max(c.abs());
+            s.v[i] = rho * c;
+        }
+        s.gu.copy_from_slice(&s.rsu);
+        s.gx.copy_from_slice(&s.rsx);
+        s.add_gt();
+        viol
+    }
+
+    /// Takes the step of the last Riccati solve and updates the active sides' multipliers by
+    /// `rho` times their new violations.
+    fn multiplier_step(&mut self, rho: f64) {
+        let s = self;
+        for (z, d) in s.u.iter_mut().zip(&s.du) {
+            *z += d;
+        }
+        for (z, d) in s.x.iter_mut().zip(&s.dx) {
+            *z += d;
+        }
+        for (z, d) in s.pi.iter_mut().zip(&s.dpi) {
+            *z += d;
+        }
+        let mut cv = std::mem::take(&mut s.v);
+        s.constraint_values(&s.u, &s.x, &mut cv);
+        s.v = cv;
+        for i in 0..s.v.len() {
+            let c = active_violation(s.act[i], s.v[i], s.lo[i], s.hi[i]);
+            if s.act[i] < 0.0 {
+                s.ll[i] -= rho * c;
+            } else if s.act[i] > 0.0 {
+                s.lh[i] += rho * c;
+            }
+            if s.ms[i] != 0.0 {
+                s.soft_sync(i, s.v[i]);
+            }
+        }
     }
 }
 
