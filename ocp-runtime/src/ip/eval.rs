@@ -324,7 +324,15 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             d.S[k].fill(0.0);
             d.R[k].fill(0.0);
         } else {
-            P::stage_cost_hess_at(k, &it.x[k], &it.u[k], p, &mut d.Q[k], &mut d.S[k], &mut d.R[k]);
+            P::stage_cost_hess_at(
+                k,
+                &it.x[k],
+                &it.u[k],
+                p,
+                &mut d.Q[k],
+                &mut d.S[k],
+                &mut d.R[k],
+            );
         }
     }
 
