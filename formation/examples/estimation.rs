@@ -63,7 +63,7 @@ fn main() -> Result<(), formation::Error> {
         slips.join(", ")
     );
     println!(
-        "smallest distance between robots after the first update from a full window: {:.4} m with the estimates, {:.4} m with the measurements as they are (2 RC = 0.5 m)",
+        "smallest distance between robots after the first update from a full window: {:.4} m with the estimates, {:.4} m with the measurements as they are (2 RC = 0.5 m, planned with a margin of 2 cm)",
         min_distance(&run),
         min_distance(&raw)
     );

@@ -224,7 +224,8 @@ ocp! {
 }
 
 /// A closed loop of the centralized controller with soft distance and obstacle constraints
-/// ([`Centralized3Soft`](crate::problems::Centralized3Soft), which stays feasible when a
+/// and a margin of 2 cm on the distance for the estimates' error
+/// ([`Centralized3Margin`](crate::problems::Centralized3Margin), which stays feasible when a
 /// measured or estimated pose lies inside a constraint) fed by one estimator per robot: each
 /// update measures the poses with the disturbance's noise, estimates poses and slips, solves
 /// from the estimated poses, and commands the plan's control divided by the estimated slip, of
@@ -259,7 +260,7 @@ pub fn closed_loop(
     use ocp_runtime::Mpc;
     disturbance.check()?;
     let sc = Scenario::paper();
-    let mut mpc = crate::problems::Centralized3Soft::try_solver_with(scenario::sqp_options())?;
+    let mut mpc = crate::problems::Centralized3Margin::try_solver_with(scenario::sqp_options())?;
     mpc.set_params(&sc.refs.concat())?;
     let x0 = sc.starts.concat();
     let xr = sc.refs.concat();

@@ -28,13 +28,18 @@ macro_rules! centralized {
             $(, safe(between = $m, distance = $dm, level = $lm))? }
     };
     ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt,
+     hessian = $hessian:ident, soft(l1 = $l1:tt, l2 = $l2:tt), margin = $mg:tt) => {
+        centralized! { @grid [30] [0.3] $(#[doc = $doc])* $name, robots = $k,
+            map_y_max = $ymax, hessian = $hessian, soft(l1 = $l1, l2 = $l2), margin = $mg }
+    };
+    ($(#[doc = $doc:tt])* $name:ident, robots = $k:tt, map_y_max = $ymax:tt,
      hessian = $hessian:ident, grid(horizon = $n:tt, dt = [$($dt:tt)+])) => {
         centralized! { @grid [$n] [$($dt)+] $(#[doc = $doc])* $name, robots = $k,
             map_y_max = $ymax, hessian = $hessian }
     };
     (@grid [$n:tt] [$($dt:tt)+] $(#[doc = $doc:tt])* $name:ident, robots = $k:tt,
      map_y_max = $ymax:tt $(, hessian = $hessian:ident)? $(, soft(l1 = $l1:tt, l2 = $l2:tt))?
-     $(, safe(between = $m:tt, distance = $dm:tt, level = $lm:tt))?) => {
+     $(, margin = $mg:tt)? $(, safe(between = $m:tt, distance = $dm:tt, level = $lm:tt))?) => {
         ocp! {
             $(#[doc = $doc])*
             pub problem $name {
@@ -79,7 +84,7 @@ macro_rules! centralized {
                             $(, soft(l1 = $l1, l2 = $l2))? $(, between($m))?;
                     }
                     for i in 0..K, j in (i + 1)..K {
-                        sq(x[i] - x[j]) + sq(y[i] - y[j]) >= sq(2.0 * RC $(+ $dm)?)
+                        sq(x[i] - x[j]) + sq(y[i] - y[j]) >= sq(2.0 * RC $(+ $dm)? $(+ $mg)?)
                             $(, soft(l1 = $l1, l2 = $l2))? $(, between($m))?;
                     }
                 }
@@ -216,6 +221,14 @@ robot! {
 }
 
 centralized! {
+    /// [`Centralized3Soft`](crate::problems::Centralized3Soft) with its distance rows raised
+    /// by 2 cm, three times the error of the pose estimates it is fed in
+    /// [`crate::estimate::closed_loop`], so that the true poses keep `2 RC`.
+    Centralized3Margin, robots = 3, map_y_max = 8.0, hessian = exact,
+    soft(l1 = 1000.0, l2 = 100.0), margin = 0.02
+}
+
+centralized! {
     /// [`Centralized3`](crate::problems::Centralized3) over the same 9 s in 15 steps: 0.3 s
     /// first, each step 1.0927 times the one before (fine near now, coarse far ahead), for the
     /// grid study of the benches.
@@ -225,7 +238,8 @@ centralized! {
 
 centralized! {
     /// [`Centralized3`](crate::problems::Centralized3) over 15 steps of 0.3 s (4.5 s), the
-    /// uniform grid with as many steps as [`Centralized3Geometric`].
+    /// uniform grid with as many steps as
+    /// [`Centralized3Geometric`](crate::problems::Centralized3Geometric).
     Centralized3Short, robots = 3, map_y_max = 8.0, hessian = exact,
     grid(horizon = 15, dt = [0.3])
 }

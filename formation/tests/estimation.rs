@@ -44,9 +44,9 @@ fn the_estimates_beat_the_measurements_and_the_loop_keeps_its_constraints() {
         assert!(e.from_window);
         assert!((e.slip - 0.9).abs() < 0.02, "{last:?}");
     }
-    // The true poses keep the obstacles and the map, and the distance of 2 RC = 0.5 m less
-    // what the estimates are off (3 times their rms error), closer than the same controller
-    // fed by the measurements as they are: from the first update planned from a full window.
+    // The true poses keep the obstacles, the map and the distance of 2 RC = 0.5 m (planned
+    // with a margin of 2 cm for the estimates' error), from the first update planned from a
+    // full window, and keep it better than the same controller fed by the measurements.
     let min_distance = |states: &[Vec<[f64; 3]>]| {
         (states.iter())
             .flat_map(|p| {
@@ -71,7 +71,7 @@ fn the_estimates_beat_the_measurements_and_the_loop_keeps_its_constraints() {
         min_distance(&raw.states[WINDOW + 1..]),
     );
     eprintln!("smallest distance {with:.4} m with the estimates, {without:.4} m without");
-    assert!(with >= 0.5 - 3.0 * est, "{with}");
+    assert!(with >= 0.5, "{with}");
     assert!(with > without, "{with} {without}");
     // The references are reached.
     let sc = Scenario::paper();

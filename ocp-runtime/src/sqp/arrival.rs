@@ -1,5 +1,5 @@
 //! Moving horizon estimation: the arrival cost of a window whose initial state is free, set by
-//! the caller and moved on with the window (see [`crate::arrival`] for the update).
+//! the caller and moved on with the window (the update is `crate::arrival`'s).
 
 use super::Solver;
 use crate::arrival::{Arrival, FirstStage, marginalize};
@@ -69,10 +69,14 @@ where
 
     /// Moves the arrival cost one sample on, for the window that starts at the current
     /// solution's stage 1: the prior of `x_1` given the prior of `x_0` and stage 0's
-    /// measurement and process-noise terms, by the smoothed update of [`crate::arrival`] at
-    /// the current point (call it after `solve`, before `shift` and before the params of the
-    /// next window are set). Without an arrival cost, the prior of `x_0` is taken as flat
-    /// only through stage 0's own terms, and the update needs those to be definite.
+    /// measurement and process-noise terms (call it after `solve`, before `shift` and before
+    /// the params of the next window are set). This is the smoothed, EKF-style update: the
+    /// quadratic model of stage 0 at the solution (the prior, the stage's cost Hessian `H` in
+    /// `(x_0, u_0)`, Gauss-Newton for `lsq` terms, and its gradient `g`) minimised over
+    /// `(x_0, u_0)` for each `x_1 = F(x_0, u_0)` linearised, `M = [A B]`: the new weight is
+    /// `(M H^-1 M')^-1` and the new mean `F - M H^-1 g`. On a linear model with Gaussian noise
+    /// these are the Kalman filter's. Without an arrival cost the prior of `x_0` is flat, and
+    /// the update needs stage 0's own terms to be definite.
     pub fn update_arrival_cost(&mut self) -> Result<(), Error> {
         let prior = self.arrival.unwrap_or(Arrival {
             mean: SVector::zeros(),
