@@ -154,7 +154,8 @@
 //!
 //! On a fixed grid stage `k`'s cost is weighted by `dt_k / dt_0`, so that the sum approximates
 //! the integral that a uniform grid of step `dt_0` and the same length in seconds sums (the
-//! terminal cost is not weighted; with `dt h;` the cost is as written, and `h` may weight it).
+//! terminal cost and the soft rows' penalties are not weighted; with `dt h;` the cost is as
+//! written, and `h` may weight it).
 //! `DT` and the inherent `discrete_dynamics` are interval 0's; [`Problem::GRID`] lists the
 //! intervals and [`Problem::dynamics_at`] and the other `*_at` forms are stage `k`'s.
 //! [`Solver::interval`] and [`Solver::final_time`] report the grid, and [`Solver::shift`]

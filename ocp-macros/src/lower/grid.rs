@@ -5,7 +5,8 @@
 //! On a fixed nonuniform grid the interval is the graph variable [`Var::Dt`], read from the
 //! grid by stage, and the stage cost is weighted by `dt_k / dt_0`, so that its sum approximates
 //! the same integral as on a uniform grid of step `dt_0` (the least-squares residuals by the
-//! square root of the weight, which keeps their Hessian Gauss-Newton's). With a param interval
+//! square root of the weight, which keeps their Hessian Gauss-Newton's); the terminal cost and
+//! the soft rows' penalties are not weighted. With a param interval
 //! the cost is as written: the user weights it with the param where they want to.
 
 use super::{Cost, Lower};
