@@ -26,6 +26,7 @@ from stamp import REPO, stamp  # noqa: E402
 PROBLEM = re.compile(
     r"^(ipm_\w+_n(\d+)): N (\d+), NX (\d+), NU (\d+), (\d+) rows per stage; interior-point "
     r"iterations: first RTI (\d+), repeated RTI (\d+); ([\d.]+) Mflop per factorisation")
+RULE = re.compile(r"^(ipm_\w+_n\d+): the rule's block (\d+)")
 
 
 def build():
@@ -53,6 +54,9 @@ def run(exe, home, args):
             info[m.group(1)] = dict(n=int(m.group(3)), nx=int(m.group(4)), nu=int(m.group(5)),
                                     rows=int(m.group(6)), first=int(m.group(7)),
                                     repeated=int(m.group(8)), mflop=float(m.group(9)))
+        m = RULE.match(line)
+        if m:
+            info[m.group(1)]["rule"] = int(m.group(2))
     times = {}
     for est in Path(home).glob("*/*/new/estimates.json"):
         group, function = est.parts[-4], est.parts[-3]

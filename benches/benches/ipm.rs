@@ -22,7 +22,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use ocp_benches::chain::*;
 use ocp_benches::quadrotor::*;
 use ocp_runtime::qp::{OcpQpDims, RiccatiSettings, RiccatiSolver};
-use ocp_runtime::{Mpc, QpBackend};
+use ocp_runtime::{Mpc, QpBackend, SqpOptions};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -39,11 +39,18 @@ fn factor_flops(n: usize, nx: usize, nu: usize, ng: usize) -> f64 {
 fn group<S: Mpc>(
     c: &mut Criterion,
     prefix: &str,
-    make: impl Fn(QpBackend) -> S,
+    make: impl Fn(SqpOptions) -> S,
     x0: &[f64],
     rows: usize,
 ) {
-    let mut s = make(QpBackend::Riccati);
+    let options = |qp, qp_block| SqpOptions {
+        tol: 1e-6,
+        max_iter: 100,
+        qp,
+        qp_block,
+        ..Default::default()
+    };
+    let mut s = make(options(QpBackend::Riccati, 1));
     let (n, nx, nu) = (s.horizon(), s.nx(), s.nu());
     let name = format!("{prefix}_n{n}");
     s.rti_prepare();
@@ -82,8 +89,26 @@ fn group<S: Mpc>(
             t
         })
     });
+    let rule = ocp_runtime::qp::riccati_block(nx, nu);
+    eprintln!("{name}: the rule's block {rule}");
+    for block in std::iter::once(0).chain(blocks()) {
+        let mut p = make(options(QpBackend::Riccati, block));
+        p.rti_prepare();
+        let it = p.rti_feedback(x0).expect("the first RTI").qp_iterations;
+        eprintln!("{name}: blocks of {block}: first RTI {it} iterations");
+        let label = match block {
+            0 => "rti_rule".to_string(),
+            b => format!("rti_block{b}"),
+        };
+        g.bench_function(label, |b| {
+            b.iter(|| {
+                p.rti_prepare();
+                black_box(p.rti_feedback(x0).unwrap())
+            })
+        });
+    }
     if n == 20 {
-        let mut d = make(QpBackend::Dense);
+        let mut d = make(options(QpBackend::Dense, 0));
         g.bench_function("rti_dense", |b| {
             b.iter(|| {
                 d.rti_prepare();
@@ -94,6 +119,13 @@ fn group<S: Mpc>(
     g.finish();
 }
 
+/// The block sizes of partial condensing to measure: `IPM_BLOCKS=2,4,8` (default none).
+fn blocks() -> Vec<usize> {
+    std::env::var("IPM_BLOCKS")
+        .map(|v| v.split(',').filter_map(|b| b.trim().parse().ok()).collect())
+        .unwrap_or_default()
+}
+
 macro_rules! soft_chain {
     ($c:expr, $p:ident) => {{
         let rest = rest_state::<$p, { $p::NX }, 3, { $p::NP }, { $p::NC }, { $p::NT }>(3);
@@ -101,7 +133,7 @@ macro_rules! soft_chain {
         group(
             $c,
             "ipm_soft_chain_m3",
-            |qp| cold_solver_with($p::solver_with, qp, &rest, &x0),
+            |o| cold_solver_options($p::solver_with, o, &rest, &x0),
             &x0,
             3,
         );
@@ -114,7 +146,7 @@ macro_rules! quadrotor {
         group(
             $c,
             "ipm_quadrotor",
-            |qp| cold_quadrotor($p::solver_with, qp),
+            |o| cold_quadrotor_options($p::solver_with, o),
             &x0,
             1,
         );

@@ -318,12 +318,23 @@ pub fn cold_solver_with<S: Mpc>(
     rest: &[f64],
     x0: &[f64],
 ) -> S {
-    let mut s = make(SqpOptions {
+    let options = SqpOptions {
         tol: 1e-6,
         max_iter: 100,
         qp,
         ..Default::default()
-    });
+    };
+    cold_solver_options(make, options, rest, x0)
+}
+
+/// [`cold_solver`] with the options `options`.
+pub fn cold_solver_options<S: Mpc>(
+    make: impl Fn(SqpOptions) -> S,
+    options: SqpOptions,
+    rest: &[f64],
+    x0: &[f64],
+) -> S {
+    let mut s = make(options);
     s.set_params(&rest[..s.np()]).expect("params");
     s.set_initial_state(x0).expect("x0");
     for k in 0..=s.horizon() {

@@ -93,12 +93,18 @@ pub const HOVER: f64 = 0.5 * 9.81 / 4.0;
 /// A solver at the cold start: at rest at the origin, held over the horizon, hover thrusts;
 /// SQP to `1e-6`, the QP backend `qp`.
 pub fn cold_quadrotor<S: Mpc>(make: impl Fn(SqpOptions) -> S, qp: QpBackend) -> S {
-    let mut s = make(SqpOptions {
+    let options = SqpOptions {
         tol: 1e-6,
         max_iter: 100,
         qp,
         ..Default::default()
-    });
+    };
+    cold_quadrotor_options(make, options)
+}
+
+/// [`cold_quadrotor`] with the options `options`.
+pub fn cold_quadrotor_options<S: Mpc>(make: impl Fn(SqpOptions) -> S, options: SqpOptions) -> S {
+    let mut s = make(options);
     let x0 = [0.0; 12];
     s.set_initial_state(&x0).expect("x0");
     for k in 0..=s.horizon() {
@@ -129,5 +135,49 @@ mod tests {
             closest = closest.min(d);
         }
         assert!((closest - 0.6).abs() < 1e-5, "closest distance {closest}");
+    }
+
+    /// Partial condensing gives the uncondensed backend's real-time iterations: blocks of 3
+    /// (the rule's), and of 6, where the interior point on the condensed QP loses its accuracy
+    /// near convergence and the QP is solved uncondensed instead.
+    #[test]
+    fn partial_condensing_gives_the_same_iterations() {
+        let make = |qp_block| {
+            let options = SqpOptions {
+                tol: 1e-6,
+                max_iter: 100,
+                qp: QpBackend::Riccati,
+                qp_block,
+                ..Default::default()
+            };
+            cold_quadrotor_options(QuadrotorN20::solver_with, options)
+        };
+        let mut solvers: Vec<_> = [1, 0, 3, 6].into_iter().map(make).collect();
+        assert_eq!(ocp_runtime::qp::riccati_block(12, 4), 3);
+        let mut fallbacks = 0;
+        for update in 0..30 {
+            let mut iterations = [0; 4];
+            for (s, it) in solvers.iter_mut().zip(&mut iterations) {
+                s.rti_prepare();
+                *it = s
+                    .rti_feedback(&[0.0; 12])
+                    .unwrap_or_else(|e| panic!("update {update}: {e}"))
+                    .qp_iterations;
+            }
+            // a fallback counts the failed iterations too
+            fallbacks += usize::from(iterations[3] > iterations[0] + 5);
+            let (first, rest) = solvers.split_first().unwrap();
+            for (i, s) in rest.iter().enumerate() {
+                for k in 0..first.horizon() {
+                    for (a, b) in s.control(k).iter().zip(first.control(k)) {
+                        assert!(
+                            (a - b).abs() < 1e-7,
+                            "update {update}, solver {i}, stage {k}: {a} vs {b}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(fallbacks > 0, "blocks of 6 never needed the fallback");
     }
 }

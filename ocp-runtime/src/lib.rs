@@ -42,7 +42,9 @@
 //! uncondensed sparse QP solved by clarabel ([`QpBackend::Clarabel`]) is the reference. For
 //! long horizons with few rows the uncondensed QP is solved instead by an interior point whose
 //! Newton systems are solved by a Riccati recursion ([`QpBackend::Riccati`], `O(N)` instead of
-//! the condensing's `O(N^2)`); [`QpBackend::Auto`], the default, chooses by the dimensions. When
+//! the condensing's `O(N^2)`), on blocks of stages condensed into one where a stage has
+//! more states than controls (partial condensing, [`SqpOptions::qp_block`]);
+//! [`QpBackend::Auto`], the default, chooses by the dimensions. When
 //! the linearised constraints are inconsistent, an elastic QP minimises their largest violation.
 //! Full SQP ([`Solver::solve`]) globalises with a line search on the l1 merit function and stops
 //! on the KKT conditions; with [`HessianApprox::Exact`] (for problems that declare

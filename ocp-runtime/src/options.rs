@@ -19,8 +19,9 @@ pub enum QpBackend {
     Auto,
     /// The native dense solver on the condensed QP (dual active set, warm-started).
     Dense,
-    /// The Riccati interior point on the uncondensed stage-wise QP
-    /// ([`crate::qp::RiccatiSolver`]): `O(N (NX + NU)^3)` per iteration, no condensing.
+    /// The Riccati interior point on the stage-wise QP ([`crate::qp::RiccatiSolver`]):
+    /// `O(N (NX + NU)^3)` per iteration, blocks of [`SqpOptions::qp_block`] stages condensed
+    /// into one ([`crate::qp::PartialCondensingSolver`]).
     Riccati,
     /// Clarabel on the sparse uncondensed QP: the reference.
     Clarabel,
@@ -159,6 +160,11 @@ pub struct SqpOptions {
     pub hessian: HessianApprox,
     /// The method of `solve` (default: [`Algorithm::Auto`]).
     pub algorithm: Algorithm,
+    /// Stages per block of the Riccati backend's partial condensing
+    /// ([`qp::PartialCondensingSolver`](crate::qp::PartialCondensingSolver)): 1 solves the
+    /// stage-wise QP as it is; the default 0 chooses by the measured rule
+    /// [`qp::riccati_block`](crate::qp::riccati_block).
+    pub qp_block: usize,
 }
 
 impl Default for SqpOptions {
@@ -175,6 +181,7 @@ impl Default for SqpOptions {
             screening: 0.3,
             hessian: HessianApprox::GaussNewton,
             algorithm: Algorithm::Auto,
+            qp_block: 0,
         }
     }
 }

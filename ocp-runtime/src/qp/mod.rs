@@ -41,8 +41,8 @@ pub use self::dense::{ActiveConstraint, ActiveSide, DenseQpSettings, DenseQpSolv
 /// The small dense kernels of the Riccati recursion, shared by the condensing's factor.
 pub(crate) use self::riccati::kernels;
 pub use self::riccati::{
-    Condenser, OcpQp, OcpQpDims, OcpQpSolution, RiccatiSettings, RiccatiSolver, prefers_riccati,
-    prefers_riccati_soft,
+    Condenser, OcpQp, OcpQpDims, OcpQpSolution, PartialCondensingSolver, RiccatiSettings,
+    RiccatiSolver, prefers_riccati, prefers_riccati_soft, riccati_block,
 };
 
 /// The condensed dense QP

@@ -8,7 +8,9 @@ use crate::models::{LqBox, UnicycleObs};
 use ocp_runtime::{QpBackend, SolveStatus, SqpOptions};
 
 use ocp_runtime::nalgebra::DMatrix;
-use ocp_runtime::qp::{OcpQp, OcpQpDims, OcpQpSolution, RiccatiSettings, RiccatiSolver};
+use ocp_runtime::qp::{
+    OcpQp, OcpQpDims, OcpQpSolution, PartialCondensingSolver, RiccatiSettings, RiccatiSolver,
+};
 
 /// Allocations made by `f` on this thread, after its result.
 fn count<R>(f: impl FnOnce() -> R) -> (R, usize) {
@@ -111,6 +113,40 @@ fn soft_rows_allocate_nothing() {
     let (r, n) = count(|| s.solve(&q2, &mut sol));
     r.unwrap();
     assert_eq!(n, 0, "warm solve allocated {n} times");
+}
+
+#[test]
+fn partial_condensing_allocates_nothing() {
+    // blocks of 4: the speed bounds of the inner stages become rows of the blocks
+    let qp = qp(30);
+    let mut s = PartialCondensingSolver::new(&qp, 4, RiccatiSettings::default()).unwrap();
+    assert_eq!(s.condensed_dims().horizon(), 8);
+    let mut sol = OcpQpSolution::new(&qp.dims);
+    let (r, n) = count(|| s.solve(&qp, &mut sol));
+    assert!(r.unwrap().iterations > 3);
+    assert_eq!(n, 0, "solve allocated {n} times");
+    let mut want = OcpQpSolution::new(&qp.dims);
+    RiccatiSolver::new(&qp.dims, RiccatiSettings::default())
+        .solve(&qp, &mut want)
+        .unwrap();
+    for k in 0..30 {
+        assert!((&sol.u[k] - &want.u[k]).amax() < 1e-8, "stage {k}");
+    }
+    // soft rows, and an infeasible QP's error, allocate nothing either
+    let mut soft = qp.clone();
+    for k in 0..30 {
+        soft.lg[k][0] = -0.05;
+        soft.ug[k][0] = 0.05;
+        soft.soften(k, 0, 2.0, 5.0);
+    }
+    let (r, n) = count(|| s.solve(&soft, &mut sol));
+    r.unwrap();
+    assert_eq!(n, 0, "soft solve allocated {n} times");
+    let mut bad = qp.clone();
+    bad.lbu[3][0] = 2.0;
+    let (r, n) = count(|| s.solve(&bad, &mut sol));
+    assert!(r.is_err());
+    assert_eq!(n, 0, "a failed solve allocated {n} times");
 }
 
 /// A stage-wise QP with 33 states and 3 inputs (the large kernels' path), input bounds active.

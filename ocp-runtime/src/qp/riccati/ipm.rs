@@ -142,6 +142,8 @@ pub struct RiccatiSolver {
     /// scale over the largest `l1`).
     rs_weight: f64,
     flops: f64,
+    /// Iterations of the last solve, failed ones included.
+    iterations: usize,
 }
 
 /// Lowers `alpha` to keep `z + alpha dz >= 0`.
@@ -178,6 +180,7 @@ impl RiccatiSolver {
             solved: false,
             rs_weight: 1.0,
             flops,
+            iterations: 0,
         }
     }
 
@@ -202,6 +205,11 @@ impl RiccatiSolver {
         &mut self.settings
     }
 
+    /// Interior-point iterations of the last [`solve`](Self::solve), failed or not.
+    pub fn iterations(&self) -> usize {
+        self.iterations
+    }
+
     /// Flops of one Riccati factorisation (the dominant cost of an iteration; the two
     /// substitutions and the residuals add `O(N (nx + nu)^2)`).
     pub fn factor_flops(&self) -> f64 {
@@ -217,6 +225,17 @@ impl RiccatiSolver {
             });
         }
         qp.validate()?;
+        self.solve_valid(qp, sol)
+    }
+
+    /// [`solve`](Self::solve) of a QP known to be valid and of this solver's sizes (built by
+    /// the crate from checked data).
+    pub(crate) fn solve_valid(
+        &mut self,
+        qp: &OcpQp,
+        sol: &mut OcpQpSolution,
+    ) -> Result<QpStats, QpError> {
+        self.iterations = 0;
         let x0_fixed = qp.initial_state_fixed();
         let warm = self.settings.warm_start && self.solved;
         self.solved = false;
@@ -251,6 +270,7 @@ impl RiccatiSolver {
                 return Err(QpError::IterationLimit { iterations: it });
             }
             it += 1;
+            self.iterations = it;
             self.build_hessians(qp, x0_fixed, true);
             if lqr::factor(&mut self.st, x0_fixed).is_err() {
                 return Err(QpError::NotConvex);

@@ -56,7 +56,7 @@ pub fn factor(st: &mut [Stage], x0_fixed: bool) -> Result<(), usize> {
                 gemm_nn(n, n, n1, 1.0, &s.at, &s.pa, &mut s.p, true);
             }
         }
-        if !potrf(m, &mut s.l) {
+        if !potrf(m, &mut s.l) && !regularized(s) {
             return Err(k);
         }
         trsm_rlt(n, m, &s.l, &mut s.wt);
@@ -72,6 +72,34 @@ pub fn factor(st: &mut [Stage], x0_fixed: bool) -> Result<(), usize> {
         }
     }
     Ok(())
+}
+
+/// After the Cholesky factorisation of `Re = R + B'P B` failed: factors `Re + delta I` for
+/// `delta` 1e-14, 1e-12, then 1e-10 times the largest diagonal entry of `Re`, whichever is
+/// positive definite first (`false` if none is). Rounding makes `Re` indefinite where barrier
+/// weights near convergence reach `1e16` (`P` is then a difference of terms of that size):
+/// the regularised system still gives a descent direction, and the iteration's residuals stay
+/// those of the QP. A negative curvature of the QP itself is larger and stays an error.
+fn regularized(s: &mut Stage) -> bool {
+    let (m, n1) = (s.nu, s.nx1);
+    for rel in [1e-14, 1e-12, 1e-10] {
+        s.l.copy_from_slice(&s.hr);
+        if n1 > 0 {
+            gemm_nn(m, m, n1, 1.0, &s.bt, &s.pb, &mut s.l, true);
+        }
+        let dmax = (0..m).map(|i| s.l[i * m + i].abs()).fold(0.0, f64::max);
+        if !dmax.is_finite() {
+            return false;
+        }
+        let delta = rel * dmax;
+        for i in 0..m {
+            s.l[i * m + i] += delta;
+        }
+        if potrf(m, &mut s.l) {
+            return true;
+        }
+    }
+    false
 }
 
 /// Backward and forward substitution with the factors of [`factor`]: reads each stage's `gu`,

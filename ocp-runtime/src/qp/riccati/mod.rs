@@ -6,6 +6,7 @@ mod convert;
 mod ipm;
 pub(crate) mod kernels;
 mod lqr;
+mod partial;
 mod polish;
 mod setup;
 mod soft;
@@ -17,6 +18,7 @@ mod tests;
 
 pub use self::convert::Condenser;
 pub use self::ipm::{RiccatiSettings, RiccatiSolver};
+pub use self::partial::PartialCondensingSolver;
 
 use super::{QpError, check_len};
 use nalgebra::{DMatrix, DVector};
@@ -61,6 +63,30 @@ pub fn prefers_riccati(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
 pub fn prefers_riccati_soft(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
     let (nf, nxf, nuf) = (n as f64, nx as f64, nu as f64);
     nu > 0 && 4 * rows <= 5 * n * nx && nf * nuf >= 1.8 * (3.0 * nxf + 5.0 * nuf)
+}
+
+/// The block size of [`PartialCondensingSolver`] that the structured backend takes by default
+/// ([`SqpOptions::qp_block`](crate::SqpOptions::qp_block)` = 0`) for stages of `nx` states and
+/// `nu` controls:
+///
+/// ```text
+/// block = clamp(round(NX / NU), 1, 8)
+/// ```
+///
+/// so that a block has about as many controls as states. The factorisation of a block costs
+/// about `3 NX^3 + 5 b NX^2 NU + 2 b^2 NX NU^2` against `b (3 NX^3 + 5 NX^2 NU)` for its stages
+/// uncondensed: the cubic term in the states is paid once per block instead of once per
+/// stage, while the terms in the block's controls grow, and condensing itself and the rows
+/// that become dense over the block add about as much again once `b NU` passes `NX`. Longer
+/// blocks of unstable dynamics also condition the condensed QP worse (the quadrotor of the
+/// benches, `NX = 12, NU = 4`, needs the uncondensed fallback from `b = 4` on in the last
+/// interior-point iterations). Measured per real-time iteration in the repository's
+/// [`docs/performance.md`](../docs/performance.md#partial-condensing).
+pub fn riccati_block(nx: usize, nu: usize) -> usize {
+    if nu == 0 {
+        return 1;
+    }
+    ((nx + nu / 2) / nu).clamp(1, 8)
 }
 
 /// Stage sizes of an [`OcpQp`]: `nx`, `nu`, `ng` per stage `0..=N`.
@@ -281,7 +307,8 @@ impl OcpQp {
         let mat = |what: &'static str, m: &DMatrix<f64>, r: usize, c: usize| {
             check_len(what, r, m.nrows())?;
             check_len(what, c, m.ncols())?;
-            if m.iter().all(|v| v.is_finite()) {
+            // a fold without early exit vectorises (the data are finite but for errors)
+            if m.iter().fold(true, |ok, v| ok & v.is_finite()) {
                 Ok(())
             } else {
                 Err(QpError::NonFinite { what })
@@ -289,9 +316,12 @@ impl OcpQp {
         };
         let vec = |what: &'static str, v: &DVector<f64>, len: usize, bound: bool| {
             check_len(what, len, v.len())?;
-            if v.iter()
-                .all(|x| if bound { !x.is_nan() } else { x.is_finite() })
-            {
+            let ok = if bound {
+                v.iter().fold(true, |ok, x| ok & !x.is_nan())
+            } else {
+                v.iter().fold(true, |ok, x| ok & x.is_finite())
+            };
+            if ok {
                 Ok(())
             } else {
                 Err(QpError::NonFinite { what })

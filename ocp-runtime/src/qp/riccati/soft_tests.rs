@@ -13,18 +13,18 @@ use rand::{Rng, SeedableRng};
 
 /// How the random rows are softened.
 #[derive(Clone, Copy)]
-struct Soften {
+pub(super) struct Soften {
     /// Probability that a row is soft.
-    p: f64,
+    pub p: f64,
     /// Probability that a soft row is moved away from the feasible trajectory (making the
     /// hard QP infeasible, in general).
-    shift: f64,
+    pub shift: f64,
     /// Whether every soft row has `l2 = 0`.
-    linear: bool,
+    pub linear: bool,
 }
 
 /// Softens rows of `qp` at random; returns the number of soft rows.
-fn soften(qp: &mut OcpQp, seed: u64, o: Soften) -> usize {
+pub(super) fn soften(qp: &mut OcpQp, seed: u64, o: Soften) -> usize {
     let mut rng = StdRng::seed_from_u64(seed ^ 0x5eed);
     let mut count = 0;
     for k in 0..=qp.dims.horizon() {
@@ -60,7 +60,7 @@ fn soften(qp: &mut OcpQp, seed: u64, o: Soften) -> usize {
 /// Largest violation of the KKT conditions of a QP with soft rows: stationarity, dynamics,
 /// feasibility of bounds and (widened) rows, complementarity, multiplier signs and bounds
 /// `|y| <= l1 + l2 s` (with equality where `s > 0`).
-fn soft_kkt(qp: &OcpQp, s: &OcpQpSolution) -> f64 {
+pub(super) fn soft_kkt(qp: &OcpQp, s: &OcpQpSolution) -> f64 {
     let n = qp.dims.horizon();
     let mut worst: f64 = 0.0;
     for k in 0..=n {

@@ -191,7 +191,7 @@ pub(super) fn stage_residual(qp: &OcpQp, s: &OcpQpSolution, k: usize) -> f64 {
 
 /// Largest violation of stationarity (with the module's signs), feasibility, complementarity
 /// and multiplier sign.
-fn kkt(qp: &OcpQp, s: &OcpQpSolution) -> f64 {
+pub(super) fn kkt(qp: &OcpQp, s: &OcpQpSolution) -> f64 {
     let n = qp.dims.horizon();
     let mut worst: f64 = 0.0;
     for k in 0..=n {
@@ -314,10 +314,9 @@ fn input_bounds_only() {
     }
 }
 
-#[test]
-fn no_initial_state_variable() {
-    // nx_0 = 0: x_0 folded into b_0
-    let mut qp = random_qp(7, ALL);
+/// The QP with `x_0` (fixed, stage 0 without rows) folded into `b_0` and `r_0`: `nx_0 = 0`.
+pub(super) fn fold_initial_state(qp: &OcpQp) -> OcpQp {
+    let mut qp = qp.clone();
     let d = &qp.dims;
     let dims = OcpQpDims::new(
         std::iter::once(0)
@@ -354,6 +353,14 @@ fn no_initial_state_variable() {
     // the stage-0 cross term and rows in x_0 become linear terms in u_0
     q2.r[0] += &qp.S[0] * &x0;
     q2.S[0] = DMatrix::zeros(dims.nu[0], 0);
+    q2
+}
+
+#[test]
+fn no_initial_state_variable() {
+    // nx_0 = 0: x_0 folded into b_0
+    let qp = random_qp(7, ALL);
+    let q2 = fold_initial_state(&qp);
     let (r, _) = riccati(&q2).unwrap();
     let c = clarabel(&q2).unwrap();
     assert!(max_diff(&r.u, &c.u) < 1e-8);

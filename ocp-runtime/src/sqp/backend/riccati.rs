@@ -4,21 +4,25 @@
 //! formed). The initial state step is no variable: stage 0 has no states, and `A_0 dx_0`,
 //! `S_0 dx_0`, `Cx_0 dx_0` are folded into the dynamics offset, the control gradient and the
 //! row bounds. Soft rows stay soft rows of the stage-wise QP (their slacks are eliminated row by
-//! row in the interior point's Newton systems). The elastic QP (after an infeasible one) is the
-//! condensed one with every row.
+//! row in the interior point's Newton systems). Blocks of stages are condensed into one first
+//! where [`SqpOptions::qp_block`] (or the rule [`crate::qp::riccati_block`]) asks for it
+//! ([`PartialCondensingSolver`]). The elastic QP (after an infeasible one) is the condensed one
+//! with every row.
 #![allow(non_snake_case)]
 
 use super::{Backend, Condensed, StageQp, Step};
 use crate::condense::Patterns;
 use crate::options::SqpOptions;
-use crate::qp::{OcpQp, OcpQpDims, OcpQpSolution, QpError, RiccatiSettings, RiccatiSolver};
+use crate::qp::{
+    OcpQp, OcpQpDims, OcpQpSolution, PartialCondensingSolver, QpError, RiccatiSettings,
+};
 use crate::stage::Layout;
 
 /// Work memory of the structured backend.
 pub(crate) struct Structured<const NX: usize, const NU: usize, const NC: usize, const NT: usize> {
     qp: OcpQp,
     sol: OcpQpSolution,
-    solver: RiccatiSolver,
+    solver: PartialCondensingSolver,
     /// The elastic QP's condensing, with every row.
     fallback: Condensed<NX, NU, NC, NT>,
 }
@@ -42,10 +46,19 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             },
             ..RiccatiSettings::default()
         };
+        let block = match options.qp_block {
+            0 => crate::qp::riccati_block(NX, NU),
+            b => b,
+        };
+        let qp = OcpQp::new(&dims);
+        // the stage-wise QP bounds no states (state bounds are general rows), so the pattern,
+        // a QP of zeros, is valid and its state-bound pattern is every later QP's
+        let solver = PartialCondensingSolver::new(&qp, block, settings)
+            .unwrap_or_else(|e| unreachable!("the zero QP is valid: {e}"));
         Self {
-            qp: OcpQp::new(&dims),
             sol: OcpQpSolution::new(&dims),
-            solver: RiccatiSolver::new(&dims, settings),
+            qp,
+            solver,
             fallback: Condensed::new(n, layout, patterns, options, true),
         }
     }
@@ -122,7 +135,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Backend
         step: &mut Step<NX, NU, NC, NT>,
     ) -> Result<usize, QpError> {
         self.load(qp);
-        let stats = self.solver.solve(&self.qp, &mut self.sol)?;
+        // the stage-wise QP is built from the checked linearisation; of the solution the step
+        // needs the controls and the rows' and control bounds' multipliers
+        let stats = self.solver.solve_valid(&self.qp, &mut self.sol, false)?;
         let n = qp.n();
         let layout = qp.layout;
         for k in 0..n {
