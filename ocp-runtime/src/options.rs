@@ -12,9 +12,10 @@ pub enum QpBackend {
     /// the dense backend gains more, since its active set is warm-started across updates, so
     /// the rule keeps `Dense` wherever the two are close. A problem with soft rows has a rule of
     /// its own, [`qp::prefers_riccati_soft`](crate::qp::prefers_riccati_soft): the slack columns
-    /// make the dense QP dearer, and `Riccati` wins from about half the hard rule's horizon (see
-    /// [`resolve_for`](Self::resolve_for)). The measurements behind both rules are in the
-    /// repository's [`docs/performance.md`](../docs/performance.md#the-rules-of-qpbackendauto).
+    /// make the dense QP dearer, and `Riccati` wins from about a third of the hard rule's
+    /// horizon (see [`resolve_for`](Self::resolve_for)). The measurements behind both rules are
+    /// in the repository's
+    /// [`docs/performance.md`](../docs/performance.md#the-rules-of-qpbackendauto).
     #[default]
     Auto,
     /// The native dense solver on the condensed QP (dual active set, warm-started).

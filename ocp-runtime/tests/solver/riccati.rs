@@ -352,17 +352,17 @@ fn auto_resolves_by_the_dimensions_and_every_choice_can_be_forced() {
     let soft = |n, nx, nu, rows| QpBackend::Auto.resolve_for(n, nx, nu, rows, GaussNewton, true);
     for (n, nx, rows, want) in [
         (20, 21, 60, QpBackend::Dense),
-        (40, 21, 120, QpBackend::Dense),
+        (40, 21, 120, QpBackend::Riccati),
         (80, 21, 240, QpBackend::Riccati),
         (160, 21, 480, QpBackend::Riccati),
         (20, 33, 100, QpBackend::Dense),
-        (40, 33, 200, QpBackend::Dense),
+        (40, 33, 200, QpBackend::Riccati),
         (80, 33, 400, QpBackend::Riccati),
-        // either side of the horizon bound, N NU = 1.8 (3 NX + 5 NU)
-        (46, 21, 138, QpBackend::Dense),
-        (47, 21, 141, QpBackend::Riccati),
-        (68, 33, 340, QpBackend::Dense),
-        (69, 33, 345, QpBackend::Riccati),
+        // either side of the horizon bound, N NU = 3 NX + 5 NU
+        (25, 21, 75, QpBackend::Dense),
+        (26, 21, 78, QpBackend::Riccati),
+        (37, 33, 185, QpBackend::Dense),
+        (38, 33, 190, QpBackend::Riccati),
     ] {
         assert_eq!(soft(n, nx, 3, rows), want, "chain N = {n}, NX = {nx}");
     }
@@ -370,10 +370,10 @@ fn auto_resolves_by_the_dimensions_and_every_choice_can_be_forced() {
     // positions and velocities (21 rows per stage), and just beyond the row bound
     for (n, rows, want) in [
         (20, 240, QpBackend::Dense),
-        (40, 480, QpBackend::Dense),
+        (40, 480, QpBackend::Riccati),
         (80, 960, QpBackend::Riccati),
         (20, 420, QpBackend::Dense),
-        (40, 840, QpBackend::Dense),
+        (40, 840, QpBackend::Riccati),
         (80, 1680, QpBackend::Riccati),
         (80, 2100, QpBackend::Riccati),
         (80, 2101, QpBackend::Dense),

@@ -40,7 +40,8 @@ use nalgebra::{DMatrix, DVector};
 /// (`z_i = n + i m` non-zero columns of `T`), `2 n^2 z_i` for `A T`, `2 n^2 z_i + 2 n z_i^2`
 /// for `T'Q T` and `2 ng n z_i` for the rows: about `6 b n^3 + 4 b^2 n^2 m + 2/3 b^3 n m^2` per
 /// block, once per QP (on the chain of masses, `n = 21`, `m = 3`, `b = 7`: 92 kflop per stage,
-/// about three uncondensed factorisations' worth). The interior point then factors `N / b` stages of `n` states and `b m` controls,
+/// about three uncondensed factorisations' worth). The interior point then factors `N / b`
+/// stages of `n` states and `b m` controls,
 /// `3 n^3 + 5 b n^2 m + 2 b^2 n m^2 + b^3 m^3 / 3` each, instead of `N` of `m` controls: from
 /// `n >= m` on the cubic term in `n`, which dominates, is paid `b` times less often. The rows
 /// become dense over `z`: `ng (n + b m)^2` per block and iteration, where a row on one state
