@@ -1,0 +1,10 @@
+//! Soft chain benchmark, 3 free masses (NX = 21), horizon 320. Argument: the QP backend,
+//! `auto` (default), `riccati` or `dense`.
+soft_chain_bench::chain_problem!(
+    /// The chain of 3 free masses with the soft wall, horizon 320.
+    SoftChain, 3, 320, wall = [-0.05], soft(l1 = 100.0, l2 = 10.0)
+);
+
+fn main() {
+    soft_chain_bench::main_for(3, SoftChain::solver_with, SoftChain::discrete_dynamics);
+}
