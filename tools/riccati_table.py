@@ -29,17 +29,17 @@ PROBLEM = re.compile(
 RULE = re.compile(r"^(ipm_\w+_n\d+): the rule's block (\d+)")
 
 
-def build():
-    """Builds the current tree's bench and returns its executable."""
+def build(bench="ipm"):
+    """Builds the current tree's bench `bench` and returns its executable."""
     out = subprocess.run(
-        ["cargo", "bench", "-p", "ocp-benches", "--bench", "ipm", "--no-run",
+        ["cargo", "bench", "-p", "ocp-benches", "--bench", bench, "--no-run",
          "--message-format=json"], cwd=REPO, capture_output=True, text=True, check=True).stdout
     for line in out.splitlines():
         msg = json.loads(line)
-        if msg.get("reason") == "compiler-artifact" and msg["target"]["name"] == "ipm" \
+        if msg.get("reason") == "compiler-artifact" and msg["target"]["name"] == bench \
                 and msg.get("executable"):
             return msg["executable"]
-    raise SystemExit("no ipm bench executable")
+    raise SystemExit(f"no {bench} bench executable")
 
 
 def run(exe, home, args):

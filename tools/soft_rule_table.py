@@ -18,29 +18,17 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from stamp import REPO, stamp  # noqa: E402
+from riccati_table import build  # noqa: E402
+from stamp import stamp  # noqa: E402
 
 LINE = re.compile(r"^(\w+): N (\d+), NX (\d+), NU (\d+), (\d+) QP rows .*; Auto: (\w+);")
-
-
-def build():
-    """Builds the bench and returns its executable."""
-    out = subprocess.run(
-        ["cargo", "bench", "-p", "ocp-benches", "--bench", "soft", "--no-run",
-         "--message-format=json"], cwd=REPO, capture_output=True, text=True, check=True).stdout
-    for line in out.splitlines():
-        msg = json.loads(line)
-        if msg.get("reason") == "compiler-artifact" and msg["target"]["name"] == "soft" \
-                and msg.get("executable"):
-            return msg["executable"]
-    raise SystemExit("no soft bench executable")
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--time", type=float, default=2.0, help="criterion's measurement time, s")
     args = ap.parse_args()
-    exe = build()
+    exe = build("soft")
     with tempfile.TemporaryDirectory() as home:
         env = dict(os.environ, CRITERION_HOME=home)
         res = subprocess.run([exe, "--bench", "--warm-up-time", "1", "--measurement-time",
