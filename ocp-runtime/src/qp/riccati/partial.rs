@@ -173,9 +173,7 @@ impl PartialCondensingSolver {
             .copied()
             .max()
             .unwrap_or(0);
-        let mut cqp = OcpQp::new(&cdims);
-        // the terminal stage's data is copied as it is; the rest is written by `condense`
-        cqp.soft[nblk].clone_from(&pattern.soft[n]);
+        let cqp = OcpQp::new(&cdims);
         let mut this = Self {
             direct: nblk == n,
             dims,
@@ -196,7 +194,7 @@ impl PartialCondensingSolver {
             fallback: (nblk < n).then(|| RiccatiSolver::new(&pattern.dims, settings)),
             cqp,
         };
-        this.condense(pattern)?;
+        this.condense(pattern);
         Ok(this)
     }
 
@@ -237,10 +235,30 @@ impl PartialCondensingSolver {
             });
         }
         qp.validate()?;
+        self.check_pattern(qp)?;
         self.solve_valid(qp, sol, true)
     }
 
-    /// [`solve`](Self::solve) of a valid QP of this solver's sizes; without `full`, only the
+    /// `Err` if `qp` bounds an inner stage's state that the pattern of `new` leaves free.
+    fn check_pattern(&self, qp: &OcpQp) -> Result<(), QpError> {
+        for k in 0..self.dims.horizon() {
+            if self.starts.contains(&k) {
+                continue;
+            }
+            let bounded = |i: usize| qp.lbx[k][i].is_finite() || qp.ubx[k][i].is_finite();
+            if (0..self.dims.nx[k]).any(|i| bounded(i) && !self.xb[k].contains(&i)) {
+                return Err(QpError::Backend {
+                    message: format!(
+                        "stage {k} bounds a state the partial condensing's pattern leaves free"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// [`solve`](Self::solve) of a valid QP of this solver's sizes and state-bound pattern
+    /// (built by the crate from checked data); without `full`, only the
     /// controls and the multipliers of the control bounds and the rows are written (the
     /// states, slacks, state-bound and dynamics multipliers are left as they are).
     pub(crate) fn solve_valid(
@@ -252,7 +270,7 @@ impl PartialCondensingSolver {
         if self.direct {
             return self.solver.solve_valid(qp, sol);
         }
-        self.condense(qp)?;
+        self.condense(qp);
         let e = match self.solver.solve_valid(&self.cqp, &mut self.csol) {
             Ok(stats) => {
                 self.expand(qp, sol, full);
@@ -278,21 +296,8 @@ impl PartialCondensingSolver {
     }
 
     /// Writes the condensed QP of `qp`.
-    fn condense(&mut self, qp: &OcpQp) -> Result<(), QpError> {
+    fn condense(&mut self, qp: &OcpQp) {
         let n = self.dims.horizon();
-        for k in 0..n {
-            if self.starts.contains(&k) {
-                continue;
-            }
-            let bounded = |i: usize| qp.lbx[k][i].is_finite() || qp.ubx[k][i].is_finite();
-            if (0..self.dims.nx[k]).any(|i| bounded(i) && !self.xb[k].contains(&i)) {
-                return Err(QpError::Backend {
-                    message: format!(
-                        "stage {k} bounds a state the partial condensing's pattern leaves free"
-                    ),
-                });
-            }
-        }
         for j in 0..self.starts.len() - 1 {
             self.propagate(qp, j);
             self.block_cost(qp, j);
@@ -315,7 +320,6 @@ impl PartialCondensingSolver {
         c.soft[nb].copy_from_slice(&qp.soft[n]);
         c.l1[nb].copy_from(&qp.l1[n]);
         c.l2[nb].copy_from(&qp.l2[n]);
-        Ok(())
     }
 
     /// `T_k`, `g_k` of block `j`'s stages and its end, and the block's dynamics.
