@@ -139,12 +139,14 @@ mod tests {
 
     /// Partial condensing gives the uncondensed backend's real-time iterations: blocks of 3
     /// (the rule's), and of 6, where the interior point on the condensed QP loses its accuracy
-    /// near convergence and the QP is solved uncondensed instead.
+    /// near convergence and the QP is solved uncondensed instead. (The SQP's tolerance `1e-8`
+    /// asks the QP for `1e-10`, which blocks of 6 do not reach; at the default `1e-6` they
+    /// need no fallback.)
     #[test]
     fn partial_condensing_gives_the_same_iterations() {
         let make = |qp_block| {
             let options = SqpOptions {
-                tol: 1e-6,
+                tol: 1e-8,
                 max_iter: 100,
                 qp: QpBackend::Riccati,
                 qp_block,

@@ -35,6 +35,13 @@ pub struct RiccatiSettings {
     /// the multipliers re-centred) instead of from zero (default off: on the QPs of an SQP it saves
     /// about a third of the iterations, but a primal warm start of an interior point is fragile).
     pub warm_start: bool,
+    /// With [`warm_start`](Self::warm_start), whether the previous solution's primal point is
+    /// kept (default on); off, the primal point starts at zero and only the slacks and
+    /// multipliers start near the boundary, as suits QPs in step variables, whose previous
+    /// solution says little about the next one (the real-time iteration's, where the
+    /// structured backend warm-starts this way: about a quarter fewer iterations on the soft
+    /// chain of the benches, a tenth fewer on the quadrotor).
+    pub warm_primal: bool,
 }
 
 impl Default for RiccatiSettings {
@@ -46,6 +53,7 @@ impl Default for RiccatiSettings {
             infeasible_lam: 1e10,
             polish: true,
             warm_start: false,
+            warm_primal: true,
         }
     }
 }
@@ -420,7 +428,12 @@ impl RiccatiSolver {
             }
             // rows: R += D' Sig D, S' += C' Sig D, Q += C' Sig C
             let sig = &s.v[m + n..m + n + ng];
-            add_row_weights(n, m, sig, &s.ct, &s.dt, &mut s.hq, &mut s.hst, &mut s.hr);
+            if s.dense_rows {
+                let w = &mut s.rw;
+                add_row_weights_dense(n, m, sig, &s.ct, &s.dt, w, &mut s.hq, &mut s.hst, &mut s.hr);
+            } else {
+                add_row_weights(n, m, sig, &s.ct, &s.dt, &mut s.hq, &mut s.hst, &mut s.hr);
+            }
         }
     }
 

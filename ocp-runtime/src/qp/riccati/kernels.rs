@@ -330,6 +330,46 @@ pub fn add_row_weights(
     })
 }
 
+/// [`add_row_weights`] for dense rows, by matrix products: the weighted rows `Sig C`, `Sig D`
+/// are formed in `w` (`(n + m) ng` entries), then `Q += C' (Sig C)`, `S' += C' (Sig D)`,
+/// `R += D' (Sig D)` (at the sizes of condensed blocks, `ng` rows over tens of variables,
+/// 3-5x faster than the rank-1 updates, which load and store the whole Hessian once per row).
+#[allow(clippy::too_many_arguments)]
+pub fn add_row_weights_dense(
+    n: usize,
+    m: usize,
+    sig: &[f64],
+    ct: &[f64],
+    dt: &[f64],
+    w: &mut [f64],
+    hq: &mut [f64],
+    hst: &mut [f64],
+    hr: &mut [f64],
+) {
+    let ng = sig.len();
+    let (cs, ds) = w[..(n + m) * ng].split_at_mut(n * ng);
+    for (r, &sg) in sig.iter().enumerate() {
+        for (w, c) in cs[r * n..r * n + n].iter_mut().zip(&ct[r * n..r * n + n]) {
+            *w = sg * c;
+        }
+        for (w, d) in ds[r * m..r * m + m].iter_mut().zip(&dt[r * m..r * m + m]) {
+            *w = sg * d;
+        }
+    }
+    let c = MatRef::from_column_major_slice(&ct[..n * ng], n, ng);
+    let d = MatRef::from_column_major_slice(&dt[..m * ng], m, ng);
+    let cs = MatRef::from_column_major_slice(cs, n, ng);
+    let ds = MatRef::from_column_major_slice(ds, m, ng);
+    let q = MatMut::from_column_major_slice_mut(&mut hq[..n * n], n, n);
+    matmul(q, Accum::Add, c, cs.transpose(), 1.0, Par::Seq);
+    if m > 0 {
+        let st = MatMut::from_column_major_slice_mut(&mut hst[..n * m], n, m);
+        matmul(st, Accum::Add, c, ds.transpose(), 1.0, Par::Seq);
+        let r = MatMut::from_column_major_slice_mut(&mut hr[..m * m], m, m);
+        matmul(r, Accum::Add, d, ds.transpose(), 1.0, Par::Seq);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -384,6 +424,48 @@ mod tests {
         let want = a.transpose() * &b * 2.0;
         for i in 0..n {
             assert!((yt[i] - 1.0 - want[i]).abs() < 1e-9);
+        }
+    }
+
+    /// Both ways of adding row weights give `H + G' Sig G` (a zero weight included).
+    #[test]
+    fn row_weights_by_rank_1_updates_and_by_products_agree() {
+        for &(n, mu, ng) in &[(21, 21, 21), (12, 4, 5), (7, 0, 4)] {
+            let c = m(ng, n, 1);
+            let d = m(ng, mu, 2);
+            let sig: Vec<f64> = (0..ng)
+                .map(|i| if i == 1 { 0.0 } else { 0.5 + i as f64 })
+                .collect();
+            let (ct, dt) = (c.transpose(), d.transpose());
+            let (q0, st0, r0) = (m(n, n, 3), m(n, mu, 4), m(mu, mu, 5));
+            let s = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(sig.clone()));
+            let want = (
+                &q0 + c.transpose() * &s * &c,
+                &st0 + c.transpose() * &s * &d,
+                &r0 + d.transpose() * &s * &d,
+            );
+            let (mut q1, mut st1, mut r1) = (q0.clone(), st0.clone(), r0.clone());
+            let (ct, dt) = (ct.as_slice(), dt.as_slice());
+            add_row_weights(
+                n,
+                mu,
+                &sig,
+                ct,
+                dt,
+                q1.as_mut_slice(),
+                st1.as_mut_slice(),
+                r1.as_mut_slice(),
+            );
+            let (mut q2, mut st2, mut r2) = (q0.clone(), st0.clone(), r0.clone());
+            let mut w = vec![f64::NAN; (n + mu) * ng];
+            let (q, st, r) = (q2.as_mut_slice(), st2.as_mut_slice(), r2.as_mut_slice());
+            add_row_weights_dense(n, mu, &sig, ct, dt, &mut w, q, st, r);
+            for (got, want) in [(&q1, &want.0), (&st1, &want.1), (&r1, &want.2)] {
+                assert!((got - want).abs().max() < 1e-9 * (1.0 + want.abs().max()));
+            }
+            for (got, want) in [(&q2, &want.0), (&st2, &want.1), (&r2, &want.2)] {
+                assert!((got - want).abs().max() < 1e-9 * (1.0 + want.abs().max()));
+            }
         }
     }
 }

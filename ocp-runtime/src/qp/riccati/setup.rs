@@ -19,6 +19,7 @@ impl RiccatiSolver {
         let mut scale: f64 = 1.0;
         let mut dual: f64 = 1.0;
         let nst = self.st.len();
+        let warm_primal = self.settings().warm_primal;
         for k in 0..nst {
             let s = &mut self.st[k];
             let (n, m, n1, ng) = (s.nx, s.nu, s.nx1, s.ng);
@@ -33,6 +34,10 @@ impl RiccatiSolver {
             }
             transpose(ng, n, qp.C[k].as_slice(), &mut s.ct);
             transpose(ng, m, qp.D[k].as_slice(), &mut s.dt);
+            // rows with at least a quarter of their entries nonzero, and enough of them for
+            // the matrix products to pay off (a row on one state stays a rank-1 update of O(n))
+            let nnz = s.ct.iter().chain(&s.dt).filter(|v| **v != 0.0).count();
+            s.dense_rows = ng >= 4 && 4 * nnz >= (n + m) * ng;
             transpose(m, n, qp.S[k].as_slice(), &mut s.st);
             for v in qp.q[k].iter().chain(qp.r[k].iter()) {
                 scale = scale.max(v.abs());
@@ -69,7 +74,7 @@ impl RiccatiSolver {
                     i += 1;
                 }
             }
-            if !warm {
+            if !warm || !warm_primal {
                 s.u.fill(0.0);
                 s.x.fill(0.0);
             }

@@ -89,6 +89,10 @@ pub struct Stage {
     pub blh: Vec<f64>,
     pub bss: Vec<f64>,
     pub bls: Vec<f64>,
+    /// Whether the rows `[D C]` are dense (condensed blocks' rows): their weights then go into
+    /// the Hessian by matrix products (`kernels::add_row_weights_dense`), with `rw` as scratch.
+    pub dense_rows: bool,
+    pub rw: Vec<f64>,
 }
 
 impl Stage {
@@ -167,6 +171,8 @@ impl Stage {
             blh: z(nc),
             bss: z(nc),
             bls: z(nc),
+            dense_rows: false,
+            rw: z((nx + nu) * ng),
         }
     }
 

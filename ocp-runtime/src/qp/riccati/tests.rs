@@ -527,4 +527,13 @@ fn warm_start_from_a_neighbouring_qp() {
     let (r2, cold2) = riccati(&q2).unwrap();
     assert!(max_diff(&r2.u, &sol.u) < 1e-8);
     eprintln!("iterations: cold {cold} / {cold2}, warm {warm}");
+    // from zero, slacks and multipliers near the boundary (the real-time iteration's start)
+    s.settings_mut().warm_primal = false;
+    let mut q3 = qp.clone();
+    q3.fix_initial_state(&[1.02, 0.05]).unwrap();
+    let warm3 = s.solve(&q3, &mut sol).unwrap().iterations;
+    assert!(kkt(&q3, &sol) < 1e-9);
+    let (r3, cold3) = riccati(&q3).unwrap();
+    assert!(max_diff(&r3.u, &sol.u) < 1e-8);
+    eprintln!("iterations from zero: cold {cold3}, warm {warm3}");
 }

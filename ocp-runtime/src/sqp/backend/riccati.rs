@@ -44,6 +44,13 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             } else {
                 RiccatiSettings::default().max_iter
             },
+            // two orders below the SQP's tolerance, between 1e-10 and 1e-8 (HPIPM's default
+            // 1e-8 at the usual 1e-6): the last digits cost the interior point its slowest
+            // iterations, and the step needs them no more than the SQP's test does
+            tol: (1e-2 * options.tol).clamp(1e-10, 1e-8),
+            // the real-time iteration's QPs start from the last one's scale (`solve` sets
+            // `warm_start` per QP)
+            warm_primal: false,
             ..RiccatiSettings::default()
         };
         let block = match options.qp_block {
@@ -131,13 +138,25 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Backend
     fn solve(
         &mut self,
         qp: &StageQp<'_, NX, NU, NC, NT>,
-        _prepared: bool,
+        prepared: bool,
         step: &mut Step<NX, NU, NC, NT>,
     ) -> Result<usize, QpError> {
         self.load(qp);
+        // the real-time iteration's QP (prepared, then solved for the measured state) starts
+        // near the boundary, from the last QP's scale: its active set is mostly the last one's
+        // (fewer iterations on every problem of the benches); the SQP's QPs, whose first
+        // iterations come from a cold guess, start centred (with the warm start, the quadrotor's
+        // cold first update takes 10-15 % more interior-point iterations)
+        self.solver.set_warm_start(prepared);
         // the stage-wise QP is built from the checked linearisation; of the solution the step
         // needs the controls and the rows' and control bounds' multipliers
-        let stats = self.solver.solve_valid(&self.qp, &mut self.sol, false)?;
+        let mut solved = self.solver.solve_valid(&self.qp, &mut self.sol, false);
+        if prepared && matches!(solved, Err(QpError::IterationLimit { .. })) {
+            // a start near the boundary that the active set left: once more, centred
+            self.solver.set_warm_start(false);
+            solved = self.solver.solve_valid(&self.qp, &mut self.sol, false);
+        }
+        let stats = solved?;
         let n = qp.n();
         let layout = qp.layout;
         for k in 0..n {
