@@ -1,0 +1,10 @@
+//! Quadrotor benchmark, horizon 100. Argument: the QP backend, `auto` (default), `riccati` or
+//! `dense`.
+quadrotor_bench::quadrotor_problem!(
+    /// The quadrotor past the sphere, horizon 100.
+    Quadrotor, 100
+);
+
+fn main() {
+    quadrotor_bench::main_for(Quadrotor::solver_with, Quadrotor::discrete_dynamics);
+}
