@@ -77,7 +77,9 @@ fn a_reachable_terminal_state_converges() {
 /// `sqrt(x)` in the cost with `x >= 0`: the level runs down to 0, where the cost's derivative
 /// is infinite, so no KKT point exists. Every backend says so, naming the likely cause (the
 /// dense one ended `Infeasible` at a feasible point after 87 iterations), or stops at the
-/// iteration limit; none reports `Converged` or `Infeasible`.
+/// iteration limit with the stationarity residual it could not bring down (the interior points:
+/// Clarabel, and the Riccati one, whose warm-started QPs creep towards the level 0 without
+/// reaching it); none reports `Converged` or `Infeasible`.
 #[test]
 fn an_infinite_derivative_at_the_minimiser_is_reported_as_such() {
     use crate::convex_qp::Concave;
@@ -96,8 +98,9 @@ fn an_infinite_derivative_at_the_minimiser_is_reported_as_such() {
             Err(e @ (Error::ModelNonFinite { .. } | Error::Stalled { .. })) => {
                 assert!(e.to_string().contains("sqrt"), "{e}");
             }
-            Ok(r) if qp == QpBackend::Clarabel => {
+            Ok(r) if qp != QpBackend::Dense => {
                 assert_eq!(r.status, SolveStatus::IterationLimit, "{r:?}");
+                assert!(r.kkt.stationarity > 1e3, "{r:?}");
             }
             other => panic!("{qp:?}: {other:?}"),
         }

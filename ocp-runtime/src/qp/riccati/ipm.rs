@@ -20,7 +20,8 @@ pub struct RiccatiSettings {
     /// weight at `lam^2 / mu`, and violated soft rows have multipliers of the size of their
     /// `l1`).
     pub tol: f64,
-    /// Fraction of the step to the boundary that is taken (default 0.995).
+    /// Smallest fraction of the step to the boundary that is taken (default 0.995); the
+    /// fraction is `max(tau, 1 - mu)` at the mean complementarity `mu`.
     pub tau: f64,
     /// A multiplier above this (relative to the data scale) while the iterate is still
     /// infeasible ends the solve with [`QpError::Infeasible`] (default `1e10`).
@@ -42,6 +43,13 @@ pub struct RiccatiSettings {
     /// structured backend warm-starts this way: about a quarter fewer iterations on the soft
     /// chain of the benches, a tenth fewer on the quadrotor).
     pub warm_primal: bool,
+    /// With [`warm_start`](Self::warm_start), whether the previous solution's multipliers and
+    /// slacks are kept (each at least `1e-4`) instead of re-centred at `1e-2` (default off).
+    /// Where the active set and the multipliers change little from one QP to the next (the
+    /// QPs of an SQP near convergence, the real-time iteration's), an active constraint then
+    /// starts near its boundary with its multiplier: 2-3 iterations instead of 9-10 in the
+    /// Gauss-Newton tail of the quadrotor of the benches.
+    pub warm_dual: bool,
 }
 
 impl Default for RiccatiSettings {
@@ -54,6 +62,7 @@ impl Default for RiccatiSettings {
             polish: true,
             warm_start: false,
             warm_primal: true,
+            warm_dual: false,
         }
     }
 }
@@ -303,7 +312,9 @@ impl RiccatiSolver {
                 self.newton_rhs((sigma * mu).max(1e-3 * s.tol * lam_scale), true);
                 lqr::solve(&mut self.st, x0_fixed);
                 self.recover();
-                alpha = self.step_length(s.tau);
+                // closer to the boundary as the barrier falls (`1 - mu`, as IPOPT's
+                // `tau = max(tau_min, 1 - mu)`): the last iterations keep their full steps
+                alpha = self.step_length(s.tau.max(1.0 - mu));
             }
             self.take_step(alpha);
         }

@@ -213,6 +213,11 @@ impl PartialCondensingSolver {
         &self.solver
     }
 
+    /// Whether the next solve starts warm ([`RiccatiSettings::warm_start`]).
+    pub(crate) fn warm(&self) -> bool {
+        self.solver.settings().warm_start
+    }
+
     /// Sets [`RiccatiSettings::warm_start`] of the condensed QP's solver and of the
     /// fallback's, for the next solves.
     pub(crate) fn set_warm_start(&mut self, on: bool) {

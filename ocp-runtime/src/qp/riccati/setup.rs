@@ -5,6 +5,10 @@ use super::kernels::transpose;
 use super::{OcpQp, OcpQpSolution};
 use crate::qp::QpError;
 
+/// The smallest slack and multiplier of a start from the previous multipliers
+/// ([`RiccatiSettings::warm_dual`](super::RiccatiSettings::warm_dual)).
+const WARM_DUAL_FLOOR: f64 = 1e-4;
+
 impl RiccatiSolver {
     /// Copies the data into the stages, sets the bounds' and soft rows' masks and the starting
     /// point; returns the scale of the tolerances and that of the multipliers (1, or the
@@ -19,7 +23,7 @@ impl RiccatiSolver {
         let mut scale: f64 = 1.0;
         let mut dual: f64 = 1.0;
         let nst = self.st.len();
-        let warm_primal = self.settings().warm_primal;
+        let (warm_primal, warm_dual) = (self.settings().warm_primal, self.settings().warm_dual);
         for k in 0..nst {
             let s = &mut self.st[k];
             let (n, m, n1, ng) = (s.nx, s.nu, s.nx1, s.ng);
@@ -93,7 +97,13 @@ impl RiccatiSolver {
             let mut cv = std::mem::take(&mut s.cv);
             s.constraint_values(&s.u, &s.x, &mut cv);
             s.cv = cv;
-            let thr = if warm { 1e-2 } else { 1.0 };
+            // the smallest starting slack: 1 cold, 1e-2 warm, and `WARM_DUAL_FLOOR` when the
+            // multipliers are kept (a kept active constraint starts close to its boundary)
+            let thr = match (warm, warm_dual) {
+                (false, _) => 1.0,
+                (true, false) => 1e-2,
+                (true, true) => WARM_DUAL_FLOOR,
+            };
             for i in 0..s.cv.len() {
                 // a soft entry's slack starts at `thr` (or its warm value)
                 s.ss[i] = if s.ms[i] == 0.0 {
@@ -113,15 +123,24 @@ impl RiccatiSolver {
                 } else {
                     1.0
                 };
-                s.ll[i] = s.mlo[i] * if warm { 1e-2 / s.tl[i] } else { 1.0 };
-                s.lh[i] = s.mhi[i] * if warm { 1e-2 / s.th[i] } else { 1.0 };
+                if warm && warm_dual {
+                    s.ll[i] = s.mlo[i] * s.ll[i].max(WARM_DUAL_FLOOR);
+                    s.lh[i] = s.mhi[i] * s.lh[i].max(WARM_DUAL_FLOOR);
+                } else {
+                    s.ll[i] = s.mlo[i] * if warm { 1e-2 / s.tl[i] } else { 1.0 };
+                    s.lh[i] = s.mhi[i] * if warm { 1e-2 / s.th[i] } else { 1.0 };
+                }
                 // the slack's stationarity `l1 + l2 s = ll + lh + ls` holds at the start: `ls`
                 // takes up the rest (a large `l1` makes it large, and the slack's bound is then
                 // weighted like an active constraint); without the bound, `s` is set from it
                 s.ls[i] = 0.0;
                 if s.mb[i] != 0.0 {
                     let rest = s.w1[i] + s.w2[i] * s.ss[i] - s.ll[i] - s.lh[i];
-                    s.ls[i] = rest.max(if warm { 1e-2 / s.ss[i] } else { 1.0 });
+                    s.ls[i] = rest.max(match (warm, warm_dual) {
+                        (false, _) => 1.0,
+                        (true, false) => 1e-2 / s.ss[i],
+                        (true, true) => WARM_DUAL_FLOOR,
+                    });
                 } else if s.ms[i] != 0.0 {
                     s.ss[i] = (s.ll[i] + s.lh[i]) / s.w2[i];
                 }

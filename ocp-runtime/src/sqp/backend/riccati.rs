@@ -6,8 +6,12 @@
 //! row bounds. Soft rows stay soft rows of the stage-wise QP (their slacks are eliminated row by
 //! row in the interior point's Newton systems). Blocks of stages are condensed into one first
 //! where [`SqpOptions::qp_block`] (or the rule [`crate::qp::riccati_block`]) asks for it
-//! ([`PartialCondensingSolver`]). The elastic QP (after an infeasible one) is the condensed one
-//! with every row.
+//! ([`PartialCondensingSolver`]). The interior point solves each QP to two orders below the
+//! SQP's tolerance (between `1e-10` and `1e-8`) and starts every QP after the first from the
+//! last one's multipliers and slacks, the step from zero
+//! ([`RiccatiSettings::warm_dual`](crate::qp::RiccatiSettings::warm_dual)); a warm start that
+//! ends at the iteration limit is retried cold. The elastic QP (after an infeasible one) is the
+//! condensed one with every row.
 #![allow(non_snake_case)]
 
 use super::{Backend, Condensed, StageQp, Step};
@@ -48,9 +52,10 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             // 1e-8 at the usual 1e-6): the last digits cost the interior point its slowest
             // iterations, and the step needs them no more than the SQP's test does
             tol: (1e-2 * options.tol).clamp(1e-10, 1e-8),
-            // the real-time iteration's QPs start from the last one's scale (`solve` sets
-            // `warm_start` per QP)
+            // every QP after the first starts from the last one's multipliers (see `solve`)
+            warm_start: true,
             warm_primal: false,
+            warm_dual: true,
             ..RiccatiSettings::default()
         };
         let block = match options.qp_block {
@@ -138,23 +143,21 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Backend
     fn solve(
         &mut self,
         qp: &StageQp<'_, NX, NU, NC, NT>,
-        prepared: bool,
+        _prepared: bool,
         step: &mut Step<NX, NU, NC, NT>,
     ) -> Result<usize, QpError> {
         self.load(qp);
-        // the real-time iteration's QP (prepared, then solved for the measured state) starts
-        // near the boundary, from the last QP's scale: its active set is mostly the last one's
-        // (fewer iterations on every problem of the benches); the SQP's QPs, whose first
-        // iterations come from a cold guess, start centred (with the warm start, the quadrotor's
-        // cold first update takes 10-15 % more interior-point iterations)
-        self.solver.set_warm_start(prepared);
+        // every QP but the first (and one after a failure) starts from the last one's
+        // multipliers and slacks (`warm_dual`), with the step from zero (`warm_primal` off):
+        // the QPs of an SQP and of the real-time iteration keep most of their active set
         // the stage-wise QP is built from the checked linearisation; of the solution the step
         // needs the controls and the rows' and control bounds' multipliers
         let mut solved = self.solver.solve_valid(&self.qp, &mut self.sol, false);
-        if prepared && matches!(solved, Err(QpError::IterationLimit { .. })) {
+        if matches!(solved, Err(QpError::IterationLimit { .. })) && self.solver.warm() {
             // a start near the boundary that the active set left: once more, centred
             self.solver.set_warm_start(false);
             solved = self.solver.solve_valid(&self.qp, &mut self.sol, false);
+            self.solver.set_warm_start(true);
         }
         let stats = solved?;
         let n = qp.n();
