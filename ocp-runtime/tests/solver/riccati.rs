@@ -351,36 +351,36 @@ fn auto_resolves_by_the_dimensions_and_every_choice_can_be_forced() {
     // wall, one row per free mass and stage; the paper's soft problems)
     let soft = |n, nx, nu, rows| QpBackend::Auto.resolve_for(n, nx, nu, rows, GaussNewton, true);
     for (n, nx, rows, want) in [
-        (20, 21, 60, QpBackend::Dense),
+        (20, 21, 60, QpBackend::Riccati),
         (40, 21, 120, QpBackend::Riccati),
         (80, 21, 240, QpBackend::Riccati),
         (160, 21, 480, QpBackend::Riccati),
-        (20, 33, 100, QpBackend::Dense),
+        (20, 33, 100, QpBackend::Riccati),
         (40, 33, 200, QpBackend::Riccati),
         (80, 33, 400, QpBackend::Riccati),
-        // either side of the horizon bound, N NU = 3 NX + 5 NU
-        (25, 21, 75, QpBackend::Dense),
-        (26, 21, 78, QpBackend::Riccati),
-        (37, 33, 185, QpBackend::Dense),
-        (38, 33, 190, QpBackend::Riccati),
+        // either side of the horizon bound, N NU = 0.5 (3 NX + 5 NU)
+        (12, 21, 36, QpBackend::Dense),
+        (13, 21, 39, QpBackend::Riccati),
+        (18, 33, 90, QpBackend::Dense),
+        (19, 33, 95, QpBackend::Riccati),
     ] {
         assert_eq!(soft(n, nx, 3, rows), want, "chain N = {n}, NX = {nx}");
     }
     // the chain M = 3 with the soft box on its positions (12 rows per stage) and on its
-    // positions and velocities (21 rows per stage), and just beyond the row bound
+    // positions and velocities (21 rows per stage), and either side of the row bound
     for (n, rows, want) in [
-        (20, 240, QpBackend::Dense),
+        (20, 240, QpBackend::Riccati),
         (40, 480, QpBackend::Riccati),
         (80, 960, QpBackend::Riccati),
-        (20, 420, QpBackend::Dense),
+        (20, 420, QpBackend::Riccati),
         (40, 840, QpBackend::Riccati),
         (80, 1680, QpBackend::Riccati),
-        (80, 2100, QpBackend::Riccati),
-        (80, 2101, QpBackend::Dense),
+        (80, 3024, QpBackend::Riccati),
+        (80, 3025, QpBackend::Dense),
     ] {
         assert_eq!(soft(n, 21, 3, rows), want, "box chain N = {n}, {rows} rows");
     }
-    assert_eq!(soft(30, 9, 6, 450), QpBackend::Dense, "Centralized3Soft");
+    assert_eq!(soft(30, 9, 6, 450), QpBackend::Riccati, "Centralized3Soft");
     assert_eq!(soft(30, 3, 2, 180), QpBackend::Dense, "RobotSoft");
     // where the hard rule differs: the chain at N = 80 is dense when hard
     assert_eq!(auto(80, 21, 3, 0), QpBackend::Dense);

@@ -48,22 +48,23 @@ pub fn prefers_riccati(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
 /// (arguments as [`prefers_riccati`], `rows` counting each soft row once):
 ///
 /// ```text
-/// Riccati  iff  N NU >= 3 NX + 5 NU  and  rows <= 1.25 N NX
+/// Riccati  iff  N NU >= 0.5 (3 NX + 5 NU)  and  rows <= 1.8 N NX
 /// ```
 ///
 /// Soft rows cost the dense backend more than hard ones: each kept row brings its slack as a
 /// column of the dense QP (which then forms its Hessian instead of reusing the condensing's
-/// factor), and the Riccati backend condenses blocks of stages ([`riccati_block`]), so the
-/// horizon crossover comes about three times as early as for hard problems (`kappa = 1`,
-/// fitted per update on the chain of masses with acados' soft wall). Many rows per state and
-/// stage still favour the dense backend (screening, warm-started active set): the row bound,
-/// 1.25 per state and stage, lies between the chain with soft boxes (1.0, where `Riccati` is
-/// faster) and the paper's soft problems (1.7, where `Dense` is). The measurements are in the
-/// repository's
+/// factor), while the Riccati backend condenses blocks of stages ([`riccati_block`]) and
+/// starts each QP from the last one's multipliers, so it is the faster from short horizons on
+/// (`kappa = 0.5`: on the chain of masses with acados' soft wall it is faster at `N = 20`,
+/// the shortest horizon measured, for 21 and 33 states). Many rows per state and stage still
+/// favour the dense backend (screening, warm-started active set): the row bound, 1.8 per state
+/// and stage, lies between the paper's centralized soft problem (1.67, where `Riccati` is
+/// faster) and its robot's (2.0, where `Dense` is faster in full SQP). The measurements are in
+/// the repository's
 /// [`docs/performance.md`](../docs/performance.md#soft-problems-qpprefers_riccati_soft).
 pub fn prefers_riccati_soft(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
     let (nf, nxf, nuf) = (n as f64, nx as f64, nu as f64);
-    nu > 0 && 4 * rows <= 5 * n * nx && nf * nuf >= 3.0 * nxf + 5.0 * nuf
+    nu > 0 && 5 * rows <= 9 * n * nx && nf * nuf >= 0.5 * (3.0 * nxf + 5.0 * nuf)
 }
 
 /// The block size of [`PartialCondensingSolver`] that the structured backend takes by default
