@@ -59,7 +59,7 @@ pub fn prefers_riccati(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
 /// the shortest horizon measured, for 21 and 33 states). Many rows per state and stage still
 /// favour the dense backend (screening, warm-started active set): the row bound, 1.8 per state
 /// and stage, lies between the paper's centralized soft problem (1.67, where `Riccati` is
-/// faster) and its robot's (2.0, where `Dense` is faster in full SQP). The measurements are in
+/// faster) and its robot's (2.0, about as fast with either). The measurements are in
 /// the repository's
 /// [`docs/performance.md`](../docs/performance.md#soft-problems-qpprefers_riccati_soft).
 pub fn prefers_riccati_soft(n: usize, nx: usize, nu: usize, rows: usize) -> bool {
