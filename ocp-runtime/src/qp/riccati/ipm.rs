@@ -38,10 +38,10 @@ pub struct RiccatiSettings {
     pub warm_start: bool,
     /// With [`warm_start`](Self::warm_start), whether the previous solution's primal point is
     /// kept (default on); off, the primal point starts at zero and only the slacks and
-    /// multipliers start near the boundary, as suits QPs in step variables, whose previous
-    /// solution says little about the next one (the real-time iteration's, where the
-    /// structured backend warm-starts this way: about a quarter fewer iterations on the soft
-    /// chain of the benches, a tenth fewer on the quadrotor).
+    /// multipliers start from the previous solve, as suits QPs in step variables, whose
+    /// previous solution says little about the next one (an SQP's and the real-time
+    /// iteration's, which the structured backend starts this way, with
+    /// [`warm_dual`](Self::warm_dual)).
     pub warm_primal: bool,
     /// With [`warm_start`](Self::warm_start), whether the previous solution's multipliers and
     /// slacks are kept (each at least `1e-4`) instead of re-centred at `1e-2` (default off).

@@ -82,7 +82,8 @@ pub fn prefers_riccati_soft(n: usize, nx: usize, nu: usize, rows: usize) -> bool
 /// that become dense over the block add about as much again once `b NU` passes `NX`. Longer
 /// blocks of unstable dynamics also condition the condensed QP worse (the quadrotor of the
 /// benches, `NX = 12, NU = 4`, needs the uncondensed fallback from `b = 4` on in the last
-/// interior-point iterations when the QP is asked for `1e-10`, the SQP for `1e-8`). Measured per real-time iteration in the repository's
+/// interior-point iterations when the QP is asked for `1e-10`, the SQP for `1e-8`). Measured
+/// per real-time iteration in the repository's
 /// [`docs/performance.md`](../docs/performance.md#partial-condensing).
 pub fn riccati_block(nx: usize, nu: usize) -> usize {
     if nu == 0 {
