@@ -35,6 +35,7 @@ pub struct RiccatiSettings {
     /// Start from the previous solution's primal point (slacks pushed to at least `1e-2` and
     /// the multipliers re-centred) instead of from zero (default off: on the QPs of an SQP it saves
     /// about a third of the iterations, but a primal warm start of an interior point is fragile).
+    /// A warm solve that ends at the iteration limit is solved once more from the cold start.
     pub warm_start: bool,
     /// With [`warm_start`](Self::warm_start), whether the previous solution's primal point is
     /// kept (default on); off, the primal point starts at zero and only the slacks and
@@ -252,10 +253,28 @@ impl RiccatiSolver {
         qp: &OcpQp,
         sol: &mut OcpQpSolution,
     ) -> Result<QpStats, QpError> {
-        self.iterations = 0;
-        let x0_fixed = qp.initial_state_fixed();
         let warm = self.settings.warm_start && self.solved;
         self.solved = false;
+        match self.solve_from(qp, sol, warm) {
+            Err(QpError::IterationLimit { iterations }) if warm => {
+                // a warm start the active set moved away from: once more from the centred start
+                let r = self.solve_from(qp, sol, false);
+                self.iterations += iterations;
+                r
+            }
+            r => r,
+        }
+    }
+
+    /// The interior-point iteration from the cold or (with `warm`) the warm start.
+    fn solve_from(
+        &mut self,
+        qp: &OcpQp,
+        sol: &mut OcpQpSolution,
+        warm: bool,
+    ) -> Result<QpStats, QpError> {
+        self.iterations = 0;
+        let x0_fixed = qp.initial_state_fixed();
         let (scale, dual) = self.load(qp, x0_fixed, warm)?;
         self.rs_weight = scale / dual;
         let soft = self.st.iter().any(|s| s.ms.contains(&1.0));

@@ -213,20 +213,6 @@ impl PartialCondensingSolver {
         &self.solver
     }
 
-    /// Whether the next solve starts warm ([`RiccatiSettings::warm_start`]).
-    pub(crate) fn warm(&self) -> bool {
-        self.solver.settings().warm_start
-    }
-
-    /// Sets [`RiccatiSettings::warm_start`] of the condensed QP's solver and of the
-    /// fallback's, for the next solves.
-    pub(crate) fn set_warm_start(&mut self, on: bool) {
-        self.solver.settings_mut().warm_start = on;
-        if let Some(f) = &mut self.fallback {
-            f.settings_mut().warm_start = on;
-        }
-    }
-
     /// Changes the settings of the condensed QP's solver and of the fallback's.
     pub fn set_settings(&mut self, settings: RiccatiSettings) {
         *self.solver.settings_mut() = settings;

@@ -9,8 +9,8 @@
 //! ([`PartialCondensingSolver`]). The interior point solves each QP to two orders below the
 //! SQP's tolerance (between `1e-10` and `1e-8`) and starts every QP after the first from the
 //! last one's multipliers and slacks, the step from zero
-//! ([`RiccatiSettings::warm_dual`](crate::qp::RiccatiSettings::warm_dual)); a warm start that
-//! ends at the iteration limit is retried cold. The elastic QP (after an infeasible one) is the
+//! ([`RiccatiSettings::warm_dual`](crate::qp::RiccatiSettings::warm_dual); a warm start that
+//! ends at the iteration limit is retried cold). The elastic QP (after an infeasible one) is the
 //! condensed one with every row.
 #![allow(non_snake_case)]
 
@@ -52,7 +52,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             // 1e-8 at the usual 1e-6): the last digits cost the interior point its slowest
             // iterations, and the step needs them no more than the SQP's test does
             tol: (1e-2 * options.tol).clamp(1e-10, 1e-8),
-            // every QP after the first starts from the last one's multipliers (see `solve`)
+            // every QP but the first (and one after a failure) starts from the last one's
+            // multipliers and slacks, the step from zero: the QPs of an SQP and of the
+            // real-time iteration keep most of their active set
             warm_start: true,
             warm_primal: false,
             warm_dual: true,
@@ -147,19 +149,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Backend
         step: &mut Step<NX, NU, NC, NT>,
     ) -> Result<usize, QpError> {
         self.load(qp);
-        // every QP but the first (and one after a failure) starts from the last one's
-        // multipliers and slacks (`warm_dual`), with the step from zero (`warm_primal` off):
-        // the QPs of an SQP and of the real-time iteration keep most of their active set
         // the stage-wise QP is built from the checked linearisation; of the solution the step
         // needs the controls and the rows' and control bounds' multipliers
-        let mut solved = self.solver.solve_valid(&self.qp, &mut self.sol, false);
-        if matches!(solved, Err(QpError::IterationLimit { .. })) && self.solver.warm() {
-            // a start near the boundary that the active set left: once more, centred
-            self.solver.set_warm_start(false);
-            solved = self.solver.solve_valid(&self.qp, &mut self.sol, false);
-            self.solver.set_warm_start(true);
-        }
-        let stats = solved?;
+        let stats = self.solver.solve_valid(&self.qp, &mut self.sol, false)?;
         let n = qp.n();
         let layout = qp.layout;
         for k in 0..n {
