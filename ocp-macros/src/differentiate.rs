@@ -25,6 +25,19 @@ pub struct Derived {
     /// With `hessian exact;`: the Hessian blocks of the stage Lagrangian `l + lam' F + mu' g`
     /// (`Q`, `S`, `R`) and of the terminal one `m + mu' g + mu_t' g_N` (state rows of `g`).
     pub lagrangian: Option<Lagrangian>,
+    /// The Hessian blocks of the rows alone, `mu' g` at a stage and `mu' g + mu_t' g_N` at the
+    /// last node, for the convex part of their curvature in the Gauss-Newton Hessian; `None`
+    /// when every row is linear.
+    pub rows: Option<RowsHessian>,
+}
+
+/// Hessian blocks of the rows weighted by their multipliers: `Q`, `S`, `R` at a stage, `QN` at
+/// the last node.
+pub struct RowsHessian {
+    pub qxx: Vec<Vec<Id>>,
+    pub qux: Vec<Vec<Id>>,
+    pub quu: Vec<Vec<Id>>,
+    pub nxx: Vec<Vec<Id>>,
 }
 
 /// Hessian blocks of the Lagrangians. With an implicit integrator the stage blocks leave the
@@ -107,7 +120,9 @@ pub fn differentiate(m: &mut Model, f: Vec<Id>) -> Derived {
         cu,
         tx,
         lagrangian: None,
+        rows: None,
     };
+    d.rows = rows_hessian(g, &d, &m.constraints, &v);
     if m.exact_hessian {
         let implicit = m.method.implicit_stages().is_some();
         let parts = [&stage, &terminal];
@@ -176,18 +191,7 @@ fn lagrangian(
     let ode = implicit.then(|| ode_hessian(g, d, v));
     let gx = weighted(g, &stage.gx, &sx);
     let gu = weighted(g, &stage.gu, &su);
-    let mut tn: Vec<(Var, Vec<Id>)> =
-        d.cx.iter()
-            .enumerate()
-            .filter(|(r, _)| rows[*r].kind == crate::lower::Kind::State)
-            .map(|(r, row)| (Var::Mu(r), row.clone()))
-            .collect();
-    tn.extend(
-        d.tx.iter()
-            .enumerate()
-            .map(|(r, row)| (Var::MuT(r), row.clone())),
-    );
-    let gt = weighted(g, &terminal.gx, &tn);
+    let gt = weighted(g, &terminal.gx, &terminal_rows(d, rows));
     Lagrangian {
         qxx: plus(symmetric(g, &gx, &v.x), &stage.xx, g),
         qux: plus(jacobian(g, &gu, &v.x), &stage.ux, g),
@@ -195,6 +199,44 @@ fn lagrangian(
         nxx: plus(symmetric(g, &gt, &v.x), &terminal.xx, g),
         ode,
     }
+}
+
+/// The rows of the last node by their multipliers: the path rows on the state alone (`mu`),
+/// then the terminal rows (`mu_t`).
+fn terminal_rows(d: &Derived, rows: &[Constraint]) -> Vec<(Var, Vec<Id>)> {
+    let path =
+        d.cx.iter()
+            .enumerate()
+            .filter(|(r, _)| rows[*r].kind == crate::lower::Kind::State)
+            .map(|(r, row)| (Var::Mu(r), row.clone()));
+    let terminal =
+        d.tx.iter()
+            .enumerate()
+            .map(|(r, row)| (Var::MuT(r), row.clone()));
+    path.chain(terminal).collect()
+}
+
+/// The Hessian blocks of the rows weighted by their multipliers, `None` if they are all
+/// structurally zero (every row linear).
+fn rows_hessian(g: &mut Graph, d: &Derived, rows: &[Constraint], v: &Vars) -> Option<RowsHessian> {
+    let zx = vec![g.constant(0.0); v.x.len()];
+    let zu = vec![g.constant(0.0); v.u.len()];
+    let gx = weighted(g, &zx, &by_multiplier(&[], &d.cx));
+    let gu = weighted(g, &zu, &by_multiplier(&[], &d.cu));
+    let gt = weighted(g, &zx, &terminal_rows(d, rows));
+    let h = RowsHessian {
+        qxx: symmetric(g, &gx, &v.x),
+        qux: jacobian(g, &gu, &v.x),
+        quu: symmetric(g, &gu, &v.u),
+        nxx: symmetric(g, &gt, &v.x),
+    };
+    let zero = |id: &Id| g.is_const(*id, 0.0);
+    let linear = [&h.qxx, &h.qux, &h.quu, &h.nxx]
+        .into_iter()
+        .flatten()
+        .flatten()
+        .all(zero);
+    (!linear).then_some(h)
 }
 
 /// The Hessian blocks `xx`, `ux`, `uu` of `lam' f(x, u)`, the ODE's Jacobians being `d.a` and

@@ -18,8 +18,8 @@
 //!
 //! Multiple shooting: states and controls are both variables. Each SQP iteration linearises
 //! the dynamics and constraints with the generated exact sensitivities and takes the cost
-//! Hessian exactly (Gauss-Newton for dynamics and constraints, convexified where needed), giving
-//! the QP in `(dx, du)`
+//! Hessian exactly, convexified where needed, plus the convex part of the constraints'
+//! curvature at their multipliers (Gauss-Newton for the dynamics), giving the QP in `(dx, du)`
 //!
 //! ```text
 //! minimise    sum_k 1/2 [dx_k; du_k]' [Q_k S_k'; S_k R_k] [dx_k; du_k] + q_k'dx_k + r_k'du_k

@@ -105,8 +105,11 @@ impl Algorithm {
 /// How the QP Hessian of full SQP treats the curvature of the dynamics and constraints.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum HessianApprox {
-    /// The exact cost Hessian, Gauss-Newton for the dynamics and constraints (the default):
-    /// every QP is convex; the convergence is linear where active constraints are curved.
+    /// The exact cost Hessian (the default), convexified where it is not, plus the convex part
+    /// of the rows' curvature at their multipliers (all of it for a convex row at an active
+    /// upper bound, such as a speed limit on a sum of squares; none for a concave one, such as
+    /// a distance kept from an obstacle); the dynamics' curvature is left out. Every QP is
+    /// convex; the convergence is linear where the left-out curvature matters.
     #[default]
     GaussNewton,
     /// The exact Hessian of the Lagrangian (the problem must declare `hessian exact;`; dense
@@ -157,7 +160,7 @@ pub struct SqpOptions {
     pub screening: f64,
     /// QP Hessian of full SQP (default: Gauss-Newton); with the interior point, `Exact` takes
     /// the exact Lagrangian Hessian (the problem must declare `hessian exact;`), inertia
-    /// corrected, and `GaussNewton` the cost Hessian.
+    /// corrected, and `GaussNewton` the cost's and the rows' curvature, inertia corrected.
     pub hessian: HessianApprox,
     /// The method of `solve` (default: [`Algorithm::Auto`]).
     pub algorithm: Algorithm,

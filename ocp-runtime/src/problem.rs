@@ -345,6 +345,40 @@ pub trait Problem<
         Self::terminal_cost_hess(x, p, Q);
     }
 
+    /// Whether some row is not linear: then [`stage_rows_hess`](Self::stage_rows_hess) and
+    /// [`terminal_rows_hess`](Self::terminal_rows_hess) give the rows' curvature, whose convex
+    /// part the Gauss-Newton Hessian takes.
+    const ROW_CURVATURE: bool = false;
+
+    /// Hessian blocks of `mu' g(x, u)`, the path rows weighted by their multipliers, written
+    /// into `Q`, `S`, `R` at their structural nonzeros (the rest is left: the caller zeroes the
+    /// blocks). Without
+    /// [`ROW_CURVATURE`](Self::ROW_CURVATURE), nothing.
+    #[allow(clippy::too_many_arguments)]
+    fn stage_rows_hess(
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+        p: &SVector<f64, NP>,
+        mu: &SVector<f64, NC>,
+        Q: &mut SMatrix<f64, NX, NX>,
+        S: &mut SMatrix<f64, NU, NX>,
+        R: &mut SMatrix<f64, NU, NU>,
+    ) {
+        let _ = (x, u, p, mu, Q, S, R);
+    }
+
+    /// Hessian of `mu' g(x, 0) + mu_t' g_N(x)` at the last node (the path rows that hold there
+    /// and the terminal rows), written as [`stage_rows_hess`](Self::stage_rows_hess) writes.
+    fn terminal_rows_hess(
+        x: &SVector<f64, NX>,
+        p: &SVector<f64, NP>,
+        mu: &SVector<f64, NC>,
+        mu_t: &SVector<f64, NT>,
+        Q: &mut SMatrix<f64, NX, NX>,
+    ) {
+        let _ = (x, p, mu, mu_t, Q);
+    }
+
     /// Terminal cost `m(x, p)`.
     fn terminal_cost(x: &SVector<f64, NX>, p: &SVector<f64, NP>) -> f64;
 

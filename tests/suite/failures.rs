@@ -92,6 +92,43 @@ fn infeasibility_says_where() {
     }
 }
 
+/// With `Algorithm::Auto` the interior point that follows an SQP which finds the linearised
+/// rows inconsistent shares the SQP's iteration budget: the report counts both, and a budget
+/// too small for the certificate ends at `IterationLimit`, not at `Infeasible`.
+#[test]
+fn the_fallback_shares_the_iteration_budget() {
+    let run = |max_iter| {
+        let mut s = WeakCart::solver_with(SqpOptions {
+            max_iter,
+            ..Default::default()
+        });
+        s.set_params(&[0.1]).unwrap();
+        s.set_initial_state(&[0.0, 0.0]).unwrap();
+        s.solve().unwrap()
+    };
+    let full = run(200);
+    assert_eq!(full.status, SolveStatus::Infeasible, "{full}");
+    assert!(full.iterations <= 200, "{full}");
+    // The SQP alone: a budget it uses up leaves the interior point nothing.
+    let sqp = WeakCart::solver_with(SqpOptions {
+        algorithm: Algorithm::Sqp,
+        max_iter: 200,
+        ..Default::default()
+    });
+    let mut sqp = sqp;
+    sqp.set_params(&[0.1]).unwrap();
+    sqp.set_initial_state(&[0.0, 0.0]).unwrap();
+    let alone = sqp.solve().unwrap();
+    assert_eq!(alone.status, SolveStatus::Infeasible, "{alone}");
+    assert!(
+        full.iterations > alone.iterations,
+        "the interior point's iterations are counted: {full} vs {alone}"
+    );
+    let short = run(alone.iterations + 1);
+    assert!(short.iterations <= alone.iterations + 1, "{short}");
+    assert_eq!(short.status, SolveStatus::IterationLimit, "{short}");
+}
+
 ocp! {
     /// A pendulum swung up: its dynamics are curved, so one step does not close a defect.
     pub problem Swing {

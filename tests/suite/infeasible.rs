@@ -55,7 +55,8 @@ fn an_unreachable_terminal_state_ends_at_the_least_violation() {
             (end[0] - 0.5).abs() < 1e-8 && (end[1] - 1.0).abs() < 1e-8,
             "{end:?}"
         );
-        assert!(r.iterations <= 10, "{qp:?}: {r:?}");
+        // Both methods together: the SQP's elastic steps, then the interior point's certificate.
+        assert!(r.iterations <= 15, "{qp:?}: {r:?}");
     }
 }
 

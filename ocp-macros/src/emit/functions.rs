@@ -269,6 +269,9 @@ fn derived_consts(m: &Model, d: &Derived) -> Vec<Const> {
     if d.lagrangian.is_some() {
         out.push(("EXACT_HESSIAN", bool_.clone(), quote!(true)));
     }
+    if d.rows.is_some() {
+        out.push(("ROW_CURVATURE", bool_.clone(), quote!(true)));
+    }
     if m.has_soft() {
         let soft = |cs: &[Constraint]| {
             let s = cs.iter().map(|c| c.soft.is_some());
@@ -445,6 +448,16 @@ fn problem_body(name: &str, m: &Model, d: &Derived, t: &Types) -> TokenStream {
                 .as_ref()
                 .expect("declared with `hessian exact;`");
             if name == "terminal_lagrangian_hess" {
+                return body(g, &matrix("Q", &h.nxx, true), &[], true, none);
+            }
+            let mut w = matrix("Q", &h.qxx, true);
+            w.extend(matrix("S", &h.qux, true));
+            w.extend(matrix("R", &h.quu, true));
+            body(g, &w, &[], true, none)
+        }
+        "stage_rows_hess" | "terminal_rows_hess" => {
+            let h = d.rows.as_ref().expect("emitted for curved rows only");
+            if name == "terminal_rows_hess" {
                 return body(g, &matrix("Q", &h.nxx, true), &[], true, none);
             }
             let mut w = matrix("Q", &h.qxx, true);

@@ -88,7 +88,13 @@ pub fn emit(m: &Model, derived: Option<&Derived>) -> TokenStream {
     });
     let exact = derived.is_some_and(|d| d.lagrangian.is_some());
     let implicit = derived.is_some() && m.method.implicit_stages().is_some();
-    let problem = signature::problem(&t, &n, exact, derived.is_some() && m.has_soft(), implicit);
+    let optional = signature::Optional {
+        exact,
+        soft: derived.is_some() && m.has_soft(),
+        implicit,
+        curved: derived.is_some_and(|d| d.rows.is_some()),
+    };
+    let problem = signature::problem(&t, &n, optional);
     let problem = problem
         .into_iter()
         .map(|s| grid::trait_fn(m, problem_trait, s.name, (s.params, s.ret), body(s.name)));

@@ -209,14 +209,33 @@ pub fn inherent(t: &Types, n: &Names, method: crate::lower::Method) -> Vec<Sig> 
     out
 }
 
-/// The functions of the `Problem` implementation, on nalgebra types; with `exact`, also the
-/// Lagrangian Hessians, with `soft` the weights of the soft rows, and with `implicit` the
-/// report of a failed step (which the trait otherwise provides).
-pub fn problem(t: &Types, n: &Names, exact: bool, soft: bool, implicit: bool) -> Vec<Sig> {
+/// Which optional functions a `Problem` implementation has.
+pub struct Optional {
+    /// The Lagrangian Hessians (`hessian exact;`).
+    pub exact: bool,
+    /// The weights of the soft rows.
+    pub soft: bool,
+    /// The report of a failed implicit step (which the trait otherwise provides).
+    pub implicit: bool,
+    /// The rows' Hessians (some row is not linear).
+    pub curved: bool,
+}
+
+/// The functions of the `Problem` implementation, on nalgebra types, with the `optional` ones.
+pub fn problem(t: &Types, n: &Names, optional: Optional) -> Vec<Sig> {
+    let Optional {
+        exact,
+        soft,
+        implicit,
+        curved,
+    } = optional;
     let mut out = dynamics_and_costs(t, n);
     out.extend(constraint_functions(t, n));
     if exact {
         out.extend(lagrangian_hessians(t, n));
+    }
+    if curved {
+        out.extend(rows_hessians(t, n));
     }
     if implicit {
         let Types { X, U, P, rt, .. } = t;
@@ -413,6 +432,47 @@ fn lagrangian_hessians(t: &Types, n: &Names) -> [Sig; 2] {
         sig(
             "",
             "terminal_lagrangian_hess",
+            quote!(#x: &#X, #p: &#P, #mu: &#G, #mu_t: &#T, #Q: &mut #Mxx),
+            none,
+        ),
+    ]
+}
+
+/// The `Problem` functions of the rows' Hessians (some row is not linear).
+fn rows_hessians(t: &Types, n: &Names) -> [Sig; 2] {
+    let Types {
+        X,
+        U,
+        P,
+        G,
+        T,
+        Mxx,
+        Mux,
+        Muu,
+        ..
+    } = t;
+    let Names {
+        x,
+        u,
+        p,
+        Q,
+        S,
+        R,
+        mu,
+        mu_t,
+        ..
+    } = n;
+    let none = quote!(());
+    [
+        sig(
+            "",
+            "stage_rows_hess",
+            quote!(#x: &#X, #u: &#U, #p: &#P, #mu: &#G, #Q: &mut #Mxx, #S: &mut #Mux, #R: &mut #Muu),
+            none.clone(),
+        ),
+        sig(
+            "",
+            "terminal_rows_hess",
             quote!(#x: &#X, #p: &#P, #mu: &#G, #mu_t: &#T, #Q: &mut #Mxx),
             none,
         ),

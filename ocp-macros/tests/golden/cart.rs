@@ -185,6 +185,7 @@ mod __ocp_Cart_3_24 {
             const R_PATTERN: [[::core::primitive::bool; 1usize]; 1usize] = [[true]];
             const QN_PATTERN: [[::core::primitive::bool; 2usize]; 2usize] =
                 [[true, false], [false, true]];
+            const ROW_CURVATURE: ::core::primitive::bool = true;
             #[inline]
             fn dynamics(
                 x: &::ocp_runtime::nalgebra::SVector<::core::primitive::f64, 2usize>,
@@ -375,6 +376,30 @@ mod __ocp_Cart_3_24 {
             ) -> () {
                 lo[0usize] = 0f64;
                 hi[0usize] = 0f64;
+            }
+            #[inline]
+            fn stage_rows_hess(
+                x: &::ocp_runtime::nalgebra::SVector<::core::primitive::f64, 2usize>,
+                u: &::ocp_runtime::nalgebra::SVector<::core::primitive::f64, 1usize>,
+                p: &::ocp_runtime::nalgebra::SVector<::core::primitive::f64, 1usize>,
+                mu: &::ocp_runtime::nalgebra::SVector<::core::primitive::f64, 2usize>,
+                Q: &mut ::ocp_runtime::nalgebra::SMatrix<::core::primitive::f64, 2usize, 2usize>,
+                S: &mut ::ocp_runtime::nalgebra::SMatrix<::core::primitive::f64, 1usize, 2usize>,
+                R: &mut ::ocp_runtime::nalgebra::SMatrix<::core::primitive::f64, 1usize, 1usize>,
+            ) -> () {
+                Q[(0usize, 1usize)] = mu[1usize];
+                Q[(1usize, 0usize)] = mu[1usize];
+            }
+            #[inline]
+            fn terminal_rows_hess(
+                x: &::ocp_runtime::nalgebra::SVector<::core::primitive::f64, 2usize>,
+                p: &::ocp_runtime::nalgebra::SVector<::core::primitive::f64, 1usize>,
+                mu: &::ocp_runtime::nalgebra::SVector<::core::primitive::f64, 2usize>,
+                mu_t: &::ocp_runtime::nalgebra::SVector<::core::primitive::f64, 1usize>,
+                Q: &mut ::ocp_runtime::nalgebra::SMatrix<::core::primitive::f64, 2usize, 2usize>,
+            ) -> () {
+                Q[(0usize, 1usize)] = mu[1usize];
+                Q[(1usize, 0usize)] = mu[1usize];
             }
         }
     }

@@ -37,4 +37,4 @@ mod symbolic;
 mod tests;
 
 pub(crate) use numeric::{Condenser, gemv};
-pub(crate) use symbolic::Patterns;
+pub(crate) use symbolic::{Patterns, components};

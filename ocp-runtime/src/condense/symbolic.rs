@@ -108,36 +108,7 @@ impl Symbolic {
     /// Connected components of the states (`0..NX`) and controls (`NX..`) under the couplings
     /// of `A`, `B`, `Q`, `QN`, `S` and `R`, those with a control, by their first control.
     fn groups<const NX: usize, const NU: usize>(p: &Patterns) -> Vec<(Vec<usize>, Vec<usize>)> {
-        let mut up: Vec<usize> = (0..NX + NU).collect();
-        fn root(g: &mut [usize], mut a: usize) -> usize {
-            while g[a] != a {
-                g[a] = g[g[a]];
-                a = g[a];
-            }
-            a
-        }
-        let mut join = |a: usize, b: usize| {
-            let (ra, rb) = (root(&mut up, a), root(&mut up, b));
-            up[ra.max(rb)] = ra.min(rb);
-        };
-        let pairs = [
-            (&p.A, 0, 0),
-            (&p.Q, 0, 0),
-            (&p.QN, 0, 0),
-            (&p.B, 0, NX),
-            (&p.S, NX, 0),
-            (&p.R, NX, NX),
-        ];
-        for (m, r0, c0) in pairs {
-            for i in 0..m.rows {
-                for j in 0..m.cols {
-                    if m.get(i, j) {
-                        join(r0 + i, c0 + j);
-                    }
-                }
-            }
-        }
-        let roots: Vec<usize> = (0..NX + NU).map(|a| root(&mut up, a)).collect();
+        let roots = components::<NX, NU>(p);
         let mut groups: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
         for c in 0..NU {
             let r = roots[NX + c];
@@ -186,4 +157,39 @@ impl Symbolic {
         }
         (col, blocks)
     }
+}
+
+/// The component of each state (`0..NX`) and control (`NX..`) under the couplings of `A`, `B`,
+/// `Q`, `QN`, `S` and `R`: the variables of one component carry the same root.
+pub(crate) fn components<const NX: usize, const NU: usize>(p: &Patterns) -> Vec<usize> {
+    let mut up: Vec<usize> = (0..NX + NU).collect();
+    fn root(g: &mut [usize], mut a: usize) -> usize {
+        while g[a] != a {
+            g[a] = g[g[a]];
+            a = g[a];
+        }
+        a
+    }
+    let mut join = |a: usize, b: usize| {
+        let (ra, rb) = (root(&mut up, a), root(&mut up, b));
+        up[ra.max(rb)] = ra.min(rb);
+    };
+    let pairs = [
+        (&p.A, 0, 0),
+        (&p.Q, 0, 0),
+        (&p.QN, 0, 0),
+        (&p.B, 0, NX),
+        (&p.S, NX, 0),
+        (&p.R, NX, NX),
+    ];
+    for (m, r0, c0) in pairs {
+        for i in 0..m.rows {
+            for j in 0..m.cols {
+                if m.get(i, j) {
+                    join(r0 + i, c0 + j);
+                }
+            }
+        }
+    }
+    (0..NX + NU).map(|a| root(&mut up, a)).collect()
 }

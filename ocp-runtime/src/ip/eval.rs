@@ -288,8 +288,9 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
         Ok(f)
     }
 
-    /// Stage `k`'s Hessian blocks `Q`, `S`, `R`: the Lagrangian's if `exact`, else the cost's;
-    /// in the restoration phase the constraints' curvature only (zero without `exact`).
+    /// Stage `k`'s Hessian blocks `Q`, `S`, `R`: the Lagrangian's if `exact`, else the cost's
+    /// and the rows'; in the restoration phase the constraints' curvature only (the rows'
+    /// without `exact`).
     fn stage_hessian<P, const NP: usize>(
         &mut self,
         k: usize,
@@ -334,6 +335,19 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
                 &mut d.R[k],
             );
         }
+        if P::ROW_CURVATURE && !self.exact {
+            // The rows' curvature, which the inertia correction handles like the rest.
+            let y = SVector::<f64, NC>::from_column_slice(&it.rows.y[k * NC..(k + 1) * NC]);
+            if y.iter().any(|&v| v != 0.0) {
+                s.hq.fill(0.0);
+                s.hs.fill(0.0);
+                s.hr.fill(0.0);
+                P::stage_rows_hess(&it.x[k], &it.u[k], p, &y, &mut s.hq, &mut s.hs, &mut s.hr);
+                d.Q[k] += s.hq;
+                d.S[k] += s.hs;
+                d.R[k] += s.hr;
+            }
+        }
     }
 
     /// The terminal stage's values and derivatives at the current iterate (see
@@ -367,6 +381,13 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             d.Q[n].fill(0.0);
         } else {
             P::terminal_cost_hess(&it.x[n], p, &mut d.Q[n]);
+        }
+        if P::ROW_CURVATURE && !self.exact {
+            let y = SVector::<f64, NC>::from_column_slice(&it.rows.y[n * NC..(n + 1) * NC]);
+            let yt = SVector::<f64, NT>::from_column_slice(&it.rows.y[(n + 1) * NC..]);
+            s.hq.fill(0.0);
+            P::terminal_rows_hess(&it.x[n], p, &y, &yt, &mut s.hq);
+            d.Q[n] += s.hq;
         }
         f
     }

@@ -1,5 +1,6 @@
-//! The cost Hessian of the QP: exact, convexified where it is not (the Gauss-Newton treatment
-//! of dynamics and constraints), and the structural sparsity the condensing exploits.
+//! The Hessian of the Gauss-Newton QP: the exact cost Hessian, convexified where it is not,
+//! plus the convex part of the rows' curvature weighted by their multipliers (the dynamics'
+//! curvature left out), and the structural sparsity the condensing exploits.
 #![allow(non_snake_case)]
 
 use super::Solver;
@@ -26,10 +27,132 @@ pub(super) struct CostHessian<const NX: usize, const NU: usize> {
     terminal: Clipper<NX, NU>,
     /// Whether the linearisation holds the (constant) cost Hessian already.
     pub ready: bool,
+    /// The rows' curvature: its blocks, its clipping at zero (per group of variables that
+    /// share a row), and at which nodes the linearisation's blocks hold some of it.
+    rows: RowCurvature<NX, NU>,
+}
+
+/// The rows' curvature `mu' g''` of one node and its convex part.
+struct RowCurvature<const NX: usize, const NU: usize> {
+    Q: SMatrix<f64, NX, NX>,
+    S: SMatrix<f64, NU, NX>,
+    R: SMatrix<f64, NU, NU>,
+    /// Variables coupled by a row: the stage blocks' groups, and the last node's.
+    pq: [[bool; NX]; NX],
+    ps: [[bool; NX]; NU],
+    pr: [[bool; NU]; NU],
+    pn: [[bool; NX]; NX],
+    /// The entries kept: those of `pq`, ..., `pn` within one group of variables that the
+    /// dynamics and the cost couple. The convex part of the curvature is restricted to these
+    /// blocks of its diagonal, which leaves it positive semidefinite and keeps the groups (one
+    /// robot each, say) apart for the condensing.
+    mq: [[bool; NX]; NX],
+    ms: [[bool; NX]; NU],
+    mr: [[bool; NU]; NU],
+    mn: [[bool; NX]; NX],
+    stage: Clipper<NX, NU>,
+    terminal: Clipper<NX, NU>,
+    /// Per node: whether the linearisation's Hessian blocks include a curvature term.
+    added: Vec<bool>,
+}
+
+impl<const NX: usize, const NU: usize> RowCurvature<NX, NU> {
+    /// The blocks restricted to the kept entries (of the last node's if `last`).
+    fn restrict(&mut self, last: bool) {
+        let mq = if last { &self.mn } else { &self.mq };
+        for i in 0..NX {
+            for j in 0..NX {
+                if !mq[i][j] {
+                    self.Q[(i, j)] = 0.0;
+                }
+            }
+            for c in 0..NU {
+                if !self.ms[c][i] {
+                    self.S[(c, i)] = 0.0;
+                }
+            }
+        }
+        for a in 0..NU {
+            for b in 0..NU {
+                if !self.mr[a][b] {
+                    self.R[(a, b)] = 0.0;
+                }
+            }
+        }
+    }
+
+    /// For the rows' Jacobian patterns `cx` (`NC x NX`) and `cu`, with `terminal` rows on the
+    /// state, and the QP's patterns `base` without the rows' curvature.
+    fn new<const NC: usize>(
+        n: usize,
+        cx: &[[bool; NX]; NC],
+        cu: &[[bool; NU]; NC],
+        terminal: bool,
+        base: &Patterns,
+    ) -> Self {
+        let (mut pq, mut ps, mut pr) = ([[false; NX]; NX], [[false; NX]; NU], [[false; NU]; NU]);
+        for (rx, ru) in cx.iter().zip(cu) {
+            for i in 0..NX {
+                for j in 0..NX {
+                    pq[i][j] |= rx[i] && rx[j];
+                }
+                for j in 0..NU {
+                    ps[j][i] |= rx[i] && ru[j];
+                }
+            }
+            for i in 0..NU {
+                for j in 0..NU {
+                    pr[i][j] |= ru[i] && ru[j];
+                }
+            }
+        }
+        // A terminal row may couple any two states.
+        let pn = if terminal { [[true; NX]; NX] } else { pq };
+        let root = crate::condense::components::<NX, NU>(base);
+        let (mut mq, mut ms, mut mr, mut mn) = (pq, ps, pr, pn);
+        for i in 0..NX {
+            for j in 0..NX {
+                mq[i][j] &= root[i] == root[j];
+                mn[i][j] &= root[i] == root[j];
+            }
+            for c in 0..NU {
+                ms[c][i] &= root[NX + c] == root[i];
+            }
+        }
+        for a in 0..NU {
+            for b in 0..NU {
+                mr[a][b] &= root[NX + a] == root[NX + b];
+            }
+        }
+        Self {
+            Q: SMatrix::zeros(),
+            S: SMatrix::zeros(),
+            R: SMatrix::zeros(),
+            pq,
+            ps,
+            pr,
+            pn,
+            mq,
+            ms,
+            mr,
+            mn,
+            stage: Clipper::new(),
+            terminal: Clipper::new(),
+            added: vec![false; n + 1],
+        }
+    }
 }
 
 impl<const NX: usize, const NU: usize> CostHessian<NX, NU> {
-    pub fn new() -> Self {
+    /// For a horizon of `n` stages, rows of Jacobian patterns `cx`, `cu`, `terminal` rows, and
+    /// the QP's `patterns`.
+    pub fn new<const NC: usize>(
+        n: usize,
+        cx: &[[bool; NX]; NC],
+        cu: &[[bool; NU]; NC],
+        terminal: bool,
+        patterns: &Patterns,
+    ) -> Self {
         Self {
             Q: SMatrix::zeros(),
             S: SMatrix::zeros(),
@@ -38,6 +161,7 @@ impl<const NX: usize, const NU: usize> CostHessian<NX, NU> {
             stage: Clipper::new(),
             terminal: Clipper::new(),
             ready: false,
+            rows: RowCurvature::new(n, cx, cu, terminal, patterns),
         }
     }
 }
@@ -115,6 +239,26 @@ where
                     .union(&Ut.times(&Cu)),
                 QN.union(&terminal).union(&Ct.times(&Cx)),
             )
+        } else if P::ROW_CURVATURE {
+            // The rows' curvature couples the variables of each row, within the groups that
+            // the dynamics and the cost couple (see `RowCurvature`): robots stay apart.
+            let base = Patterns {
+                A: Pattern::from_rows(&P::A_PATTERN),
+                B: Pattern::from_rows(&P::B_PATTERN),
+                Q: Q.clone(),
+                S: S.clone(),
+                R: R.clone(),
+                QN: QN.clone(),
+                Cx: Cx.clone(),
+            };
+            let rows =
+                RowCurvature::<NX, NU>::new(0, &P::CX_PATTERN, &P::CU_PATTERN, NT > 0, &base);
+            (
+                Q.union(&Pattern::from_rows(&rows.mq)),
+                S.union(&Pattern::from_rows(&rows.ms)),
+                R.union(&Pattern::from_rows(&rows.mr)),
+                QN.union(&Pattern::from_rows(&rows.mn)),
+            )
         } else {
             (Q, S, R, QN)
         };
@@ -129,12 +273,86 @@ where
         }
     }
 
-    /// Exact cost Hessian, regularised where it is not convex.
+    /// The Gauss-Newton Hessian: the exact cost Hessian, regularised where it is not convex,
+    /// plus the convex part of the rows' curvature at the point's multipliers.
     pub(super) fn hessian(&mut self) -> Result<(), Error> {
-        let n = P::N;
-        if P::CONSTANT_COST_HESSIAN && self.cost_hess.ready {
-            return Ok(());
+        if !(P::CONSTANT_COST_HESSIAN && self.cost_hess.ready) {
+            self.cost_hessian()?;
         }
+        if P::ROW_CURVATURE {
+            self.row_curvature()?;
+        }
+        Ok(())
+    }
+
+    /// The convex part of the rows' curvature `mu' g''` at every node where a multiplier is
+    /// not zero, added to the cost Hessian blocks: positive semidefinite, so every QP stays
+    /// convex, and the curvature of a convex row at an active upper bound (a speed or a thrust
+    /// limit on a sum of squares) is kept whole, which the Gauss-Newton steps otherwise miss.
+    fn row_curvature(&mut self) -> Result<(), Error> {
+        let n = P::N;
+        let constant = P::CONSTANT_COST_HESSIAN;
+        let (pt, lin, h) = (&self.pt, &mut self.lin, &mut self.cost_hess);
+        for k in 0..=n {
+            let rows = &mut h.rows;
+            let active =
+                pt.mu[k].iter().any(|&m| m != 0.0) || (k == n && pt.mu_t.iter().any(|&m| m != 0.0));
+            // A constant cost Hessian is kept once: take its blocks back where they were added
+            // to.
+            if constant && rows.added[k] {
+                if k < n {
+                    (lin.Q[k], lin.S[k], lin.R[k]) = (h.Q, h.S, h.R);
+                } else {
+                    lin.Q[n] = h.QN;
+                }
+            }
+            rows.added[k] = false;
+            if !active {
+                continue;
+            }
+            rows.Q.fill(0.0);
+            rows.S.fill(0.0);
+            rows.R.fill(0.0);
+            let ok = if k < n {
+                P::stage_rows_hess(
+                    &pt.x[k],
+                    &pt.u[k],
+                    &pt.p[k],
+                    &pt.mu[k],
+                    &mut rows.Q,
+                    &mut rows.S,
+                    &mut rows.R,
+                );
+                let patterns = (&rows.pq, &rows.ps, &rows.pr);
+                rows.stage
+                    .convexify(patterns, &mut rows.Q, &mut rows.S, &mut rows.R, 0.0)
+            } else {
+                P::terminal_rows_hess(&pt.x[n], &pt.p[n], &pt.mu[n], &pt.mu_t, &mut rows.Q);
+                let patterns = (&rows.pn, &[[false; NX]; NU], &[[false; NU]; NU]);
+                rows.terminal
+                    .convexify(patterns, &mut rows.Q, &mut rows.S, &mut rows.R, 0.0)
+            };
+            if !ok {
+                return Err(Error::ModelNonFinite {
+                    what: "constraint Hessian",
+                    stage: k,
+                });
+            }
+            rows.restrict(k == n);
+            lin.Q[k] += rows.Q;
+            if k < n {
+                lin.S[k] += rows.S;
+                lin.R[k] += rows.R;
+            }
+            rows.added[k] = true;
+        }
+        Ok(())
+    }
+
+    /// Exact cost Hessian, regularised where it is not convex.
+    fn cost_hessian(&mut self) -> Result<(), Error> {
+        let n = P::N;
+        self.cost_hess.rows.added.fill(false);
         let reg = self.options.regularization;
         for k in 0..n {
             if P::CONSTANT_COST_HESSIAN && k > 0 {

@@ -171,7 +171,7 @@ where
             step: Step::new(n),
             lam: vec![SVector::zeros(); n + 1],
             qp_lam: vec![SVector::zeros(); n + 1],
-            cost_hess: CostHessian::new(),
+            cost_hess: CostHessian::new(n, &P::CX_PATTERN, &P::CU_PATTERN, NT > 0, &patterns),
             exact: ExactHessian::new(),
             merit: Merit::new(),
             slack: vec![SVector::zeros(); n + 1],

@@ -21,6 +21,7 @@ where
     /// problem with a measured initial state, an SQP that fails (a QP it cannot solve, or
     /// linearised constraints it finds inconsistent, which is no proof of infeasibility) is
     /// followed by the interior point from the same guess, whose verdict the report gives.
+    /// `max_iter` bounds the iterations of both together, which the report counts.
     pub fn solve(&mut self) -> Result<SolveReport, Error> {
         let r = self.solve_from_guess();
         self.session.last_report = r.as_ref().ok().copied();
@@ -34,7 +35,7 @@ where
             .algorithm
             .resolve(P::FREE_INITIAL.contains(&true));
         if method == Algorithm::InteriorPoint {
-            return self.solve_interior_point();
+            return self.solve_interior_point(self.options.max_iter);
         }
         let Some(fallback) = self.fallback.as_mut() else {
             return self.solve_sqp();
@@ -42,7 +43,7 @@ where
         fallback.guess.assign(&self.pt);
         let had_trajectory = self.session.has_trajectory;
         let start = Instant::now();
-        let sqp = match self.solve_sqp() {
+        let (used, sqp) = match self.solve_sqp() {
             // An infeasible QP left to the caller has crossed simple bounds (bad input); a
             // stall is at a feasible point where a derivative is infinite: the interior point
             // would not do better.
@@ -52,25 +53,32 @@ where
                     ..
                 },
             ) => return Err(e),
-            Err(Error::Qp { .. }) => None,
-            Ok(r) if r.status == SolveStatus::Infeasible => Some(r),
+            Err(Error::Qp { iteration, .. }) => (iteration, None),
+            Ok(r) if r.status == SolveStatus::Infeasible => (r.iterations, Some(r)),
             other => return other,
         };
+        let budget = self.options.max_iter.saturating_sub(used);
+        if budget == 0
+            && let Some(r) = sqp
+        {
+            return Ok(r);
+        }
         let fallback = self.fallback.as_mut().expect("kept above");
         if sqp.is_some() {
             fallback.elastic.assign(&self.pt);
         }
         self.pt.assign(&fallback.guess);
         self.session.has_trajectory = had_trajectory;
-        let mut report = self.solve_interior_point()?;
+        let mut report = self.solve_interior_point(budget.max(1))?;
         report.time = start.elapsed();
+        report.iterations += used;
         match sqp {
             // Both find the constraints inconsistent: the SQP's point is the one of least
             // largest violation (its elastic steps), the interior point's the certificate.
             Some(mut r) if report.status == SolveStatus::Infeasible => {
                 let fallback = self.fallback.as_ref().expect("kept above");
                 self.pt.assign(&fallback.elastic);
-                r.time = report.time;
+                (r.time, r.iterations) = (report.time, report.iterations);
                 Ok(r)
             }
             _ => Ok(report),
@@ -160,7 +168,7 @@ where
 
     /// The interior point from the current guess; the components of `x_0` that are not free
     /// are the measured state.
-    fn solve_interior_point(&mut self) -> Result<SolveReport, Error> {
+    fn solve_interior_point(&mut self, max_iter: usize) -> Result<SolveReport, Error> {
         let free = P::FREE_INITIAL;
         let x0 = match self.session.x0 {
             Some(x0) => x0,
@@ -171,7 +179,7 @@ where
         self.session.has_trajectory = true;
         let settings = crate::ip::IpSettings {
             tol: self.options.tol,
-            max_iter: self.options.max_iter,
+            max_iter,
             // The interior point the user did not choose (Auto's, after a failed SQP) takes the
             // exact Hessian whenever the problem declares it.
             exact: P::EXACT_HESSIAN

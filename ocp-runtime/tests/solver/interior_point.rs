@@ -245,6 +245,7 @@ fn point_mass_with_every_backend(x0: [f64; 4]) {
             s.set_initial_state(&x0).unwrap();
             let r = s.solve().unwrap();
             assert_eq!(r.status, SolveStatus::Converged, "{x0:?} {tol} {qp:?}: {r}");
+            assert!(r.iterations <= 12, "{x0:?} {tol} {qp:?}: {r}");
             for k in 1..=30 {
                 let x = s.state(k);
                 assert!(
@@ -263,19 +264,19 @@ fn point_mass_with_every_backend(x0: [f64; 4]) {
     }
 }
 
-/// From rest, every backend converges to the same point (32 and 44 iterations at the two
-/// tolerances: Gauss-Newton leaves out the speed limit's curvature, so the SQP converges
-/// linearly while the limit is active).
+/// From rest, every backend converges to the same point.
 #[test]
 fn point_mass_from_rest_with_every_backend() {
     point_mass_with_every_backend([0.0, 0.0, 0.0, 0.0]);
 }
 
-/// A known defect: from a start moving at 0.95 with the limit active from stage 1, the
-/// Gauss-Newton SQP of every backend ends at its iteration limit, the speed limit violated by
-/// about 1e-3 at stage 1.
+/// From a start moving at 0.95 with the limit active from stage 1, and from far away, where
+/// the limit is active along most of the path. With the cost Hessian alone, the SQP of every
+/// backend ended at its iteration limit (stationarity 6e-2, the limit violated by 1e-3): the
+/// speed limit's curvature `2 mu I`, missing from the QP, is far larger than the speed's cost
+/// curvature (zero). The Gauss-Newton Hessian now takes the convex part of the rows'
+/// curvature, and each start converges in at most 12 iterations.
 #[test]
-#[ignore = "known defect: the Gauss-Newton SQP stalls with an active curved row from this start"]
 fn point_mass_from_a_fast_start_with_every_backend() {
     point_mass_with_every_backend([-3.0, 2.0, 0.9, -0.3]);
     point_mass_with_every_backend([5.0, -4.0, 0.0, 0.0]);

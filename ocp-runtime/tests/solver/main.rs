@@ -19,6 +19,7 @@ mod mpc;
 mod nonlinear;
 mod qp_alloc;
 mod riccati;
+mod row_curvature;
 mod rti;
 mod soft_backends;
 mod typed;
