@@ -2,8 +2,9 @@
 //! Riccati recursion, nonlinear problems with both backends, the real-time iteration, the
 //! exact Hessian, every error path, the allocation-free solves, the Riccati interior point as
 //! the SQP's QP backend, soft rows with every backend, the dense QP on nearly parallel rows,
-//! the `Mpc` trait over two problems, and the array forms and `try_solver_with`. The paper's
-//! three-robot problem is tested in `ocp-tests` with the `formation` crate's declaration.
+//! the convex part of the rows' curvature, the `Mpc` trait over two problems, and the array
+//! forms and `try_solver_with`. The paper's three-robot problem is tested in `ocp-tests` with
+//! the `formation` crate's declaration.
 #![allow(non_snake_case)]
 
 mod counting;
