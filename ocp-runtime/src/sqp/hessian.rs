@@ -57,6 +57,34 @@ struct RowCurvature<const NX: usize, const NU: usize> {
 }
 
 impl<const NX: usize, const NU: usize> RowCurvature<NX, NU> {
+    /// Whether the blocks are positive and whether they are negative semidefinite by
+    /// Gershgorin's discs: every diagonal entry beyond the sum of its row's off-diagonal
+    /// magnitudes. This is enough for the rows of the field, a sum of squares or a distance
+    /// (`2 mu [I -I; -I I]` and sums of them), which then need no eigenvalues.
+    fn definite(&self) -> (bool, bool) {
+        let (mut psd, mut nsd) = (true, true);
+        for i in 0..NX + NU {
+            let mut off = 0.0;
+            let mut diag = 0.0;
+            for j in 0..NX + NU {
+                let v = match (i < NX, j < NX) {
+                    (true, true) => self.Q[(i, j)],
+                    (true, false) => self.S[(j - NX, i)],
+                    (false, true) => self.S[(i - NX, j)],
+                    (false, false) => self.R[(i - NX, j - NX)],
+                };
+                if i == j {
+                    diag = v;
+                } else {
+                    off += f64::abs(v);
+                }
+            }
+            psd &= diag >= off;
+            nsd &= -diag >= off;
+        }
+        (psd, nsd)
+    }
+
     /// The blocks restricted to the kept entries (of the last node's if `last`).
     fn restrict(&mut self, last: bool) {
         let mq = if last { &self.mn } else { &self.mq };
@@ -313,7 +341,7 @@ where
             rows.Q.fill(0.0);
             rows.S.fill(0.0);
             rows.R.fill(0.0);
-            let ok = if k < n {
+            if k < n {
                 P::stage_rows_hess(
                     &pt.x[k],
                     &pt.u[k],
@@ -323,15 +351,24 @@ where
                     &mut rows.S,
                     &mut rows.R,
                 );
-                let patterns = (&rows.pq, &rows.ps, &rows.pr);
-                rows.stage
-                    .convexify(patterns, &mut rows.Q, &mut rows.S, &mut rows.R, 0.0)
             } else {
                 P::terminal_rows_hess(&pt.x[n], &pt.p[n], &pt.mu[n], &pt.mu_t, &mut rows.Q);
-                let patterns = (&rows.pn, &[[false; NX]; NU], &[[false; NU]; NU]);
-                rows.terminal
-                    .convexify(patterns, &mut rows.Q, &mut rows.S, &mut rows.R, 0.0)
-            };
+            }
+            let (psd, nsd) = rows.definite();
+            if nsd && !psd {
+                // Concave at these multipliers (an obstacle kept away): nothing to add.
+                continue;
+            }
+            let ok = psd
+                || if k < n {
+                    let patterns = (&rows.pq, &rows.ps, &rows.pr);
+                    rows.stage
+                        .convexify(patterns, &mut rows.Q, &mut rows.S, &mut rows.R, 0.0)
+                } else {
+                    let patterns = (&rows.pn, &[[false; NX]; NU], &[[false; NU]; NU]);
+                    rows.terminal
+                        .convexify(patterns, &mut rows.Q, &mut rows.S, &mut rows.R, 0.0)
+                };
             if !ok {
                 return Err(Error::ModelNonFinite {
                     what: "constraint Hessian",
@@ -398,5 +435,43 @@ where
         self.lin.Q[n] = h.QN;
         self.cost_hess.ready = true;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn curvature() -> RowCurvature<2, 1> {
+        let base = Patterns {
+            A: Pattern::empty(2, 2),
+            B: Pattern::empty(2, 1),
+            Q: Pattern::empty(2, 2),
+            S: Pattern::empty(1, 2),
+            R: Pattern::empty(1, 1),
+            QN: Pattern::empty(2, 2),
+            Cx: Pattern::empty(1, 2),
+        };
+        RowCurvature::new(1, &[[true, true]], &[[false]], false, &base)
+    }
+
+    /// A distance row's curvature `2 mu [1 -1; -1 1]` is positive semidefinite at an upper
+    /// bound and negative at a lower one by the discs alone; a bilinear row's is neither.
+    #[test]
+    fn gershgorin_discs_classify_the_rows_of_the_field() {
+        let mut c = curvature();
+        for (mu, expected) in [(1.5, (true, false)), (-1.5, (false, true))] {
+            c.Q = SMatrix::<f64, 2, 2>::new(1.0, -1.0, -1.0, 1.0) * (2.0 * mu);
+            assert_eq!(c.definite(), expected, "mu = {mu}");
+        }
+        c.Q = SMatrix::<f64, 2, 2>::new(0.0, 1.0, 1.0, 0.0);
+        assert_eq!(c.definite(), (false, false));
+        c.Q = SMatrix::zeros();
+        c.S = SMatrix::<f64, 1, 2>::new(0.5, 0.0);
+        assert_eq!(
+            c.definite(),
+            (false, false),
+            "a state-control coupling alone"
+        );
     }
 }
