@@ -14,7 +14,10 @@
 //! started from our solution confirms (`tools/fatrop_suite/confirm.py`: 4.296154693 after 4
 //! iterations, no variable moved more than 2e-5); it is 4.8e-3 above the published value and
 //! 5.2e-4 above FATROP 1.1.8's 4.293914250 from the same guess (IPOPT from this guess:
-//! 4.301331076, above both).
+//! 4.301331076, above both). The discrete problem has many local minima close together: IPOPT
+//! from 60 first guesses (`tools/fatrop_suite/multistart.py`, seed 0) converged every time, to
+//! 39 distinct minima between 4.270716 and 4.357622, 20 of them below the published value and
+//! none equal to it. Which one a solver reaches from a given guess depends on its path.
 
 use ocp_runtime::{SqpOptions, ocp};
 

@@ -402,7 +402,8 @@ fn tethered_payload() {
 // (d): ours, 4.296154893, is a local minimum that IPOPT from ours confirms (4.296154693 after 4
 // iterations, no variable moved more than 1.3e-5), 5.2e-4 relative above FATROP 1.1.8's
 // 4.293914250 and 4.8e-3 above the published value; IPOPT from this guess ends higher still
-// (4.301331076).
+// (4.301331076). The problem has dozens of local minima within 2 % (IPOPT from 60 guesses,
+// `tools/fatrop_suite/multistart.py`: 39 distinct, 20 below the published value, none equal).
 #[test]
 fn minimum_time_tethered_payload() {
     check(
