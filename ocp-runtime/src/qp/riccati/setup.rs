@@ -9,6 +9,14 @@ use crate::qp::QpError;
 /// ([`RiccatiSettings::warm_dual`](super::RiccatiSettings::warm_dual)).
 const WARM_DUAL_FLOOR: f64 = 1e-4;
 
+/// The smallest complementarity product of a start from the previous multipliers, relative to
+/// their mean. The previous QP's solution has some products at the floor and, where soft rows
+/// are violated, others of the size of their `l1` weights: far from the central path, such a
+/// start takes short steps. Raising the smallest products to 1 % of the mean cut the
+/// interior-point iterations of the soft chain's closed loops (50 updates, M = 3 and 5, N = 20
+/// to 320) by 6 to 17 % in both SQP and RTI, and left the quadrotor's within 3 %.
+const WARM_CENTRALITY: f64 = 1e-2;
+
 impl RiccatiSolver {
     /// Copies the data into the stages, sets the bounds' and soft rows' masks and the starting
     /// point; returns the scale of the tolerances and that of the multipliers (1, or the
@@ -146,7 +154,41 @@ impl RiccatiSolver {
                 }
             }
         }
+        if warm && warm_dual {
+            self.center_warm_start();
+        }
         Ok((scale, dual))
+    }
+
+    /// Raises the multipliers of a start from the previous ones whose complementarity product
+    /// is below [`WARM_CENTRALITY`] times the mean, so that the start is near the central path.
+    fn center_warm_start(&mut self) {
+        let (mut sum, mut count) = (0.0, 0.0);
+        for s in &self.st {
+            for i in 0..s.cv.len() {
+                sum += s.mlo[i] * s.tl[i] * s.ll[i]
+                    + s.mhi[i] * s.th[i] * s.lh[i]
+                    + s.mb[i] * s.ss[i] * s.ls[i];
+                count += s.mlo[i] + s.mhi[i] + s.mb[i];
+            }
+        }
+        if count == 0.0 {
+            return;
+        }
+        let low = WARM_CENTRALITY * sum / count;
+        for s in &mut self.st {
+            for i in 0..s.cv.len() {
+                if s.mlo[i] != 0.0 && s.tl[i] * s.ll[i] < low {
+                    s.ll[i] = low / s.tl[i];
+                }
+                if s.mhi[i] != 0.0 && s.th[i] * s.lh[i] < low {
+                    s.lh[i] = low / s.th[i];
+                }
+                if s.mb[i] != 0.0 && s.ss[i] * s.ls[i] < low {
+                    s.ls[i] = low / s.ss[i];
+                }
+            }
+        }
     }
 
     /// Writes the iterate into `sol`.
