@@ -447,26 +447,29 @@ fn problem_body(name: &str, m: &Model, d: &Derived, t: &Types) -> TokenStream {
                 .lagrangian
                 .as_ref()
                 .expect("declared with `hessian exact;`");
-            if name == "terminal_lagrangian_hess" {
-                return body(g, &matrix("Q", &h.nxx, true), &[], true, none);
-            }
-            let mut w = matrix("Q", &h.qxx, true);
-            w.extend(matrix("S", &h.qux, true));
-            w.extend(matrix("R", &h.quu, true));
-            body(g, &w, &[], true, none)
+            let terminal = name == "terminal_lagrangian_hess";
+            hessian_body(g, [&h.qxx, &h.qux, &h.quu, &h.nxx], terminal)
         }
         "stage_rows_hess" | "terminal_rows_hess" => {
             let h = d.rows.as_ref().expect("emitted for curved rows only");
-            if name == "terminal_rows_hess" {
-                return body(g, &matrix("Q", &h.nxx, true), &[], true, none);
-            }
-            let mut w = matrix("Q", &h.qxx, true);
-            w.extend(matrix("S", &h.qux, true));
-            w.extend(matrix("R", &h.quu, true));
-            body(g, &w, &[], true, none)
+            let terminal = name == "terminal_rows_hess";
+            hessian_body(g, [&h.qxx, &h.qux, &h.quu, &h.nxx], terminal)
         }
         other => unreachable!("no body for `{other}`"),
     }
+}
+
+/// The body writing Hessian blocks `Q`, `S`, `R` of a stage (`[qxx, qux, quu, _]`), or with
+/// `terminal` the last node's `Q` (`nxx`).
+fn hessian_body(g: &Graph, [qxx, qux, quu, nxx]: [&[Vec<Id>]; 4], terminal: bool) -> TokenStream {
+    let none = |_: Vec<TokenStream>| quote!();
+    if terminal {
+        return body(g, &matrix("Q", nxx, true), &[], true, none);
+    }
+    let mut w = matrix("Q", qxx, true);
+    w.extend(matrix("S", qux, true));
+    w.extend(matrix("R", quu, true));
+    body(g, &w, &[], true, none)
 }
 
 /// The writes of the rows' bounds, `lo[i]` then `hi[i]`.

@@ -395,6 +395,22 @@ fn constraint_functions(t: &Types, n: &Names) -> Vec<Sig> {
 
 /// The `Problem` functions of the Lagrangian Hessians (`hessian exact;`).
 fn lagrangian_hessians(t: &Types, n: &Names) -> [Sig; 2] {
+    hessians(
+        t,
+        n,
+        ["stage_lagrangian_hess", "terminal_lagrangian_hess"],
+        true,
+    )
+}
+
+/// The `Problem` functions of the rows' Hessians (some row is not linear).
+fn rows_hessians(t: &Types, n: &Names) -> [Sig; 2] {
+    hessians(t, n, ["stage_rows_hess", "terminal_rows_hess"], false)
+}
+
+/// A stage and a terminal Hessian function named `names`: the stage's with the dynamics'
+/// multipliers `lam` if `dynamics`, both with the rows' `mu` (and `mu_t` at the last node).
+fn hessians(t: &Types, n: &Names, names: [&'static str; 2], dynamics: bool) -> [Sig; 2] {
     let Types {
         X,
         U,
@@ -418,61 +434,25 @@ fn lagrangian_hessians(t: &Types, n: &Names) -> [Sig; 2] {
         mu_t,
         ..
     } = n;
+    let lam = if dynamics {
+        quote!(#lam: &#X,)
+    } else {
+        quote!()
+    };
     let none = quote!(());
     [
         sig(
             "",
-            "stage_lagrangian_hess",
+            names[0],
             quote!(
-                #x: &#X, #u: &#U, #p: &#P, #lam: &#X, #mu: &#G,
+                #x: &#X, #u: &#U, #p: &#P, #lam #mu: &#G,
                 #Q: &mut #Mxx, #S: &mut #Mux, #R: &mut #Muu
             ),
             none.clone(),
         ),
         sig(
             "",
-            "terminal_lagrangian_hess",
-            quote!(#x: &#X, #p: &#P, #mu: &#G, #mu_t: &#T, #Q: &mut #Mxx),
-            none,
-        ),
-    ]
-}
-
-/// The `Problem` functions of the rows' Hessians (some row is not linear).
-fn rows_hessians(t: &Types, n: &Names) -> [Sig; 2] {
-    let Types {
-        X,
-        U,
-        P,
-        G,
-        T,
-        Mxx,
-        Mux,
-        Muu,
-        ..
-    } = t;
-    let Names {
-        x,
-        u,
-        p,
-        Q,
-        S,
-        R,
-        mu,
-        mu_t,
-        ..
-    } = n;
-    let none = quote!(());
-    [
-        sig(
-            "",
-            "stage_rows_hess",
-            quote!(#x: &#X, #u: &#U, #p: &#P, #mu: &#G, #Q: &mut #Mxx, #S: &mut #Mux, #R: &mut #Muu),
-            none.clone(),
-        ),
-        sig(
-            "",
-            "terminal_rows_hess",
+            names[1],
             quote!(#x: &#X, #p: &#P, #mu: &#G, #mu_t: &#T, #Q: &mut #Mxx),
             none,
         ),

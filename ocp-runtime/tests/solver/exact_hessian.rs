@@ -56,37 +56,8 @@ fn lagrangian_hessians_match_finite_differences() {
         <P as Problem<NX, NU, NP, NC, NT>>::stage_lagrangian_hess(
             &x, &u, &p, &lam, &mu, &mut Q, &mut S, &mut R,
         );
-        let h = 1e-6;
-        for j in 0..NX + NU {
-            let (mut xp, mut xm, mut up, mut um) = (x, x, u, u);
-            if j < NX {
-                xp[j] += h;
-                xm[j] -= h;
-            } else {
-                up[j - NX] += h;
-                um[j - NX] -= h;
-            }
-            let (gxp, gup) = stage_grad(&xp, &up, &p, &lam, &mu);
-            let (gxm, gum) = stage_grad(&xm, &um, &p, &lam, &mu);
-            let dgx = (gxp - gxm) / (2.0 * h);
-            let dgu = (gup - gum) / (2.0 * h);
-            for i in 0..NX {
-                let exact = if j < NX { Q[(i, j)] } else { S[(j - NX, i)] };
-                assert!(
-                    (exact - dgx[i]).abs() <= 1e-6 * exact.abs().max(1.0),
-                    "trial {trial}: d2L/dz{i}dz{j}: {exact} vs {}",
-                    dgx[i]
-                );
-            }
-            for i in 0..NU {
-                let exact = if j < NX { S[(i, j)] } else { R[(i, j - NX)] };
-                assert!(
-                    (exact - dgu[i]).abs() <= 1e-6 * exact.abs().max(1.0),
-                    "trial {trial}: d2L/du{i}dz{j}: {exact} vs {}",
-                    dgu[i]
-                );
-            }
-        }
+        let d = differenced(&x, &u, |x, u| stage_grad(x, u, &p, &lam, &mu));
+        assert_blocks(&format!("trial {trial}: d2L"), (&Q, &S, &R), &d);
         // Terminal: m + mu' g (state rows) + mu_t' g_N.
         let mu_t = SVector::<f64, NT>::from_fn(|_, _| rng.gen_range(-5.0..5.0));
         let mut QN = SMatrix::zeros();
@@ -115,18 +86,13 @@ fn lagrangian_hessians_match_finite_differences() {
             <P as Problem<NX, NU, NP, NC, NT>>::terminal_constraints_jac(x, &p, &mut gt, &mut Ct);
             gx + Cx.tr_mul(&state_mu) + Ct.tr_mul(&mu_t)
         };
-        for j in 0..NX {
-            let (mut xp, mut xm) = (x, x);
-            xp[j] += h;
-            xm[j] -= h;
-            let d = (tgrad(&xp) - tgrad(&xm)) / (2.0 * h);
-            for i in 0..NX {
-                assert!(
-                    (QN[(i, j)] - d[i]).abs() <= 1e-6 * d[i].abs().max(1.0),
-                    "terminal ({i}, {j})"
-                );
-            }
-        }
+        let d = differenced(&x, &SVector::zeros(), |x, _| (tgrad(x), SVector::zeros()));
+        let zero = (SMatrix::zeros(), SMatrix::zeros());
+        assert_blocks(
+            &format!("trial {trial}: terminal"),
+            (&QN, &zero.0, &zero.1),
+            &d,
+        );
     }
 }
 
@@ -159,6 +125,33 @@ fn differenced(
     out
 }
 
+/// `[Q S'; S R]` equals `d` to `1e-6` relative.
+fn assert_blocks(
+    what: &str,
+    (Q, S, R): (
+        &SMatrix<f64, NX, NX>,
+        &SMatrix<f64, NU, NX>,
+        &SMatrix<f64, NU, NU>,
+    ),
+    d: &SMatrix<f64, 5, 5>,
+) {
+    for i in 0..NX + NU {
+        for j in 0..NX + NU {
+            let exact = match (i < NX, j < NX) {
+                (true, true) => Q[(i, j)],
+                (true, false) => S[(j - NX, i)],
+                (false, true) => S[(i - NX, j)],
+                (false, false) => R[(i - NX, j - NX)],
+            };
+            assert!(
+                (exact - d[(i, j)]).abs() <= 1e-6 * exact.abs().max(1.0),
+                "{what} ({i}, {j}): {exact} vs {}",
+                d[(i, j)]
+            );
+        }
+    }
+}
+
 /// The rows' Hessians (`mu' g''`, for the convex part of their curvature in the Gauss-Newton
 /// Hessian) against central differences of `Cx' mu`, `Cu' mu`; generated only for curved rows.
 #[test]
@@ -184,21 +177,7 @@ fn rows_hessians_match_finite_differences() {
             <P as Problem<NX, NU, NP, NC, NT>>::constraints_jac(x, u, &p, &mut g, &mut Cx, &mut Cu);
             (Cx.tr_mul(&mu), Cu.tr_mul(&mu))
         });
-        for i in 0..NX + NU {
-            for j in 0..NX + NU {
-                let exact = match (i < NX, j < NX) {
-                    (true, true) => Q[(i, j)],
-                    (true, false) => S[(j - NX, i)],
-                    (false, true) => S[(i - NX, j)],
-                    (false, false) => R[(i - NX, j - NX)],
-                };
-                assert!(
-                    (exact - d[(i, j)]).abs() <= 1e-6 * exact.abs().max(1.0),
-                    "trial {trial}: ({i}, {j}): {exact} vs {}",
-                    d[(i, j)]
-                );
-            }
-        }
+        assert_blocks(&format!("trial {trial}: rows"), (&Q, &S, &R), &d);
         // The last node: the state rows and the terminal rows.
         let mut QN = SMatrix::zeros();
         <P as Problem<NX, NU, NP, NC, NT>>::terminal_rows_hess(&x, &p, &mu, &mu_t, &mut QN);
@@ -220,15 +199,11 @@ fn rows_hessians_match_finite_differences() {
             <P as Problem<NX, NU, NP, NC, NT>>::terminal_constraints_jac(x, &p, &mut gt, &mut Ct);
             (Cx.tr_mul(&state_mu) + Ct.tr_mul(&mu_t), SVector::zeros())
         });
-        for i in 0..NX {
-            for j in 0..NX {
-                assert!(
-                    (QN[(i, j)] - d[(i, j)]).abs() <= 1e-6 * d[(i, j)].abs().max(1.0),
-                    "trial {trial}: terminal ({i}, {j}): {} vs {}",
-                    QN[(i, j)],
-                    d[(i, j)]
-                );
-            }
-        }
+        let zero = (SMatrix::zeros(), SMatrix::zeros());
+        assert_blocks(
+            &format!("trial {trial}: terminal rows"),
+            (&QN, &zero.0, &zero.1),
+            &d,
+        );
     }
 }
