@@ -54,6 +54,9 @@ struct RowCurvature<const NX: usize, const NU: usize> {
     terminal: Clipper<NX, NU>,
     /// Per node: whether the linearisation's Hessian blocks include a curvature term.
     added: Vec<bool>,
+    /// Per path row: whether it is a control's simple bound (linear: its multiplier, often
+    /// nonzero at every stage, brings no curvature).
+    bound: Vec<bool>,
 }
 
 impl<const NX: usize, const NU: usize> RowCurvature<NX, NU> {
@@ -167,20 +170,25 @@ impl<const NX: usize, const NU: usize> RowCurvature<NX, NU> {
             stage: Clipper::new(),
             terminal: Clipper::new(),
             added: vec![false; n + 1],
+            bound: vec![false; NC],
         }
     }
 }
 
 impl<const NX: usize, const NU: usize> CostHessian<NX, NU> {
-    /// For a horizon of `n` stages, rows of Jacobian patterns `cx`, `cu`, `terminal` rows, and
-    /// the QP's `patterns`.
+    /// For a horizon of `n` stages, rows of Jacobian patterns `cx`, `cu`, `terminal` rows, the
+    /// QP's `patterns`, and the rows that are the controls' simple bounds (`control_bound`).
     pub fn new<const NC: usize>(
         n: usize,
-        cx: &[[bool; NX]; NC],
-        cu: &[[bool; NU]; NC],
+        (cx, cu): (&[[bool; NX]; NC], &[[bool; NU]; NC]),
         terminal: bool,
         patterns: &Patterns,
+        control_bound: &[Option<usize>],
     ) -> Self {
+        let mut rows = RowCurvature::new(n, cx, cu, terminal, patterns);
+        for r in control_bound.iter().flatten() {
+            rows.bound[*r] = true;
+        }
         Self {
             Q: SMatrix::zeros(),
             S: SMatrix::zeros(),
@@ -189,7 +197,7 @@ impl<const NX: usize, const NU: usize> CostHessian<NX, NU> {
             stage: Clipper::new(),
             terminal: Clipper::new(),
             ready: false,
-            rows: RowCurvature::new(n, cx, cu, terminal, patterns),
+            rows,
         }
     }
 }
@@ -323,8 +331,11 @@ where
         let (pt, lin, h) = (&self.pt, &mut self.lin, &mut self.cost_hess);
         for k in 0..=n {
             let rows = &mut h.rows;
-            let active =
-                pt.mu[k].iter().any(|&m| m != 0.0) || (k == n && pt.mu_t.iter().any(|&m| m != 0.0));
+            let curved_mu = pt.mu[k]
+                .iter()
+                .zip(&rows.bound)
+                .any(|(&m, &b)| m != 0.0 && !b);
+            let active = curved_mu || (k == n && pt.mu_t.iter().any(|&m| m != 0.0));
             // A constant cost Hessian is kept once: take its blocks back where they were added
             // to.
             if constant && rows.added[k] {
