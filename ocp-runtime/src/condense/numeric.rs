@@ -4,7 +4,7 @@
 
 use super::hessian::HessianWork;
 use super::symbolic::{Patterns, Symbolic};
-use crate::qp::DenseQp;
+use crate::qp::{DenseQp, kernels};
 use crate::stage::{Layout, Linearization, Row};
 use faer::Mat;
 use nalgebra::{SMatrix, SVector};
@@ -290,28 +290,16 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize> Condens
     }
 }
 
-/// `y += A x` for the column-major `A` of `R` rows and `x.len()` columns, a column at a time
-/// (of a size known to the compiler, which unrolls and vectorises the column updates).
+/// `y += A x` for the column-major `A` of `R` rows and `x.len()` columns (the stage kernels'
+/// product, compiled for AVX2 with FMA where the CPU has it).
 #[inline]
 pub(crate) fn gemv<const R: usize>(y: &mut [f64], a: &[f64], x: &[f64]) {
-    let y = &mut y[..R];
-    for (col, &xj) in a.chunks_exact(R).zip(x) {
-        for i in 0..R {
-            y[i] += col[i] * xj;
-        }
-    }
+    kernels::gemv_n(R, x.len(), 1.0, a, x, &mut y[..R]);
 }
 
 /// `y += A' x` for the column-major `A` of `R` rows (`x.len() == R`) and `y.len()` columns:
-/// one dot product per column, in four interleaved sums so that it vectorises.
+/// one dot product per column (the stage kernels').
 #[inline]
 pub(crate) fn gemv_t<const R: usize>(y: &mut [f64], a: &[f64], x: &[f64]) {
-    let x = &x[..R];
-    for (yj, col) in y.iter_mut().zip(a.chunks_exact(R)) {
-        let mut acc = [0.0; 4];
-        for i in 0..R {
-            acc[i % 4] += col[i] * x[i];
-        }
-        *yj += (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    }
+    kernels::gemv_t(R, y.len(), 1.0, a, &x[..R], y);
 }

@@ -6,6 +6,8 @@
 use super::soft::soft_complementarity;
 use super::{Kkt, Solver};
 use crate::problem::Problem;
+use crate::qp::kernels;
+use nalgebra::{SMatrix, SVector};
 
 impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
     Solver<P, NX, NU, NP, NC, NT>
@@ -78,10 +80,13 @@ where
         let mut stationarity = 0.0;
         let mut lam = lin.q[n] + lin.Cx[n].tr_mul(&pt.mu[n]) + lin.Ct.tr_mul(&pt.mu_t);
         for k in (0..n).rev() {
-            let gu = lin.r[k] + lin.B[k].tr_mul(&lam) + lin.Cu[k].tr_mul(&pt.mu[k]);
+            let mut gu = lin.r[k] + lin.Cu[k].tr_mul(&pt.mu[k]);
+            add_tr_mul(&mut gu, &lin.B[k], &lam);
             stationarity = worse(stationarity, amax(gu.as_slice()));
             self.lam[k + 1] = lam;
-            lam = lin.q[k] + lin.A[k].tr_mul(&lam) + lin.Cx[k].tr_mul(&pt.mu[k]);
+            let mut next = lin.q[k] + lin.Cx[k].tr_mul(&pt.mu[k]);
+            add_tr_mul(&mut next, &lin.A[k], &lam);
+            lam = next;
         }
         stationarity
     }
@@ -93,17 +98,37 @@ where
         let (lin, pt) = (&self.lin, &self.pt);
         let mut stationarity = 0.0;
         for k in 0..n {
-            let gu = lin.r[k] + lin.B[k].tr_mul(&pt.lam[k + 1]) + lin.Cu[k].tr_mul(&pt.mu[k]);
+            let mut gu = lin.r[k] + lin.Cu[k].tr_mul(&pt.mu[k]);
+            add_tr_mul(&mut gu, &lin.B[k], &pt.lam[k + 1]);
             stationarity = worse(stationarity, amax(gu.as_slice()));
             if k > 0 {
-                let gx = lin.q[k] + lin.A[k].tr_mul(&pt.lam[k + 1]) + lin.Cx[k].tr_mul(&pt.mu[k])
-                    - pt.lam[k];
+                let mut gx = lin.q[k] + lin.Cx[k].tr_mul(&pt.mu[k]) - pt.lam[k];
+                add_tr_mul(&mut gx, &lin.A[k], &pt.lam[k + 1]);
                 stationarity = worse(stationarity, amax(gx.as_slice()));
             }
         }
         let gx = lin.q[n] + lin.Cx[n].tr_mul(&pt.mu[n]) + lin.Ct.tr_mul(&pt.mu_t) - pt.lam[n];
         worse(stationarity, amax(gx.as_slice()))
     }
+}
+
+/// `y += A' x` by the stage kernels (compiled for AVX2 with FMA where the CPU has it; the
+/// model's `NX x NX` products are most of the residuals' work).
+pub(super) fn add_tr_mul<const R: usize, const C: usize>(
+    y: &mut SVector<f64, C>,
+    a: &SMatrix<f64, R, C>,
+    x: &SVector<f64, R>,
+) {
+    kernels::gemv_t(R, C, 1.0, a.as_slice(), x.as_slice(), y.as_mut_slice());
+}
+
+/// `y += A x` by the stage kernels.
+pub(super) fn add_mul<const R: usize, const C: usize>(
+    y: &mut SVector<f64, R>,
+    a: &SMatrix<f64, R, C>,
+    x: &SVector<f64, C>,
+) {
+    kernels::gemv_n(R, C, 1.0, a.as_slice(), x.as_slice(), y.as_mut_slice());
 }
 
 /// The larger of two residuals, NaN if either is (`f64::max` would drop a NaN).
@@ -117,7 +142,13 @@ pub(crate) fn worse(a: f64, b: f64) -> f64 {
 
 /// Infinity norm, NaN if any entry is.
 fn amax(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |m, x| worse(m, x.abs()))
+    // the maximum in one pass that vectorises, the NaN test in another
+    let m = v.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
+    if v.iter().any(|x| x.is_nan()) {
+        f64::NAN
+    } else {
+        m
+    }
 }
 
 /// Violation of `lo <= g <= hi` and the complementarity residual of its multiplier (NaN if

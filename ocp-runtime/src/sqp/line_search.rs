@@ -5,6 +5,7 @@
 //! point of least violation when no feasible point is near.
 
 use super::Solver;
+use super::kkt::{add_mul, add_tr_mul};
 use super::linearize::project_controls;
 use super::soft::violation;
 use crate::problem::Problem;
@@ -190,17 +191,14 @@ where
     pub(super) fn qp_dynamics_multipliers(&mut self) {
         let n = P::N;
         let (lin, step) = (&self.lin, &self.step);
-        let mut lam = lin.Q[n] * step.dx[n]
-            + lin.q[n]
-            + lin.Cx[n].tr_mul(&step.mu[n])
-            + lin.Ct.tr_mul(&step.mu_t);
+        let mut lam = lin.q[n] + lin.Cx[n].tr_mul(&step.mu[n]) + lin.Ct.tr_mul(&step.mu_t);
+        add_mul(&mut lam, &lin.Q[n], &step.dx[n]);
         for k in (1..n).rev() {
             self.qp_lam[k + 1] = lam;
-            lam = lin.Q[k] * step.dx[k]
-                + lin.S[k].tr_mul(&step.du[k])
-                + lin.q[k]
-                + lin.A[k].tr_mul(&lam)
-                + lin.Cx[k].tr_mul(&step.mu[k]);
+            let mut next = lin.S[k].tr_mul(&step.du[k]) + lin.q[k] + lin.Cx[k].tr_mul(&step.mu[k]);
+            add_mul(&mut next, &lin.Q[k], &step.dx[k]);
+            add_tr_mul(&mut next, &lin.A[k], &lam);
+            lam = next;
         }
         self.qp_lam[1] = lam;
     }
