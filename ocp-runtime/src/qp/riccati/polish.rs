@@ -13,7 +13,9 @@
 //! `H + rho G_A'G_A` for all of them; where the violation shrinks by less than 10x in a step
 //! (long horizons of unstable dynamics make `|H|` large), `rho` grows 100x and the
 //! factorisation is redone. Neither linear independence of
-//! the active constraints nor strict complementarity is needed.
+//! the active constraints nor strict complementarity is needed. With no active side and every
+//! multiplier below a hundredth of the tolerance, the interior-point point is kept with its
+//! multipliers set to zero, without a factorisation.
 
 use super::OcpQp;
 use super::ipm::RiccatiSolver;
@@ -37,10 +39,21 @@ impl RiccatiSolver {
         }
         let hmax = self.hessian_scale(qp);
         let rho = RHO * hmax;
-        let mut lmax: f64 = 0.0;
+        let (mut lmax, mut dropped, mut active): (f64, f64, bool) = (0.0, 0.0, false);
         for s in &mut self.st {
             s.keep_iterate();
-            lmax = lmax.max(s.mark_active(rho));
+            let (kept, zeroed) = s.mark_active(rho);
+            lmax = lmax.max(kept);
+            dropped = dropped.max(zeroed);
+            active |= s.act.iter().any(|&a| a != 0.0);
+        }
+        if !active && dropped <= 1e-2 * self.settings().tol * scale {
+            // No active side, and the multipliers just set to zero are a hundredth of the
+            // tolerance: the polished point, the minimiser on the dynamics alone, is the
+            // interior point's to within its tolerance, and needs no factorisation (most QPs
+            // of an MPC loop once its constraints are left behind).
+            self.residuals(qp, x0_fixed, ncomp);
+            return true;
         }
         self.build_hessians(qp, x0_fixed, false);
         let ok = lqr::factor(&mut self.st, x0_fixed).is_ok()
@@ -166,10 +179,10 @@ impl Stage {
     /// Reads the active sides off the interior-point iterate into `act` (`-1` lower, `1` upper,
     /// `-2`, `2` a penalty on the violated side of a soft entry, `0` inactive), keeps the
     /// multipliers of the active sides only, and sets the Hessian weights for the penalty
-    /// `rho`. Returns the largest multiplier.
-    fn mark_active(&mut self, rho: f64) -> f64 {
+    /// `rho`. Returns the largest multiplier kept and the largest one set to zero.
+    fn mark_active(&mut self, rho: f64) -> (f64, f64) {
         let s = self;
-        let mut lmax: f64 = 0.0;
+        let (mut lmax, mut zeroed): (f64, f64) = (0.0, 0.0);
         for i in 0..s.act.len() {
             let lo = s.mlo[i] != 0.0 && s.ll[i] > s.tl[i];
             let hi = s.mhi[i] != 0.0 && s.lh[i] > s.th[i];
@@ -191,9 +204,11 @@ impl Stage {
                 s.lh[i] = y.max(0.0);
             }
             if s.act[i] >= 0.0 {
+                zeroed = zeroed.max(s.ll[i]);
                 s.ll[i] = 0.0;
             }
             if s.act[i] <= 0.0 {
+                zeroed = zeroed.max(s.lh[i]);
                 s.lh[i] = 0.0;
             }
             if s.ms[i] != 0.0 {
@@ -202,7 +217,7 @@ impl Stage {
             lmax = lmax.max(s.ll[i]).max(s.lh[i]);
             s.v[i] = weight(s.act[i], rho, s.w2[i]);
         }
-        lmax
+        (lmax, zeroed)
     }
 
     /// The right-hand side of a method-of-multipliers step: `rho` times the active sides'
