@@ -51,6 +51,15 @@ pub struct RiccatiSettings {
     /// starts near its boundary with its multiplier: 2-3 iterations instead of 9-10 in the
     /// Gauss-Newton tail of the quadrotor of the benches.
     pub warm_dual: bool,
+    /// With [`warm_start`](Self::warm_start) and [`polish`](Self::polish), first try the
+    /// previous solution's active set: the QP with those sides as equalities, solved by the
+    /// polishing steps on one Riccati factorisation, is the solution if it passes the
+    /// polishing's acceptance tests (feasible, stationary, multipliers of the right sign), and
+    /// the interior point runs from the warm start otherwise (default off). Where the active
+    /// set holds from one QP to the next (an MPC loop once its constraints settle) this replaces
+    /// the interior point's iterations by one factorisation; QPs with soft rows always take
+    /// the interior point.
+    pub guess_active: bool,
 }
 
 impl Default for RiccatiSettings {
@@ -64,6 +73,7 @@ impl Default for RiccatiSettings {
             warm_start: false,
             warm_primal: true,
             warm_dual: false,
+            guess_active: false,
         }
     }
 }
@@ -156,6 +166,9 @@ pub struct RiccatiSolver {
     pub(super) st: Vec<Stage>,
     /// Whether the stored iterate is a solution (for the warm start).
     solved: bool,
+    /// Whether the stages' `act` hold the active set of that solution (its polishing kept a
+    /// point), for [`RiccatiSettings::guess_active`].
+    pub(super) active_known: bool,
     /// Weight of the slacks' stationarity residuals in the stationarity measure (the data
     /// scale over the largest `l1`).
     rs_weight: f64,
@@ -196,6 +209,7 @@ impl RiccatiSolver {
             settings,
             st,
             solved: false,
+            active_known: false,
             rs_weight: 1.0,
             flops,
             iterations: 0,
@@ -255,10 +269,11 @@ impl RiccatiSolver {
     ) -> Result<QpStats, QpError> {
         let warm = self.settings.warm_start && self.solved;
         self.solved = false;
-        match self.solve_from(qp, sol, warm) {
+        let known = std::mem::take(&mut self.active_known);
+        match self.solve_from(qp, sol, warm, known) {
             Err(QpError::IterationLimit { iterations }) if warm => {
                 // a warm start the active set moved away from: once more from the centred start
-                let r = self.solve_from(qp, sol, false);
+                let r = self.solve_from(qp, sol, false, false);
                 self.iterations += iterations;
                 r
             }
@@ -272,6 +287,7 @@ impl RiccatiSolver {
         qp: &OcpQp,
         sol: &mut OcpQpSolution,
         warm: bool,
+        known: bool,
     ) -> Result<QpStats, QpError> {
         self.iterations = 0;
         let x0_fixed = qp.initial_state_fixed();
@@ -284,6 +300,18 @@ impl RiccatiSolver {
             .iter()
             .map(|s| s.mlo.iter().chain(&s.mhi).chain(&s.mb).sum::<f64>())
             .sum();
+        if warm
+            && known
+            && s.guess_active
+            && s.polish
+            && !soft
+            && self.guess(qp, x0_fixed, ncomp, scale)
+        {
+            self.write_solution(x0_fixed, sol);
+            self.solved = true;
+            self.active_known = true;
+            return Ok(QpStats { iterations: 0 });
+        }
         let mut it = 0;
         loop {
             let (stat, feas, mu, lam_max) = self.residuals(qp, x0_fixed, ncomp);
@@ -338,7 +366,7 @@ impl RiccatiSolver {
             self.take_step(alpha);
         }
         if s.polish {
-            self.polish(qp, x0_fixed, ncomp, scale);
+            self.active_known = self.polish(qp, x0_fixed, ncomp, scale);
         }
         self.write_solution(x0_fixed, sol);
         self.solved = true;

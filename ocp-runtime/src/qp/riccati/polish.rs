@@ -57,7 +57,15 @@ impl RiccatiSolver {
         }
         self.build_hessians(qp, x0_fixed, false);
         let ok = lqr::factor(&mut self.st, x0_fixed).is_ok()
-            && self.multipliers(qp, x0_fixed, ncomp, scale, rho, RHO_MAX * hmax)
+            && self.multipliers(
+                qp,
+                x0_fixed,
+                ncomp,
+                scale,
+                rho,
+                RHO_MAX * hmax,
+                1e-14 * scale,
+            )
             && self.accept(qp, x0_fixed, ncomp, scale, lmax);
         if !ok {
             for s in &mut self.st {
@@ -66,6 +74,68 @@ impl RiccatiSolver {
             self.residuals(qp, x0_fixed, ncomp);
         }
         ok
+    }
+
+    /// Solves the QP on the last solution's active set (the stages' `act`), from the loaded
+    /// start, by the polishing steps; keeps the point and returns `true` if it passes the
+    /// acceptance tests, else restores the start. Every side must still be finite where it was
+    /// active.
+    pub(super) fn guess(&mut self, qp: &OcpQp, x0_fixed: bool, ncomp: f64, scale: f64) -> bool {
+        let finite = self.st.iter().all(|s| {
+            s.act.iter().enumerate().all(|(i, &a)| {
+                a == 0.0 || (a == -1.0 && s.mlo[i] != 0.0) || (a == 1.0 && s.mhi[i] != 0.0)
+            })
+        });
+        if !finite || ncomp == 0.0 {
+            return false;
+        }
+        let hmax = self.hessian_scale(qp);
+        let rho = RHO * hmax;
+        for s in &mut self.st {
+            s.keep_iterate();
+            for i in 0..s.act.len() {
+                if s.act[i] >= 0.0 {
+                    s.ll[i] = 0.0;
+                }
+                if s.act[i] <= 0.0 {
+                    s.lh[i] = 0.0;
+                }
+                s.v[i] = weight(s.act[i], rho, s.w2[i]);
+            }
+        }
+        self.build_hessians(qp, x0_fixed, false);
+        let ok = lqr::factor(&mut self.st, x0_fixed).is_ok()
+            // from the start's point the active sides are far from met: they are met to
+            // rounding, as the interior point's iterates meet their bounds, not to the
+            // polishing's `1e-14 scale`
+            && self.multipliers(qp, x0_fixed, ncomp, scale, rho, RHO_MAX * hmax, 0.0)
+            && {
+                let lmax = self
+                    .st
+                    .iter()
+                    .flat_map(|s| s.ll.iter().chain(&s.lh))
+                    .fold(0.0, |m: f64, &l| m.max(l));
+                self.accept(qp, x0_fixed, ncomp, scale, lmax) && self.strictly_inside()
+            };
+        if !ok {
+            for s in &mut self.st {
+                s.restore_iterate();
+            }
+        }
+        ok
+    }
+
+    /// Whether every inactive side holds without tolerance (as the interior point's iterates
+    /// do): a guessed active set whose point leaves a side by less than the acceptance tests'
+    /// tolerance is the wrong one.
+    fn strictly_inside(&self) -> bool {
+        self.st.iter().all(|s| {
+            (0..s.cv.len()).all(|i| {
+                s.act[i] != 0.0
+                    || ((s.mlo[i] == 0.0 || s.cv[i] >= s.lo[i])
+                        && (s.mhi[i] == 0.0 || s.cv[i] <= s.hi[i]))
+            })
+        })
     }
 
     /// The largest Hessian diagonal entry, at least 1.
@@ -85,7 +155,10 @@ impl RiccatiSolver {
 
     /// The method-of-multipliers steps, from the factorisation for the penalty `rho`; where the
     /// violation shrinks slowly `rho` grows (up to `rho_max`) and the Hessians are factored
-    /// again. Returns `false` if a factorisation fails.
+    /// again. The steps end once the violation is at most `vtol` (or has stopped shrinking
+    /// below the rounding level `1e-14 scale`) with the point stationary. Returns `false` if a
+    /// factorisation fails.
+    #[allow(clippy::too_many_arguments)]
     fn multipliers(
         &mut self,
         qp: &OcpQp,
@@ -94,6 +167,7 @@ impl RiccatiSolver {
         scale: f64,
         mut rho: f64,
         rho_max: f64,
+        vtol: f64,
     ) -> bool {
         let mut last = f64::INFINITY;
         for _ in 0..STEPS {
@@ -114,12 +188,13 @@ impl RiccatiSolver {
                 }
                 self.residuals(qp, x0_fixed, ncomp);
             }
+            let stalled = viol <= 1e-14 * scale && viol > 0.1 * last;
             last = viol;
             let mut viol: f64 = 0.0;
             for s in &mut self.st {
                 viol = viol.max(s.multiplier_rhs(rho));
             }
-            if viol <= 1e-14 * scale && stat <= 10.0 * self.settings().tol * scale {
+            if (viol <= vtol || stalled) && stat <= 10.0 * self.settings().tol * scale {
                 break;
             }
             lqr::solve(&mut self.st, x0_fixed);

@@ -537,3 +537,41 @@ fn warm_start_from_a_neighbouring_qp() {
     assert!(max_diff(&r3.u, &sol.u) < 1e-8);
     eprintln!("iterations from zero: cold {cold3}, warm {warm3}");
 }
+
+/// The previous solution's active set as the guess: a neighbouring QP with the same active set
+/// is solved on it with no interior-point iteration, to the interior point's solution; one
+/// whose active set moved (the speed limit no longer reached, or reached at other stages) is
+/// rejected and solved by the interior point, with the same solution as from the cold start.
+#[test]
+fn the_last_active_set_solves_a_neighbouring_qp_or_is_rejected() {
+    let qp = double_integrator(30);
+    let settings = RiccatiSettings {
+        warm_start: true,
+        warm_primal: false,
+        warm_dual: true,
+        guess_active: true,
+        ..RiccatiSettings::default()
+    };
+    let mut s = RiccatiSolver::new(&qp.dims, settings);
+    let mut sol = OcpQpSolution::new(&qp.dims);
+    assert!(s.solve(&qp, &mut sol).unwrap().iterations > 0);
+    // the same active set (full braking, the speed limit), a start moved a little
+    let mut near = qp.clone();
+    near.fix_initial_state(&[1.001, 0.0]).unwrap();
+    let guessed = s.solve(&near, &mut sol).unwrap().iterations;
+    assert_eq!(guessed, 0, "solved on the last active set");
+    assert!(kkt(&near, &sol) < 1e-9);
+    let (cold, _) = riccati(&near).unwrap();
+    assert!(max_diff(&cold.u, &sol.u) < 1e-8 && max_diff(&cold.x, &sol.x) < 1e-8);
+    assert!(max_diff(&cold.lam_u, &sol.lam_u) < 1e-6);
+    // at rest nothing is active: the guess is wrong and the interior point takes over
+    let mut rest = qp.clone();
+    rest.fix_initial_state(&[0.0, 0.0]).unwrap();
+    assert!(s.solve(&rest, &mut sol).unwrap().iterations > 0);
+    assert!(kkt(&rest, &sol) < 1e-9);
+    let (cold, _) = riccati(&rest).unwrap();
+    assert!(max_diff(&cold.u, &sol.u) < 1e-8);
+    // and its empty active set then holds for the next QP at rest
+    assert_eq!(s.solve(&rest, &mut sol).unwrap().iterations, 0);
+    assert!(kkt(&rest, &sol) < 1e-9);
+}

@@ -10,8 +10,11 @@
 //! SQP's tolerance (between `1e-10` and `1e-8`) and starts every QP after the first from the
 //! last one's multipliers and slacks, the step from zero
 //! ([`RiccatiSettings::warm_dual`](crate::qp::RiccatiSettings::warm_dual); a warm start that
-//! ends at the iteration limit is retried cold). The elastic QP (after an infeasible one) is the
-//! condensed one with every row.
+//! ends at the iteration limit is retried cold), after trying the last QP's active set
+//! ([`RiccatiSettings::guess_active`](crate::qp::RiccatiSettings::guess_active): the QPs of an
+//! MPC loop whose active set holds, and of an SQP's last iterations, then cost one Riccati
+//! factorisation and no interior-point iteration). The elastic QP (after an infeasible one) is
+//! the condensed one with every row.
 #![allow(non_snake_case)]
 
 use super::{Backend, Condensed, StageQp, Step};
@@ -58,6 +61,7 @@ impl<const NX: usize, const NU: usize, const NC: usize, const NT: usize>
             warm_start: true,
             warm_primal: false,
             warm_dual: true,
+            guess_active: true,
             ..RiccatiSettings::default()
         };
         let block = match options.qp_block {
