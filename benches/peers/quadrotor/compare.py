@@ -8,8 +8,8 @@ Reads results/acados_<tag>_n<N>.json and results/ocp_<tag>_n<N>_<backend>.json f
   1. the main table: the mean and the median time per closed-loop update of ours
      (QpBackend::Auto, which backend it chose) and of the fastest converged acados
      configuration (each the median over the passes; "converged": no failed update, except at
-     the iteration limit in an update where ours ends at it too, since from the cold start both
-     sides end the first full-SQP update there), the ratio of the means, the first objectives of both and their relative
+     the iteration limit in an update where ours ends at it too or converges, since from the
+     cold start acados ends the first full-SQP update there), the ratio of the means, the first objectives of both and their relative
      difference, the first update's controls' largest difference, and in how many updates the
      sphere's row is active on either side;
   2. every configuration's mean and median per pass (ours: Auto, Riccati, Dense; acados: the
@@ -106,13 +106,15 @@ def main():
 
     def converged(N, cfg, mode):
         """No failed update, except at the iteration limit where ours (Auto) also ended at
-        it (in the same pass)."""
+        it or converged (in the same pass): there acados' time is that of all its iterations,
+        no more than it would need to converge."""
         ours = f"ocp_auto_{mode}"
 
         def excused(p, k):
             o = p.get((N, ours))
             return (p[(N, cfg)]["status"][k] in (2, "IterationLimit") and o is not None
-                    and k < len(o["status"]) and o["status"][k] == "IterationLimit")
+                    and k < len(o["status"])
+                    and o["status"][k] in ("IterationLimit", "Converged"))
 
         return all(excused(p, k) for p in passes.values() if (N, cfg) in p
                    for k in failed(p[(N, cfg)]))
