@@ -4,7 +4,8 @@
   chrt -f 1 taskset -c 0 /tmp/casadi-venv/bin/python tools/fatrop_suite/compare.py --rerun --json /tmp/cmp.json
   python3 tools/fatrop_suite/doc_table.py /tmp/cmp.json --commit <commit the examples were built at>
 
-The section (from its heading to the next `## `) is replaced, or appended if absent.
+The section (from its heading to the next `## ` or `### `, whose subsections stay) is replaced,
+or appended if absent.
 """
 import argparse
 import json
@@ -56,7 +57,9 @@ def main():
     text = DOC.read_text()
     if HEADING in text:
         i = text.index(HEADING)
-        j = text.find("\n## ", i + len(HEADING))
+        # up to the next heading, of the section's level or a subsection's, which stays
+        ends = [j for j in (text.find(h, i + len(HEADING)) for h in ("\n## ", "\n### ")) if j >= 0]
+        j = min(ends) if ends else -1
         text = text[:i] + new + ("\n" + text[j + 1:] if j >= 0 else "")
     else:
         text = text.rstrip("\n") + "\n\n" + new
