@@ -36,5 +36,5 @@ mod symbolic;
 #[cfg(test)]
 mod tests;
 
-pub(crate) use numeric::{Condenser, gemv};
+pub(crate) use numeric::{Condenser, gemv, gemv_t};
 pub(crate) use symbolic::{Patterns, components};

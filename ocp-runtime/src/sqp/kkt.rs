@@ -5,9 +5,8 @@
 
 use super::soft::soft_complementarity;
 use super::{Kkt, Solver};
+use crate::condense::gemv_t;
 use crate::problem::Problem;
-use crate::qp::kernels;
-use nalgebra::{SMatrix, SVector};
 
 impl<P, const NX: usize, const NU: usize, const NP: usize, const NC: usize, const NT: usize>
     Solver<P, NX, NU, NP, NC, NT>
@@ -81,11 +80,11 @@ where
         let mut lam = lin.q[n] + lin.Cx[n].tr_mul(&pt.mu[n]) + lin.Ct.tr_mul(&pt.mu_t);
         for k in (0..n).rev() {
             let mut gu = lin.r[k] + lin.Cu[k].tr_mul(&pt.mu[k]);
-            add_tr_mul(&mut gu, &lin.B[k], &lam);
+            gemv_t::<NX>(gu.as_mut_slice(), lin.B[k].as_slice(), lam.as_slice());
             stationarity = worse(stationarity, amax(gu.as_slice()));
             self.lam[k + 1] = lam;
             let mut next = lin.q[k] + lin.Cx[k].tr_mul(&pt.mu[k]);
-            add_tr_mul(&mut next, &lin.A[k], &lam);
+            gemv_t::<NX>(next.as_mut_slice(), lin.A[k].as_slice(), lam.as_slice());
             lam = next;
         }
         stationarity
@@ -99,36 +98,25 @@ where
         let mut stationarity = 0.0;
         for k in 0..n {
             let mut gu = lin.r[k] + lin.Cu[k].tr_mul(&pt.mu[k]);
-            add_tr_mul(&mut gu, &lin.B[k], &pt.lam[k + 1]);
+            gemv_t::<NX>(
+                gu.as_mut_slice(),
+                lin.B[k].as_slice(),
+                pt.lam[k + 1].as_slice(),
+            );
             stationarity = worse(stationarity, amax(gu.as_slice()));
             if k > 0 {
                 let mut gx = lin.q[k] + lin.Cx[k].tr_mul(&pt.mu[k]) - pt.lam[k];
-                add_tr_mul(&mut gx, &lin.A[k], &pt.lam[k + 1]);
+                gemv_t::<NX>(
+                    gx.as_mut_slice(),
+                    lin.A[k].as_slice(),
+                    pt.lam[k + 1].as_slice(),
+                );
                 stationarity = worse(stationarity, amax(gx.as_slice()));
             }
         }
         let gx = lin.q[n] + lin.Cx[n].tr_mul(&pt.mu[n]) + lin.Ct.tr_mul(&pt.mu_t) - pt.lam[n];
         worse(stationarity, amax(gx.as_slice()))
     }
-}
-
-/// `y += A' x` by the stage kernels (compiled for AVX2 with FMA where the CPU has it; the
-/// model's `NX x NX` products are most of the residuals' work).
-pub(super) fn add_tr_mul<const R: usize, const C: usize>(
-    y: &mut SVector<f64, C>,
-    a: &SMatrix<f64, R, C>,
-    x: &SVector<f64, R>,
-) {
-    kernels::gemv_t(R, C, 1.0, a.as_slice(), x.as_slice(), y.as_mut_slice());
-}
-
-/// `y += A x` by the stage kernels.
-pub(super) fn add_mul<const R: usize, const C: usize>(
-    y: &mut SVector<f64, R>,
-    a: &SMatrix<f64, R, C>,
-    x: &SVector<f64, C>,
-) {
-    kernels::gemv_n(R, C, 1.0, a.as_slice(), x.as_slice(), y.as_mut_slice());
 }
 
 /// The larger of two residuals, NaN if either is (`f64::max` would drop a NaN).

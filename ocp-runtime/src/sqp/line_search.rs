@@ -5,9 +5,9 @@
 //! point of least violation when no feasible point is near.
 
 use super::Solver;
-use super::kkt::{add_mul, add_tr_mul};
 use super::linearize::project_controls;
 use super::soft::violation;
+use crate::condense::{gemv, gemv_t};
 use crate::problem::Problem;
 
 /// State of the globalisation across iterations.
@@ -192,12 +192,20 @@ where
         let n = P::N;
         let (lin, step) = (&self.lin, &self.step);
         let mut lam = lin.q[n] + lin.Cx[n].tr_mul(&step.mu[n]) + lin.Ct.tr_mul(&step.mu_t);
-        add_mul(&mut lam, &lin.Q[n], &step.dx[n]);
+        gemv::<NX>(
+            lam.as_mut_slice(),
+            lin.Q[n].as_slice(),
+            step.dx[n].as_slice(),
+        );
         for k in (1..n).rev() {
             self.qp_lam[k + 1] = lam;
             let mut next = lin.S[k].tr_mul(&step.du[k]) + lin.q[k] + lin.Cx[k].tr_mul(&step.mu[k]);
-            add_mul(&mut next, &lin.Q[k], &step.dx[k]);
-            add_tr_mul(&mut next, &lin.A[k], &lam);
+            gemv::<NX>(
+                next.as_mut_slice(),
+                lin.Q[k].as_slice(),
+                step.dx[k].as_slice(),
+            );
+            gemv_t::<NX>(next.as_mut_slice(), lin.A[k].as_slice(), lam.as_slice());
             lam = next;
         }
         self.qp_lam[1] = lam;
